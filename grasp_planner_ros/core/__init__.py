@@ -1,0 +1,1 @@
+"""ROS-free grasp planner core: never imports rclpy."""

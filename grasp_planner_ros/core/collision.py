@@ -1,0 +1,135 @@
+"""Collision tests with python-fcl: hand links vs the object, finger vs finger.
+
+Each link's URDF collision shapes become fcl objects. A fingertip sphere is tested
+shrunk by ``contact_tolerance`` (m) so that the sphere touching the surface at its
+contact is not a collision while a deeper penetration is. Link pairs that touch in
+the rest or open configuration (adjacent links) are never tested against each other.
+Poses are 4x4 matrices in metres: hand links in the root frame, the hand in the
+object frame.
+"""
+from __future__ import annotations
+
+import itertools
+
+import fcl
+import numpy as np
+
+from .hand import HandModel
+from .urdf import CollisionShape
+
+
+def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry:
+    if shape.kind == 'box':
+        return fcl.Box(*shape.params)
+    if shape.kind == 'cylinder':
+        return fcl.Cylinder(*shape.params)
+    if shape.kind == 'sphere':
+        return fcl.Sphere(max(shape.params[0] - shrink, 1e-5))
+    bvh = fcl.BVHModel()
+    bvh.beginModel(len(shape.vertices), len(shape.faces))
+    bvh.addSubModel(shape.vertices, shape.faces)
+    bvh.endModel()
+    return bvh
+
+
+def _bounding_radius(shape: CollisionShape) -> float:
+    if shape.kind == 'box':
+        return 0.5 * float(np.linalg.norm(shape.params))
+    if shape.kind == 'cylinder':
+        return float(np.hypot(shape.params[0], shape.params[1] / 2))
+    if shape.kind == 'sphere':
+        return shape.params[0]
+    return float(np.max(np.linalg.norm(shape.vertices, axis=1)))
+
+
+class LinkBody:
+    """The fcl objects of one link, with their local poses and bounding spheres."""
+
+    def __init__(self, name: str, shapes: list[CollisionShape], shrink: float) -> None:
+        self.name = name
+        self.objects = [fcl.CollisionObject(_fcl_geometry(s, shrink)) for s in shapes]
+        self.origins = [s.origin for s in shapes]
+        self.radii = np.array([_bounding_radius(s) for s in shapes])
+
+    def place(self, pose: np.ndarray) -> np.ndarray:
+        """Set the fcl transforms for link pose ``pose``; return bounding centres (S,3)."""
+        centres = np.empty((len(self.objects), 3))
+        for i, (obj, origin) in enumerate(zip(self.objects, self.origins)):
+            m = pose @ origin
+            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+            centres[i] = m[:3, 3]
+        return centres
+
+
+class HandCollider:
+    """Collision queries of one hand against one object (an fcl CollisionObject)."""
+
+    def __init__(self, hand: HandModel, obj: fcl.CollisionObject,
+                 contact_tolerance: float = 1e-3) -> None:
+        self.hand, self.obj = hand, obj
+        tips = {f.tip_link for f in hand.fingers}
+        self.bodies = {name: LinkBody(name, hand.urdf.shapes.get(name, []),
+                                      contact_tolerance if name in tips else 0.0)
+                       for name in hand.urdf.links if hand.urdf.shapes.get(name)}
+        finger_links = {link for f in hand.fingers for link in f.links}
+        self.palm_links = [n for n in self.bodies if n not in finger_links]
+        self.finger_links = [[n for n in f.links if n in self.bodies] for f in hand.fingers]
+        self._request = fcl.CollisionRequest()
+        self.ignored = self._touching_pairs()
+
+    def _touching_pairs(self) -> set[frozenset[str]]:
+        """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
+        ignored = set()
+        for q in (self.hand.rest_q, self.hand.open_q):
+            poses = self.hand.link_poses(q)
+            for name, body in self.bodies.items():
+                body.place(poses[name])
+            for a, b in itertools.combinations(self.bodies, 2):
+                if self._pair_collides(self.bodies[a], self.bodies[b]):
+                    ignored.add(frozenset((a, b)))
+        return ignored
+
+    def _pair_collides(self, a: LinkBody, b: LinkBody) -> bool:
+        for oa in a.objects:
+            for ob in b.objects:
+                if fcl.collide(oa, ob, self._request, fcl.CollisionResult()):
+                    return True
+        return False
+
+    def _hits_object(self, body: LinkBody) -> bool:
+        for o in body.objects:
+            if fcl.collide(o, self.obj, self._request, fcl.CollisionResult()):
+                return True
+        return False
+
+    def palm_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray]) -> bool:
+        """Whether a link that no finger moves hits the object (hand at ``palm_pose``)."""
+        for name in self.palm_links:
+            self.bodies[name].place(palm_pose @ poses[name])
+            if self._hits_object(self.bodies[name]):
+                return True
+        return False
+
+    def finger_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray],
+                        finger: int, placed: list[int]) -> bool:
+        """Whether finger ``finger`` (its links at ``poses``, root frame) hits the object,
+        the palm links or the links of the ``placed`` fingers (already positioned)."""
+        others = list(self.palm_links)
+        for p in placed:
+            others += self.finger_links[p]
+        for name in self.finger_links[finger]:
+            body = self.bodies[name]
+            centres = body.place(palm_pose @ poses[name])
+            if self._hits_object(body):
+                return True
+            for other_name in others:
+                if frozenset((name, other_name)) in self.ignored:
+                    continue
+                other = self.bodies[other_name]
+                other_centres = np.array([o.getTranslation() for o in other.objects])
+                gap = np.linalg.norm(centres[:, None] - other_centres[None], axis=2)
+                if np.all(gap > body.radii[:, None] + other.radii[None]):
+                    continue
+                if self._pair_collides(body, other):
+                    return True
+        return False

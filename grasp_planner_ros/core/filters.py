@@ -1,0 +1,41 @@
+"""Contact filters (paper 3.6.1): force direction, then sharp edges.
+
+A filtered contact is removed from the grasp; the finger keeps its configuration.
+
+Force direction, the choice made here: with J the 3 x k Jacobian of the fingertip
+centre w.r.t. the finger's flexion joints (abduction excluded, as in the paper;
+mimic joints folded in) and J = U S V^T, the axis is u_1, the left singular vector
+of the *largest* singular value -- the paper's literal "eigenvector of the Jacobian
+with the biggest eigenvalue", the direction in which equal joint velocities move the
+fingertip most, i.e. the closing motion the paper describes. It is signed to point
+along the closing motion (u_1 . J 1 > 0; flexion joints close in their positive
+direction). A contact is kept when the angle between that axis and the inverted
+outward normal (the direction the finger must push) is at most the threshold.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .hand import Finger, HandModel
+
+
+def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
+    """Unit force-transmission axis (root frame) of ``finger`` at ``q`` (see module doc)."""
+    jac = hand.tip_jacobian(q, finger)[:, finger.flex]
+    u, _, _ = np.linalg.svd(jac, full_matrices=False)
+    axis = u[:, 0]
+    if axis @ (jac @ np.ones(jac.shape[1])) < 0:
+        axis = -axis
+    return axis
+
+
+def force_direction_ok(axis_obj: np.ndarray, normal_obj: np.ndarray, max_angle_deg: float
+                       ) -> bool:
+    """Whether the angle between the axis and the inverted normal is <= the threshold."""
+    cos = float(np.clip(-(axis_obj @ normal_obj), -1.0, 1.0))
+    return bool(np.degrees(np.arccos(cos)) <= max_angle_deg)
+
+
+def sharp_edge_ok(sharp_distance: float, min_distance: float) -> bool:
+    """Whether a contact's distance (m) to the nearest sharp edge is at least the limit."""
+    return bool(sharp_distance >= min_distance)

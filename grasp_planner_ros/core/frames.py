@@ -1,0 +1,59 @@
+"""Grasp frames (paper 3.1): a position grid in the object's AABB x the SO(3) grid.
+
+A grasp frame is the pose of the hand's grasp centre (the point nearest to all
+finger workspaces, see workspace.grasp_centre) in the object frame; the palm
+(root link) pose follows from it. Frame i is position i // M with orientation
+i % M (M orientations). Units: metres, object frame.
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .so3_grid import so3_grid
+
+
+def position_grid(lower: np.ndarray, upper: np.ndarray, count: int) -> np.ndarray:
+    """About ``count`` cell centres of a regular grid in the box [lower, upper] (m).
+
+    The step is the one whose grid count is closest to ``count`` (ties: more points);
+    flat boxes get one layer along their thin axes.
+    """
+    if count <= 0:
+        raise ValueError(f'position count must be positive, got {count}')
+    ext = np.maximum(upper - lower, 1e-9)
+    best, best_n = None, None
+    for step in np.geomspace(ext.max() * 2, ext.max() / (4 * count), 400):
+        n = np.maximum(1, np.ceil(ext / step - 1e-9)).astype(int)
+        total = int(np.prod(n))
+        if best is None or abs(total - count) < abs(int(np.prod(best_n)) - count):
+            best, best_n = step, n
+        if total > 4 * count:
+            break
+    n = best_n
+    axes = [lower[i] + (np.arange(n[i]) + 0.5) * ext[i] / n[i] for i in range(3)]
+    return np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, 3)
+
+
+class GraspFrames:
+    """The sampled frames: positions (P,3) m and orientations (M,4) xyzw, with the
+    palm pose of frame i available as a 4x4 matrix (object frame, m)."""
+
+    def __init__(self, lower: np.ndarray, upper: np.ndarray, positions: int,
+                 orientations: int, grasp_centre: np.ndarray) -> None:
+        self.positions = position_grid(np.asarray(lower), np.asarray(upper), positions)
+        self.quaternions = so3_grid(orientations)
+        self.rotations = Rotation.from_quat(self.quaternions).as_matrix()
+        self.grasp_centre = np.asarray(grasp_centre, dtype=float)
+
+    def __len__(self) -> int:
+        return len(self.positions) * len(self.quaternions)
+
+    def palm_pose(self, index: int) -> np.ndarray:
+        """4x4 pose of the hand root link in the object frame for frame ``index``."""
+        m = len(self.quaternions)
+        rot = self.rotations[index % m]
+        out = np.eye(4)
+        out[:3, :3] = rot
+        out[:3, 3] = self.positions[index // m] - rot @ self.grasp_centre
+        return out

@@ -1,0 +1,130 @@
+"""The grasp list file: the contract other tools read (docs/grasp_list_format.md).
+
+JSON, ``format: grasp_planner_ros/grasp_list``, ``version: 1``. Units: metres;
+positions and vectors in the object mesh frame after scaling; ``palm_pose`` is the
+hand root link pose in that frame; quaternions (x, y, z, w); joint values in
+radians for every non-fixed URDF joint, mimic joints included. Best grasp first.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .errors import PlannerInputError
+
+FORMAT = 'grasp_planner_ros/grasp_list'
+VERSION = 1
+
+
+@dataclass
+class Contact:
+    """A fingertip contact: finger name, point and outward unit normal (object frame)."""
+
+    finger: str
+    position: list[float]
+    normal: list[float]
+    curvature_score: float
+
+
+@dataclass
+class Grasp:
+    """One grasp: rank (0 = best), palm pose, joint state, contacts, quality."""
+
+    rank: int
+    palm_pose: dict[str, list[float]]
+    joint_names: list[str]
+    joint_positions: list[float]
+    contacts: list[Contact]
+    quality: float
+
+
+@dataclass
+class GraspList:
+    """A full grasp list with the hand, object and planning statistics."""
+
+    hand: dict[str, Any]
+    object: dict[str, Any]
+    friction_coefficient: float
+    grasps: list[Grasp] = field(default_factory=list)
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON document (format and version first)."""
+        return {'format': FORMAT, 'version': VERSION, **asdict(self)}
+
+
+def _finite_list(value: Any, n: int, where: str) -> list[float]:
+    if not isinstance(value, list) or len(value) != n or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            for v in value):
+        raise PlannerInputError(where, f'expected a list of {n} finite numbers')
+    return [float(v) for v in value]
+
+
+def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
+    """Validate a parsed document and build a GraspList (PlannerInputError if invalid)."""
+    if not isinstance(doc, dict) or doc.get('format') != FORMAT:
+        raise PlannerInputError(where, f'not a grasp list (format is not {FORMAT!r})')
+    if doc.get('version') != VERSION:
+        raise PlannerInputError(where, f'unsupported grasp list version {doc.get("version")!r}'
+                                f' (this reader supports {VERSION})')
+    try:
+        grasps = []
+        for i, g in enumerate(doc['grasps']):
+            gw = f'{where}: grasps[{i}]'
+            pose = g['palm_pose']
+            _finite_list(pose['position'], 3, gw + '.palm_pose.position')
+            _finite_list(pose['orientation'], 4, gw + '.palm_pose.orientation')
+            names = [str(n) for n in g['joint_names']]
+            _finite_list(g['joint_positions'], len(names), gw + '.joint_positions')
+            contacts = [Contact(str(c['finger']), _finite_list(c['position'], 3, gw),
+                                _finite_list(c['normal'], 3, gw), float(c['curvature_score']))
+                        for c in g['contacts']]
+            grasps.append(Grasp(int(g['rank']), {k: list(map(float, v)) for k, v in pose.items()},
+                                names, [float(v) for v in g['joint_positions']], contacts,
+                                float(g['quality'])))
+        return GraspList(dict(doc['hand']), dict(doc['object']),
+                         float(doc['friction_coefficient']), grasps, dict(doc.get('stats', {})))
+    except (KeyError, TypeError, ValueError, AttributeError) as exc:
+        raise PlannerInputError(where, f'malformed grasp list: {type(exc).__name__}: {exc}'
+                                ) from None
+
+
+def read_grasp_list(path: str | Path) -> GraspList:
+    """Read and validate a grasp list file."""
+    where = str(path)
+    try:
+        doc = json.loads(Path(path).read_text())
+    except OSError as exc:
+        raise PlannerInputError(where, f'cannot read grasp list: {exc.strerror}') from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as exc:
+        raise PlannerInputError(where, f'not valid JSON: {exc}') from None
+    return from_dict(doc, where)
+
+
+def atomic_write_text(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that readers see the old file or the whole new one:
+    a temporary file in the same folder, fsync, then rename over the target."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
+    try:
+        with os.fdopen(fd, 'w') as handle:
+            handle.write(text)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def write_grasp_list(grasp_list: GraspList, path: str | Path) -> None:
+    """Write the list atomically as JSON."""
+    atomic_write_text(path, json.dumps(grasp_list.to_dict(), indent=1) + '\n')

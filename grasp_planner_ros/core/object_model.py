@@ -1,0 +1,181 @@
+"""Object model (paper 3.3): the surface as sampled contact points in a tree.
+
+Every sample keeps its triangle and barycentric coordinates, from which its
+outward normal, its curvature score (3.6.3) and its distance to sharp edges
+(3.6.1) come. Units: metres, in the mesh frame after scaling.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import fcl
+import numpy as np
+import trimesh
+from scipy.spatial import cKDTree
+
+from .errors import PlannerInputError
+
+
+@dataclass(frozen=True)
+class SurfaceSamples:
+    """Uniform surface samples: points (N,3) m, outward unit normals (N,3), triangle
+    index (N,), barycentric coordinates (N,3), curvature score in [0,1] (N,) and
+    distance (m) to the nearest sharp edge (N,; inf when the mesh has none)."""
+
+    points: np.ndarray
+    normals: np.ndarray
+    faces: np.ndarray
+    barycentric: np.ndarray
+    curvature_score: np.ndarray
+    sharp_distance: np.ndarray
+
+
+def load_mesh(path: str | Path, scale: float = 1.0) -> trimesh.Trimesh:
+    """Read any mesh trimesh reads, scaled to metres, validated and cleaned.
+
+    Raises PlannerInputError naming the file for a missing or unreadable file, an
+    empty or degenerate mesh, non-finite vertices or a bad scale.
+    """
+    where = str(path)
+    if not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
+        raise PlannerInputError(where, f'scale must be a positive number, got {scale!r}')
+    p = Path(path)
+    if not p.is_file():
+        raise PlannerInputError(where, 'mesh file not found')
+    try:
+        loaded = trimesh.load(p, force='mesh', process=False)
+    except Exception as exc:  # trimesh raises many types for unreadable files
+        raise PlannerInputError(where, f'cannot read mesh: {type(exc).__name__}: {exc}') from None
+    if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
+        raise PlannerInputError(where, 'mesh has no triangles')
+    vertices = np.asarray(loaded.vertices, dtype=float)
+    if not np.all(np.isfinite(vertices)):
+        raise PlannerInputError(where, 'mesh has NaN or infinite vertex coordinates')
+    mesh = trimesh.Trimesh(vertices * float(scale), np.asarray(loaded.faces), process=True)
+    mesh.update_faces(mesh.nondegenerate_faces(height=1e-12))
+    mesh.remove_unreferenced_vertices()
+    if len(mesh.faces) == 0 or mesh.area <= 0:
+        raise PlannerInputError(where, 'mesh is degenerate (zero surface area)')
+    if min(mesh.extents) <= 0 and len(mesh.faces) < 2:
+        raise PlannerInputError(where, 'mesh is degenerate')
+    mesh.fix_normals()
+    if not mesh.is_watertight:
+        # Open mesh: orient the consistent winding so normals point away from the centre.
+        outward = np.einsum('ij,ij->i', mesh.face_normals,
+                            mesh.triangles_center - mesh.triangles_center.mean(axis=0))
+        if float(np.sum(outward * mesh.area_faces)) < 0:
+            mesh.invert()
+    return mesh
+
+
+def vertex_mean_curvature(mesh: trimesh.Trimesh) -> np.ndarray:
+    """Per-vertex mean curvature |H| (1/m): cotangent Laplacian over mixed Voronoi areas
+    (Meyer, Desbrun, Schroeder, Barr 2003), H = |K(x)| / 2."""
+    v, f = mesh.vertices, mesh.faces
+    tri = v[f]                                        # (F,3,3)
+    e = [tri[:, (i + 2) % 3] - tri[:, (i + 1) % 3] for i in range(3)]  # edge opposite i
+    cot = np.empty((len(f), 3))
+    for i in range(3):
+        a, b = tri[:, (i + 1) % 3] - tri[:, i], tri[:, (i + 2) % 3] - tri[:, i]
+        cross = np.linalg.norm(np.cross(a, b), axis=1)
+        cot[:, i] = np.einsum('ij,ij->i', a, b) / np.maximum(cross, 1e-300)
+    lap = np.zeros_like(v)
+    area = np.zeros(len(v))
+    face_area = mesh.area_faces
+    obtuse = cot < 0
+    for i in range(3):
+        j, k = (i + 1) % 3, (i + 2) % 3
+        xi, xj, xk = tri[:, i], tri[:, j], tri[:, k]
+        contrib = 0.5 * (cot[:, k, None] * (xi - xj) + cot[:, j, None] * (xi - xk))
+        np.add.at(lap, f[:, i], contrib)
+        voronoi = (np.einsum('ij,ij->i', e[k], e[k]) * cot[:, k]
+                   + np.einsum('ij,ij->i', e[j], e[j]) * cot[:, j]) / 8.0
+        mixed = np.where(obtuse.any(axis=1),
+                         np.where(obtuse[:, i], face_area / 2, face_area / 4), voronoi)
+        np.add.at(area, f[:, i], mixed)
+    return np.linalg.norm(lap, axis=1) / np.maximum(area, 1e-300) / 2.0
+
+
+def normalised_curvature(curvature: np.ndarray) -> np.ndarray:
+    """Map curvature to [0, 1] over the mesh: min-max after clipping the top 1 percent
+    (a few near-degenerate vertices would otherwise squash every other value to 0)."""
+    hi = float(np.percentile(curvature, 99))
+    lo = float(curvature.min())
+    if hi - lo <= 0:
+        return np.zeros_like(curvature)
+    return np.clip((curvature - lo) / (hi - lo), 0.0, 1.0)
+
+
+def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float) -> np.ndarray:
+    """Edges (E,2,3) whose dihedral angle (between the adjacent face normals) exceeds
+    ``angle_deg``. Boundary edges of open meshes are not included: in real meshes they
+    are mostly seams between unstitched patches (the teapot), not creases."""
+    angles = np.degrees(mesh.face_adjacency_angles)
+    edges = mesh.face_adjacency_edges[angles > angle_deg]
+    return mesh.vertices[edges] if len(edges) else np.zeros((0, 2, 3))
+
+
+def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
+    """Distance (m) of each point (N,3) to the nearest segment (E,2,3); inf if none."""
+    best = np.full(len(points), np.inf)
+    if len(segments) == 0:
+        return best
+    a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
+    dd = np.maximum(np.einsum('ij,ij->i', d, d), 1e-300)
+    for start in range(0, len(points), 512):
+        p = points[start:start + 512, None, :] - a[None]      # (n,E,3)
+        t = np.clip(np.einsum('nej,ej->ne', p, d) / dd, 0.0, 1.0)
+        diff = p - t[..., None] * d[None]
+        best[start:start + 512] = np.sqrt(np.einsum('nej,nej->ne', diff, diff).min(axis=1))
+    return best
+
+
+class ObjectModel:
+    """A mesh ready for planning: samples, trees of fingertip centres, BVH, mass data.
+
+    ``tree(r)`` indexes the fingertip-centre candidates ``points + r * normals``: a
+    fingertip sphere of radius r centred there touches the surface at the sample
+    from outside (METHOD_NOTES, contact convention).
+    """
+
+    def __init__(self, mesh: trimesh.Trimesh, name: str, path: Path | None, scale: float,
+                 sample_step: float, sharp_angle_deg: float, seed: int = 0) -> None:
+        if not (sample_step > 0 and math.isfinite(sample_step)):
+            raise PlannerInputError('sample_step', f'must be positive, got {sample_step}')
+        self.mesh, self.name, self.path, self.scale = mesh, name, path, scale
+        count = max(16, int(math.ceil(mesh.area / sample_step ** 2)))
+        points, faces = trimesh.sample.sample_surface_even(mesh, count, radius=0.7 * sample_step,
+                                                           seed=seed)
+        bary = trimesh.triangles.points_to_barycentric(mesh.triangles[faces], points)
+        curv = normalised_curvature(vertex_mean_curvature(mesh))
+        score = 1.0 - np.einsum('ij,ij->i', curv[mesh.faces[faces]], bary)
+        sharp = distance_to_segments(points, sharp_edges(mesh, sharp_angle_deg))
+        self.vertex_curvature = curv
+        self.samples = SurfaceSamples(points, mesh.face_normals[faces], faces, bary,
+                                      np.clip(score, 0.0, 1.0), sharp)
+        self._trees: dict[float, cKDTree] = {}
+        self.centre = (np.asarray(mesh.center_mass) if mesh.is_watertight and mesh.volume > 0
+                       else np.average(mesh.triangles_center, axis=0, weights=mesh.area_faces))
+        self.char_length = float(np.max(np.linalg.norm(mesh.vertices - self.centre, axis=1)))
+        bvh = fcl.BVHModel()
+        bvh.beginModel(len(mesh.vertices), len(mesh.faces))
+        bvh.addSubModel(mesh.vertices, mesh.faces)
+        bvh.endModel()
+        self.collision_object = fcl.CollisionObject(bvh, fcl.Transform())
+
+    def tree(self, tip_radius: float) -> cKDTree:
+        """k-d tree (scipy) over the fingertip-centre candidates for this radius."""
+        if tip_radius not in self._trees:
+            s = self.samples
+            self._trees[tip_radius] = cKDTree(s.points + tip_radius * s.normals)
+        return self._trees[tip_radius]
+
+
+def load_object(path: str | Path, scale: float = 1.0, *, sample_step: float,
+                sharp_angle_deg: float = 80.0, name: str | None = None) -> ObjectModel:
+    """Load, validate and model the object mesh at ``path`` scaled by ``scale``."""
+    mesh = load_mesh(path, scale)
+    p = Path(path).resolve()
+    return ObjectModel(mesh, name or p.stem, p, float(scale), sample_step, sharp_angle_deg)

@@ -1,0 +1,320 @@
+"""The offline pipeline of the paper's section 3, in one call: ``plan``.
+
+hand + object -> grasp frames -> contacts (Algorithm 2) -> force-direction and
+sharp-edge filters -> force closure -> ranking -> GraspList, cached by content.
+The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
+"""
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import logging
+import math
+import multiprocessing
+import os
+import tempfile
+import time
+from collections import Counter
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from . import ranking
+from .cache import GraspCache, cache_key
+from .collision import HandCollider
+from .contacts import ContactSearch, FrameGrasp
+from .errors import PlannerInputError
+from .filters import force_axis, force_direction_ok, sharp_edge_ok
+from .frames import GraspFrames
+from .grasp_list import Contact, Grasp, GraspList
+from .hand import HandModel, load_hand, resolve_hand_path
+from .object_model import ObjectModel, load_object
+from .stability import is_force_closure
+from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, hand_workspaces
+
+_log = logging.getLogger(__name__)
+PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
+Progress = Callable[[int, int, int], None]  # (frames done, frames total, grasps so far)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Every parameter of a computation (lengths in metres, angles in degrees).
+
+    ``sample_step`` and ``sharp_edge_distance`` default (None) to 0.3 x and 1 x the
+    smallest fingertip radius; ``max_grasps`` (None: all) cuts the final list.
+    """
+
+    positions: int = 100
+    orientations: int = 50
+    friction: float = 0.5
+    cone_edges: int = 8
+    sample_step: float | None = None
+    force_angle_deg: float = 60.0
+    sharp_angle_deg: float = 80.0
+    sharp_edge_distance: float | None = None
+    max_candidates: int = 16
+    contact_tolerance: float = 1e-3
+    max_grasps: int | None = None
+    workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
+
+    def validate(self) -> None:
+        """Raise PlannerInputError naming the first bad parameter."""
+        for name in ('positions', 'orientations', 'cone_edges', 'max_candidates'):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
+                raise PlannerInputError(name, f'must be a positive integer, got {value!r}')
+        if self.max_grasps is not None and (not isinstance(self.max_grasps, int)
+                                            or self.max_grasps <= 0):
+            raise PlannerInputError('max_grasps', f'must be a positive integer, got '
+                                    f'{self.max_grasps!r}')
+        if not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction)
+                and 0 < self.friction <= 0.5):
+            raise PlannerInputError('friction', f'must be in (0, 0.5], got {self.friction!r}')
+        for name in ('force_angle_deg', 'sharp_angle_deg', 'contact_tolerance'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+        for name in ('sample_step', 'sharp_edge_distance'):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+
+
+@dataclass
+class Candidate:
+    """A grasp that passed every stage: frame, palm pose, q, kept contacts, scores."""
+
+    frame: int
+    palm_pose: np.ndarray
+    q: np.ndarray
+    contacts: list[tuple[int, int]]
+    scores: list[float]
+
+
+class Planner:
+    """A hand, an object and the parameters, with every model built once."""
+
+    def __init__(self, hand: HandModel, obj: ObjectModel, params: PlannerParams,
+                 workspaces: list[FingerWorkspace]) -> None:
+        self.hand, self.obj, self.params, self.workspaces = hand, obj, params, workspaces
+        self.centre = grasp_centre(workspaces)
+        lower, upper = obj.mesh.bounds
+        self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
+                                  self.centre)
+        self.collider = HandCollider(hand, obj.collision_object, params.contact_tolerance)
+        min_radius = min(f.tip_radius for f in hand.fingers)
+        self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
+                               else min_radius)
+        self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
+                                    params.force_angle_deg + PRESCREEN_MARGIN_DEG,
+                                    self.sharp_distance)
+        self.stages: Counter = Counter()
+
+    def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
+        """Filters (force direction, sharp edges) then force closure on one grasp."""
+        s, hand, stages = self.obj.samples, self.hand, self.stages
+        rot = grasp.palm_pose[:3, :3]
+        kept = [(fi, si) for fi, si in grasp.contacts
+                if force_direction_ok(rot @ force_axis(hand, grasp.q, hand.fingers[fi]),
+                                      s.normals[si], self.params.force_angle_deg)]
+        if len(kept) < 3:
+            return None
+        stages['force_direction'] += 1
+        kept = [(fi, si) for fi, si in kept
+                if sharp_edge_ok(s.sharp_distance[si], self.sharp_distance)]
+        if len(kept) < 3:
+            return None
+        stages['sharp_edges'] += 1
+        idx = [si for _, si in kept]
+        if not is_force_closure(s.points[idx], s.normals[idx], self.params.friction,
+                                self.obj.centre, self.obj.char_length, self.params.cone_edges):
+            return None
+        stages['force_closure'] += 1
+        return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
+                         [float(s.curvature_score[i]) for i in idx])
+
+    def run(self, frames: range, progress: Progress | None = None) -> list[Candidate]:
+        """Algorithm 2 and the filters over ``frames`` (indices), in order."""
+        out: list[Candidate] = []
+        for n, i in enumerate(frames):
+            found = self.search.search(i, self.frames.palm_pose(i))
+            if found is not None:
+                cand = self.evaluate(found)
+                if cand is not None:
+                    out.append(cand)
+            if progress is not None and (n + 1) % 100 == 0:
+                progress(n + 1, len(frames), len(out))
+        return out
+
+    def counts(self) -> dict[str, int]:
+        """Frames and grasps per stage so far (this process)."""
+        out = dict(self.search.stats.outcomes)
+        out.update(self.stages)
+        return out
+
+    def to_grasp_list(self, candidates: list[Candidate], stats: dict) -> GraspList:
+        """Sort by the ranking key and convert to the file format."""
+        s, hand = self.obj.samples, self.hand
+        ordered = sorted(candidates, key=lambda c: ranking.sort_key(c.scores, c.frame))
+        if self.params.max_grasps is not None:
+            ordered = ordered[:self.params.max_grasps]
+        grasps = []
+        for rank, c in enumerate(ordered):
+            quat = Rotation.from_matrix(c.palm_pose[:3, :3]).as_quat()
+            contacts = [Contact(hand.fingers[fi].name, s.points[si].tolist(),
+                                s.normals[si].tolist(), float(s.curvature_score[si]))
+                        for fi, si in c.contacts]
+            grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
+                                       'orientation': quat.tolist()},
+                                list(hand.joint_names), c.q.tolist(), contacts,
+                                ranking.quality(c.scores)))
+        hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
+                    'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
+                    'fingers': [{'name': f.name, 'tip_link': f.tip_link,
+                                 'tip_radius': f.tip_radius} for f in hand.fingers]}
+        obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
+        return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
+
+
+# -- workspace cache -------------------------------------------------------------
+def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
+    digest = hashlib.sha256()
+    digest.update(hand.urdf_path.read_bytes())
+    digest.update(hand.desc.path.read_bytes())
+    digest.update(repr(dataclasses.astuple(params)).encode())
+    return digest.hexdigest()[:32]
+
+
+def load_workspaces(hand: HandModel, params: WorkspaceParams,
+                    cache_dir: Path | None) -> list[FingerWorkspace]:
+    """Algorithm 1 for every finger, computed once per hand and cached (npz)."""
+    path = cache_dir / 'workspaces' / f'{_workspace_key(hand, params)}.npz' if cache_dir else None
+    if path is not None and path.is_file():
+        try:
+            with np.load(path) as data:
+                return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'], data[f'p{i}'],
+                                        data[f'q{i}'], data[f'a{i}'])
+                        for i in range(len(hand.fingers))]
+        except (OSError, KeyError, ValueError) as exc:
+            _log.warning('recomputing unreadable workspace cache %s: %s', path, exc)
+    workspaces = hand_workspaces(hand, params)
+    if path is not None:
+        arrays = {}
+        for i, w in enumerate(workspaces):
+            arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'p{i}': w.grid_points,
+                           f'q{i}': w.grid_configs, f'a{i}': w.grid_axes})
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix='.npz')
+        with os.fdopen(fd, 'wb') as handle:
+            np.savez(handle, **arrays)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    return workspaces
+
+
+# -- parallel execution ----------------------------------------------------------
+_WORKER: Planner | None = None
+
+
+def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]]:
+    assert _WORKER is not None
+    _WORKER.search.stats.outcomes.clear()
+    _WORKER.stages.clear()
+    found = _WORKER.run(range(*bounds))
+    return found, _WORKER.counts()
+
+
+def run_frames(planner: Planner, workers: int, progress: Progress | None
+               ) -> tuple[list[Candidate], dict[str, int]]:
+    """All frames of the planner with ``workers`` processes; same result for any count."""
+    total = len(planner.frames)
+    if workers <= 1:
+        found = planner.run(range(total), progress)
+        if progress is not None:
+            progress(total, total, len(found))
+        return found, planner.counts()
+    global _WORKER
+    _WORKER = planner
+    chunk = max(50, min(500, total // (workers * 8) + 1))
+    bounds = [(a, min(a + chunk, total)) for a in range(0, total, chunk)]
+    found_all: list[Candidate] = []
+    counts: Counter = Counter()
+    done = 0
+    ctx = multiprocessing.get_context('fork')
+    with ctx.Pool(workers) as pool:
+        for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
+            found_all += found
+            counts.update(c)
+            done += b - a
+            if progress is not None:
+                progress(done, total, len(found_all))
+    _WORKER = None
+    return found_all, dict(counts)
+
+
+def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
+                  params: PlannerParams, cache_dir: Path | None = None) -> Planner:
+    """Load hand and object and build every model for ``params``."""
+    params.validate()
+    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
+    min_radius = min(f.tip_radius for f in hand_model.fingers)
+    step = params.sample_step or 0.3 * min_radius
+    obj = load_object(mesh, scale, sample_step=step, sharp_angle_deg=params.sharp_angle_deg)
+    workspaces = load_workspaces(hand_model, params.workspace, cache_dir)
+    planner = Planner(hand_model, obj, params, workspaces)
+    allc = np.vstack([w.centres for w in workspaces])
+    hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
+    if float(max(obj.mesh.extents)) > 20.0 * hand_span:
+        _log.warning('%s: object is %.3g m across, far larger than the hand (%.2g m): is the '
+                     'mesh in millimetres? Pass a scale (0.001).', mesh,
+                     float(max(obj.mesh.extents)), hand_span)
+    return planner
+
+
+def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
+    """Cache key of a computation (all inputs and parameters)."""
+    return cache_key([hand.urdf_path, hand.desc.path, Path(mesh)],
+                     {'scale': float(scale), 'params': dataclasses.asdict(params)})
+
+
+def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
+         params: PlannerParams | None = None, *, workers: int = 1,
+         cache_dir: str | Path | None = None, progress: Progress | None = None) -> GraspList:
+    """Compute (or load from the cache) the sorted grasp list of a hand and an object.
+
+    ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
+    trimesh reads; ``scale``: factor to metres. Raises PlannerInputError on bad input
+    (and then writes nothing).
+    """
+    params = params or PlannerParams()
+    params.validate()
+    if not isinstance(workers, int) or workers <= 0:
+        raise PlannerInputError('workers', f'must be a positive integer, got {workers!r}')
+    cache = GraspCache(cache_dir) if cache_dir else None
+    hand_model = load_hand(resolve_hand_path(hand)) if not isinstance(hand, HandModel) else hand
+    if not Path(mesh).is_file():
+        raise PlannerInputError(str(mesh), 'mesh file not found')
+    key = plan_key(hand_model, mesh, scale, params)
+    if cache is not None:
+        cached = cache.load(key)
+        if cached is not None:
+            cached.stats['cached'] = True
+            return cached
+    start = time.perf_counter()
+    planner = build_planner(hand_model, mesh, scale, params,
+                            Path(cache_dir) if cache_dir else None)
+    found, counts = run_frames(planner, workers, progress)
+    stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
+             'orientations': len(planner.frames.quaternions), 'stages': counts,
+             'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
+             'cache_key': key, 'cached': False}
+    result = planner.to_grasp_list(found, stats)
+    stats['grasps'] = len(result.grasps)
+    if cache is not None:
+        cache.store(key, result)
+    return result

@@ -1,0 +1,34 @@
+"""Grasp ranking (paper 3.6.3) by the curvature comparator, as a well-defined sort.
+
+The paper compares g1 (n1 contacts) with g2 (n2 >= n1): the smallest curvature
+score of g1 against the (n2 - n1 + 1)-th smallest of g2; bigger is better. Read
+literally this relation is not transitive (g1 = [0.5], g2 = [0.2, 0.3],
+g3 = [0.1, 0.9] with three-contact g1 written by its minimum: g1 > g2 (0.5 > 0.3),
+g2 > g3 (0.2 > 0.1), g3 > g1 (0.9 > 0.5)), so it cannot drive a sort. We realise
+it with a key: a grasp's quality is its (n - 2)-th smallest score, the worst score
+among its best three contacts (three is the least a force-closure grasp needs).
+This is exactly the paper's rule whenever one of the two grasps has three
+contacts. Ties: higher minimum score, then more contacts, then lower frame index.
+"""
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+def quality(scores: Sequence[float]) -> float:
+    """Worst curvature score among the best three contacts (scores in [0, 1])."""
+    ordered = sorted(scores)
+    return float(ordered[len(ordered) - 3]) if len(ordered) >= 3 else float(ordered[0])
+
+
+def sort_key(scores: Sequence[float], frame: int) -> tuple[float, float, int, int]:
+    """Key whose ascending order is best grasp first."""
+    return (-quality(scores), -min(scores), -len(scores), frame)
+
+
+def paper_prefers(scores_a: Sequence[float], scores_b: Sequence[float]) -> bool:
+    """The paper's pairwise rule: whether grasp a is strictly better than grasp b."""
+    small, big = (scores_a, scores_b) if len(scores_a) <= len(scores_b) else (scores_b, scores_a)
+    k = len(big) - len(small)
+    sc_small, sc_big = min(small), sorted(big)[k]
+    return sc_small > sc_big if small is scores_a else sc_big > sc_small
