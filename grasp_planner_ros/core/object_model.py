@@ -17,6 +17,8 @@ from scipy.spatial import cKDTree
 
 from .errors import PlannerInputError
 
+MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
+
 
 @dataclass(frozen=True)
 class SurfaceSamples:
@@ -141,11 +143,17 @@ class ObjectModel:
     """
 
     def __init__(self, mesh: trimesh.Trimesh, name: str, path: Path | None, scale: float,
-                 sample_step: float, sharp_angle_deg: float, seed: int = 0) -> None:
+                 sample_step: float, sharp_angle_deg: float, seed: int = 0,
+                 max_samples: int = MAX_SAMPLES) -> None:
         if not (sample_step > 0 and math.isfinite(sample_step)):
             raise PlannerInputError('sample_step', f'must be positive, got {sample_step}')
         self.mesh, self.name, self.path, self.scale = mesh, name, path, scale
         count = max(16, int(math.ceil(mesh.area / sample_step ** 2)))
+        if count > max_samples:
+            raise PlannerInputError(str(path or name), f'surface of {mesh.area:.3g} m^2 needs '
+                                    f'{count} samples at a {sample_step * 1000:.1f} mm step '
+                                    f'(limit {max_samples}); is the mesh in millimetres? '
+                                    'Pass a scale (0.001)')
         points, faces = trimesh.sample.sample_surface_even(mesh, count, radius=0.7 * sample_step,
                                                            seed=seed)
         bary = trimesh.triangles.points_to_barycentric(mesh.triangles[faces], points)

@@ -31,7 +31,7 @@ from .filters import force_axis, force_direction_ok, sharp_edge_ok
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
-from .object_model import ObjectModel, load_object
+from .object_model import ObjectModel, load_mesh
 from .stability import is_force_closure
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, hand_workspaces
 
@@ -264,16 +264,17 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
-    obj = load_object(mesh, scale, sample_step=step, sharp_angle_deg=params.sharp_angle_deg)
     workspaces = load_workspaces(hand_model, params.workspace, cache_dir)
-    planner = Planner(hand_model, obj, params, workspaces)
+    mesh_model = load_mesh(mesh, scale)
     allc = np.vstack([w.centres for w in workspaces])
     hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
-    if float(max(obj.mesh.extents)) > 20.0 * hand_span:
+    if float(max(mesh_model.extents)) > 20.0 * hand_span:
         _log.warning('%s: object is %.3g m across, far larger than the hand (%.2g m): is the '
                      'mesh in millimetres? Pass a scale (0.001).', mesh,
-                     float(max(obj.mesh.extents)), hand_span)
-    return planner
+                     float(max(mesh_model.extents)), hand_span)
+    obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
+                      params.sharp_angle_deg)
+    return Planner(hand_model, obj, params, workspaces)
 
 
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:

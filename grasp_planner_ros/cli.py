@@ -1,0 +1,135 @@
+"""``grasp-planner``: the command line over the planner API (plan, show).
+
+User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
+with no traceback and nothing written.
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import sys
+from pathlib import Path
+
+from .core.errors import PlannerInputError
+from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
+from .core.planner import PlannerParams, plan
+
+DEFAULT_CACHE = Path(os.environ.get('XDG_CACHE_HOME', Path.home() / '.cache')) / \
+    'grasp_planner_ros'
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'must be a positive integer, got {text!r}') from None
+    if value <= 0:
+        raise argparse.ArgumentTypeError(f'must be a positive integer, got {value}')
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'must be a positive number, got {text!r}') from None
+    if not value > 0 or value == float('inf'):
+        raise argparse.ArgumentTypeError(f'must be a positive number, got {text}')
+    return value
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog='grasp-planner', description=__doc__.split('\n')[0])
+    sub = parser.add_subparsers(dest='command', required=True)
+    p = sub.add_parser('plan', help='compute (or load from the cache) a sorted grasp list')
+    p.add_argument('--hand', required=True,
+                   help="hand description YAML, or a shipped hand: 'sah_right', 'tri_finger'")
+    p.add_argument('--object', required=True, help='object mesh (STL, OBJ, PLY, OFF, DAE, GLB)')
+    p.add_argument('--scale', type=_positive_float, default=1.0,
+                   help='factor from mesh units to metres (0.001 for millimetres)')
+    p.add_argument('--positions', type=_positive_int, default=100,
+                   help='grasp-frame positions in the object AABB (default 100)')
+    p.add_argument('--orientations', type=_positive_int, default=50,
+                   help='grasp-frame orientations from the SO(3) grid (default 50)')
+    p.add_argument('--friction', type=_positive_float, default=0.5,
+                   help='Coulomb friction coefficient, at most 0.5 (default 0.5)')
+    p.add_argument('--workers', type=_positive_int, default=1, help='processes (default 1)')
+    p.add_argument('--max-grasps', type=_positive_int, default=None, help='cut the list')
+    p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
+    p.add_argument('--no-cache', action='store_true', help='neither read nor write the cache')
+    p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--output', '-o', required=True, help='grasp list JSON to write')
+    s = sub.add_parser('show', help='print the best grasps of a list as a table')
+    s.add_argument('list', help='grasp list JSON')
+    s.add_argument('--top', type=_positive_int, default=10, help='rows (default 10)')
+    return parser
+
+
+def _summary(result: GraspList) -> str:
+    st = result.stats
+    stages = st.get('stages', {})
+    cached = ' (loaded from cache)' if st.get('cached') else ''
+    return (f"frames tried: {st.get('frames')}  with >= 3 contacts: "
+            f"{stages.get('contacts_found', 0)}  after force direction: "
+            f"{stages.get('force_direction', 0)}  after sharp edges: "
+            f"{stages.get('sharp_edges', 0)}  force closure: {stages.get('force_closure', 0)}"
+            f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
+
+
+def _cmd_plan(args: argparse.Namespace) -> int:
+    params = PlannerParams(positions=args.positions, orientations=args.orientations,
+                           friction=args.friction, max_grasps=args.max_grasps)
+    bar = None
+    progress = None
+    if not args.no_progress:
+        from tqdm import tqdm
+
+        def progress(done: int, total: int, found: int) -> None:
+            nonlocal bar
+            if bar is None:
+                bar = tqdm(total=total, unit='frame', file=sys.stderr, leave=False)
+            bar.n = done
+            bar.set_postfix(grasps=found, refresh=False)
+            bar.refresh()
+    try:
+        result = plan(args.hand, args.object, args.scale, params, workers=args.workers,
+                      cache_dir=None if args.no_cache else args.cache_dir, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    write_grasp_list(result, args.output)
+    print(_summary(result))
+    print(f'wrote {args.output}')
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    result = read_grasp_list(args.list)
+    print(f"hand {result.hand.get('name')}  object {result.object.get('name')}  "
+          f"friction {result.friction_coefficient}  grasps {len(result.grasps)}")
+    print(f"{'rank':>4} {'quality':>7} {'contacts':<28} {'palm position (m)':<26}")
+    for g in result.grasps[:args.top]:
+        pos = ' '.join(f'{v:+.3f}' for v in g.palm_pose['position'])
+        fingers = ','.join(c.finger for c in g.contacts)
+        print(f'{g.rank:>4} {g.quality:>7.3f} {fingers:<28} {pos:<26}')
+    return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``grasp-planner``."""
+    logging.basicConfig(level=logging.WARNING, format='grasp-planner: warning: %(message)s')
+    logging.getLogger('trimesh').setLevel(logging.ERROR)
+    args = _parser().parse_args(argv)
+    try:
+        return {'plan': _cmd_plan, 'show': _cmd_show}[args.command](args)
+    except PlannerInputError as exc:
+        print(f'grasp-planner: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print('grasp-planner: interrupted', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,33 @@
+"""Force-direction filter: the axis is the closing direction; thresholds reject/keep."""
+import numpy as np
+
+from grasp_planner_ros.core.filters import force_axis, force_direction_ok, sharp_edge_ok
+from grasp_planner_ros.core.hand import load_hand
+
+
+def test_axis_is_largest_singular_direction_along_closing_motion():
+    hand = load_hand('sah_right')
+    f = hand.fingers[1]
+    q = hand.with_finger(hand.rest_q, f, np.array([0.0, 0.5, 0.5]))
+    axis = force_axis(hand, q, f)
+    step = hand.with_finger(q, f, np.array([0.0, 0.5, 0.5]) + np.array([0, 1e-4, 1e-4]))
+    closing = hand.tip_position(step, f) - hand.tip_position(q, f)
+    cos = axis @ closing / np.linalg.norm(closing)
+    assert cos > np.cos(np.radians(30))
+    jac = hand.tip_jacobian(q, f)[:, f.flex]
+    assert np.linalg.norm(jac.T @ axis) >= np.linalg.norm(jac.T @ np.cross(axis, [1, 0, 0]))
+
+
+def test_force_direction_threshold():
+    axis = np.array([0.0, 0.0, -1.0])
+    assert force_direction_ok(axis, np.array([0.0, 0.0, 1.0]), 60)
+    tilted = np.array([np.sin(np.radians(59)), 0.0, np.cos(np.radians(59))])
+    assert force_direction_ok(axis, tilted, 60)
+    tilted = np.array([np.sin(np.radians(61)), 0.0, np.cos(np.radians(61))])
+    assert not force_direction_ok(axis, tilted, 60)
+    assert not force_direction_ok(axis, np.array([0.0, 0.0, -1.0]), 60)
+
+
+def test_sharp_edge_distance():
+    assert sharp_edge_ok(0.02, 0.013)
+    assert not sharp_edge_ok(0.005, 0.013)

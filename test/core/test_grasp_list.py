@@ -1,0 +1,57 @@
+"""Grasp list file: round trip, validation, atomic writes."""
+import json
+
+import pytest
+
+from grasp_planner_ros.core.errors import PlannerInputError
+from grasp_planner_ros.core.grasp_list import (Contact, Grasp, GraspList, atomic_write_text,
+                                               read_grasp_list, write_grasp_list)
+
+
+def sample_list() -> GraspList:
+    g = Grasp(0, {'position': [0.1, 0.2, 0.3], 'orientation': [0.0, 0.0, 0.0, 1.0]},
+              ['a', 'b'], [0.1, -0.2],
+              [Contact('thumb', [0.0, 0.0, 0.01], [0.0, 0.0, 1.0], 0.9)], 0.9)
+    return GraspList({'name': 'h', 'urdf': '/h.urdf', 'root_link': 'palm', 'fingers': []},
+                     {'name': 'o', 'mesh': '/o.stl', 'scale': 1.0}, 0.5, [g], {'frames': 1})
+
+
+def test_round_trip(tmp_path):
+    path = tmp_path / 'list.json'
+    write_grasp_list(sample_list(), path)
+    doc = json.loads(path.read_text())
+    assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 1
+    assert read_grasp_list(path) == sample_list()
+
+
+@pytest.mark.parametrize('mutate,message', [
+    (lambda d: d.update(format='other'), 'not a grasp list'),
+    (lambda d: d.update(version=99), 'unsupported grasp list version'),
+    (lambda d: d['grasps'][0]['palm_pose'].update(position=[0, 'x', 0]), 'finite numbers'),
+    (lambda d: d['grasps'][0].pop('contacts'), 'malformed'),
+])
+def test_invalid_documents(tmp_path, mutate, message):
+    doc = sample_list().to_dict()
+    mutate(doc)
+    path = tmp_path / 'bad.json'
+    path.write_text(json.dumps(doc))
+    with pytest.raises(PlannerInputError, match=message):
+        read_grasp_list(path)
+
+
+def test_truncated_file(tmp_path):
+    path = tmp_path / 'cut.json'
+    path.write_text(json.dumps(sample_list().to_dict())[:50])
+    with pytest.raises(PlannerInputError, match='not valid JSON'):
+        read_grasp_list(path)
+
+
+def test_atomic_write_keeps_old_file_on_failure(tmp_path):
+    path = tmp_path / 'x.txt'
+    atomic_write_text(path, 'old')
+
+
+    with pytest.raises(TypeError):
+        atomic_write_text(path, 12345)  # not text: the write fails half way
+    assert path.read_text() == 'old'
+    assert [p.name for p in tmp_path.iterdir()] == ['x.txt']

@@ -1,0 +1,106 @@
+"""Hand model: FK against the SAH closed form, mimic joints, IK, bad descriptions."""
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from grasp_planner_ros.core.errors import PlannerInputError
+from grasp_planner_ros.core.hand import load_hand, resolve_hand_path
+
+L1, L2, L3 = 0.067816, 0.029980, 0.029
+
+
+def closed_form(q1, q2, q3):
+    """SAH_HAND.md fingertip centre in the finger base frame."""
+    a = L1 * np.cos(q2) + L2 * np.cos(q2 + q3) + L3 * np.cos(q2 + 2 * q3)
+    return np.array([-np.sin(q1) * a, np.cos(q1) * a,
+                     -(L1 * np.sin(q2) + L2 * np.sin(q2 + q3) + L3 * np.sin(q2 + 2 * q3))])
+
+
+@pytest.mark.parametrize('finger', ['thumb', 'fore', 'middle', 'ring'])
+def test_sah_fk_matches_closed_form(finger):
+    hand = load_hand('sah_right')
+    f = next(f for f in hand.fingers if f.name == finger)
+    rng = np.random.default_rng(0)
+    for _ in range(5):
+        values = rng.uniform(f.lower, f.upper)
+        q = hand.with_finger(hand.rest_q, f, values)
+        tip = hand.tip_position(q, f)
+        jid = hand.model.getJointId(f.joints[0])
+        base = hand.data.oMi[hand.model.parents[jid]] * hand.model.jointPlacements[jid]
+        np.testing.assert_allclose(base.actInv(tip), closed_form(*values), atol=1e-9)
+
+
+def test_mimic_joint_follows_and_jacobian_includes_it():
+    hand = load_hand('sah_right')
+    f = hand.fingers[1]
+    q = hand.with_finger(hand.rest_q, f, np.array([0.1, 0.4, 0.7]))
+    assert q[hand.joint_names.index('fore_j4')] == pytest.approx(0.7)
+    jac = hand.tip_jacobian(q, f)
+    eps = 1e-6
+    q2 = hand.with_finger(q, f, np.array([0.1, 0.4, 0.7 + eps]))
+    numeric = (hand.tip_position(q2, f) - hand.tip_position(q, f)) / eps
+    np.testing.assert_allclose(jac[:, 2], numeric, atol=1e-5)
+
+
+@pytest.mark.parametrize('name', ['sah_right', 'tri_finger'])
+def test_ik_reaches_reachable_targets(name):
+    hand = load_hand(name)
+    rng = np.random.default_rng(1)
+    for f in hand.fingers:
+        for _ in range(5):
+            goal = rng.uniform(f.lower + 0.1, f.upper - 0.1)
+            target = hand.tip_position(hand.with_finger(hand.rest_q, f, goal), f)
+            seed = np.clip(goal + rng.normal(0, 0.15, len(goal)), f.lower, f.upper)
+            sol = hand.finger_ik(hand.rest_q, f, target, seed)
+            assert sol is not None
+            assert np.all(sol >= f.lower) and np.all(sol <= f.upper)
+            reached = hand.tip_position(hand.with_finger(hand.rest_q, f, sol), f)
+            assert np.linalg.norm(reached - target) < 5e-4
+
+
+def test_ik_refuses_unreachable_target():
+    hand = load_hand('sah_right')
+    f = hand.fingers[0]
+    assert hand.finger_ik(hand.rest_q, f, np.array([1.0, 1.0, 1.0]), hand.rest_q[f.cols]) is None
+
+
+def test_thumb_first_and_held_joint():
+    hand = load_hand('sah_right')
+    assert hand.fingers[0].name == 'thumb'
+    assert hand.rest_q[hand.joint_names.index('thumb_opposition')] == pytest.approx(np.pi / 2)
+    assert pin.neutral(hand.model).shape == hand.rest_q.shape
+
+
+def _write(tmp_path, text, urdf=None):
+    desc = tmp_path / 'hand.yaml'
+    src = resolve_hand_path('sah_right').parent
+    text = text.replace('URDF', str(urdf or src / 'sah_right.urdf'))
+    desc.write_text(text)
+    return desc
+
+
+GOOD = (resolve_hand_path('sah_right').read_text()
+        .replace('urdf: sah_right.urdf', 'urdf: URDF'))
+
+
+@pytest.mark.parametrize('edit,message', [
+    (lambda t: t.replace('tip_link: ring_tip', 'tip_link: ring_nail'), "'ring_nail' is not a link"),
+    (lambda t: t.replace('[ring_j1, ring_j2, ring_j3]', '[ring_j1, ring_j2, ring_jX]'),
+     "joint 'ring_jX' is not a movable joint"),
+    (lambda t: t.replace('root_link: palm', 'root_link: wrist'), "root_link 'wrist'"),
+    (lambda t: t.replace('thumb: thumb', 'thumb: pinky'), "thumb 'pinky'"),
+    (lambda t: t + '\nfingers: [unclosed\n', 'malformed YAML'),
+    (lambda t: t.replace('tip_radius: 0.013}', 'tip_radius: -1}', 1), 'tip_radius must be'),
+])
+def test_bad_descriptions_name_file_and_problem(tmp_path, edit, message):
+    path = _write(tmp_path, edit(GOOD))
+    with pytest.raises(PlannerInputError) as err:
+        load_hand(path)
+    assert message in str(err.value)
+    assert str(path) in str(err.value)
+
+
+def test_missing_urdf(tmp_path):
+    path = _write(tmp_path, GOOD, urdf=tmp_path / 'none.urdf')
+    with pytest.raises(PlannerInputError, match='cannot read URDF'):
+        load_hand(path)

@@ -1,0 +1,97 @@
+"""Object model: formats, samples on the surface, curvature, sharp edges, bad meshes."""
+import numpy as np
+import pytest
+import trimesh
+
+from grasp_planner_ros.core.errors import PlannerInputError
+from grasp_planner_ros.core.object_model import (load_mesh, load_object, sharp_edges,
+                                                 vertex_mean_curvature)
+
+
+@pytest.mark.parametrize('ext', ['stl', 'obj', 'ply', 'off', 'glb', 'dae'])
+def test_formats_load_with_scale(tmp_path, ext):
+    path = tmp_path / f'box.{ext}'
+    trimesh.creation.box((50.0, 40.0, 30.0)).export(path)
+    mesh = load_mesh(path, 0.001)
+    np.testing.assert_allclose(sorted(mesh.extents), [0.03, 0.04, 0.05], atol=1e-9)
+
+
+def test_textured_obj_loads(tmp_path):
+    from PIL import Image
+    mesh = trimesh.creation.box((0.05, 0.05, 0.05))
+    uv = np.random.default_rng(0).random((len(mesh.vertices), 2))
+    mesh.visual = trimesh.visual.TextureVisuals(uv=uv, image=Image.new('RGB', (8, 8)))
+    mesh.export(tmp_path / 'tex.obj')
+    assert (tmp_path / 'material.png').exists() or list(tmp_path.glob('*.png'))
+    assert len(load_mesh(tmp_path / 'tex.obj').faces) == 12
+
+
+def test_samples_lie_on_surface_with_barycentric(shared_objects):
+    obj = load_object(shared_objects / 'horse.off', sample_step=0.004)
+    s = obj.samples
+    tri = obj.mesh.triangles[s.faces]
+    rebuilt = np.einsum('ij,ijk->ik', s.barycentric, tri)
+    np.testing.assert_allclose(rebuilt, s.points, atol=1e-9)
+    assert len(s.points) > 1000
+    spacing = obj.tree(0.013).query(obj.tree(0.013).data, k=2)[0][:, 1]
+    assert np.median(spacing) < 0.008
+    assert np.all((s.curvature_score >= 0) & (s.curvature_score <= 1))
+
+
+def test_sphere_curvature_is_one_over_radius():
+    mesh = trimesh.creation.icosphere(subdivisions=4, radius=0.05)
+    h = vertex_mean_curvature(mesh)
+    np.testing.assert_allclose(h, 20.0, rtol=0.02)
+
+
+def test_curvature_score_prefers_flat_regions():
+    mesh = trimesh.creation.capsule(height=0.1, radius=0.02)
+    mesh.export('/tmp/_capsule.stl')
+    obj = load_object('/tmp/_capsule.stl', sample_step=0.003)
+    s = obj.samples
+    cyl = np.abs(s.points[:, 2]) < 0.03
+    cap = np.abs(s.points[:, 2]) > 0.06
+    assert s.curvature_score[cyl].mean() > s.curvature_score[cap].mean()
+
+
+def test_cube_has_twelve_sharp_edges():
+    mesh = trimesh.creation.box((0.1, 0.1, 0.1))
+    edges = sharp_edges(mesh, 80.0)
+    lengths = np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1)
+    assert np.isclose(lengths.sum(), 12 * 0.1)
+
+
+def test_open_mesh_normals_point_outward(shared_objects):
+    mesh = load_mesh(shared_objects / 'bottle.off', 0.001)
+    assert not mesh.is_watertight
+    out = np.einsum('ij,ij->i', mesh.face_normals, mesh.triangles_center - mesh.centroid)
+    assert np.sum(out * mesh.area_faces) > 0
+
+
+@pytest.mark.parametrize('content,message', [
+    ('OFF\n0 0 0\n', 'no triangles'),
+    ('OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n', 'NaN'),
+    ('OFF\n3 1 0\n0 0 0\n1 0 0\n2 0 0\n3 0 1 2\n', 'degenerate'),
+    ('this is not a mesh', 'cannot read mesh'),
+])
+def test_bad_meshes(tmp_path, content, message):
+    path = tmp_path / 'bad.off'
+    path.write_text(content)
+    with pytest.raises(PlannerInputError) as err:
+        load_mesh(path)
+    assert message in str(err.value) and str(path) in str(err.value)
+
+
+def test_missing_mesh_and_bad_scale(tmp_path):
+    with pytest.raises(PlannerInputError, match='not found'):
+        load_mesh(tmp_path / 'none.stl')
+    trimesh.creation.box().export(tmp_path / 'b.stl')
+    for scale in (0.0, -1.0, float('nan')):
+        with pytest.raises(PlannerInputError, match='scale'):
+            load_mesh(tmp_path / 'b.stl', scale)
+
+
+def test_huge_surface_is_refused(tmp_path):
+    trimesh.creation.box((100.0, 100.0, 100.0)).export(tmp_path / 'big.stl')
+    with pytest.raises(PlannerInputError, match='millimetres'):
+        load_object(tmp_path / 'big.stl', sample_step=0.004)

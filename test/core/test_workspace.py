@@ -1,0 +1,57 @@
+"""Algorithm 1: spheres inside the finger workspace, biggest first, near the lab figures."""
+import numpy as np
+import pytest
+
+from grasp_planner_ros.core.hand import load_hand
+from grasp_planner_ros.core.workspace import (WorkspaceParams, finger_workspace, grasp_centre,
+                                              hand_workspaces)
+
+
+@pytest.fixture(scope='module')
+def sah():
+    hand = load_hand('sah_right')
+    return hand, hand_workspaces(hand, WorkspaceParams())
+
+
+def test_sah_sphere_set_matches_lab_figures(sah):
+    hand, workspaces = sah
+    middle = workspaces[[f.name for f in hand.fingers].index('middle')]
+    assert 40 <= len(middle.radii) <= 70
+    assert 0.014 <= middle.radii[0] <= 0.022
+    assert middle.radii[-1] >= WorkspaceParams().min_radius
+    assert np.all(np.diff(middle.radii) <= 1e-12)
+    f = hand.fingers[[f.name for f in hand.fingers].index('middle')]
+    jid = hand.model.getJointId(f.joints[0])
+    hand.tip_position(hand.rest_q, f)
+    base = hand.data.oMi[hand.model.parents[jid]] * hand.model.jointPlacements[jid]
+    local = base.actInv(middle.centres[0])
+    np.testing.assert_allclose(np.abs(local), [0.0014, 0.0809, 0.0672], atol=0.01)
+
+
+def test_spheres_do_not_overlap_and_hold_reachable_points(sah):
+    hand, workspaces = sah
+    f, w = hand.fingers[1], workspaces[1]
+    gaps = np.linalg.norm(w.centres[:, None] - w.centres[None], axis=2) - \
+        (w.radii[:, None] + w.radii[None])
+    np.fill_diagonal(gaps, 1.0)
+    assert gaps.min() > -1e-9
+    rng = np.random.default_rng(0)
+    for c, r in zip(w.centres[:10], w.radii[:10]):
+        target = c + rng.normal(size=3) * r / 3 / np.sqrt(3)
+        seed = w.grid_configs[w.grid_tree.query(target)[1]]
+        assert hand.finger_ik(hand.rest_q, f, target, seed) is not None
+
+
+def test_second_hand_and_grasp_centre_is_reachable():
+    hand = load_hand('tri_finger')
+    workspaces = hand_workspaces(hand, WorkspaceParams())
+    centre = grasp_centre(workspaces)
+    for w in workspaces:
+        assert len(w.radii) > 20
+        assert np.min(np.linalg.norm(w.grid_points - centre, axis=1)) < 0.02
+
+
+def test_sphere_count_is_bounded():
+    hand = load_hand('tri_finger')
+    w = finger_workspace(hand, hand.fingers[0], WorkspaceParams(max_spheres=5))
+    assert len(w.radii) == 5

@@ -1,0 +1,225 @@
+"""An independent checker of grasp lists: geometry and physics, not the planner's code.
+
+It parses the URDF itself, computes forward kinematics with numpy, measures
+penetration with analytic signed distances of the link primitives against dense
+surface samples of the object, and decides force closure with a convex hull
+(Qhull) of the contact wrenches, where the planner solves a linear program.
+"""
+from __future__ import annotations
+
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.spatial import ConvexHull, QhullError
+
+
+def _rpy(r: float, p: float, y: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), \
+        math.cos(y), math.sin(y)
+    return np.array([[cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+                     [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+                     [-sp, cp * sr, cp * cr]])
+
+
+def _axis_angle(axis: np.ndarray, angle: float) -> np.ndarray:
+    k = axis / np.linalg.norm(axis)
+    kx = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + math.sin(angle) * kx + (1 - math.cos(angle)) * kx @ kx
+
+
+def _origin(elem) -> np.ndarray:
+    m = np.eye(4)
+    if elem is not None:
+        m[:3, :3] = _rpy(*[float(v) for v in elem.get('rpy', '0 0 0').split()])
+        m[:3, 3] = [float(v) for v in elem.get('xyz', '0 0 0').split()]
+    return m
+
+
+def quat_matrix(q) -> np.ndarray:
+    """Rotation matrix of an (x, y, z, w) quaternion."""
+    x, y, z, w = np.asarray(q, float) / np.linalg.norm(q)
+    return np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+                     [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+                     [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+
+
+@dataclass
+class Robot:
+    """URDF tree: joints (parent, child, origin, axis, type, limits, mimic), shapes."""
+
+    joints: dict
+    shapes: dict
+    root: str
+
+
+def read_robot(path: Path) -> Robot:
+    """Parse a URDF with the standard XML parser."""
+    root = ET.parse(path).getroot()
+    joints, shapes, children = {}, {}, set()
+    for j in root.findall('joint'):
+        lim, mim = j.find('limit'), j.find('mimic')
+        joints[j.get('name')] = dict(
+            parent=j.find('parent').get('link'), child=j.find('child').get('link'),
+            origin=_origin(j.find('origin')), type=j.get('type'),
+            axis=np.array([float(v) for v in (j.find('axis').get('xyz') if j.find('axis')
+                                              is not None else '1 0 0').split()]),
+            limits=(float(lim.get('lower')), float(lim.get('upper'))) if lim is not None
+            else None,
+            mimic=(mim.get('joint'), float(mim.get('multiplier', 1)),
+                   float(mim.get('offset', 0))) if mim is not None else None)
+        children.add(j.find('child').get('link'))
+    for link in root.findall('link'):
+        shapes[link.get('name')] = []
+        for col in link.findall('collision'):
+            g = next(iter(col.find('geometry')))
+            shapes[link.get('name')].append((g.tag, dict(g.attrib), _origin(col.find('origin'))))
+    roots = [n for n in shapes if n not in children]
+    return Robot(joints, shapes, roots[0])
+
+
+def link_poses(robot: Robot, values: dict[str, float], base: np.ndarray) -> dict:
+    """World pose of every link for joint values (rad) and root pose ``base``."""
+    poses = {robot.root: base}
+    pending = dict(robot.joints)
+    while pending:
+        for name, j in list(pending.items()):
+            if j['parent'] in poses:
+                m = poses[j['parent']] @ j['origin']
+                if j['type'] in ('revolute', 'continuous'):
+                    r = np.eye(4)
+                    r[:3, :3] = _axis_angle(j['axis'], values[name])
+                    m = m @ r
+                poses[j['child']] = m
+                del pending[name]
+    return poses
+
+
+def primitive_sdf(kind: str, attrib: dict, pts: np.ndarray) -> np.ndarray:
+    """Signed distance (m, negative inside) of local points to a URDF primitive."""
+    if kind == 'sphere':
+        return np.linalg.norm(pts, axis=1) - float(attrib['radius'])
+    if kind == 'box':
+        h = np.array([float(v) for v in attrib['size'].split()]) / 2
+        d = np.abs(pts) - h
+        return np.linalg.norm(np.maximum(d, 0), axis=1) + np.minimum(d.max(axis=1), 0)
+    if kind == 'cylinder':
+        r, half = float(attrib['radius']), float(attrib['length']) / 2
+        d = np.stack([np.linalg.norm(pts[:, :2], axis=1) - r, np.abs(pts[:, 2]) - half], 1)
+        return np.linalg.norm(np.maximum(d, 0), axis=1) + np.minimum(d.max(axis=1), 0)
+    raise ValueError(kind)
+
+
+def wrenches(points, normals, mu, centre, length, edges=32) -> np.ndarray:
+    """Cone-edge wrenches (n*edges, 6); forces push into the object (-normal)."""
+    rows = []
+    for p, n in zip(points, normals):
+        f0 = -np.asarray(n) / np.linalg.norm(n)
+        t1 = np.cross(f0, [0.3, 0.5, 0.8])
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(f0, t1)
+        for k in range(edges):
+            a = 2 * math.pi * (k + 0.5) / edges
+            f = f0 + mu * (math.cos(a) * t1 + math.sin(a) * t2)
+            rows.append(np.concatenate([f, np.cross(np.asarray(p) - centre, f) / length]))
+    return np.array(rows)
+
+
+def force_closure_hull(points, normals, mu, centre, length) -> bool:
+    """Whether the origin lies strictly inside the convex hull of the wrenches."""
+    try:
+        hull = ConvexHull(wrenches(points, normals, mu, centre, length))
+    except QhullError:
+        return False
+    return bool(np.all(hull.equations[:, -1] < -1e-9))
+
+
+def paper_better(a: list[float], b: list[float]) -> bool:
+    """The paper's rule: whether grasp a (scores) is strictly better than b."""
+    if len(a) <= len(b):
+        return min(a) > sorted(b)[len(b) - len(a)]
+    return sorted(a)[len(a) - len(b)] > min(b)
+
+
+class GraspChecker:
+    """Checks every grasp of a list document against its hand and object."""
+
+    def __init__(self, doc, mesh: trimesh.Trimesh, surface_samples: int = 30000):
+        self.doc = doc
+        self.robot = read_robot(Path(doc.hand['urdf']))
+        self.mesh = mesh
+        pts, _ = trimesh.sample.sample_surface(mesh, surface_samples, seed=7)
+        self.surface = np.vstack([pts, mesh.vertices])
+        self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
+        self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
+        watertight = mesh.is_watertight
+        self.centre = mesh.center_mass if watertight else np.average(
+            mesh.triangles_center, axis=0, weights=mesh.area_faces)
+        self.length = float(np.max(np.linalg.norm(mesh.vertices - self.centre, axis=1)))
+
+    def problems(self, grasp) -> list[str]:
+        """Every violated property of one grasp (empty: the grasp is correct)."""
+        out = []
+        values = dict(zip(grasp.joint_names, grasp.joint_positions))
+        for name, j in self.robot.joints.items():
+            if j['type'] == 'fixed':
+                continue
+            v = values[name]
+            lo, hi = j['limits']
+            if not lo - 1e-6 <= v <= hi + 1e-6:
+                out.append(f'joint {name} = {v} outside [{lo}, {hi}]')
+            if j['mimic']:
+                src, mult, off = j['mimic']
+                if abs(v - (mult * values[src] + off)) > 1e-6:
+                    out.append(f'mimic joint {name} inconsistent with {src}')
+        base = np.eye(4)
+        base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
+        base[:3, 3] = grasp.palm_pose['position']
+        poses = link_poses(self.robot, values, base)
+        for c in grasp.contacts:
+            centre = poses[self.tip[c.finger]][:3, 3]
+            gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
+            if abs(gap) > 1.5e-3:
+                out.append(f'{c.finger} tip is {gap * 1000:.2f} mm off its contact')
+            _, dist, _ = trimesh.proximity.closest_point(self.mesh, [c.position])
+            if dist[0] > 1e-3:
+                out.append(f'{c.finger} contact is {dist[0] * 1000:.2f} mm off the mesh')
+        for link, shapes in self.robot.shapes.items():
+            for kind, attrib, origin in shapes:
+                if kind == 'mesh':
+                    continue
+                m = poses[link] @ origin
+                local = (self.surface - m[:3, 3]) @ m[:3, :3]
+                depth = -float(primitive_sdf(kind, attrib, local).min())
+                if depth > 2e-3:
+                    out.append(f'link {link} penetrates the object by {depth * 1000:.2f} mm')
+                if self.mesh.is_watertight and self.mesh.contains([m[:3, 3]])[0] and \
+                        depth <= 0:
+                    out.append(f'link {link} is inside the object')
+        pts = [c.position for c in grasp.contacts]
+        nrm = [c.normal for c in grasp.contacts]
+        if not force_closure_hull(pts, nrm, self.doc.friction_coefficient, self.centre,
+                                  self.length):
+            out.append('contacts are not force closure')
+        scores = sorted(c.curvature_score for c in grasp.contacts)
+        if abs(grasp.quality - scores[len(scores) - 3]) > 1e-9:
+            out.append('quality is not the worst score of the best three contacts')
+        return out
+
+    def order_problems(self) -> list[str]:
+        """Violations of the list order (documented key and the paper's rule)."""
+        out = []
+        gs = self.doc.grasps
+        for i, (a, b) in enumerate(zip(gs, gs[1:])):
+            if a.quality < b.quality - 1e-12:
+                out.append(f'grasp {i} has lower quality than grasp {i + 1}')
+        for i, a in enumerate(gs):
+            sa = [c.curvature_score for c in a.contacts]
+            for b in gs[i + 1:]:
+                sb = [c.curvature_score for c in b.contacts]
+                if 3 in (len(sa), len(sb)) and paper_better(sb, sa):
+                    out.append(f'grasp {b.rank} beats {a.rank} by the paper rule')
+        return out

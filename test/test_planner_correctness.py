@@ -1,0 +1,71 @@
+"""Planner output checked by the independent checker, several objects, both hands."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from grasp_planner_ros.core.object_model import load_mesh
+from grasp_planner_ros.core.planner import PlannerParams, plan
+
+from .conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
+from .grasp_checker import GraspChecker
+
+
+def _primitive(tmp_path: Path, name: str) -> Path:
+    mesh = {'box': trimesh.creation.box((0.05, 0.04, 0.07)),
+            'sphere': trimesh.creation.icosphere(subdivisions=3, radius=0.025),
+            'cylinder': trimesh.creation.cylinder(radius=0.025, height=0.12)}[name]
+    path = tmp_path / f'{name}.stl'
+    mesh.export(path)
+    return path
+
+
+CASES = [
+    ('sah_right', 'horse', 1.0, 60, 60),
+    ('tri_finger', 'horse', 1.0, 60, 60),
+    ('sah_right', 'teapot', 0.001, 40, 40),
+    ('tri_finger', 'bottle', 0.001, 40, 60),
+    ('sah_right', 'mug', 1.0, 40, 40),
+    ('tri_finger', 'mug', 1.0, 40, 40),
+    ('sah_right', 'box', 1.0, 30, 40),
+    ('tri_finger', 'sphere', 1.0, 30, 40),
+    ('sah_right', 'cylinder', 1.0, 30, 40),
+]
+
+
+@pytest.mark.parametrize('hand,obj,scale,positions,orientations', CASES)
+def test_every_grasp_is_correct(tmp_path, hand, obj, scale, positions, orientations):
+    if obj in ('box', 'sphere', 'cylinder'):
+        mesh_path = _primitive(tmp_path, obj)
+    elif obj == 'mug':
+        mesh_path = SHIPPED_OBJECTS / 'mug.obj'
+    else:
+        mesh_path = SHARED_OBJECTS / f'{obj}.off'
+    result = plan(hand, mesh_path, scale, PlannerParams(positions=positions,
+                                                        orientations=orientations))
+    assert result.grasps, f'no grasp found for {hand} on {obj}'
+    checker = GraspChecker(result, load_mesh(mesh_path, scale))
+    problems = {g.rank: checker.problems(g) for g in result.grasps}
+    assert {k: v for k, v in problems.items() if v} == {}
+    assert checker.order_problems() == []
+    assert [g.rank for g in result.grasps] == list(range(len(result.grasps)))
+
+
+def test_checker_catches_broken_grasps(tmp_path):
+    """The checker is not vacuous: it flags a moved palm, a bad joint and lost closure."""
+    mesh_path = SHARED_OBJECTS / 'horse.off'
+    result = plan('sah_right', mesh_path, 1.0, PlannerParams(positions=40, orientations=40))
+    checker = GraspChecker(result, load_mesh(mesh_path, 1.0))
+    g = result.grasps[0]
+    assert checker.problems(g) == []
+    moved = type(g)(**{**g.__dict__, 'palm_pose': {
+        'position': list(np.array(g.palm_pose['position']) + [0.0, 0.0, 0.01]),
+        'orientation': g.palm_pose['orientation']}})
+    assert any('off its contact' in p for p in checker.problems(moved))
+    bad_joint = type(g)(**{**g.__dict__, 'joint_positions': [v + 3.0 for v in
+                                                             g.joint_positions]})
+    assert any('outside' in p for p in checker.problems(bad_joint))
+    one_side = type(g)(**{**g.__dict__, 'contacts': [
+        type(c)(**{**c.__dict__, 'normal': [0.0, 0.0, 1.0]}) for c in g.contacts]})
+    assert 'contacts are not force closure' in checker.problems(one_side)
