@@ -81,17 +81,17 @@ def _cmd_plan(args: argparse.Namespace) -> int:
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps)
     bar = None
-    progress = None
-    if not args.no_progress:
-        from tqdm import tqdm
 
-        def progress(done: int, total: int, found: int) -> None:
-            nonlocal bar
-            if bar is None:
-                bar = tqdm(total=total, unit='frame', file=sys.stderr, leave=False)
-            bar.n = done
-            bar.set_postfix(grasps=found, refresh=False)
-            bar.refresh()
+    def show_progress(done: int, total: int, found: int) -> None:
+        nonlocal bar
+        if bar is None:
+            from tqdm import tqdm
+            bar = tqdm(total=total, unit='frame', file=sys.stderr, leave=False)
+        bar.n = done
+        bar.set_postfix(grasps=found, refresh=False)
+        bar.refresh()
+
+    progress = None if args.no_progress else show_progress
     try:
         result = plan(args.hand, args.object, args.scale, params, workers=args.workers,
                       cache_dir=None if args.no_cache else args.cache_dir, progress=progress)

@@ -96,6 +96,11 @@ def finger(prefix, parent, base, lengths, radius, tip_radius, ranges, coupled) -
     return parts
 
 
+def _robot(name: str, parts: list[str]) -> str:
+    body = '\n  '.join(parts)
+    return f'<?xml version="1.0"?>\n<robot name="{name}">\n  {body}\n</robot>\n'
+
+
 def box(size, m) -> str:
     """Collision box of size (m) at transform m."""
     return (f'<collision>{origin(m)}<geometry><box size="{size[0]} {size[1]} {size[2]}"/>'
@@ -103,7 +108,7 @@ def box(size, m) -> str:
 
 
 def sah_right() -> str:
-    """The Schunk Anthropomorphic Hand, right, per shared/SAH_HAND.md."""
+    """Build the Schunk Anthropomorphic Hand (right) URDF per shared/SAH_HAND.md."""
     lengths = (0.067816, 0.029980, 0.029)
     ranges = [(-15, 15), (-4, 75), (4, 75)]
     swap = tf(Rotation.from_rotvec(math.radians(120) * np.array([1, -1, -1]) / math.sqrt(3))
@@ -130,7 +135,7 @@ def sah_right() -> str:
     parts += finger('thumb', 'thumb_base', thumb_base, lengths, 0.010, 0.013, ranges, True)
     for name, base in bases.items():
         parts += finger(name, 'palm', base, lengths, 0.010, 0.013, ranges, True)
-    return '<?xml version="1.0"?>\n<robot name="sah_right">\n  ' + '\n  '.join(parts) + '\n</robot>\n'
+    return _robot('sah_right', parts)
 
 
 def tri_finger() -> str:
@@ -148,7 +153,7 @@ def tri_finger() -> str:
     }
     for name, base in bases.items():
         parts += finger(name, 'palm', base, lengths, 0.008, 0.010, ranges, False)
-    return '<?xml version="1.0"?>\n<robot name="tri_finger">\n  ' + '\n  '.join(parts) + '\n</robot>\n'
+    return _robot('tri_finger', parts)
 
 
 def main() -> None:

@@ -15,7 +15,7 @@ OUT = Path(__file__).resolve().parents[1] / 'grasp_planner_ros' / 'resources' / 
 
 
 def mug() -> trimesh.Trimesh:
-    """The mug mesh, base on z = 0, handle towards +x."""
+    """Build the mug mesh, base on z = 0, handle towards +x."""
     body = trimesh.creation.cylinder(radius=0.04, height=0.095, sections=48)
     body.apply_translation([0.0, 0.0, 0.0475])
     handle = trimesh.creation.torus(major_radius=0.026, minor_radius=0.008,

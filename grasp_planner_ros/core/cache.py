@@ -42,7 +42,7 @@ class GraspCache:
         return self.folder / f'{key}.json'
 
     def load(self, key: str) -> GraspList | None:
-        """The stored list, or None when absent or unreadable (reported in the log)."""
+        """Return the stored list, or None when absent or unreadable (logged)."""
         path = self.path(key)
         if not path.is_file():
             return None

@@ -112,8 +112,11 @@ class HandCollider:
 
     def finger_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray],
                         finger: int, placed: list[int]) -> bool:
-        """Whether finger ``finger`` (its links at ``poses``, root frame) hits the object,
-        the palm links or the links of the ``placed`` fingers (already positioned)."""
+        """Tell whether a finger collides.
+
+        Finger ``finger`` (its links at ``poses``, root frame) is tested against the
+        object, the palm links and the links of the ``placed`` fingers.
+        """
         others = list(self.palm_links)
         for p in placed:
             others += self.finger_links[p]

@@ -9,9 +9,10 @@ remove are skipped before the IK: those near a sharp edge, and those whose inver
 normal is further than ``max_axis_angle_deg`` from the force axis of the nearest
 workspace-grid configuration (an estimate, hence a margin over the filter's own
 threshold; the filter stage re-checks exactly). The pool of candidates comes from
-the biggest spheres first; within it, the best-aligned candidates are tried first. A finger without contact stays at
-rest (or open, if rest collides). Frames with fewer than three contacts, or no thumb contact (no stable
-grasp without it), are dropped.
+the biggest spheres first; within it, the best-aligned candidates are tried first.
+A finger without contact stays at rest (or open, if rest collides). Frames with
+fewer than three contacts, or no thumb contact (no stable grasp without it), are
+dropped.
 """
 from __future__ import annotations
 
@@ -28,8 +29,11 @@ from .workspace import FingerWorkspace
 
 @dataclass
 class FrameGrasp:
-    """A grasp found for one frame: palm pose (4x4, object frame, m), full joint
-    vector ``q`` (rad), and contacts as (finger index, surface sample index)."""
+    """A grasp found for one frame.
+
+    Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), and contacts
+    as (finger index, surface sample index).
+    """
 
     frame: int
     palm_pose: np.ndarray
@@ -61,8 +65,11 @@ class ContactSearch:
 
     def candidates(self, finger: int, rot: np.ndarray, trans: np.ndarray
                    ) -> list[tuple[int, np.ndarray, np.ndarray]]:
-        """(sample, target in the root frame, IK seed) for the finger's reachable samples,
-        biggest sphere first, pre-screened (see module doc), at most max_candidates."""
+        """List the finger's candidate contacts for a frame.
+
+        Each is (sample, target in the root frame, IK seed): reachable samples,
+        biggest sphere first, pre-screened (see module doc), at most max_candidates.
+        """
         ws = self.ws[finger]
         centres = ws.centres @ rot.T + trans
         hits = self.trees[finger].query_ball_point(centres, ws.radii)

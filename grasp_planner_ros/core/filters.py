@@ -20,7 +20,7 @@ from .hand import Finger, HandModel
 
 
 def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
-    """Unit force-transmission axis (root frame) of ``finger`` at ``q`` (see module doc)."""
+    """Return the unit force axis (root frame) of ``finger`` at ``q`` (module doc)."""
     jac = hand.tip_jacobian(q, finger)[:, finger.flex]
     u, _, _ = np.linalg.svd(jac, full_matrices=False)
     axis = u[:, 0]

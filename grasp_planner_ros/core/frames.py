@@ -36,8 +36,11 @@ def position_grid(lower: np.ndarray, upper: np.ndarray, count: int) -> np.ndarra
 
 
 class GraspFrames:
-    """The sampled frames: positions (P,3) m and orientations (M,4) xyzw, with the
-    palm pose of frame i available as a 4x4 matrix (object frame, m)."""
+    """The sampled grasp frames.
+
+    Positions (P,3) m and orientations (M,4) xyzw; the palm pose of frame i is
+    available as a 4x4 matrix (object frame, m).
+    """
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, positions: int,
                  orientations: int, grasp_centre: np.ndarray) -> None:

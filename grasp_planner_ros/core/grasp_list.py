@@ -54,7 +54,7 @@ class GraspList:
     stats: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON document (format and version first)."""
+        """Return the JSON document (format and version first)."""
         return {'format': FORMAT, 'version': VERSION, **asdict(self)}
 
 
@@ -108,8 +108,11 @@ def read_grasp_list(path: str | Path) -> GraspList:
 
 
 def atomic_write_text(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that readers see the old file or the whole new one:
-    a temporary file in the same folder, fsync, then rename over the target."""
+    """Write ``text`` to ``path`` atomically.
+
+    Readers see the old file or the whole new one: a temporary file in the same
+    folder, fsync, then rename over the target.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')

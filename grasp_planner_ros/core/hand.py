@@ -231,7 +231,7 @@ SHIPPED_HANDS = Path(__file__).resolve().parents[1] / 'resources' / 'hands'
 
 
 def resolve_hand_path(path: str | Path) -> Path:
-    """A shipped hand's name ('sah_right', 'tri_finger') or a description path."""
+    """Resolve a shipped hand's name ('sah_right', 'tri_finger') or a description path."""
     text = str(path)
     shipped = SHIPPED_HANDS / text / f'{text}.yaml'
     if '/' not in text and not text.endswith(('.yaml', '.yml')) and shipped.is_file():

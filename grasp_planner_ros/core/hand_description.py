@@ -117,5 +117,6 @@ def load_hand_description(path: str | Path) -> HandDescription:
     urdf = (path.parent / urdf).resolve() if not urdf.is_absolute() else urdf
     return HandDescription(path, str(_need(data, 'name', str, where)), urdf,
                            str(_need(data, 'root_link', str, where)), tuple(fingers), thumb,
-                           _angles(data, 'rest', scale, where), _angles(data, 'open', scale, where),
+                           _angles(data, 'rest', scale, where),
+                           _angles(data, 'open', scale, where),
                            _angles(data, 'fixed_joints', scale, where))

@@ -22,9 +22,12 @@ MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectM
 
 @dataclass(frozen=True)
 class SurfaceSamples:
-    """Uniform surface samples: points (N,3) m, outward unit normals (N,3), triangle
+    """Uniform surface samples.
+
+    Points (N,3) m, outward unit normals (N,3), triangle
     index (N,), barycentric coordinates (N,3), curvature score in [0,1] (N,) and
-    distance (m) to the nearest sharp edge (N,; inf when the mesh has none)."""
+    distance (m) to the nearest sharp edge (N,; inf when the mesh has none).
+    """
 
     points: np.ndarray
     normals: np.ndarray
@@ -73,8 +76,11 @@ def load_mesh(path: str | Path, scale: float = 1.0) -> trimesh.Trimesh:
 
 
 def vertex_mean_curvature(mesh: trimesh.Trimesh) -> np.ndarray:
-    """Per-vertex mean curvature |H| (1/m): cotangent Laplacian over mixed Voronoi areas
-    (Meyer, Desbrun, Schroeder, Barr 2003), H = |K(x)| / 2."""
+    """Compute the per-vertex mean curvature |H| (1/m).
+
+    Cotangent Laplacian over mixed Voronoi areas (Meyer, Desbrun, Schroeder,
+    Barr 2003), H = |K(x)| / 2.
+    """
     v, f = mesh.vertices, mesh.faces
     tri = v[f]                                        # (F,3,3)
     e = [tri[:, (i + 2) % 3] - tri[:, (i + 1) % 3] for i in range(3)]  # edge opposite i
@@ -101,8 +107,11 @@ def vertex_mean_curvature(mesh: trimesh.Trimesh) -> np.ndarray:
 
 
 def normalised_curvature(curvature: np.ndarray) -> np.ndarray:
-    """Map curvature to [0, 1] over the mesh: min-max after clipping the top 1 percent
-    (a few near-degenerate vertices would otherwise squash every other value to 0)."""
+    """Map curvature to [0, 1] over the mesh.
+
+    Min-max after clipping the top 1 percent (a few near-degenerate vertices
+    would otherwise squash every other value to 0).
+    """
     hi = float(np.percentile(curvature, 99))
     lo = float(curvature.min())
     if hi - lo <= 0:
@@ -111,9 +120,12 @@ def normalised_curvature(curvature: np.ndarray) -> np.ndarray:
 
 
 def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float) -> np.ndarray:
-    """Edges (E,2,3) whose dihedral angle (between the adjacent face normals) exceeds
+    """Return the sharp edges of a mesh.
+
+    Edges (E,2,3) whose dihedral angle (between the adjacent face normals) exceeds
     ``angle_deg``. Boundary edges of open meshes are not included: in real meshes they
-    are mostly seams between unstitched patches (the teapot), not creases."""
+    are mostly seams between unstitched patches (the teapot), not creases.
+    """
     angles = np.degrees(mesh.face_adjacency_angles)
     edges = mesh.face_adjacency_edges[angles > angle_deg]
     return mesh.vertices[edges] if len(edges) else np.zeros((0, 2, 3))
@@ -174,7 +186,7 @@ class ObjectModel:
         self.collision_object = fcl.CollisionObject(bvh, fcl.Transform())
 
     def tree(self, tip_radius: float) -> cKDTree:
-        """k-d tree (scipy) over the fingertip-centre candidates for this radius."""
+        """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""
         if tip_radius not in self._trees:
             s = self.samples
             self._trees[tip_radius] = cKDTree(s.points + tip_radius * s.normals)

@@ -115,7 +115,7 @@ class Planner:
         self.stages: Counter = Counter()
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
-        """Filters (force direction, sharp edges) then force closure on one grasp."""
+        """Apply the filters (force direction, sharp edges) then force closure to a grasp."""
         s, hand, stages = self.obj.samples, self.hand, self.stages
         rot = grasp.palm_pose[:3, :3]
         kept = [(fi, si) for fi, si in grasp.contacts

@@ -27,7 +27,7 @@ def sort_key(scores: Sequence[float], frame: int) -> tuple[float, float, int, in
 
 
 def paper_prefers(scores_a: Sequence[float], scores_b: Sequence[float]) -> bool:
-    """The paper's pairwise rule: whether grasp a is strictly better than grasp b."""
+    """Apply the paper's pairwise rule: whether grasp a is strictly better than b."""
     small, big = (scores_a, scores_b) if len(scores_a) <= len(scores_b) else (scores_b, scores_a)
     k = len(big) - len(small)
     sc_small, sc_big = min(small), sorted(big)[k]

@@ -44,7 +44,7 @@ def healpix_nest_centres(nside: int, pixels: np.ndarray) -> tuple[np.ndarray, np
 
 
 def hopf_to_quaternion(theta: np.ndarray, phi: np.ndarray, psi: np.ndarray) -> np.ndarray:
-    """Unit quaternions (N,4) in (x, y, z, w) order from Hopf coordinates (rad)."""
+    """Convert Hopf coordinates (rad) to unit quaternions (N,4), (x, y, z, w) order."""
     w = np.cos(theta / 2) * np.cos(psi / 2)
     x = np.cos(theta / 2) * np.sin(psi / 2)
     y = np.sin(theta / 2) * np.cos(phi + psi / 2)
@@ -61,7 +61,7 @@ def level_for(count: int) -> int:
 
 
 def so3_grid(count: int) -> np.ndarray:
-    """The first ``count`` rotations of the incremental grid, as (count,4) xyzw quaternions."""
+    """Return the first ``count`` rotations of the grid as (count,4) xyzw quaternions."""
     if count <= 0:
         raise ValueError(f'orientation count must be positive, got {count}')
     level = level_for(count)

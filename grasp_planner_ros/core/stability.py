@@ -53,9 +53,12 @@ def force_closure_margin(wrenches: np.ndarray) -> float:
 
 def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
                      length: float, edges: int = 8, tol: float = 1e-4) -> bool:
-    """Whether point contacts with friction ``mu`` at ``points`` (m) with outward
-    ``normals`` form a force-closure grasp, with LP margin above ``tol`` so that a
-    grasp only marginally closed by this cone linearisation is not accepted."""
+    """Tell whether point contacts with friction form a force-closure grasp.
+
+    Contacts at ``points`` (m) with outward ``normals``; the LP margin must exceed
+    ``tol`` so that a
+    grasp only marginally closed by this cone linearisation is not accepted.
+    """
     if len(points) < 2:
         return False
     w = primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre, length, edges)

@@ -20,8 +20,11 @@ from .hand import Finger, HandModel
 
 @dataclass(frozen=True)
 class WorkspaceParams:
-    """Grid points per joint, range reduction (fraction of each range at each end),
-    maximum sphere count and minimum radius (m)."""
+    """Parameters of Algorithm 1.
+
+    Grid points per joint, range reduction (fraction of each range at each end),
+    maximum sphere count and minimum radius (m).
+    """
 
     grid_points: int = 14
     range_margin: float = 0.05
@@ -31,9 +34,12 @@ class WorkspaceParams:
 
 @dataclass
 class FingerWorkspace:
-    """Spheres (centres (K,3) m, radii (K,), biggest first) and the interior grid:
+    """A finger's sphere set and interior grid.
+
+    Spheres (centres (K,3) m, radii (K,), biggest first) and the interior grid:
     tip centres (N,3), their actuated joint values (N,k), used to seed the IK, and
-    the unit force axis (N,3, filters.force_axis) there, used to pre-screen contacts."""
+    the unit force axis (N,3, filters.force_axis) there, used to pre-screen contacts.
+    """
 
     centres: np.ndarray
     radii: np.ndarray
@@ -101,9 +107,12 @@ def hand_workspaces(hand: HandModel, params: WorkspaceParams) -> list[FingerWork
 
 
 def grasp_centre(workspaces: list[FingerWorkspace]) -> np.ndarray:
-    """The point (m, root frame) nearest to all finger workspaces at once: the
+    """Return the point (m, root frame) nearest to all finger workspaces at once.
+
+    It is the
     minimiser over a grid of max over fingers of the distance to that finger's
-    sphere set (negative inside). Grasp frames are centred there (paper 3.1)."""
+    sphere set (negative inside). Grasp frames are centred there (paper 3.1).
+    """
     allc = np.vstack([w.centres for w in workspaces])
     lo, hi = allc.min(axis=0), allc.max(axis=0)
     axes = [np.linspace(lo[i], hi[i], 25) for i in range(3)]

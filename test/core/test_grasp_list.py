@@ -50,7 +50,6 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
     path = tmp_path / 'x.txt'
     atomic_write_text(path, 'old')
 
-
     with pytest.raises(TypeError):
         atomic_write_text(path, 12345)  # not text: the write fails half way
     assert path.read_text() == 'old'

@@ -84,7 +84,8 @@ GOOD = (resolve_hand_path('sah_right').read_text()
 
 
 @pytest.mark.parametrize('edit,message', [
-    (lambda t: t.replace('tip_link: ring_tip', 'tip_link: ring_nail'), "'ring_nail' is not a link"),
+    (lambda t: t.replace('tip_link: ring_tip', 'tip_link: ring_nail'),
+     "'ring_nail' is not a link"),
     (lambda t: t.replace('[ring_j1, ring_j2, ring_j3]', '[ring_j1, ring_j2, ring_jX]'),
      "joint 'ring_jX' is not a movable joint"),
     (lambda t: t.replace('root_link: palm', 'root_link: wrist'), "root_link 'wrist'"),

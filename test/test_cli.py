@@ -1,0 +1,101 @@
+"""The grasp-planner command line, run as a real subprocess."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from .conftest import SHARED_OBJECTS
+
+HORSE = str(SHARED_OBJECTS / 'horse.off')
+
+
+def run(*args, cwd=None):
+    return subprocess.run([sys.executable, '-m', 'grasp_planner_ros.cli', *args],
+                          capture_output=True, text=True, cwd=cwd, timeout=600)
+
+
+def test_plan_show_and_cache(tmp_path):
+    cache = tmp_path / 'cache'
+    out = tmp_path / 'list.json'
+    args = ['plan', '--hand', 'sah_right', '--object', HORSE, '--positions', '30',
+            '--orientations', '30', '--cache-dir', str(cache), '-o', str(out)]
+    first = run(*args)
+    assert first.returncode == 0, first.stderr
+    assert 'frames tried:' in first.stdout and 'force closure:' in first.stdout
+    assert 'frame/s' in first.stderr or '%' in first.stderr  # progress bar
+    doc = json.loads(out.read_text())
+    assert doc['grasps'] and doc['stats']['cached'] is False
+    entries = list(cache.glob('*.json'))
+    assert len(entries) == 1
+    second = run(*args)
+    assert second.returncode == 0 and 'loaded from cache' in second.stdout
+    assert json.loads(out.read_text())['grasps'] == doc['grasps']
+    changed = run(*args[:-2], '--friction', '0.4', '-o', str(out))
+    assert 'loaded from cache' not in changed.stdout
+    assert len(list(cache.glob('*.json'))) == 2
+    shown = run('show', str(out), '--top', '3')
+    assert shown.returncode == 0
+    assert len([line for line in shown.stdout.splitlines() if line.strip()[:1].isdigit()]) == 3
+
+
+def test_two_workers_give_the_same_list(tmp_path):
+    lists = []
+    for workers in ('1', '2'):
+        out = tmp_path / f'w{workers}.json'
+        r = run('plan', '--hand', 'tri_finger', '--object', HORSE, '--positions', '30',
+                '--orientations', '30', '--workers', workers, '--no-cache', '--no-progress',
+                '-o', str(out))
+        assert r.returncode == 0, r.stderr
+        lists.append(json.loads(out.read_text())['grasps'])
+    assert lists[0] == lists[1] and lists[0]
+
+
+def _bad_cases(tmp: Path):
+    (tmp / 'empty.off').write_text('OFF\n0 0 0\n')
+    (tmp / 'nan.off').write_text('OFF\n3 1 0\n0 0 0\n1 0 0\nnan 1 0\n3 0 1 2\n')
+    (tmp / 'broken.yaml').write_text('name: [unclosed\n')
+    good_hand = Path(__file__).resolve().parents[1] / 'grasp_planner_ros' / 'resources' / \
+        'hands' / 'sah_right'
+    (tmp / 'nolink.yaml').write_text((good_hand / 'sah_right.yaml').read_text()
+                                     .replace('sah_right.urdf', str(good_hand / 'sah_right.urdf'))
+                                     .replace('tip_link: ring_tip', 'tip_link: ring_x'))
+    return [
+        (['--object', str(tmp / 'missing.stl')], 'mesh file not found'),
+        (['--object', str(tmp / 'empty.off')], 'no triangles'),
+        (['--object', str(tmp / 'nan.off')], 'NaN'),
+        (['--hand', str(tmp / 'broken.yaml')], 'malformed YAML'),
+        (['--hand', str(tmp / 'nolink.yaml')], "'ring_x' is not a link"),
+        (['--object', str(SHARED_OBJECTS / 'bottle.off')], 'millimetres'),
+        (['--positions', '0'], 'must be a positive integer'),
+        (['--orientations', '-3'], 'must be a positive integer'),
+        (['--friction', '0.9'], 'friction'),
+    ]
+
+
+@pytest.mark.parametrize('case', range(9))
+def test_bad_input_one_line_no_traceback_no_cache(tmp_path, case):
+    override, message = _bad_cases(tmp_path)[case]
+    base = {'--hand': 'sah_right', '--object': HORSE, '--positions': '10',
+            '--orientations': '10'}
+    for key, value in zip(override[::2], override[1::2]):
+        base[key] = value
+    args = [x for kv in base.items() for x in kv]
+    cache = tmp_path / 'cache'
+    r = run('plan', *args, '--cache-dir', str(cache), '-o', str(tmp_path / 'o.json'))
+    assert r.returncode != 0
+    assert 'Traceback' not in r.stderr
+    errors = [line for line in r.stderr.splitlines() if 'error' in line]
+    assert len(errors) == 1 and message in errors[0], r.stderr
+    assert not (tmp_path / 'o.json').exists()
+    assert not cache.exists() or not list(cache.glob('*.json'))
+
+
+def test_millimetre_mesh_warns(tmp_path):
+    import trimesh
+    trimesh.creation.box((60.0, 40.0, 80.0)).export(tmp_path / 'mm.stl')
+    r = run('plan', '--hand', 'sah_right', '--object', str(tmp_path / 'mm.stl'), '--positions',
+            '5', '--orientations', '5', '--no-cache', '--no-progress', '-o',
+            str(tmp_path / 'o.json'))
+    assert 'warning' in r.stderr and 'millimetres' in r.stderr
