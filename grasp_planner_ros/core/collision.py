@@ -50,15 +50,14 @@ class LinkBody:
         self.objects = [fcl.CollisionObject(_fcl_geometry(s, shrink)) for s in shapes]
         self.origins = [s.origin for s in shapes]
         self.radii = np.array([_bounding_radius(s) for s in shapes])
+        self.centres = np.zeros((len(shapes), 3))
 
-    def place(self, pose: np.ndarray) -> np.ndarray:
-        """Set the fcl transforms for link pose ``pose``; return bounding centres (S,3)."""
-        centres = np.empty((len(self.objects), 3))
+    def place(self, pose: np.ndarray) -> None:
+        """Set the fcl transforms and bounding-sphere centres (S,3) for link pose ``pose``."""
         for i, (obj, origin) in enumerate(zip(self.objects, self.origins)):
             m = pose @ origin
             obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
-            centres[i] = m[:3, 3]
-        return centres
+            self.centres[i] = m[:3, 3]
 
 
 class HandCollider:
@@ -120,19 +119,19 @@ class HandCollider:
         others = list(self.palm_links)
         for p in placed:
             others += self.finger_links[p]
+        owner = [n for n in others for _ in self.bodies[n].objects]
+        other_centres = np.vstack([self.bodies[n].centres for n in others])
+        other_radii = np.concatenate([self.bodies[n].radii for n in others])
         for name in self.finger_links[finger]:
             body = self.bodies[name]
-            centres = body.place(palm_pose @ poses[name])
+            body.place(palm_pose @ poses[name])
             if self._hits_object(body):
                 return True
-            for other_name in others:
-                if frozenset((name, other_name)) in self.ignored:
-                    continue
-                other = self.bodies[other_name]
-                other_centres = np.array([o.getTranslation() for o in other.objects])
-                gap = np.linalg.norm(centres[:, None] - other_centres[None], axis=2)
-                if np.all(gap > body.radii[:, None] + other.radii[None]):
-                    continue
-                if self._pair_collides(body, other):
+            diff = body.centres[:, None, :] - other_centres[None]
+            reach = (body.radii[:, None] + other_radii[None]) ** 2
+            near = np.einsum('ijk,ijk->ij', diff, diff) <= reach
+            for other_name in {owner[j] for j in np.flatnonzero(near.any(axis=0))}:
+                if frozenset((name, other_name)) not in self.ignored and \
+                        self._pair_collides(body, self.bodies[other_name]):
                     return True
         return False

@@ -62,8 +62,15 @@ class ContactSearch:
         self.offsets = [t.data for t in self.trees]
         self.rest_poses = hand.link_poses(hand.rest_q)
         self.stats = SearchStats()
+        # Mean push direction (root frame) of the fingers other than the thumb, taken at
+        # their grid configuration nearest the grasp centre: the thumb should oppose it.
+        centre = np.mean([w.centres[0] for w in workspaces], axis=0)
+        axes = [w.grid_axes[w.grid_tree.query(centre)[1]] for w in workspaces[1:]]
+        self.fingers_push = np.mean(axes, axis=0)
+        self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
-    def candidates(self, finger: int, rot: np.ndarray, trans: np.ndarray
+    def candidates(self, finger: int, rot: np.ndarray, trans: np.ndarray,
+                   thumb_push: np.ndarray | None = None
                    ) -> list[tuple[int, np.ndarray, np.ndarray]]:
         """List the finger's candidate contacts for a frame.
 
@@ -73,26 +80,27 @@ class ContactSearch:
         ws = self.ws[finger]
         centres = ws.centres @ rot.T + trans
         hits = self.trees[finger].query_ball_point(centres, ws.radii)
-        pool, seen = [], set()
-        for centre, idx in zip(centres, hits):
-            if not idx:
-                continue
-            idx = np.asarray(idx)
-            idx = idx[self.smooth[idx]]
-            order = idx[np.argsort(np.linalg.norm(self.offsets[finger][idx] - centre, axis=1))]
-            for s in order:
-                if s not in seen:
-                    seen.add(s)
-                    pool.append(int(s))
-            if len(pool) >= 4 * self.max_candidates:
-                break
+        sizes = np.fromiter(map(len, hits), dtype=int, count=len(hits))
+        total = int(sizes.sum())
+        if not total:
+            return []
+        idx = np.concatenate([h for h in hits if h]).astype(int)
+        sphere = np.repeat(np.arange(len(hits)), sizes)
+        keep = self.smooth[idx]
+        idx, sphere = idx[keep], sphere[keep]
+        diff = self.offsets[finger][idx] - centres[sphere]
+        order = np.lexsort((np.einsum('ij,ij->i', diff, diff), sphere))
+        idx = idx[order]
+        _, first = np.unique(idx, return_index=True)
+        pool = idx[np.sort(first)][:4 * self.max_candidates].tolist()
         if not pool:
             return []
         targets = (self.offsets[finger][pool] - trans) @ rot
         seeds = ws.grid_tree.query(targets)[1]
         inverted = -(self.obj.samples.normals[pool] @ rot)
         cos = np.einsum('ij,ij->i', ws.grid_axes[seeds], inverted)
-        order = [i for i in np.argsort(-cos, kind='stable') if cos[i] >= self.min_cos]
+        score = cos if thumb_push is None else cos - inverted @ thumb_push
+        order = [i for i in np.argsort(-score, kind='stable') if cos[i] >= self.min_cos]
         return [(pool[i], targets[i], ws.grid_configs[seeds[i]])
                 for i in order[:self.max_candidates]]
 
@@ -113,7 +121,11 @@ class ContactSearch:
                 outcomes['fewer_than_3_contacts'] += 1
                 return None
             found = False
-            for s, target, seed in self.candidates(fi, rot, trans):
+            # Opposition: the thumb opposes the fingers' push, the fingers the thumb's.
+            thumb_push = self.fingers_push if fi == 0 else None
+            if contacts and contacts[0][0] == 0:
+                thumb_push = -(self.obj.samples.normals[contacts[0][1]] @ rot)
+            for s, target, seed in self.candidates(fi, rot, trans, thumb_push):
                 sol = hand.finger_ik(q, finger, target, seed)
                 if sol is None:
                     continue
