@@ -78,21 +78,18 @@ class ContactSearch:
         biggest sphere first, pre-screened (see module doc), at most max_candidates.
         """
         ws = self.ws[finger]
-        centres = ws.centres @ rot.T + trans
-        hits = self.trees[finger].query_ball_point(centres, ws.radii)
-        sizes = np.fromiter(map(len, hits), dtype=int, count=len(hits))
-        total = int(sizes.sum())
-        if not total:
+        near = self.trees[finger].query_ball_point(ws.bound_centre @ rot.T + trans,
+                                                   ws.bound_radius)
+        if not near:
             return []
-        idx = np.concatenate([h for h in hits if h]).astype(int)
-        sphere = np.repeat(np.arange(len(hits)), sizes)
-        keep = self.smooth[idx]
-        idx, sphere = idx[keep], sphere[keep]
-        diff = self.offsets[finger][idx] - centres[sphere]
-        order = np.lexsort((np.einsum('ij,ij->i', diff, diff), sphere))
-        idx = idx[order]
-        _, first = np.unique(idx, return_index=True)
-        pool = idx[np.sort(first)][:4 * self.max_candidates].tolist()
+        idx = np.asarray(near)
+        idx = idx[self.smooth[idx]]
+        local = (self.offsets[finger][idx] - trans) @ rot
+        sphere = ws.sphere_of(local)
+        hit = sphere >= 0
+        idx, local, sphere = idx[hit], local[hit], sphere[hit]
+        diff = local - ws.centres[sphere]
+        pool = idx[np.lexsort((np.einsum('ij,ij->i', diff, diff), sphere))].tolist()
         if not pool:
             return []
         targets = (self.offsets[finger][pool] - trans) @ rot

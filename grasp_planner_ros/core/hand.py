@@ -19,6 +19,9 @@ from .hand_description import HandDescription, load_hand_description
 from .urdf import UrdfInfo, read_urdf
 
 
+_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2), keeps IK steps finite near singularities
+
+
 @dataclass
 class Finger:
     """A finger as the planner uses it.
@@ -77,6 +80,15 @@ class HandModel:
         self.fingers = thumb_first
         self._check_joint_roles(where)
         self.held = np.array([self._index[n] for n in desc.fixed_joints], dtype=int)
+        mimics = list(self.urdf.mimic.items())
+        for name, mim in mimics:
+            if mim.joint not in self._index or name not in self._index:
+                raise PlannerInputError(str(desc.urdf), f'mimic joint {name!r} follows '
+                                        f'{mim.joint!r}, which is not a movable joint')
+        self._mimic_dst = np.array([self._index[n] for n, _ in mimics], dtype=int)
+        self._mimic_src = np.array([self._index[m.joint] for _, m in mimics], dtype=int)
+        self._mimic_mul = np.array([m.multiplier for _, m in mimics])
+        self._mimic_off = np.array([m.offset for _, m in mimics])
         self.rest_q = self._configuration(desc.rest, 'rest')
         self.open_q = self._configuration(desc.open, 'open')
 
@@ -157,8 +169,8 @@ class HandModel:
     # -- configurations ---------------------------------------------------------
     def apply_mimic(self, q: np.ndarray) -> None:
         """Set every mimic joint of ``q`` (in place) from the joint it follows."""
-        for name, mim in self.urdf.mimic.items():
-            q[self._index[name]] = mim.multiplier * q[self._index[mim.joint]] + mim.offset
+        if len(self._mimic_dst):
+            q[self._mimic_dst] = self._mimic_mul * q[self._mimic_src] + self._mimic_off
 
     def with_finger(self, q: np.ndarray, finger: Finger, values: np.ndarray) -> np.ndarray:
         """Copy of ``q`` with the finger's actuated joints set to ``values`` (mimics follow)."""
@@ -199,7 +211,7 @@ class HandModel:
             if err @ err < tol * tol:
                 return values
             jac = jac @ finger.select
-            step = jac.T @ np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(3), err)
+            step = jac.T @ np.linalg.solve(jac @ jac.T + _DAMPING, err)
             values = np.clip(values + step, finger.lower, finger.upper)
         full[finger.cols] = values
         self.apply_mimic(full)

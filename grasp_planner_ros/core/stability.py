@@ -16,20 +16,17 @@ from scipy.optimize import linprog
 def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
                        length: float, edges: int = 8) -> np.ndarray:
     """6 x (n * edges) wrench matrix of the cone edges; forces push along -normal."""
-    cols = []
-    for p, n in zip(points, normals):
-        inward = -n / np.linalg.norm(n)
-        a = np.cross(inward, [1.0, 0.0, 0.0])
-        if np.linalg.norm(a) < 1e-6:
-            a = np.cross(inward, [0.0, 1.0, 0.0])
-        a /= np.linalg.norm(a)
-        b = np.cross(inward, a)
-        for k in range(edges):
-            ang = 2.0 * np.pi * k / edges
-            f = inward + mu * (np.cos(ang) * a + np.sin(ang) * b)
-            f /= np.linalg.norm(f)
-            cols.append(np.concatenate([f, np.cross(p - centre, f) / length]))
-    return np.array(cols).T
+    inward = -normals / np.linalg.norm(normals, axis=1, keepdims=True)       # (n,3)
+    helper = np.where(np.abs(inward[:, :1]) < 0.9, [[1.0, 0.0, 0.0]], [[0.0, 1.0, 0.0]])
+    a = np.cross(inward, helper)
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = np.cross(inward, a)
+    ang = 2.0 * np.pi * np.arange(edges) / edges
+    f = (inward[:, None, :] + mu * (np.cos(ang)[None, :, None] * a[:, None, :]
+                                    + np.sin(ang)[None, :, None] * b[:, None, :]))
+    f /= np.linalg.norm(f, axis=2, keepdims=True)                         # (n,m,3)
+    torque = np.cross(np.broadcast_to((points - centre)[:, None, :], f.shape), f) / length
+    return np.concatenate([f, torque], axis=2).reshape(-1, 6).T
 
 
 def force_closure_margin(wrenches: np.ndarray) -> float:

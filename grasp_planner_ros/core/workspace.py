@@ -27,9 +27,9 @@ class WorkspaceParams:
     """
 
     grid_points: int = 14
-    range_margin: float = 0.05
-    max_spheres: int = 64
-    min_radius: float = 0.004
+    range_margin: float = 0.02
+    max_spheres: int = 300
+    min_radius: float = 0.002
 
 
 @dataclass
@@ -49,6 +49,43 @@ class FingerWorkspace:
 
     def __post_init__(self) -> None:
         self.grid_tree = cKDTree(self.grid_points)
+        self._build_voxels()
+
+    def _build_voxels(self) -> None:
+        """Voxel map of the sphere set: each voxel holds the index of the biggest sphere
+        containing its centre (-1: none), so a point finds its sphere by one lookup."""
+        lo = (self.centres - self.radii[:, None]).min(axis=0)
+        hi = (self.centres + self.radii[:, None]).max(axis=0)
+        self.voxel = max(float(self.radii.min()) / 2.0, 1e-3)
+        self.voxel_origin = lo
+        shape = np.ceil((hi - lo) / self.voxel).astype(int) + 1
+        grid = np.full(shape, -1, dtype=np.int32)
+        for k in range(len(self.radii) - 1, -1, -1):
+            c, r = self.centres[k], self.radii[k]
+            a = np.maximum(np.floor((c - r - lo) / self.voxel).astype(int), 0)
+            b = np.minimum(np.ceil((c + r - lo) / self.voxel).astype(int) + 1, shape)
+            axes = [lo[i] + (np.arange(a[i], b[i]) + 0.5) * self.voxel for i in range(3)]
+            gx, gy, gz = np.meshgrid(*axes, indexing='ij')
+            inside = (gx - c[0]) ** 2 + (gy - c[1]) ** 2 + (gz - c[2]) ** 2 <= r * r
+            block = grid[a[0]:b[0], a[1]:b[1], a[2]:b[2]]
+            block[inside] = k
+        self.voxels = grid
+        mid = 0.5 * (lo + hi)
+        self.bound_centre = mid
+        self.bound_radius = float(np.max(np.linalg.norm(self.centres - mid, axis=1)
+                                         + self.radii))
+
+    def sphere_of(self, points: np.ndarray) -> np.ndarray:
+        """Index of the biggest sphere containing each point (root frame, m); -1 if none."""
+        cell = np.floor((points - self.voxel_origin) / self.voxel).astype(int)
+        valid = np.all((cell >= 0) & (cell < np.array(self.voxels.shape)), axis=1)
+        out = np.full(len(points), -1, dtype=int)
+        cv = cell[valid]
+        out[valid] = self.voxels[cv[:, 0], cv[:, 1], cv[:, 2]]
+        hit = out >= 0
+        d = np.linalg.norm(points[hit] - self.centres[out[hit]], axis=1)
+        out[np.flatnonzero(hit)[d > self.radii[out[hit]]]] = -1
+        return out
 
 
 def _grid_size(params: WorkspaceParams, dof: int) -> int:

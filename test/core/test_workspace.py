@@ -7,18 +7,23 @@ from grasp_planner_ros.core.workspace import (WorkspaceParams, finger_workspace,
                                               hand_workspaces)
 
 
+LAB = WorkspaceParams(range_margin=0.05, max_spheres=64, min_radius=0.004)
+
+
 @pytest.fixture(scope='module')
 def sah():
     hand = load_hand('sah_right')
     return hand, hand_workspaces(hand, WorkspaceParams())
 
 
-def test_sah_sphere_set_matches_lab_figures(sah):
-    hand, workspaces = sah
+def test_sah_sphere_set_matches_lab_figures():
+    """With the lab's settings (about 51 spheres down to 3.9 mm) the figures match."""
+    hand = load_hand('sah_right')
+    workspaces = hand_workspaces(hand, LAB)
     middle = workspaces[[f.name for f in hand.fingers].index('middle')]
     assert 40 <= len(middle.radii) <= 70
     assert 0.014 <= middle.radii[0] <= 0.022
-    assert middle.radii[-1] >= WorkspaceParams().min_radius
+    assert middle.radii[-1] >= LAB.min_radius
     assert np.all(np.diff(middle.radii) <= 1e-12)
     f = hand.fingers[[f.name for f in hand.fingers].index('middle')]
     jid = hand.model.getJointId(f.joints[0])
@@ -26,6 +31,18 @@ def test_sah_sphere_set_matches_lab_figures(sah):
     base = hand.data.oMi[hand.model.parents[jid]] * hand.model.jointPlacements[jid]
     local = base.actInv(middle.centres[0])
     np.testing.assert_allclose(np.abs(local), [0.0014, 0.0809, 0.0672], atol=0.01)
+
+
+def test_voxel_lookup_finds_the_biggest_containing_sphere(sah):
+    _, workspaces = sah
+    w = workspaces[1]
+    rng = np.random.default_rng(2)
+    pts = w.centres[rng.integers(0, len(w.radii), 500)] + rng.normal(0, 0.01, (500, 3))
+    d = np.linalg.norm(pts[:, None] - w.centres[None], axis=2) <= w.radii[None]
+    exact = np.where(d.any(axis=1), np.argmax(d, axis=1), -1)
+    found = w.sphere_of(pts)
+    assert np.all(found[found >= 0] == exact[found >= 0])
+    assert np.mean(found == exact) > 0.97
 
 
 def test_spheres_do_not_overlap_and_hold_reachable_points(sah):
