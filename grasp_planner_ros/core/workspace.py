@@ -52,8 +52,11 @@ class FingerWorkspace:
         self._build_voxels()
 
     def _build_voxels(self) -> None:
-        """Voxel map of the sphere set: each voxel holds the index of the biggest sphere
-        containing its centre (-1: none), so a point finds its sphere by one lookup."""
+        """Build the voxel map of the sphere set.
+
+        Each voxel holds the index of the biggest sphere containing its centre (-1:
+        none), so a point finds its sphere by one lookup.
+        """
         lo = (self.centres - self.radii[:, None]).min(axis=0)
         hi = (self.centres + self.radii[:, None]).max(axis=0)
         self.voxel = max(float(self.radii.min()) / 2.0, 1e-3)
