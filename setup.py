@@ -24,5 +24,7 @@ setup(
     tests_require=['pytest'],
     entry_points={'console_scripts': [
         'grasp-planner = grasp_planner_ros.cli:main',
+        'grasp_planner_node = grasp_planner_ros.ros.node:main',
+        'grasp_planner_demo = grasp_planner_ros.ros.demo_client:main',
     ]},
 )

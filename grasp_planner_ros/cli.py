@@ -1,4 +1,4 @@
-"""``grasp-planner``: the command line over the planner API (plan, show).
+"""``grasp-planner``: the command line over the planner API (plan, show, replay).
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -63,6 +63,13 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser('show', help='print the best grasps of a list as a table')
     s.add_argument('list', help='grasp list JSON')
     s.add_argument('--top', type=_positive_int, default=10, help='rows (default 10)')
+    r = sub.add_parser('replay', help='republish (or print) an MCAP recording of the node')
+    r.add_argument('recording', help='MCAP file written by grasp_planner_node')
+    r.add_argument('--print', action='store_true', dest='print_only',
+                   help='print the messages instead of publishing them')
+    r.add_argument('--rate', type=_positive_float, default=1.0, help='time scale (default 1)')
+    r.add_argument('--hold', type=float, default=5.0,
+                   help='seconds to stay up after the last message (default 5)')
     return parser
 
 
@@ -116,13 +123,27 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_replay(args: argparse.Namespace) -> int:
+    from .ros.replay import print_recording, replay  # ROS only for this command
+    path = Path(args.recording)
+    if not path.is_file():
+        raise PlannerInputError(str(path), 'recording not found')
+    try:
+        count = print_recording(path) if args.print_only else replay(path, args.rate, args.hold)
+    except (ValueError, KeyError, EOFError) as exc:
+        raise PlannerInputError(str(path), f'not a readable MCAP recording: {exc}') from None
+    print(f'{"printed" if args.print_only else "replayed"} {count} messages from {path}')
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``grasp-planner``."""
     logging.basicConfig(level=logging.WARNING, format='grasp-planner: warning: %(message)s')
     logging.getLogger('trimesh').setLevel(logging.ERROR)
     args = _parser().parse_args(argv)
     try:
-        return {'plan': _cmd_plan, 'show': _cmd_show}[args.command](args)
+        commands = {'plan': _cmd_plan, 'show': _cmd_show, 'replay': _cmd_replay}
+        return commands[args.command](args)
     except PlannerInputError as exc:
         print(f'grasp-planner: error: {exc}', file=sys.stderr)
         return 2

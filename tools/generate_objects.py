@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write the default objects the project ships: a mug with a handle (metres).
+"""Write the default objects the project ships (metres): a mug, a box and a can.
 
 The body is a closed cylinder (radius 4 cm, height 9.5 cm) and the handle a torus
 (major radius 2.6 cm, tube 0.8 cm) standing beside it; the union is kept as two
@@ -28,3 +28,5 @@ def mug() -> trimesh.Trimesh:
 if __name__ == '__main__':
     OUT.mkdir(parents=True, exist_ok=True)
     mug().export(OUT / 'mug.obj')
+    trimesh.creation.box((0.06, 0.05, 0.08)).export(OUT / 'box.stl')
+    trimesh.creation.cylinder(radius=0.033, height=0.12, sections=40).export(OUT / 'can.stl')

@@ -6,6 +6,7 @@ outward normal, its curvature score (3.6.3) and its distance to sharp edges
 """
 from __future__ import annotations
 
+import logging
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -166,8 +167,16 @@ class ObjectModel:
                                     f'{count} samples at a {sample_step * 1000:.1f} mm step '
                                     f'(limit {max_samples}); is the mesh in millimetres? '
                                     'Pass a scale (0.001)')
-        points, faces = trimesh.sample.sample_surface_even(mesh, count, radius=0.7 * sample_step,
-                                                           seed=seed)
+        # Poisson-disc rejection always returns fewer points than asked; trimesh warns
+        # about it every time, which is noise here.
+        sampler_log = logging.getLogger('trimesh.sample')
+        level = sampler_log.level
+        sampler_log.setLevel(logging.ERROR)
+        try:
+            points, faces = trimesh.sample.sample_surface_even(
+                mesh, count, radius=0.7 * sample_step, seed=seed)
+        finally:
+            sampler_log.setLevel(level)
         bary = trimesh.triangles.points_to_barycentric(mesh.triangles[faces], points)
         curv = normalised_curvature(vertex_mean_curvature(mesh))
         score = 1.0 - np.einsum('ij,ij->i', curv[mesh.faces[faces]], bary)

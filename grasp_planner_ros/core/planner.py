@@ -38,6 +38,11 @@ from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, hand_work
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, grasps so far)
+StopCheck = Callable[[], bool]  # polled during a computation; True stops it
+
+
+class PlanningStopped(RuntimeError):
+    """A computation was stopped by its caller (cancel or time budget) before the end."""
 
 
 @dataclass(frozen=True)
@@ -137,10 +142,13 @@ class Planner:
         return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
                          [float(s.curvature_score[i]) for i in idx])
 
-    def run(self, frames: range, progress: Progress | None = None) -> list[Candidate]:
+    def run(self, frames: range, progress: Progress | None = None,
+            should_stop: StopCheck | None = None) -> list[Candidate]:
         """Algorithm 2 and the filters over ``frames`` (indices), in order."""
         out: list[Candidate] = []
         for n, i in enumerate(frames):
+            if should_stop is not None and n % 25 == 0 and should_stop():
+                raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
             found = self.search.search(i, self.frames.palm_pose(i))
             if found is not None:
                 cand = self.evaluate(found)
@@ -229,12 +237,12 @@ def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]
     return found, _WORKER.counts()
 
 
-def run_frames(planner: Planner, workers: int, progress: Progress | None
-               ) -> tuple[list[Candidate], dict[str, int]]:
+def run_frames(planner: Planner, workers: int, progress: Progress | None,
+               should_stop: StopCheck | None = None) -> tuple[list[Candidate], dict[str, int]]:
     """All frames of the planner with ``workers`` processes; same result for any count."""
     total = len(planner.frames)
     if workers <= 1:
-        found = planner.run(range(total), progress)
+        found = planner.run(range(total), progress, should_stop)
         if progress is not None:
             progress(total, total, len(found))
         return found, planner.counts()
@@ -248,6 +256,9 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None
     ctx = multiprocessing.get_context('fork')
     with ctx.Pool(workers) as pool:
         for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
+            if should_stop is not None and should_stop():
+                pool.terminate()
+                raise PlanningStopped(f'stopped after {done} of {total} frames')
             found_all += found
             counts.update(c)
             done += b - a
@@ -283,14 +294,24 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
                      {'scale': float(scale), 'params': dataclasses.asdict(params)})
 
 
+def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams,
+                cache_dir: str | Path) -> GraspList | None:
+    """The cached list of a computation, or None (nothing is computed)."""
+    cached = GraspCache(cache_dir).load(plan_key(hand, mesh, scale, params))
+    if cached is not None:
+        cached.stats['cached'] = True
+    return cached
+
+
 def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
          params: PlannerParams | None = None, *, workers: int = 1,
-         cache_dir: str | Path | None = None, progress: Progress | None = None) -> GraspList:
+         cache_dir: str | Path | None = None, progress: Progress | None = None,
+         should_stop: StopCheck | None = None) -> GraspList:
     """Compute (or load from the cache) the sorted grasp list of a hand and an object.
 
     ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
     trimesh reads; ``scale``: factor to metres. Raises PlannerInputError on bad input
-    (and then writes nothing).
+    and PlanningStopped when ``should_stop`` returns True (and then writes nothing).
     """
     params = params or PlannerParams()
     params.validate()
@@ -309,7 +330,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     start = time.perf_counter()
     planner = build_planner(hand_model, mesh, scale, params,
                             Path(cache_dir) if cache_dir else None)
-    found, counts = run_frames(planner, workers, progress)
+    found, counts = run_frames(planner, workers, progress, should_stop)
     stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
              'orientations': len(planner.frames.quaternions), 'stages': counts,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,

@@ -1,0 +1,92 @@
+"""Grasp list (core format) <-> ROS messages.
+
+Frames: every pose is stamped with the object's frame id (the object mesh frame after
+scaling), metres, quaternions (x, y, z, w). The joint states of all grasps travel in
+one sensor_msgs/JointState: blocks of len(joint names) entries, one block per grasp,
+in the order of the PoseArray (best first); the block size is the number of distinct
+names, so a reader splits it unambiguously (``split_joint_states``).
+"""
+from __future__ import annotations
+
+from builtin_interfaces.msg import Time
+from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, Quaternion, Vector3
+from grasp_planner_interfaces.msg import Contact, Grasp
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from ..core.grasp_list import Grasp as CoreGrasp
+from ..core.grasp_list import GraspList
+
+
+def _pose(g: CoreGrasp) -> Pose:
+    p, q = g.palm_pose['position'], g.palm_pose['orientation']
+    return Pose(position=Point(x=p[0], y=p[1], z=p[2]),
+                orientation=Quaternion(x=q[0], y=q[1], z=q[2], w=q[3]))
+
+
+def grasp_msgs(grasps: GraspList, object_id: str, frame_id: str, stamp: Time,
+               key: str, count: int) -> list[Grasp]:
+    """The first ``count`` grasps of a list as grasp_planner_interfaces/Grasp messages."""
+    header = Header(stamp=stamp, frame_id=frame_id)
+    out = []
+    for g in grasps.grasps[:count]:
+        msg = Grasp()
+        msg.id = f'{object_id}/{key[:12]}/{g.rank}'
+        msg.rank = g.rank
+        msg.palm_pose = PoseStamped(header=header, pose=_pose(g))
+        msg.joint_state = JointState(header=header, name=list(g.joint_names),
+                                     position=list(g.joint_positions))
+        msg.contacts = [Contact(finger=c.finger,
+                                position=Point(x=c.position[0], y=c.position[1],
+                                               z=c.position[2]),
+                                normal=Vector3(x=c.normal[0], y=c.normal[1], z=c.normal[2]),
+                                curvature_score=c.curvature_score) for c in g.contacts]
+        msg.quality = g.quality
+        out.append(msg)
+    return out
+
+
+def pose_array(grasps: list[Grasp], frame_id: str, stamp: Time) -> PoseArray:
+    """Palm poses of the grasps, best first."""
+    return PoseArray(header=Header(stamp=stamp, frame_id=frame_id),
+                     poses=[g.palm_pose.pose for g in grasps])
+
+
+def joint_states(grasps: list[Grasp], frame_id: str, stamp: Time) -> JointState:
+    """All grasps' joint states in one message, one block per grasp (module doc)."""
+    msg = JointState(header=Header(stamp=stamp, frame_id=frame_id))
+    for g in grasps:
+        msg.name.extend(g.joint_state.name)
+        msg.position.extend(g.joint_state.position)
+    return msg
+
+
+def split_joint_states(msg: JointState) -> list[dict[str, float]]:
+    """Inverse of ``joint_states``: one {joint: value} per grasp, in order."""
+    size = len(set(msg.name))
+    if size == 0:
+        return []
+    return [dict(zip(msg.name[i:i + size], msg.position[i:i + size]))
+            for i in range(0, len(msg.name), size)]
+
+
+def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5) -> MarkerArray:
+    """RViz markers of the best grasps: palm axes as arrows and contacts as spheres."""
+    out = MarkerArray()
+    out.markers.append(Marker(header=Header(stamp=stamp, frame_id=frame_id),
+                              action=Marker.DELETEALL))
+    for g in grasps[:top]:
+        header = Header(stamp=stamp, frame_id=frame_id)
+        fade = 1.0 - 0.6 * g.rank / max(top, 1)
+        arrow = Marker(header=header, ns='palm', id=int(g.rank), type=Marker.ARROW,
+                       action=Marker.ADD, pose=g.palm_pose.pose,
+                       scale=Vector3(x=0.05, y=0.005, z=0.005),
+                       color=ColorRGBA(r=0.1, g=0.4, b=1.0, a=fade))
+        dots = Marker(header=header, ns='contacts', id=int(g.rank), type=Marker.SPHERE_LIST,
+                      action=Marker.ADD, scale=Vector3(x=0.008, y=0.008, z=0.008),
+                      color=ColorRGBA(r=1.0, g=0.2, b=0.1, a=fade))
+        dots.pose.orientation.w = 1.0
+        dots.points = [c.position for c in g.contacts]
+        out.markers += [arrow, dots]
+    return out

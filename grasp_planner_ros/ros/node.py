@@ -1,0 +1,351 @@
+"""The grasp planner node: serves sorted grasp lists over a service, an action and topics.
+
+Parameters (``config/default.yaml``): ``hand_description``, ``object_ids`` and, per id,
+``objects.<id>.mesh`` / ``.scale`` / ``.frame_id``, sampling counts, ``friction``,
+``workers``, ``cache_dir``, ``precompute_at_start``, ``max_compute_seconds``,
+``record_path``, ``marker_count``. Interfaces: service ``~/get_grasps``
+(grasp_planner_interfaces/GetGrasps), action ``~/compute_grasps`` (ComputeGrasps), and
+latched topics ``~/grasp_poses`` (PoseArray), ``~/grasp_joint_states`` (one JointState,
+one block per grasp, see conversions) and ``~/grasp_markers`` (MarkerArray) holding the
+last served list. With ``record_path`` set, everything published and every service and
+action result goes into an MCAP file.
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import rclpy
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rcl_interfaces.msg import ParameterDescriptor
+from geometry_msgs.msg import PoseArray
+from grasp_planner_interfaces.action import ComputeGrasps
+from grasp_planner_interfaces.srv import GetGrasps
+from sensor_msgs.msg import JointState
+from visualization_msgs.msg import MarkerArray
+
+from ..core.errors import PlannerInputError
+from ..core.grasp_list import GraspList
+from ..core.hand import HandModel, load_hand
+from ..core.object_model import load_mesh
+from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
+from . import conversions
+from .recording import McapRecorder
+
+SHIPPED_OBJECTS = Path(__file__).resolve().parents[1] / 'resources' / 'objects'
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+RESULTS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.VOLATILE)
+
+
+class ConfigError(Exception):
+    """A parameter is invalid: the message names it."""
+
+
+class RequestError(Exception):
+    """A request cannot be served: the message says why."""
+
+
+@dataclass(frozen=True)
+class CatalogueEntry:
+    """An object the node serves: mesh path, scale to metres, frame id of its poses."""
+
+    mesh: Path
+    scale: float
+    frame_id: str
+
+
+def _descriptor(text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text)
+
+
+class GraspPlannerNode(Node):
+    """Serves the grasp lists of a catalogue of objects for one hand."""
+
+    def __init__(self) -> None:
+        super().__init__('grasp_planner')
+        self._declare()
+        self.hand, self.catalogue, self.params = self._configure()
+        self.cache_dir = Path(self._get('cache_dir')).expanduser()
+        self.max_compute = float(self._get('max_compute_seconds'))
+        self.marker_count = int(self._get('marker_count'))
+        self.workers = int(self._get('workers'))
+        self._lists: dict[str, GraspList] = {}
+        self._busy: set[str] = set()
+        self._lock = threading.Lock()
+        record = self._get('record_path')
+        self.recorder = McapRecorder(Path(record).expanduser()) if record else None
+        group = ReentrantCallbackGroup()
+        self.pub_poses = self.create_publisher(PoseArray, '~/grasp_poses', LATCHED)
+        self.pub_joints = self.create_publisher(JointState, '~/grasp_joint_states', LATCHED)
+        self.pub_markers = self.create_publisher(MarkerArray, '~/grasp_markers', LATCHED)
+        self.srv = self.create_service(GetGrasps, '~/get_grasps', self._on_get_grasps,
+                                       callback_group=group)
+        self.action = ActionServer(self, ComputeGrasps, '~/compute_grasps', self._execute,
+                                   goal_callback=lambda _: GoalResponse.ACCEPT,
+                                   cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                   callback_group=group)
+        self._results_topic = f'{self.get_fully_qualified_name()}/get_grasps/responses'
+        self._action_topic = f'{self.get_fully_qualified_name()}/compute_grasps/results'
+        if self._get('precompute_at_start'):
+            for object_id in self.catalogue:
+                self._list_for(object_id, compute=True, deadline=None)
+        self.get_logger().info(f'serving {len(self.catalogue)} objects for hand '
+                               f'{self.hand.name}: {", ".join(self.catalogue)}')
+
+    # -- parameters ---------------------------------------------------------------------
+    def _declare(self) -> None:
+        defaults = [
+            ('hand_description', 'sah_right', 'hand description YAML or shipped hand name'),
+            ('object_ids', ['mug'], 'ids of the catalogued objects'),
+            ('positions', 60, 'grasp-frame positions per object'),
+            ('orientations', 60, 'grasp-frame orientations per object'),
+            ('friction', 0.5, 'friction coefficient of the force-closure test (<= 0.5)'),
+            ('workers', 1, 'processes per computation'),
+            ('cache_dir', '~/.cache/grasp_planner_ros', 'grasp list cache folder'),
+            ('precompute_at_start', True, 'load or compute every list at start'),
+            ('max_compute_seconds', 30.0, 'longest computation a service call may run; '
+             '0: the service only serves cached lists'),
+            ('record_path', '', 'MCAP file to record to; empty: no recording'),
+            ('marker_count', 5, 'grasps shown on ~/grasp_markers'),
+        ]
+        for name, value, text in defaults:
+            self.declare_parameter(name, value, _descriptor(text))
+        ids = self._get('object_ids')
+        for object_id in ids:
+            self.declare_parameter(f'objects.{object_id}.mesh', Parameter.Type.STRING,
+                                   _descriptor('mesh file (relative: also looked up '
+                                               'among the shipped objects)'))
+            self.declare_parameter(f'objects.{object_id}.scale', 1.0,
+                                   _descriptor('factor from mesh units to metres'))
+            self.declare_parameter(f'objects.{object_id}.frame_id', object_id,
+                                   _descriptor('frame id of the object (poses are in it)'))
+
+    def _get(self, name: str):
+        return self.get_parameter(name).value
+
+    def _configure(self) -> tuple[HandModel, dict[str, CatalogueEntry], PlannerParams]:
+        try:
+            hand = load_hand(self._get('hand_description'))
+        except PlannerInputError as exc:
+            raise ConfigError(f'parameter hand_description: {exc}') from None
+        for name in ('positions', 'orientations', 'workers', 'marker_count'):
+            if int(self._get(name)) <= 0:
+                raise ConfigError(f'parameter {name}: must be positive, got {self._get(name)}')
+        if float(self._get('max_compute_seconds')) < 0:
+            raise ConfigError('parameter max_compute_seconds: must be >= 0')
+        params = PlannerParams(positions=int(self._get('positions')),
+                               orientations=int(self._get('orientations')),
+                               friction=float(self._get('friction')))
+        try:
+            params.validate()
+        except PlannerInputError as exc:
+            raise ConfigError(f'parameter {exc}') from None
+        catalogue = {}
+        ids = self._get('object_ids')
+        if not ids:
+            raise ConfigError('parameter object_ids: the catalogue is empty')
+        for object_id in ids:
+            if not object_id or '/' in object_id or object_id.startswith('.'):
+                raise ConfigError(f'parameter object_ids: invalid id {object_id!r}')
+            mesh = self._get(f'objects.{object_id}.mesh')
+            if mesh is None:
+                raise ConfigError(f'parameter objects.{object_id}.mesh: not set')
+            path = Path(mesh).expanduser()
+            if not path.is_absolute() and not path.is_file() and (SHIPPED_OBJECTS / path).is_file():
+                path = SHIPPED_OBJECTS / path
+            scale = float(self._get(f'objects.{object_id}.scale'))
+            try:
+                load_mesh(path, scale)
+            except PlannerInputError as exc:
+                raise ConfigError(f'parameter objects.{object_id}.mesh: {exc}') from None
+            catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
+                                                  self._get(f'objects.{object_id}.frame_id'))
+        return hand, catalogue, params
+
+    # -- lists ------------------------------------------------------------------------
+    def _params_for(self, positions: int = 0, orientations: int = 0) -> PlannerParams:
+        p = self.params
+        return PlannerParams(positions=positions or p.positions,
+                             orientations=orientations or p.orientations, friction=p.friction)
+
+    def _list_for(self, object_id: str, compute: bool, deadline: float | None,
+                  params: PlannerParams | None = None, progress=None, should_stop=None
+                  ) -> tuple[GraspList, bool]:
+        """The list of an object and whether it came from a cache (memory or disk)."""
+        if object_id not in self.catalogue:
+            raise RequestError(f'unknown object id {object_id!r}; catalogue: '
+                               f'{", ".join(sorted(self.catalogue))}')
+        entry = self.catalogue[object_id]
+        params = params or self.params
+        key = plan_key(self.hand, entry.mesh, entry.scale, params)
+        with self._lock:
+            known = self._lists.get(object_id)
+            if known is not None and known.stats.get('cache_key') == key:
+                return known, True
+            if object_id in self._busy:
+                raise RequestError(f'object {object_id!r} is still computing; try again '
+                                   'later or follow the compute_grasps action')
+        cached = load_cached(self.hand, entry.mesh, entry.scale, params, self.cache_dir)
+        if cached is not None:
+            with self._lock:
+                self._lists[object_id] = cached
+            return cached, True
+        if not compute:
+            raise RequestError(f'no cached list for {object_id!r} and computing is disabled '
+                               '(max_compute_seconds = 0); use the compute_grasps action')
+        with self._lock:
+            if object_id in self._busy:
+                raise RequestError(f'object {object_id!r} is still computing')
+            self._busy.add(object_id)
+        try:
+            def stop() -> bool:
+                return (deadline is not None and time.monotonic() > deadline) or \
+                    bool(should_stop and should_stop())
+            result = plan(self.hand, entry.mesh, entry.scale, params, workers=self.workers,
+                          cache_dir=self.cache_dir, progress=progress, should_stop=stop)
+        except PlanningStopped as exc:
+            if deadline is not None and time.monotonic() > deadline:
+                raise RequestError(f'computing {object_id!r} exceeded max_compute_seconds '
+                                   f'({self.max_compute:g} s, {exc}); use the compute_grasps '
+                                   'action') from None
+            raise
+        finally:
+            with self._lock:
+                self._busy.discard(object_id)
+        with self._lock:
+            self._lists[object_id] = result
+        return result, False
+
+    # -- publishing -------------------------------------------------------------------
+    def _publish(self, publisher, msg, qos: QoSProfile) -> None:
+        publisher.publish(msg)
+        if self.recorder is not None:
+            self.recorder.write(publisher.topic_name, msg, qos)
+
+    def _serve(self, object_id: str, grasps) -> None:
+        frame = self.catalogue[object_id].frame_id
+        stamp = self.get_clock().now().to_msg()
+        self._publish(self.pub_poses, conversions.pose_array(grasps, frame, stamp), LATCHED)
+        self._publish(self.pub_joints, conversions.joint_states(grasps, frame, stamp), LATCHED)
+        self._publish(self.pub_markers,
+                      conversions.markers(grasps, frame, stamp, self.marker_count), LATCHED)
+
+    def _messages(self, object_id: str, grasp_list: GraspList, count: int):
+        entry = self.catalogue[object_id]
+        return conversions.grasp_msgs(grasp_list, object_id, entry.frame_id,
+                                      self.get_clock().now().to_msg(),
+                                      grasp_list.stats.get('cache_key', ''), count)
+
+    # -- service ----------------------------------------------------------------------
+    def _on_get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response
+                       ) -> GetGrasps.Response:
+        try:
+            if request.max_count <= 0:
+                raise RequestError('max_count must be positive')
+            deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
+            grasp_list, from_cache = self._list_for(request.object_id,
+                                                    compute=self.max_compute > 0,
+                                                    deadline=deadline)
+            grasps = self._messages(request.object_id, grasp_list, request.max_count)
+            response.success = True
+            response.grasps = grasps
+            response.total_count = len(grasp_list.grasps)
+            response.from_cache = from_cache
+            response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
+                                f'{request.object_id!r} ({"cached" if from_cache else "computed"})')
+            self._serve(request.object_id, grasps)
+        except RequestError as exc:
+            response.success, response.message = False, str(exc)
+        except Exception as exc:  # the node must survive any request
+            self.get_logger().error(f'get_grasps failed: {type(exc).__name__}: {exc}')
+            response.success = False
+            response.message = f'internal error: {type(exc).__name__}: {exc}'
+        if self.recorder is not None:
+            self.recorder.write(self._results_topic, response, RESULTS)
+        return response
+
+    # -- action -----------------------------------------------------------------------
+    def _execute(self, goal_handle) -> ComputeGrasps.Result:
+        req = goal_handle.request
+        result = ComputeGrasps.Result()
+        start = time.monotonic()
+        last = [0.0]
+
+        def progress(done: int, total: int, found: int) -> None:
+            now = time.monotonic()
+            if now - last[0] > 0.2 or done == total:
+                last[0] = now
+                goal_handle.publish_feedback(ComputeGrasps.Feedback(
+                    frames_done=done, frames_total=total, grasps_found=found))
+        try:
+            params = self._params_for(req.positions, req.orientations)
+            params.validate()
+            grasp_list, from_cache = self._list_for(
+                req.object_id, compute=True, deadline=None, params=params, progress=progress,
+                should_stop=lambda: goal_handle.is_cancel_requested)
+            result.success, result.from_cache = True, from_cache
+            result.grasp_count = len(grasp_list.grasps)
+            result.message = (f'{result.grasp_count} grasps for {req.object_id!r} '
+                              f'({"cached" if from_cache else "computed"})')
+            self._serve(req.object_id, self._messages(req.object_id, grasp_list,
+                                                      len(grasp_list.grasps)))
+            goal_handle.succeed()
+        except PlanningStopped as exc:
+            result.success, result.message = False, f'canceled: {exc}'
+            goal_handle.canceled()
+        except (RequestError, PlannerInputError) as exc:
+            result.success, result.message = False, str(exc)
+            goal_handle.abort()
+        except Exception as exc:  # the node must survive any goal
+            self.get_logger().error(f'compute_grasps failed: {type(exc).__name__}: {exc}')
+            result.success = False
+            result.message = f'internal error: {type(exc).__name__}: {exc}'
+            goal_handle.abort()
+        result.seconds = time.monotonic() - start
+        if self.recorder is not None:
+            self.recorder.write(self._action_topic, result, RESULTS)
+        return result
+
+    def close(self) -> None:
+        """Finish the MCAP file (a normal shutdown)."""
+        if self.recorder is not None:
+            self.recorder.close()
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``grasp_planner_node`` (standard --ros-args are accepted)."""
+    rclpy.init(args=args if args is not None else sys.argv)
+    try:
+        node = GraspPlannerNode()
+    except ConfigError as exc:
+        print(f'grasp_planner_node: error: {exc}', file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
+    executor = MultiThreadedExecutor(num_threads=max(4, (os.cpu_count() or 2)))
+    executor.add_node(node)
+    try:
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.close()
+        executor.shutdown()
+        node.destroy_node()
+        rclpy.try_shutdown()
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,196 @@
+"""MCAP recording as rosbag2 writes it, and reading it back.
+
+Profile ``ros2``; one schema per message type, encoding ``ros2msg``, whose data is the
+full definition text (the type's .msg text, then for each dependency a line of 80 '='
+and ``MSG: pkg/msg/Type`` with its text, from ``<prefix>/share/<pkg>/``); channels in
+``cdr`` with ``offered_qos_profiles`` metadata so latched topics replay as latched.
+Service and action result types (``pkg/srv/X_Response``, ``pkg/action/X_Result``) take
+their section of the .srv / .action file. Each message is flushed into the file as it
+comes; ``close()`` writes the summary (a normal shutdown).
+"""
+from __future__ import annotations
+
+import importlib
+import os
+import re
+import sys
+import threading
+import time
+from pathlib import Path
+from typing import Any, Iterator
+
+from mcap.reader import make_reader
+from mcap.writer import CompressionType, Writer
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message, serialize_message
+
+PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16',
+              'uint16', 'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
+_SEPARATOR = '=' * 80
+
+
+def _share_dirs() -> list[Path]:
+    prefixes = [p for p in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep) if p]
+    prefixes.append(sys.prefix)
+    return [Path(p) / 'share' for p in prefixes]
+
+
+def _interface_text(type_name: str) -> str:
+    """The definition text of 'pkg/msg/T', 'pkg/srv/T_Response' or 'pkg/action/T_Result'."""
+    pkg, kind, name = type_name.split('/')
+    sections = {'_Request': 0, '_Response': 1, '_Goal': 0, '_Result': 1, '_Feedback': 2}
+    base, part = name, None
+    for suffix, index in sections.items():
+        if kind in ('srv', 'action') and name.endswith(suffix):
+            base, part = name[:-len(suffix)], index
+    ext = {'msg': 'msg', 'srv': 'srv', 'action': 'action'}[kind]
+    for share in _share_dirs():
+        path = share / pkg / kind / f'{base}.{ext}'
+        if path.is_file():
+            text = path.read_text()
+            if part is not None:
+                text = re.split(r'^---\s*$', text, flags=re.M)[part]
+            return text.strip('\n') + '\n'
+    raise FileNotFoundError(f'no interface definition for {type_name}')
+
+
+def _dependencies(pkg: str, text: str) -> list[str]:
+    deps = []
+    for line in text.splitlines():
+        line = line.split('#', 1)[0].strip()
+        if not line:
+            continue
+        tokens = line.split()
+        if len(tokens) > 1 and ('=' in tokens[1] or tokens[2:3] == ['=']):
+            continue  # a constant
+        field_type = tokens[0]
+        field_type = re.sub(r'\[.*\]$', '', field_type).split('<=')[0]
+        if field_type in PRIMITIVES:
+            continue
+        if field_type == 'Header':
+            field_type = 'std_msgs/Header'
+        parts = field_type.split('/')
+        full = f'{parts[0]}/msg/{parts[-1]}' if len(parts) > 1 else f'{pkg}/msg/{parts[0]}'
+        deps.append(full)
+    return deps
+
+
+def definition_text(type_name: str) -> str:
+    """Full ros2msg definition text of a type with its dependencies (rosbag2 layout)."""
+    top = _interface_text(type_name)
+    seen: list[str] = []
+    stack = _dependencies(type_name.split('/')[0], top)
+    while stack:
+        dep = stack.pop(0)
+        if dep in seen:
+            continue
+        seen.append(dep)
+        stack += _dependencies(dep.split('/')[0], _interface_text(dep))
+    parts = [top]
+    for dep in seen:
+        parts.append(f'{_SEPARATOR}\nMSG: {dep.replace("/msg/", "/")}\n{_interface_text(dep)}')
+    return '\n'.join(parts)
+
+
+def type_name_of(msg: Any) -> str:
+    """'pkg/msg/Type' (or srv/action part type) of a message instance."""
+    module = type(msg).__module__.split('.')
+    return f'{module[0]}/{module[1]}/{type(msg).__name__}'
+
+
+def message_class(type_name: str) -> type:
+    """The Python class of 'pkg/msg/Type' (also srv/action parts such as X_Response)."""
+    pkg, kind, name = type_name.split('/')
+    module = importlib.import_module(f'{pkg}.{kind}')
+    if kind in ('srv', 'action'):
+        for suffix in ('_Request', '_Response', '_Goal', '_Result', '_Feedback'):
+            if name.endswith(suffix):
+                return getattr(getattr(module, name[:-len(suffix)]), suffix[1:])
+    return getattr(module, name)
+
+
+def _duration_yaml(indent: str, key: str) -> str:
+    return f'{indent}{key}:\n{indent}  sec: 9223372036\n{indent}  nsec: 854775807\n'
+
+
+def qos_yaml(qos: QoSProfile) -> str:
+    """``offered_qos_profiles`` text (a YAML list of one profile) in rosbag2 Jazzy style."""
+    reliability = 'reliable' if qos.reliability == ReliabilityPolicy.RELIABLE else 'best_effort'
+    durability = ('transient_local' if qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                  else 'volatile')
+    return (f'- history: keep_last\n  depth: {qos.depth}\n  reliability: {reliability}\n'
+            f'  durability: {durability}\n' + _duration_yaml('  ', 'deadline')
+            + _duration_yaml('  ', 'lifespan') + '  liveliness: automatic\n'
+            + _duration_yaml('  ', 'liveliness_lease_duration')
+            + '  avoid_ros_namespace_conventions: false\n')
+
+
+def qos_from_yaml(text: str) -> QoSProfile:
+    """The QoS profile a recorded channel was offered with (reliable/latched parts)."""
+    depth = int(re.search(r'depth:\s*(\d+)', text).group(1)) if 'depth' in text else 1
+    qos = QoSProfile(depth=max(depth, 1))
+    qos.reliability = (ReliabilityPolicy.BEST_EFFORT if 'best_effort' in text
+                       else ReliabilityPolicy.RELIABLE)
+    qos.durability = (DurabilityPolicy.TRANSIENT_LOCAL if 'transient_local' in text
+                      else DurabilityPolicy.VOLATILE)
+    return qos
+
+
+class McapRecorder:
+    """Thread-safe writer of ROS messages into one MCAP file."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file = open(self.path, 'wb')
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD, chunk_size=64 * 1024)
+        self._writer.start(profile='ros2', library='grasp_planner_ros')
+        self._schemas: dict[str, int] = {}
+        self._channels: dict[str, int] = {}
+        self._sequence = 0
+        self._lock = threading.Lock()
+        self._closed = False
+
+    def write(self, topic: str, msg: Any, qos: QoSProfile, stamp_ns: int | None = None
+              ) -> None:
+        """Append ``msg`` on ``topic`` (CDR), registering schema and channel on first use."""
+        type_name = type_name_of(msg)
+        data = serialize_message(msg)
+        now = stamp_ns if stamp_ns is not None else time.time_ns()
+        with self._lock:
+            if self._closed:
+                return
+            if type_name not in self._schemas:
+                self._schemas[type_name] = self._writer.register_schema(
+                    name=type_name.replace('/msg/', '/'), encoding='ros2msg',
+                    data=definition_text(type_name).encode())
+            if topic not in self._channels:
+                self._channels[topic] = self._writer.register_channel(
+                    topic=topic, message_encoding='cdr', schema_id=self._schemas[type_name],
+                    metadata={'offered_qos_profiles': qos_yaml(qos)})
+            self._sequence += 1
+            self._writer.add_message(self._channels[topic], log_time=now, data=data,
+                                     publish_time=now, sequence=self._sequence)
+            self._file.flush()
+
+    def close(self) -> None:
+        """Finish the file (summary and footer); later writes are ignored."""
+        with self._lock:
+            if self._closed:
+                return
+            self._closed = True
+            self._writer.finish()
+            self._file.close()
+
+
+def read_messages(path: str | Path) -> Iterator[tuple[str, str, Any, int, str]]:
+    """(topic, type name, message, log time ns, offered QoS text) of every record."""
+    with open(path, 'rb') as handle:
+        reader = make_reader(handle)
+        for schema, channel, message in reader.iter_messages():
+            name = schema.name
+            parts = name.split('/')
+            type_name = name if len(parts) == 3 else f'{parts[0]}/msg/{parts[1]}'
+            msg = deserialize_message(message.data, message_class(type_name))
+            yield (channel.topic, type_name, msg, message.log_time,
+                   channel.metadata.get('offered_qos_profiles', ''))

@@ -1,0 +1,191 @@
+"""The node over real DDS: service, topics, action with feedback and cancel, bad requests."""
+from __future__ import annotations
+
+import subprocess
+import threading
+import time
+
+import numpy as np
+import pytest
+import rclpy
+from action_msgs.msg import GoalStatus
+from geometry_msgs.msg import PoseArray
+from grasp_planner_interfaces.action import ComputeGrasps
+from grasp_planner_interfaces.srv import GetGrasps
+from rclpy.action import ActionClient
+from rclpy.executors import SingleThreadedExecutor
+from sensor_msgs.msg import JointState
+
+from grasp_planner_ros.ros.conversions import split_joint_states
+from grasp_planner_ros.ros.node import LATCHED
+
+from .conftest import BIN, NodeProcess, call, wait_for_service, write_params
+
+SERVICE = '/grasp_planner/get_grasps'
+
+
+@pytest.fixture(scope='module')
+def node(ros, node_dir):
+    params = write_params(node_dir / 'params.yaml', cache_dir=str(node_dir / 'cache'))
+    proc = NodeProcess(params, node_dir / 'node.log')
+    client_node = rclpy.create_node('test_client')
+    client = wait_for_service(client_node, GetGrasps, SERVICE)
+    yield proc, client_node, client
+    client_node.destroy_node()
+    assert proc.stop() == 0, (node_dir / 'node.log').read_text()
+
+
+def latest(client_node, msg_type, topic, timeout=20.0):
+    """First message a fresh transient-local subscriber gets on ``topic``."""
+    got = []
+    sub = client_node.create_subscription(msg_type, topic, got.append, LATCHED)
+    deadline = time.monotonic() + timeout
+    while not got and time.monotonic() < deadline:
+        rclpy.spin_once(client_node, timeout_sec=0.1)
+    client_node.destroy_subscription(sub)
+    assert got, f'nothing on {topic}'
+    return got[-1]
+
+
+def test_service_returns_sorted_list_and_topics_match(node):
+    _, client_node, client = node
+    resp = call(client_node, client, GetGrasps.Request(object_id='box', max_count=8))
+    assert resp.success, resp.message
+    assert 0 < len(resp.grasps) <= 8 and resp.total_count >= len(resp.grasps)
+    assert [g.rank for g in resp.grasps] == list(range(len(resp.grasps)))
+    qualities = [g.quality for g in resp.grasps]
+    assert qualities == sorted(qualities, reverse=True)
+    g0 = resp.grasps[0]
+    assert g0.palm_pose.header.frame_id == 'box_frame'
+    assert len(g0.contacts) >= 3 and len(g0.joint_state.name) == 17
+    q = g0.palm_pose.pose.orientation
+    assert abs(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 - 1) < 1e-9
+    poses = latest(client_node, PoseArray, '/grasp_planner/grasp_poses')
+    assert poses.header.frame_id == 'box_frame'
+    assert [(p.position.x, p.orientation.w) for p in poses.poses] == \
+        [(g.palm_pose.pose.position.x, g.palm_pose.pose.orientation.w) for g in resp.grasps]
+    joints = split_joint_states(latest(client_node, JointState,
+                                       '/grasp_planner/grasp_joint_states'))
+    assert joints == [dict(zip(g.joint_state.name, g.joint_state.position))
+                      for g in resp.grasps]
+
+
+def test_bad_requests_fail_clearly_and_node_keeps_serving(node):
+    proc, client_node, client = node
+    unknown = call(client_node, client, GetGrasps.Request(object_id='../../etc/passwd',
+                                                          max_count=5))
+    assert not unknown.success and 'unknown object id' in unknown.message
+    zero = call(client_node, client, GetGrasps.Request(object_id='box', max_count=0))
+    assert not zero.success and 'max_count' in zero.message
+    empty = call(client_node, client, GetGrasps.Request(object_id='', max_count=5))
+    assert not empty.success
+    good = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=3))
+    assert good.success and len(good.grasps) == 3 and good.from_cache
+    assert proc.proc.poll() is None
+
+
+def test_two_clients_at_once_get_complete_answers(node):
+    _, client_node, client = node
+    other = rclpy.create_node('test_client_2')
+    client2 = other.create_client(GetGrasps, SERVICE)
+    assert client2.wait_for_service(timeout_sec=20)
+    results = {}
+
+    def ask(name, n, c, obj, count):
+        executor = SingleThreadedExecutor()
+        fut = c.call_async(GetGrasps.Request(object_id=obj, max_count=count))
+        rclpy.spin_until_future_complete(n, fut, executor=executor, timeout_sec=60)
+        results[name] = fut.result()
+        executor.shutdown()
+
+    threads = [threading.Thread(target=ask, args=('a', client_node, client, 'box', 50)),
+               threading.Thread(target=ask, args=('b', other, client2, 'mug', 40))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    other.destroy_node()
+    assert results['a'].success and results['b'].success
+    assert results['a'].grasps[0].palm_pose.header.frame_id == 'box_frame'
+    assert results['b'].grasps[0].palm_pose.header.frame_id == 'mug_frame'
+    assert len(results['a'].grasps) == min(50, results['a'].total_count)
+    assert len(results['b'].grasps) == min(40, results['b'].total_count)
+
+
+def test_action_reports_progress_and_result(node):
+    _, client_node, _ = node
+    action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
+    assert action.wait_for_server(timeout_sec=20)
+    feedback = []
+    goal = ComputeGrasps.Goal(object_id='box', positions=20, orientations=40)
+    send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
+    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
+    handle = send.result()
+    assert handle.accepted
+    res = handle.get_result_async()
+    rclpy.spin_until_future_complete(client_node, res, timeout_sec=300)
+    result = res.result()
+    assert result.status == GoalStatus.STATUS_SUCCEEDED, result.result.message
+    assert result.result.success and result.result.grasp_count > 0
+    assert feedback and feedback[-1].frames_done == feedback[-1].frames_total > 0
+    done = [f.frames_done for f in feedback]
+    assert done == sorted(done)
+    action.destroy()
+
+
+def test_action_cancel_and_unknown_object(node):
+    proc, client_node, client = node
+    action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
+    assert action.wait_for_server(timeout_sec=20)
+    feedback = []
+    goal = ComputeGrasps.Goal(object_id='mug', positions=300, orientations=500)
+    send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f))
+    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
+    handle = send.result()
+    deadline = time.monotonic() + 60
+    while not feedback and time.monotonic() < deadline:
+        rclpy.spin_once(client_node, timeout_sec=0.1)
+    assert feedback, 'no feedback before cancel'
+    cancel = handle.cancel_goal_async()
+    rclpy.spin_until_future_complete(client_node, cancel, timeout_sec=30)
+    res = handle.get_result_async()
+    rclpy.spin_until_future_complete(client_node, res, timeout_sec=60)
+    assert res.result().status == GoalStatus.STATUS_CANCELED
+    assert 'canceled' in res.result().result.message
+    bad = action.send_goal_async(ComputeGrasps.Goal(object_id='nope'))
+    rclpy.spin_until_future_complete(client_node, bad, timeout_sec=30)
+    bad_res = bad.result().get_result_async()
+    rclpy.spin_until_future_complete(client_node, bad_res, timeout_sec=30)
+    assert bad_res.result().status == GoalStatus.STATUS_ABORTED
+    assert 'unknown object id' in bad_res.result().result.message
+    again = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=2))
+    assert again.success and proc.proc.poll() is None
+    action.destroy()
+
+
+@pytest.mark.parametrize('override,message', [
+    ({'hand_description': 'no_such_hand.yaml'}, 'hand_description'),
+    ({'positions': 0}, 'positions'),
+    ({'friction': 0.9}, 'friction'),
+])
+def test_bad_parameters_stop_the_node_with_a_message(tmp_path, override, message):
+    params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'c'), **override)
+    r = subprocess.run([str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file',
+                        str(params)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert message in r.stderr and 'Traceback' not in r.stderr
+
+
+def test_missing_mesh_parameter(tmp_path):
+    params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'c'))
+    params.write_text(params.read_text().replace('mesh: box.stl', 'mesh: /nope/box.stl'))
+    r = subprocess.run([str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file',
+                        str(params)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2
+    assert 'objects.box.mesh' in r.stderr and 'not found' in r.stderr
+
+
+def test_joint_state_blocks_split_back():
+    msg = JointState(name=['a', 'b'] * 3, position=list(np.arange(6.0)))
+    assert split_joint_states(msg) == [{'a': 0.0, 'b': 1.0}, {'a': 2.0, 'b': 3.0},
+                                       {'a': 4.0, 'b': 5.0}]
