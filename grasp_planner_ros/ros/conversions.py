@@ -27,7 +27,7 @@ def _pose(g: CoreGrasp) -> Pose:
 
 def grasp_msgs(grasps: GraspList, object_id: str, frame_id: str, stamp: Time,
                key: str, count: int) -> list[Grasp]:
-    """The first ``count`` grasps of a list as grasp_planner_interfaces/Grasp messages."""
+    """Convert the first ``count`` grasps of a list to grasp_planner_interfaces/Grasp."""
     header = Header(stamp=stamp, frame_id=frame_id)
     out = []
     for g in grasps.grasps[:count]:
@@ -72,7 +72,7 @@ def split_joint_states(msg: JointState) -> list[dict[str, float]]:
 
 
 def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5) -> MarkerArray:
-    """RViz markers of the best grasps: palm axes as arrows and contacts as spheres."""
+    """Build markers of the best grasps for RViz: palm arrows and contact spheres."""
     out = MarkerArray()
     out.markers.append(Marker(header=Header(stamp=stamp, frame_id=frame_id),
                               action=Marker.DELETEALL))

@@ -12,7 +12,6 @@ action result goes into an MCAP file.
 """
 from __future__ import annotations
 
-import math
 import os
 import sys
 import threading
@@ -163,8 +162,9 @@ class GraspPlannerNode(Node):
             if mesh is None:
                 raise ConfigError(f'parameter objects.{object_id}.mesh: not set')
             path = Path(mesh).expanduser()
-            if not path.is_absolute() and not path.is_file() and (SHIPPED_OBJECTS / path).is_file():
-                path = SHIPPED_OBJECTS / path
+            shipped = SHIPPED_OBJECTS / path
+            if not path.is_absolute() and not path.is_file() and shipped.is_file():
+                path = shipped
             scale = float(self._get(f'objects.{object_id}.scale'))
             try:
                 load_mesh(path, scale)
@@ -263,8 +263,9 @@ class GraspPlannerNode(Node):
             response.grasps = grasps
             response.total_count = len(grasp_list.grasps)
             response.from_cache = from_cache
+            origin = 'cached' if from_cache else 'computed'
             response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
-                                f'{request.object_id!r} ({"cached" if from_cache else "computed"})')
+                                f'{request.object_id!r} ({origin})')
             self._serve(request.object_id, grasps)
         except RequestError as exc:
             response.success, response.message = False, str(exc)

@@ -36,7 +36,7 @@ def _share_dirs() -> list[Path]:
 
 
 def _interface_text(type_name: str) -> str:
-    """The definition text of 'pkg/msg/T', 'pkg/srv/T_Response' or 'pkg/action/T_Result'."""
+    """Return the definition text of 'pkg/msg/T', 'pkg/srv/T_Response', 'pkg/action/T_Result'."""
     pkg, kind, name = type_name.split('/')
     sections = {'_Request': 0, '_Response': 1, '_Goal': 0, '_Result': 1, '_Feedback': 2}
     base, part = name, None
@@ -99,7 +99,7 @@ def type_name_of(msg: Any) -> str:
 
 
 def message_class(type_name: str) -> type:
-    """The Python class of 'pkg/msg/Type' (also srv/action parts such as X_Response)."""
+    """Return the Python class of 'pkg/msg/Type' (also srv/action parts, e.g. X_Response)."""
     pkg, kind, name = type_name.split('/')
     module = importlib.import_module(f'{pkg}.{kind}')
     if kind in ('srv', 'action'):
@@ -126,7 +126,7 @@ def qos_yaml(qos: QoSProfile) -> str:
 
 
 def qos_from_yaml(text: str) -> QoSProfile:
-    """The QoS profile a recorded channel was offered with (reliable/latched parts)."""
+    """Return the QoS profile a recorded channel was offered with (reliability, latching)."""
     depth = int(re.search(r'depth:\s*(\d+)', text).group(1)) if 'depth' in text else 1
     qos = QoSProfile(depth=max(depth, 1))
     qos.reliability = (ReliabilityPolicy.BEST_EFFORT if 'best_effort' in text
