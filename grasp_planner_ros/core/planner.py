@@ -296,7 +296,7 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
 
 def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams,
                 cache_dir: str | Path) -> GraspList | None:
-    """The cached list of a computation, or None (nothing is computed)."""
+    """Return the cached list of a computation, or None (nothing is computed)."""
     cached = GraspCache(cache_dir).load(plan_key(hand, mesh, scale, params))
     if cached is not None:
         cached.stats['cached'] = True

@@ -183,7 +183,7 @@ class GraspPlannerNode(Node):
     def _list_for(self, object_id: str, compute: bool, deadline: float | None,
                   params: PlannerParams | None = None, progress=None, should_stop=None
                   ) -> tuple[GraspList, bool]:
-        """The list of an object and whether it came from a cache (memory or disk)."""
+        """Return the list of an object and whether it came from a cache (memory or disk)."""
         if object_id not in self.catalogue:
             raise RequestError(f'unknown object id {object_id!r}; catalogue: '
                                f'{", ".join(sorted(self.catalogue))}')
