@@ -1,18 +1,27 @@
 # grasp_planner_ros: two commands on a fresh machine (see README).
-#   make run   set up .venv when needed, then run the main job on the embedded default
+#   make run   set up .venv when needed, start the node with config/default.yaml, print the
+#              sorted grasp list a demo client gets back, stop the node
 #   make test  set up when needed, then run every test
 PYTHON ?= python3
 VENV := .venv
+AVENV := $(abspath $(VENV))
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
 OUT := out
+INTERFACES := $(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv msg_defs/action/*.action)
+export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 .PHONY: setup run test bench lint clean
 
-$(STAMP): requirements.txt setup.py
+$(STAMP): requirements.txt requirements-build.txt setup.py msg_defs/CMakeLists.txt \
+          msg_defs/package.xml $(INTERFACES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet -r requirements.txt -r requirements-build.txt
+	AMENT_PREFIX_PATH=$(AVENV) CMAKE_PREFIX_PATH=$(AVENV) PATH=$(AVENV)/bin:$$PATH \
+	  $(VENV)/bin/colcon --log-base log build --base-paths msg_defs --merge-install \
+	  --install-base $(AVENV) --build-base build \
+	  --cmake-args -DPython3_EXECUTABLE=$(AVENV)/bin/python -DBUILD_TESTING=OFF
 	$(PY) -m pip install --quiet --no-deps -e .
 	touch $@
 
@@ -20,19 +29,22 @@ setup: $(STAMP)
 
 run: setup
 	mkdir -p $(OUT)
-	$(VENV)/bin/grasp-planner plan --hand sah_right \
-	    --object grasp_planner_ros/resources/objects/mug.obj \
-	    --positions 60 --orientations 60 --cache-dir $(OUT)/cache -o $(OUT)/mug_sah_right.json
-	$(VENV)/bin/grasp-planner show $(OUT)/mug_sah_right.json --top 10
+	$(VENV)/bin/grasp_planner_node --ros-args --params-file config/default.yaml \
+	    -p cache_dir:=$(OUT)/cache -p record_path:=$(OUT)/run.mcap > $(OUT)/node.log 2>&1 & \
+	node=$$!; \
+	$(VENV)/bin/grasp_planner_demo --object mug --count 10 --timeout 300; rc=$$?; \
+	kill -INT $$node; wait $$node; \
+	echo "node log: $(OUT)/node.log, recording: $(OUT)/run.mcap"; exit $$rc
 
 test: setup
 	$(PY) -m pytest -q
 
 bench: setup
 	$(PY) benchmarks/bench_planner.py
+	$(PY) benchmarks/bench_node.py
 
 lint: setup
 	$(PY) -m pytest -q test/test_lint.py
 
 clean:
-	rm -rf $(OUT) build install log
+	rm -rf $(OUT) build log

@@ -6,20 +6,23 @@ and ``MSG: pkg/msg/Type`` with its text, from ``<prefix>/share/<pkg>/``); channe
 ``cdr`` with ``offered_qos_profiles`` metadata so latched topics replay as latched.
 Service and action result types (``pkg/srv/X_Response``, ``pkg/action/X_Result``) take
 their section of the .srv / .action file. Each message is flushed into the file as it
-comes; ``close()`` writes the summary (a normal shutdown).
+comes, in chunks of about 1 KiB, so a writer killed mid-run loses at most its last
+chunk; ``close()`` writes the summary (a normal shutdown).
 """
 from __future__ import annotations
 
 import importlib
 import os
 import re
+import struct
 import sys
 import threading
 import time
 from pathlib import Path
 from typing import Any, Iterator
 
-from mcap.reader import make_reader
+from mcap.exceptions import InvalidMagic, McapError
+from mcap.reader import NonSeekingReader, make_reader
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message, serialize_message
@@ -143,7 +146,7 @@ class McapRecorder:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file = open(self.path, 'wb')
-        self._writer = Writer(self._file, compression=CompressionType.ZSTD, chunk_size=64 * 1024)
+        self._writer = Writer(self._file, compression=CompressionType.ZSTD, chunk_size=1024)
         self._writer.start(profile='ros2', library='grasp_planner_ros')
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
@@ -183,14 +186,36 @@ class McapRecorder:
             self._file.close()
 
 
+def _decode(schema, channel, message) -> tuple[str, str, Any, int, str]:
+    parts = schema.name.split('/')
+    type_name = schema.name if len(parts) == 3 else f'{parts[0]}/msg/{parts[1]}'
+    msg = deserialize_message(message.data, message_class(type_name))
+    return (channel.topic, type_name, msg, message.log_time,
+            channel.metadata.get('offered_qos_profiles', ''))
+
+
 def read_messages(path: str | Path) -> Iterator[tuple[str, str, Any, int, str]]:
-    """(topic, type name, message, log time ns, offered QoS text) of every record."""
+    """(topic, type name, message, log time ns, offered QoS text) of every record.
+
+    A complete file is read through its index; a file cut short (a writer killed
+    mid-write) is streamed up to its last complete record. A file that is no MCAP at
+    all raises ValueError.
+    """
     with open(path, 'rb') as handle:
-        reader = make_reader(handle)
-        for schema, channel, message in reader.iter_messages():
-            name = schema.name
-            parts = name.split('/')
-            type_name = name if len(parts) == 3 else f'{parts[0]}/msg/{parts[1]}'
-            msg = deserialize_message(message.data, message_class(type_name))
-            yield (channel.topic, type_name, msg, message.log_time,
-                   channel.metadata.get('offered_qos_profiles', ''))
+        try:
+            records = list(make_reader(handle).iter_messages())
+        except McapError:
+            records = None
+        if records is not None:
+            for schema, channel, message in records:
+                yield _decode(schema, channel, message)
+            return
+        handle.seek(0)
+        stream = NonSeekingReader(handle)
+        try:
+            for schema, channel, message in stream.iter_messages():
+                yield _decode(schema, channel, message)
+        except InvalidMagic as exc:
+            raise ValueError(f'not an MCAP file ({exc})') from None
+        except (McapError, EOFError, struct.error):
+            return  # truncated: everything before the damage has been read

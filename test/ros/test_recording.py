@@ -1,0 +1,116 @@
+"""MCAP recording of a live node, read back, then replayed and compared field by field."""
+from __future__ import annotations
+
+import signal
+import subprocess
+import time
+
+import rclpy
+from geometry_msgs.msg import PoseArray
+from grasp_planner_interfaces.action import ComputeGrasps
+from grasp_planner_interfaces.srv import GetGrasps
+from mcap.reader import make_reader
+from rclpy.action import ActionClient
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+
+from grasp_planner_ros.ros.node import LATCHED
+from grasp_planner_ros.ros.recording import definition_text
+
+from .conftest import BIN, NodeProcess, call, wait_for_service, write_params
+
+POSES, JOINTS = '/grasp_planner/grasp_poses', '/grasp_planner/grasp_joint_states'
+
+
+def pose_tuple(msg: PoseArray):
+    return (msg.header.frame_id, msg.header.stamp.sec, msg.header.stamp.nanosec,
+            [(p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y,
+              p.orientation.z, p.orientation.w) for p in msg.poses])
+
+
+def joint_tuple(msg: JointState):
+    return (msg.header.frame_id, msg.header.stamp.sec, list(msg.name), list(msg.position))
+
+
+def collect(node, seconds, until=None):
+    end = time.monotonic() + seconds
+    while time.monotonic() < end and not (until and until()):
+        rclpy.spin_once(node, timeout_sec=0.1)
+
+
+def test_record_read_back_and_replay(ros, tmp_path):
+    rec = tmp_path / 'session.mcap'
+    params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'cache'),
+                          record_path=str(rec))
+    proc = NodeProcess(params, tmp_path / 'node.log')
+    client_node = rclpy.create_node('rec_client')
+    live = {'poses': [], 'joints': []}
+    client_node.create_subscription(PoseArray, POSES, live['poses'].append, LATCHED)
+    client_node.create_subscription(JointState, JOINTS, live['joints'].append, LATCHED)
+    client = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')
+    resp = call(client_node, client, GetGrasps.Request(object_id='box', max_count=6))
+    assert resp.success
+    collect(client_node, 10, lambda: live['poses'])
+    action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
+    assert action.wait_for_server(timeout_sec=20)
+    send = action.send_goal_async(ComputeGrasps.Goal(object_id='box', positions=20,
+                                                     orientations=35))
+    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
+    res = send.result().get_result_async()
+    rclpy.spin_until_future_complete(client_node, res, timeout_sec=300)
+    assert res.result().result.success
+    collect(client_node, 10, lambda: len(live['poses']) >= 2)
+    assert proc.stop(signal.SIGINT) == 0, (tmp_path / 'node.log').read_text()
+    assert len(live['poses']) == 2 and len(live['joints']) == 2
+
+    # The file as rosbag2 and Foxglove read it.
+    with open(rec, 'rb') as handle:
+        reader = make_reader(handle)
+        header = reader.get_header()
+        summary = reader.get_summary()
+        records = list(reader.iter_messages())
+    assert header.profile == 'ros2'
+    assert summary is not None and summary.statistics.message_count == len(records)
+    schemas = {s.name: s for s in summary.schemas.values()}
+    assert schemas['geometry_msgs/PoseArray'].encoding == 'ros2msg'
+    text = schemas['geometry_msgs/PoseArray'].data.decode()
+    assert text == definition_text('geometry_msgs/msg/PoseArray')
+    assert 'MSG: geometry_msgs/Pose\n' in text and 'MSG: std_msgs/Header\n' in text
+    channels = {c.topic: c for c in summary.channels.values()}
+    for topic in (POSES, JOINTS, '/grasp_planner/grasp_markers'):
+        assert channels[topic].message_encoding == 'cdr'
+        assert 'durability: transient_local' in channels[topic].metadata['offered_qos_profiles']
+    assert '/grasp_planner/get_grasps/responses' in channels
+    assert '/grasp_planner/compute_grasps/results' in channels
+    recorded = [deserialize_message(m.data, PoseArray) for _, c, m in records
+                if c.topic == POSES]
+    assert [pose_tuple(m) for m in recorded] == [pose_tuple(m) for m in live['poses']]
+    responses = [deserialize_message(m.data, GetGrasps.Response) for _, c, m in records
+                 if c.topic == '/grasp_planner/get_grasps/responses']
+    assert [g.id for g in responses[0].grasps] == [g.id for g in resp.grasps]
+
+    # Replay: a fresh latched subscriber gets the last list, identical to the live one.
+    printed = subprocess.run([str(BIN / 'grasp-planner'), 'replay', str(rec), '--print'],
+                             capture_output=True, text=True, timeout=120)
+    assert printed.returncode == 0 and f'printed {len(records)} messages' in printed.stdout
+    replay = subprocess.Popen([str(BIN / 'grasp-planner'), 'replay', str(rec), '--rate', '5',
+                               '--hold', '30'], stdout=subprocess.PIPE, text=True)
+    again = {'poses': [], 'joints': []}
+    client_node.create_subscription(PoseArray, POSES, again['poses'].append, LATCHED)
+    client_node.create_subscription(JointState, JOINTS, again['joints'].append, LATCHED)
+    collect(client_node, 60, lambda: again['poses'] and again['joints'] and
+            pose_tuple(again['poses'][-1]) == pose_tuple(live['poses'][-1]))
+    replay.terminate()
+    replay.wait(30)
+    client_node.destroy_node()
+    assert pose_tuple(again['poses'][-1]) == pose_tuple(live['poses'][-1])
+    assert joint_tuple(again['joints'][-1]) == joint_tuple(live['joints'][-1])
+
+
+def test_corrupt_recording_is_refused(tmp_path):
+    bad = tmp_path / 'bad.mcap'
+    bad.write_bytes(b'not an mcap file at all')
+    r = subprocess.run([str(BIN / 'grasp-planner'), 'replay', str(bad), '--print'],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 2 and 'not a readable MCAP recording' in r.stderr
+    assert 'Traceback' not in r.stderr
