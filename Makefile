@@ -13,7 +13,8 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
 .PHONY: setup run test bench lint clean
 
-$(STAMP): requirements.txt requirements-build.txt setup.py msg_defs/CMakeLists.txt \
+$(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py setup.cfg \
+          msg_defs/CMakeLists.txt \
           msg_defs/package.xml $(INTERFACES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
