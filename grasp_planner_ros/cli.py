@@ -63,6 +63,17 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser('show', help='print the best grasps of a list as a table')
     s.add_argument('list', help='grasp list JSON')
     s.add_argument('--top', type=_positive_int, default=10, help='rows (default 10)')
+    sel = sub.add_parser('select', help='best grasps valid in a scene (world frame)')
+    sel.add_argument('list', help='grasp list JSON')
+    sel.add_argument('--object-pose', nargs=7, type=float, default=[0, 0, 0, 0, 0, 0, 1],
+                     metavar=('X', 'Y', 'Z', 'QX', 'QY', 'QZ', 'QW'),
+                     help='object pose in the world (m, quaternion x y z w)')
+    sel.add_argument('--plane', nargs=4, type=float, metavar=('NX', 'NY', 'NZ', 'D'),
+                     help='support plane n.x = d; the solid is below it (n.x <= d)')
+    sel.add_argument('--obstacles', help='obstacle YAML (boxes, cylinders, spheres, meshes)')
+    sel.add_argument('--approach', type=_positive_float, default=0.10,
+                     help='pre-grasp retreat distance (m, default 0.1)')
+    sel.add_argument('--max', type=_positive_int, default=10, help='grasps to return')
     r = sub.add_parser('replay', help='republish (or print) an MCAP recording of the node')
     r.add_argument('recording', help='MCAP file written by grasp_planner_node')
     r.add_argument('--print', action='store_true', dest='print_only',
@@ -123,6 +134,34 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_select(args: argparse.Namespace) -> int:
+    from scipy.spatial.transform import Rotation
+
+    from .core.environment import Environment, Obstacle, pose_matrix
+    from .core.hand import load_hand
+    from .core.planner import hand_grasp_centre
+    from .core.selection import GraspSelector
+
+    grasp_list = read_grasp_list(args.list)
+    base = Path(args.list).resolve().parent
+    description = Path(grasp_list.hand.get('description', ''))
+    hand = load_hand(description if description.is_absolute() else base / description)
+    env = Environment.from_yaml(args.obstacles) if args.obstacles else Environment([])
+    if args.plane:
+        env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
+    pose = pose_matrix(args.object_pose[:3], args.object_pose[3:], '--object-pose')
+    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), args.approach)
+    result = selector.select(pose, env, args.max)
+    print(f'{len(result.grasps)} valid grasps among the first {result.examined} of '
+          f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}')
+    print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)")
+    for s in result.grasps:
+        q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
+        p = ' '.join(f'{v:+.3f}' for v in s.palm_pose[:3, 3])
+        print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   {" ".join(f"{v:+.3f}" for v in q)}')
+    return 0
+
+
 def _cmd_replay(args: argparse.Namespace) -> int:
     from .ros.replay import print_recording, replay  # ROS only for this command
     path = Path(args.recording)
@@ -142,7 +181,8 @@ def main(argv: list[str] | None = None) -> int:
     logging.getLogger('trimesh').setLevel(logging.ERROR)
     args = _parser().parse_args(argv)
     try:
-        commands = {'plan': _cmd_plan, 'show': _cmd_show, 'replay': _cmd_replay}
+        commands = {'plan': _cmd_plan, 'show': _cmd_show, 'select': _cmd_select,
+                    'replay': _cmd_replay}
         return commands[args.command](args)
     except PlannerInputError as exc:
         print(f'grasp-planner: error: {exc}', file=sys.stderr)

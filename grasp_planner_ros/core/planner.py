@@ -294,6 +294,13 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
                      {'scale': float(scale), 'params': dataclasses.asdict(params)})
 
 
+def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
+                      params: WorkspaceParams | None = None) -> np.ndarray:
+    """The hand's grasp centre (m, root frame): where grasp frames are centred."""
+    return grasp_centre(load_workspaces(hand, params or WorkspaceParams(),
+                                        Path(cache_dir) if cache_dir else None))
+
+
 def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams,
                 cache_dir: str | Path) -> GraspList | None:
     """Return the cached list of a computation, or None (nothing is computed)."""

@@ -81,6 +81,10 @@ class GraspPlannerNode(Node):
         self.marker_count = int(self._get('marker_count'))
         self.workers = int(self._get('workers'))
         self._lists: dict[str, GraspList] = {}
+        # Messages of a list, converted once per (object, cache key): a served list never
+        # changes, and converting 1000 grasps per call would dominate the latency.
+        self._msgs: dict[tuple[str, str], list] = {}
+        self._topic_msgs: dict[tuple[str, str, int], tuple] = {}
         self._busy: set[str] = set()
         self._lock = threading.Lock()
         record = self._get('record_path')
@@ -234,19 +238,37 @@ class GraspPlannerNode(Node):
         if self.recorder is not None:
             self.recorder.write(publisher.topic_name, msg, qos)
 
-    def _serve(self, object_id: str, grasps) -> None:
-        frame = self.catalogue[object_id].frame_id
-        stamp = self.get_clock().now().to_msg()
-        self._publish(self.pub_poses, conversions.pose_array(grasps, frame, stamp), LATCHED)
-        self._publish(self.pub_joints, conversions.joint_states(grasps, frame, stamp), LATCHED)
-        self._publish(self.pub_markers,
-                      conversions.markers(grasps, frame, stamp, self.marker_count), LATCHED)
+    def _serve(self, object_id: str, grasp_list: GraspList, count: int) -> None:
+        """Publish the first ``count`` grasps of a list on the latched topics."""
+        key = (object_id, grasp_list.stats.get('cache_key', ''), count)
+        with self._lock:
+            cached = self._topic_msgs.get(key)
+        if cached is None:
+            grasps = self._messages(object_id, grasp_list, count)
+            frame = self.catalogue[object_id].frame_id
+            stamp = grasps[0].palm_pose.header.stamp if grasps else \
+                self.get_clock().now().to_msg()
+            cached = (conversions.pose_array(grasps, frame, stamp),
+                      conversions.joint_states(grasps, frame, stamp),
+                      conversions.markers(grasps, frame, stamp, self.marker_count))
+            with self._lock:
+                self._topic_msgs[key] = cached
+        for publisher, msg in zip((self.pub_poses, self.pub_joints, self.pub_markers), cached):
+            self._publish(publisher, msg, LATCHED)
 
-    def _messages(self, object_id: str, grasp_list: GraspList, count: int):
-        entry = self.catalogue[object_id]
-        return conversions.grasp_msgs(grasp_list, object_id, entry.frame_id,
-                                      self.get_clock().now().to_msg(),
-                                      grasp_list.stats.get('cache_key', ''), count)
+    def _messages(self, object_id: str, grasp_list: GraspList, count: int) -> list:
+        """Grasp messages of the first ``count`` grasps (converted once per list)."""
+        key = (object_id, grasp_list.stats.get('cache_key', ''))
+        with self._lock:
+            msgs = self._msgs.get(key)
+        if msgs is None:
+            entry = self.catalogue[object_id]
+            msgs = conversions.grasp_msgs(grasp_list, object_id, entry.frame_id,
+                                          self.get_clock().now().to_msg(), key[1],
+                                          len(grasp_list.grasps))
+            with self._lock:
+                self._msgs[key] = msgs
+        return msgs[:count]
 
     # -- service ----------------------------------------------------------------------
     def _on_get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response
@@ -266,7 +288,7 @@ class GraspPlannerNode(Node):
             origin = 'cached' if from_cache else 'computed'
             response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
                                 f'{request.object_id!r} ({origin})')
-            self._serve(request.object_id, grasps)
+            self._serve(request.object_id, grasp_list, request.max_count)
         except RequestError as exc:
             response.success, response.message = False, str(exc)
         except Exception as exc:  # the node must survive any request
@@ -300,8 +322,7 @@ class GraspPlannerNode(Node):
             result.grasp_count = len(grasp_list.grasps)
             result.message = (f'{result.grasp_count} grasps for {req.object_id!r} '
                               f'({"cached" if from_cache else "computed"})')
-            self._serve(req.object_id, self._messages(req.object_id, grasp_list,
-                                                      len(grasp_list.grasps)))
+            self._serve(req.object_id, grasp_list, len(grasp_list.grasps))
             goal_handle.succeed()
         except PlanningStopped as exc:
             result.success, result.message = False, f'canceled: {exc}'
