@@ -50,7 +50,7 @@ class Obstacle:
     mesh: Any = None
 
     def collision_object(self) -> fcl.CollisionObject:
-        """The python-fcl object of this obstacle, placed at its pose."""
+        """Build the python-fcl object of this obstacle, placed at its pose."""
         if self.kind == 'plane':
             n, d = np.asarray(self.params[:3], float), float(self.params[3])
             return fcl.CollisionObject(fcl.Halfspace(n / np.linalg.norm(n), d), fcl.Transform())

@@ -296,7 +296,7 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
 
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
                       params: WorkspaceParams | None = None) -> np.ndarray:
-    """The hand's grasp centre (m, root frame): where grasp frames are centred."""
+    """Return the hand grasp centre (m, root frame), where grasp frames are centred."""
     return grasp_centre(load_workspaces(hand, params or WorkspaceParams(),
                                         Path(cache_dir) if cache_dir else None))
 

@@ -72,7 +72,7 @@ class GraspSelector:
 
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None
                ) -> Selection:
-        """Valid grasps in rank order for the object at ``object_pose`` (world 4x4)."""
+        """Return the valid grasps in rank order for the object at ``object_pose`` (world)."""
         out = Selection()
         index = {n: i for i, n in enumerate(self.hand.joint_names)}
         for g in self.list.grasps:
