@@ -22,6 +22,9 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 import rclpy  # noqa: E402
 from grasp_planner_interfaces.srv import GetGrasps  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+EXECUTOR: SingleThreadedExecutor  # the client's own executor, as a real client has
 
 BIN = Path(sys.executable).parent
 PARAMS = """grasp_planner:
@@ -31,7 +34,7 @@ PARAMS = """grasp_planner:
     objects:
       mug: {{mesh: mug.obj, frame_id: mug}}
     positions: 120
-    orientations: 120
+    orientations: 140
     workers: 2
     cache_dir: {cache}
     precompute_at_start: true
@@ -45,12 +48,34 @@ def start(params: Path) -> subprocess.Popen:
 
 
 def wait_ready(node, client, timeout: float = 900.0) -> float:
-    """Seconds until the service answers."""
+    """Seconds until the service answers a request successfully (not just advertised)."""
     t0 = time.perf_counter()
-    while not client.wait_for_service(timeout_sec=0.05):
-        if time.perf_counter() - t0 > timeout:
-            raise TimeoutError('node did not come up')
-    return time.perf_counter() - t0
+    request = GetGrasps.Request(object_id='mug', max_count=1)
+    while time.perf_counter() - t0 < timeout:
+        if client.wait_for_service(timeout_sec=0.05):
+            future = client.call_async(request)
+            EXECUTOR.spin_until_future_complete(future, timeout_sec=timeout)
+            if future.result() is not None and future.result().success:
+                return time.perf_counter() - t0
+    raise TimeoutError('node did not come up')
+
+
+def latency(node, client, count: int, calls: int = 200) -> tuple[float, float, int]:
+    """p50 and p99 (ms) of ``calls`` service calls for ``count`` grasps, and the size."""
+    request = GetGrasps.Request(object_id='mug', max_count=count)
+    times, size = [], 0
+    for i in range(calls + 1):
+        t0 = time.perf_counter()
+        future = client.call_async(request)
+        EXECUTOR.spin_until_future_complete(future, timeout_sec=60)
+        dt = time.perf_counter() - t0
+        resp = future.result()
+        assert resp is not None and resp.success, resp
+        size = len(resp.grasps)
+        if i:  # the first call warms the connection
+            times.append(dt * 1000)
+    times.sort()
+    return statistics.median(times), times[int(0.99 * (len(times) - 1))], size
 
 
 def main() -> None:
@@ -60,21 +85,13 @@ def main() -> None:
     params.write_text(PARAMS.format(cache=folder / 'cache'))
     rclpy.init()
     node = rclpy.create_node('bench_client')
+    global EXECUTOR
+    EXECUTOR = SingleThreadedExecutor()
+    EXECUTOR.add_node(node)
     client = node.create_client(GetGrasps, '/grasp_planner/get_grasps')
     proc = start(params)
     cold = wait_ready(node, client)
-    request = GetGrasps.Request(object_id='mug', max_count=1000)
-    latencies, count = [], 0
-    for i in range(201):
-        t0 = time.perf_counter()
-        future = client.call_async(request)
-        rclpy.spin_until_future_complete(node, future, timeout_sec=60)
-        dt = time.perf_counter() - t0
-        resp = future.result()
-        assert resp is not None and resp.success, resp
-        count = len(resp.grasps)
-        if i:  # the first call warms the connection
-            latencies.append(dt * 1000)
+    rows = [latency(node, client, n) for n in (1000, 100, 10)]
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
     t0 = time.perf_counter()
@@ -83,15 +100,11 @@ def main() -> None:
     warm_total = time.perf_counter() - t0
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
-    lat = sorted(latencies)
-    p50 = statistics.median(lat)
-    p99 = lat[int(0.99 * (len(lat) - 1))]
-    print('| measurement | value |\n|---|---|')
-    print(f'| grasps per response | {count} |')
-    print(f'| service latency p50 (ms), 200 calls | {p50:.1f} |')
-    print(f'| service latency p99 (ms) | {p99:.1f} |')
-    print(f'| start-up to service ready, warm cache (s) | {warm_total:.2f} |')
-    print(f'| start-up, cold cache, computing the list (s) | {cold:.1f} |')
+    print('| grasps per response | p50 (ms) | p99 (ms) |\n|---|---|---|')
+    for p50, p99, size in rows:
+        print(f'| {size} | {p50:.1f} | {p99:.1f} |')
+    print(f'\nStart-up to first successful call, warm cache: {warm_total:.2f} s; cold cache '
+          f'(computing the {rows[0][2]}+ grasp list, 2 workers): {cold:.1f} s')
     node.destroy_node()
     rclpy.try_shutdown()
 
