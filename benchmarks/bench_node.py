@@ -91,7 +91,7 @@ def main() -> None:
     client = node.create_client(GetGrasps, '/grasp_planner/get_grasps')
     proc = start(params)
     cold = wait_ready(node, client)
-    rows = [latency(node, client, n) for n in (1000, 100, 10)]
+    rows = [latency(node, client, n) for n in (10, 100, 1000)]
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
     t0 = time.perf_counter()
@@ -104,7 +104,7 @@ def main() -> None:
     for p50, p99, size in rows:
         print(f'| {size} | {p50:.1f} | {p99:.1f} |')
     print(f'\nStart-up to first successful call, warm cache: {warm_total:.2f} s; cold cache '
-          f'(computing the {rows[0][2]}+ grasp list, 2 workers): {cold:.1f} s')
+          f'(computing the {rows[-1][2]}+ grasp list, 2 workers): {cold:.1f} s')
     node.destroy_node()
     rclpy.try_shutdown()
 
