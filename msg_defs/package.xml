@@ -12,6 +12,7 @@
   <depend>builtin_interfaces</depend>
   <depend>geometry_msgs</depend>
   <depend>sensor_msgs</depend>
+  <depend>shape_msgs</depend>
   <depend>std_msgs</depend>
   <depend>action_msgs</depend>
   <depend>unique_identifier_msgs</depend>

@@ -90,3 +90,78 @@ def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5) -> Ma
         dots.points = [c.position for c in g.contacts]
         out.markers += [arrow, dots]
     return out
+
+
+def pose_to_matrix(pose: Pose, where: str):
+    """4x4 matrix of a geometry_msgs/Pose (PlannerInputError naming ``where`` if invalid)."""
+    from ..core.environment import pose_matrix
+    p, q = pose.position, pose.orientation
+    return pose_matrix([p.x, p.y, p.z], [q.x, q.y, q.z, q.w], where)
+
+
+def environment_from_request(request):
+    """Environment of a SelectGrasps request (shape_msgs, poses in the request frame).
+
+    Raises PlannerInputError naming the bad field (non-unit quaternion, NaN, bad size).
+    """
+    import numpy as np
+    from shape_msgs.msg import SolidPrimitive
+
+    from ..core.environment import Environment, Obstacle
+    from ..core.errors import PlannerInputError
+
+    if len(request.primitives) != len(request.primitive_poses):
+        raise PlannerInputError('primitive_poses', 'needs one pose per primitive')
+    if len(request.meshes) != len(request.mesh_poses):
+        raise PlannerInputError('mesh_poses', 'needs one pose per mesh')
+    obstacles = []
+    kinds = {SolidPrimitive.BOX: ('box', 3), SolidPrimitive.SPHERE: ('sphere', 1),
+             SolidPrimitive.CYLINDER: ('cylinder', 2)}
+    for i, (prim, pose) in enumerate(zip(request.primitives, request.primitive_poses)):
+        where = f'primitives[{i}]'
+        if prim.type not in kinds:
+            raise PlannerInputError(where, f'unsupported type {prim.type} (BOX, SPHERE, '
+                                    'CYLINDER)')
+        kind, n = kinds[prim.type]
+        dims = [float(v) for v in prim.dimensions]
+        if len(dims) < n or not all(np.isfinite(dims[:n])) or min(dims[:n]) <= 0:
+            raise PlannerInputError(where, f'needs {n} positive dimensions, got {dims}')
+        params = tuple(dims[:3]) if kind == 'box' else (
+            (dims[0],) if kind == 'sphere' else (dims[1], dims[0]))  # cylinder: r, height
+        obstacles.append(Obstacle(kind, params, pose_to_matrix(pose, f'primitive_poses[{i}]')))
+    for i, (mesh, pose) in enumerate(zip(request.meshes, request.mesh_poses)):
+        import trimesh
+        vertices = np.array([[v.x, v.y, v.z] for v in mesh.vertices], dtype=float)
+        faces = np.array([t.vertex_indices for t in mesh.triangles], dtype=np.int64)
+        if len(faces) == 0 or not np.all(np.isfinite(vertices)) or \
+                faces.max(initial=0) >= len(vertices):
+            raise PlannerInputError(f'meshes[{i}]', 'needs triangles indexing finite vertices')
+        obstacles.append(Obstacle('mesh', (), pose_to_matrix(pose, f'mesh_poses[{i}]'),
+                                  trimesh.Trimesh(vertices, faces, process=False)))
+    if request.use_support_plane:
+        a, b, c, d = (float(v) for v in request.support_plane.coef)
+        norm = float(np.linalg.norm([a, b, c]))
+        if not np.isfinite([a, b, c, d]).all() or norm == 0:
+            raise PlannerInputError('support_plane', 'coefficients must be finite, normal '
+                                    'not zero')
+        obstacles.append(Obstacle('plane', (a / norm, b / norm, c / norm, -d / norm)))
+    return Environment(obstacles)
+
+
+def selected_msgs(selection, object_id: str, frame_id: str, stamp: Time, key: str
+                  ) -> list[Grasp]:
+    """Grasp messages of a selection: palm poses in the request frame (``frame_id``)."""
+    from scipy.spatial.transform import Rotation
+    header = Header(stamp=stamp, frame_id=frame_id)
+    out = []
+    for s in selection.grasps:
+        msg = grasp_msgs(GraspList({}, {}, 0.0, [s.grasp]), object_id, frame_id, stamp,
+                         key, 1)[0]
+        q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
+        p = s.palm_pose[:3, 3]
+        msg.palm_pose = PoseStamped(header=header, pose=Pose(
+            position=Point(x=float(p[0]), y=float(p[1]), z=float(p[2])),
+            orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]),
+                                   w=float(q[3]))))
+        out.append(msg)
+    return out

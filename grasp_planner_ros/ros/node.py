@@ -4,7 +4,8 @@ Parameters (``config/default.yaml``): ``hand_description``, ``object_ids`` and, 
 ``objects.<id>.mesh`` / ``.scale`` / ``.frame_id``, sampling counts, ``friction``,
 ``workers``, ``cache_dir``, ``precompute_at_start``, ``max_compute_seconds``,
 ``record_path``, ``marker_count``. Interfaces: service ``~/get_grasps``
-(grasp_planner_interfaces/GetGrasps), action ``~/compute_grasps`` (ComputeGrasps), and
+(grasp_planner_interfaces/GetGrasps), service ``~/select_grasps`` (SelectGrasps: the
+valid grasps where the object is, paper 3.7), action ``~/compute_grasps`` (ComputeGrasps), and
 latched topics ``~/grasp_poses`` (PoseArray), ``~/grasp_joint_states`` (one JointState,
 one block per grasp, see conversions) and ``~/grasp_markers`` (MarkerArray) holding the
 last served list. With ``record_path`` set, everything published and every service and
@@ -12,6 +13,7 @@ action result goes into an MCAP file.
 """
 from __future__ import annotations
 
+import math
 import os
 import sys
 import threading
@@ -29,7 +31,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rcl_interfaces.msg import ParameterDescriptor
 from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
-from grasp_planner_interfaces.srv import GetGrasps
+from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from sensor_msgs.msg import JointState
 from visualization_msgs.msg import MarkerArray
 
@@ -37,7 +39,9 @@ from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel, load_hand
 from ..core.object_model import load_mesh
-from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
+from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
+                            plan, plan_key)
+from ..core.selection import GraspSelector
 from . import conversions
 from .recording import McapRecorder
 
@@ -95,11 +99,15 @@ class GraspPlannerNode(Node):
         self.pub_markers = self.create_publisher(MarkerArray, '~/grasp_markers', LATCHED)
         self.srv = self.create_service(GetGrasps, '~/get_grasps', self._on_get_grasps,
                                        callback_group=group)
+        self.select_srv = self.create_service(SelectGrasps, '~/select_grasps',
+                                              self._on_select_grasps, callback_group=group)
+        self._selectors: dict[tuple[str, str], GraspSelector] = {}
         self.action = ActionServer(self, ComputeGrasps, '~/compute_grasps', self._execute,
                                    goal_callback=lambda _: GoalResponse.ACCEPT,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,
                                    callback_group=group)
         self._results_topic = f'{self.get_fully_qualified_name()}/get_grasps/responses'
+        self._select_topic = f'{self.get_fully_qualified_name()}/select_grasps/responses'
         self._action_topic = f'{self.get_fully_qualified_name()}/compute_grasps/results'
         if self._get('precompute_at_start'):
             for object_id in self.catalogue:
@@ -297,6 +305,55 @@ class GraspPlannerNode(Node):
             response.message = f'internal error: {type(exc).__name__}: {exc}'
         if self.recorder is not None:
             self.recorder.write(self._results_topic, response, RESULTS)
+        return response
+
+    def _on_select_grasps(self, request: SelectGrasps.Request,
+                          response: SelectGrasps.Response) -> SelectGrasps.Response:
+        try:
+            if request.max_count <= 0:
+                raise RequestError('max_count must be positive')
+            frame = request.object_pose.header.frame_id
+            if not frame:
+                raise RequestError('object_pose.header.frame_id is empty')
+            distance = request.approach_distance or 0.1
+            if not (math.isfinite(distance) and 0 < distance < 2.0):
+                raise RequestError(f'approach_distance must be in (0, 2) m, got {distance}')
+            pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose')
+            env = conversions.environment_from_request(request)
+            deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
+            grasp_list, _ = self._list_for(request.object_id, compute=self.max_compute > 0,
+                                           deadline=deadline)
+            key = grasp_list.stats.get('cache_key', '')
+            with self._lock:
+                selector = self._selectors.get((request.object_id, key))
+            if selector is None or selector.distance != distance:
+                selector = GraspSelector(self.hand, grasp_list,
+                                         hand_grasp_centre(self.hand, self.cache_dir), distance)
+                with self._lock:
+                    self._selectors[(request.object_id, key)] = selector
+            result = selector.select(pose, env, request.max_count)
+            grasps = conversions.selected_msgs(result, request.object_id, frame,
+                                               self.get_clock().now().to_msg(), key)
+            response.success, response.grasps = True, grasps
+            response.examined = result.examined
+            response.message = (f'{len(grasps)} valid grasps among the first '
+                                f'{result.examined} of {len(grasp_list.grasps)}; rejected: '
+                                f'{dict(result.rejected) or "none"}')
+            stamp = self.get_clock().now().to_msg()
+            for publisher, msg in zip(
+                    (self.pub_poses, self.pub_joints, self.pub_markers),
+                    (conversions.pose_array(grasps, frame, stamp),
+                     conversions.joint_states(grasps, frame, stamp),
+                     conversions.markers(grasps, frame, stamp, self.marker_count))):
+                self._publish(publisher, msg, LATCHED)
+        except (RequestError, PlannerInputError) as exc:
+            response.success, response.message = False, str(exc)
+        except Exception as exc:  # the node must survive any request
+            self.get_logger().error(f'select_grasps failed: {type(exc).__name__}: {exc}')
+            response.success = False
+            response.message = f'internal error: {type(exc).__name__}: {exc}'
+        if self.recorder is not None:
+            self.recorder.write(self._select_topic, response, RESULTS)
         return response
 
     # -- action -----------------------------------------------------------------------

@@ -1,0 +1,92 @@
+"""~/select_grasps over real DDS: a table under the object, bad requests, frames."""
+from __future__ import annotations
+
+import math
+
+import pytest
+import rclpy
+from geometry_msgs.msg import Pose, PoseStamped
+from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
+from shape_msgs.msg import Plane, SolidPrimitive
+
+from .conftest import NodeProcess, call, wait_for_service, write_params
+
+
+@pytest.fixture(scope='module')
+def node(ros, node_dir):
+    params = write_params(node_dir / 'select.yaml', cache_dir=str(node_dir / 'cache'))
+    proc = NodeProcess(params, node_dir / 'select.log')
+    client_node = rclpy.create_node('select_client')
+    get = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')
+    select = wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
+    yield proc, client_node, get, select
+    client_node.destroy_node()
+    assert proc.stop() == 0
+
+
+def request(z=0.5, table=True, count=200) -> SelectGrasps.Request:
+    req = SelectGrasps.Request(object_id='box', max_count=count)
+    req.object_pose = PoseStamped()
+    req.object_pose.header.frame_id = 'world'
+    req.object_pose.pose.position.z = z
+    req.object_pose.pose.orientation.w = 1.0
+    if table:   # the table top touches the box bottom (box is 8 cm tall, centred)
+        req.use_support_plane = True
+        req.support_plane = Plane(coef=[0.0, 0.0, 1.0, -(z - 0.04)])
+    return req
+
+
+def test_table_removes_grasps_and_poses_are_in_the_request_frame(node):
+    _, client_node, get, select = node
+    full = call(client_node, get, GetGrasps.Request(object_id='box', max_count=1000))
+    free = call(client_node, select, request(table=False))
+    assert free.success and len(free.grasps) == min(200, full.total_count)
+    on_table = call(client_node, select, request())
+    assert on_table.success, on_table.message
+    assert 0 < len(on_table.grasps) < len(free.grasps)
+    assert 'grasp_collides' in on_table.message
+    ranks = [g.rank for g in on_table.grasps]
+    assert ranks == sorted(ranks)
+    by_rank = {g.rank: g for g in full.grasps}
+    for g in on_table.grasps:
+        assert g.palm_pose.header.frame_id == 'world'
+        local = by_rank[g.rank].palm_pose.pose.position
+        p = g.palm_pose.pose.position
+        assert (p.x, p.y) == pytest.approx((local.x, local.y), abs=1e-9)
+        assert p.z == pytest.approx(local.z + 0.5, abs=1e-9)
+        assert p.z > 0.46          # the palm never sits under the table top
+    again = call(client_node, select, request())
+    assert [g.rank for g in again.grasps] == ranks
+
+
+def test_obstacle_primitives_and_bad_requests(node):
+    proc, client_node, _, select = node
+    req = request(table=False)
+    wall = SolidPrimitive(type=SolidPrimitive.BOX, dimensions=[0.02, 2.0, 2.0])
+    req.primitives = [wall]
+    req.primitive_poses = [Pose()]
+    req.primitive_poses[0].position.x = 0.06
+    req.primitive_poses[0].position.z = 0.5
+    req.primitive_poses[0].orientation.w = 1.0
+    walled = call(client_node, select, req)
+    assert walled.success and walled.grasps
+    assert all(g.palm_pose.pose.position.x < 0.06 for g in walled.grasps)
+    bad = request()
+    bad.object_pose.pose.orientation.w = 2.0
+    r = call(client_node, select, bad)
+    assert not r.success and 'unit quaternion' in r.message
+    bad = request()
+    bad.object_pose.pose.position.x = math.nan
+    assert 'finite' in call(client_node, select, bad).message
+    bad = request()
+    bad.primitives = [wall]
+    assert 'one pose per primitive' in call(client_node, select, bad).message
+    bad = request()
+    bad.object_pose.header.frame_id = ''
+    assert 'frame_id' in call(client_node, select, bad).message
+    bad = request(count=0)
+    assert 'max_count' in call(client_node, select, bad).message
+    bad = request()
+    bad.object_id = '/etc/passwd'
+    assert 'unknown object id' in call(client_node, select, bad).message
+    assert call(client_node, select, request()).success and proc.proc.poll() is None
