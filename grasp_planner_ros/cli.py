@@ -74,6 +74,12 @@ def _parser() -> argparse.ArgumentParser:
     sel.add_argument('--approach', type=_positive_float, default=0.10,
                      help='pre-grasp retreat distance (m, default 0.1)')
     sel.add_argument('--max', type=_positive_int, default=10, help='grasps to return')
+    sel.add_argument('--arm', help="arm description YAML or shipped arm ('arm6')")
+    sel.add_argument('--base', nargs=4, type=float, metavar=('X', 'Y', 'Z', 'YAW'),
+                     help='fixed arm base pose (m, rad); default: sampled in a ring')
+    sel.add_argument('--base-ring', nargs=3, type=float, default=[0.3, 0.9, 30],
+                     metavar=('RMIN', 'RMAX', 'N'),
+                     help='ring of base positions around the object (default 0.3 0.9 30)')
     r = sub.add_parser('replay', help='republish (or print) an MCAP recording of the node')
     r.add_argument('recording', help='MCAP file written by grasp_planner_node')
     r.add_argument('--print', action='store_true', dest='print_only',
@@ -151,14 +157,30 @@ def _cmd_select(args: argparse.Namespace) -> int:
         env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
     pose = pose_matrix(args.object_pose[:3], args.object_pose[3:], '--object-pose')
     selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), args.approach)
-    result = selector.select(pose, env, args.max)
+    arm, bases = None, None
+    if args.arm:
+        from .core.arm import ArmModel, ring_bases
+        arm = ArmModel(args.arm)
+        if args.base:
+            bases = [pose_matrix(args.base[:3], Rotation.from_euler('z', args.base[3])
+                                 .as_quat(), '--base')]
+        else:
+            r_min, r_max, count = args.base_ring
+            bases = ring_bases(pose[:3, 3], r_min, r_max, int(count))
+    result = selector.select(pose, env, args.max, arm, bases)
     print(f'{len(result.grasps)} valid grasps among the first {result.examined} of '
           f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}')
     print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)")
     for s in result.grasps:
         q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
         p = ' '.join(f'{v:+.3f}' for v in s.palm_pose[:3, 3])
-        print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   {" ".join(f"{v:+.3f}" for v in q)}')
+        arm_text = ''
+        if s.arm is not None:
+            b = s.arm.base[:3, 3]
+            arm_text = (f'   base {b[0]:+.2f} {b[1]:+.2f}  arm ' +
+                        ' '.join(f'{v:+.2f}' for v in s.arm.q))
+        print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   '
+              f'{" ".join(f"{v:+.3f}" for v in q)}{arm_text}')
     return 0
 
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Write the URDFs of the two shipped hands from their kinematic figures.
+"""Write the URDFs of the two shipped hands and of the test arm.
 
 The SAH right hand follows ``shared/SAH_HAND.md`` (LAAS Move3D figures); the
 three-finger hand is the project's own second structure (three fingers of three
@@ -156,10 +156,40 @@ def tri_finger() -> str:
     return _robot('tri_finger', parts)
 
 
+def arm6() -> str:
+    """Build a 6-DOF arm (UR-like proportions) whose ``hand_mount`` link carries a hand.
+
+    Joints: pan (z), shoulder (y), elbow (y), wrist 1 (y), wrist 2 (z), wrist 3 (y);
+    upper arm 0.42 m, forearm 0.39 m; limits +-180 degrees (elbow +-160).
+    """
+    spec = [  # (joint, axis, offset from the previous joint (m), limit (deg), link length)
+        ('arm_pan', '0 0 1', (0, 0, 0.10), 180, 0.10),
+        ('arm_shoulder', '0 1 0', (0, 0, 0.10), 180, 0.42),
+        ('arm_elbow', '0 1 0', (0, 0, 0.42), 160, 0.39),
+        ('arm_wrist1', '0 1 0', (0, 0, 0.39), 180, 0.10),
+        ('arm_wrist2', '0 0 1', (0, 0, 0.10), 180, 0.09),
+        ('arm_wrist3', '0 1 0', (0, 0, 0.09), 180, 0.06),
+    ]
+    parts = [link('arm_base', f'<collision>{origin(tf(t=(0, 0, 0.05)))}<geometry>'
+                  '<cylinder radius="0.07" length="0.10"/></geometry></collision>')]
+    parent = 'arm_base'
+    for name, axis, offset, limit, length in spec:
+        child = name.replace('arm_', 'arm_link_')
+        body = (f'<collision>{origin(tf(t=(0, 0, length / 2)))}<geometry><cylinder '
+                f'radius="0.045" length="{length}"/></geometry></collision>')
+        parts.append(link(child, body))
+        parts.append(revolute(name, parent, child, tf(t=offset), axis, -limit, limit))
+        parent = child
+    parts.append(link('hand_mount'))
+    parts.append(fixed('arm_flange', parent, 'hand_mount', tf(t=(0, 0, 0.06))))
+    return _robot('arm6', parts)
+
+
 def main() -> None:
-    """Write both URDFs next to their hand descriptions."""
+    """Write the URDFs next to their descriptions."""
     (HANDS / 'sah_right' / 'sah_right.urdf').write_text(sah_right())
     (HANDS / 'tri_finger' / 'tri_finger.urdf').write_text(tri_finger())
+    (HANDS.parent / 'arms' / 'arm6' / 'arm6.urdf').write_text(arm6())
 
 
 if __name__ == '__main__':

@@ -5,7 +5,9 @@ pose, the hand is collision-free with the environment in the grasp configuration
 along the straight pre-grasp approach: fingers in their open configuration, the palm
 retreated by ``approach_distance`` (m) along the approach direction (palm origin
 towards the grasp centre, in the palm frame) and moved back in ``approach_steps``
-steps. Output poses are in the world frame. Deterministic.
+steps; with an arm, when the arm's IK reaches the palm pose from one of the candidate
+base poses and the arm is collision-free (arm.py). Output poses are in the world
+frame. Deterministic.
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import fcl
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from .arm import ArmModel, Reach
 from .collision import LinkBody
 from .environment import Environment
 from .grasp_list import Grasp, GraspList
@@ -29,6 +32,7 @@ class SelectedGrasp:
     rank: int
     palm_pose: np.ndarray
     grasp: Grasp
+    arm: Reach | None = None
 
 
 @dataclass
@@ -70,7 +74,8 @@ class GraspSelector:
                         return True
         return False
 
-    def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None
+    def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
+               arm: ArmModel | None = None, bases: list[np.ndarray] | None = None
                ) -> Selection:
         """Return the valid grasps in rank order for the object at ``object_pose`` (world)."""
         out = Selection()
@@ -96,5 +101,11 @@ class GraspSelector:
             if blocked:
                 out.rejected['approach_collides'] += 1
                 continue
-            out.grasps.append(SelectedGrasp(g.rank, palm, g))
+            reach = None
+            if arm is not None:
+                reach = arm.reach(palm, bases or [np.eye(4)], env)
+                if reach is None:
+                    out.rejected['arm_unreachable'] += 1
+                    continue
+            out.grasps.append(SelectedGrasp(g.rank, palm, g, reach))
         return out
