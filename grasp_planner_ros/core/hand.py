@@ -89,6 +89,7 @@ class HandModel:
         self._mimic_src = np.array([self._index[m.joint] for _, m in mimics], dtype=int)
         self._mimic_mul = np.array([m.multiplier for _, m in mimics])
         self._mimic_off = np.array([m.offset for _, m in mimics])
+        self._link_frames = [(n, self.model.getFrameId(n)) for n in self.urdf.links]
         self.rest_q = self._configuration(desc.rest, 'rest')
         self.open_q = self._configuration(desc.open, 'open')
 
@@ -230,8 +231,8 @@ class HandModel:
     def link_poses(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """4x4 pose (root frame, m) of every link at configuration ``q``."""
         pin.framesForwardKinematics(self.model, self.data, q)
-        return {name: self.data.oMf[self.model.getFrameId(name)].homogeneous
-                for name in self.urdf.links}
+        oMf = self.data.oMf
+        return {name: oMf[fid].homogeneous for name, fid in self._link_frames}
 
 
 def load_hand(path: str | Path) -> HandModel:
