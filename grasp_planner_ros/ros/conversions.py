@@ -99,6 +99,15 @@ def pose_to_matrix(pose: Pose, where: str):
     return pose_matrix([p.x, p.y, p.z], [q.x, q.y, q.z, q.w], where)
 
 
+def matrix_to_pose(m) -> Pose:
+    """geometry_msgs/Pose of a 4x4 matrix (m)."""
+    from scipy.spatial.transform import Rotation
+    q = Rotation.from_matrix(m[:3, :3]).as_quat()
+    return Pose(position=Point(x=float(m[0, 3]), y=float(m[1, 3]), z=float(m[2, 3])),
+                orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]),
+                                       w=float(q[3])))
+
+
 def environment_from_request(request):
     """Environment of a SelectGrasps request (shape_msgs, poses in the request frame).
 
@@ -151,17 +160,11 @@ def environment_from_request(request):
 def selected_msgs(selection, object_id: str, frame_id: str, stamp: Time, key: str
                   ) -> list[Grasp]:
     """Grasp messages of a selection: palm poses in the request frame (``frame_id``)."""
-    from scipy.spatial.transform import Rotation
     header = Header(stamp=stamp, frame_id=frame_id)
     out = []
     for s in selection.grasps:
         msg = grasp_msgs(GraspList({}, {}, 0.0, [s.grasp]), object_id, frame_id, stamp,
                          key, 1)[0]
-        q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
-        p = s.palm_pose[:3, 3]
-        msg.palm_pose = PoseStamped(header=header, pose=Pose(
-            position=Point(x=float(p[0]), y=float(p[1]), z=float(p[2])),
-            orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]),
-                                   w=float(q[3]))))
+        msg.palm_pose = PoseStamped(header=header, pose=matrix_to_pose(s.palm_pose))
         out.append(msg)
     return out

@@ -41,6 +41,7 @@ from ..core.hand import HandModel, load_hand
 from ..core.object_model import load_mesh
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
+from ..core.arm import ArmModel, ring_bases
 from ..core.selection import GraspSelector
 from . import conversions
 from .recording import McapRecorder
@@ -130,6 +131,7 @@ class GraspPlannerNode(Node):
              '0: the service only serves cached lists'),
             ('record_path', '', 'MCAP file to record to; empty: no recording'),
             ('marker_count', 5, 'grasps shown on ~/grasp_markers'),
+            ('arm_description', 'arm6', 'arm YAML or shipped arm for select_grasps use_arm'),
         ]
         for name, value, text in defaults:
             self.declare_parameter(name, value, _descriptor(text))
@@ -331,7 +333,17 @@ class GraspPlannerNode(Node):
                                          hand_grasp_centre(self.hand, self.cache_dir), distance)
                 with self._lock:
                     self._selectors[(request.object_id, key)] = selector
-            result = selector.select(pose, env, request.max_count)
+            arm, bases = None, None
+            if request.use_arm:
+                arm, bases = self._arm_and_bases(request, pose)
+            result = selector.select(pose, env, request.max_count, arm, bases)
+            if arm is not None:
+                response.arm_states = [JointState(header=request.object_pose.header,
+                                                  name=list(arm.model.names)[1:],
+                                                  position=s.arm.q.tolist())
+                                       for s in result.grasps]
+                response.base_poses = [conversions.matrix_to_pose(s.arm.base)
+                                       for s in result.grasps]
             grasps = conversions.selected_msgs(result, request.object_id, frame,
                                                self.get_clock().now().to_msg(), key)
             response.success, response.grasps = True, grasps
@@ -355,6 +367,20 @@ class GraspPlannerNode(Node):
         if self.recorder is not None:
             self.recorder.write(self._select_topic, response, RESULTS)
         return response
+
+    def _arm_and_bases(self, request, object_pose):
+        """Return the arm model (loaded once) and the base poses a request asks for."""
+        if getattr(self, '_arm', None) is None:
+            self._arm = ArmModel(self._get('arm_description'))
+        if request.use_base_pose:
+            return self._arm, [conversions.pose_to_matrix(request.base_pose, 'base_pose')]
+        r_min, r_max = request.base_ring_min, request.base_ring_max
+        if r_min == 0 and r_max == 0:
+            r_min, r_max = 0.3, 0.9
+        count = request.base_samples or 30
+        if count > 1000:
+            raise RequestError(f'base_samples must be at most 1000, got {count}')
+        return self._arm, ring_bases(object_pose[:3, 3], r_min, r_max, count)
 
     # -- action -----------------------------------------------------------------------
     def _execute(self, goal_handle) -> ComputeGrasps.Result:

@@ -90,3 +90,23 @@ def test_obstacle_primitives_and_bad_requests(node):
     bad.object_id = '/etc/passwd'
     assert 'unknown object id' in call(client_node, select, bad).message
     assert call(client_node, select, request()).success and proc.proc.poll() is None
+
+
+def test_arm_reachability_and_out_of_reach(node):
+    proc, client_node, _, select = node
+    req = request(z=0.04, count=3)
+    req.object_pose.pose.position.x = 0.5
+    req.use_arm = True
+    res = call(client_node, select, req)
+    assert res.success and res.grasps, res.message
+    assert len(res.arm_states) == len(res.base_poses) == len(res.grasps)
+    assert len(res.arm_states[0].name) == 6
+    assert all(abs(v) <= math.pi + 1e-9 for s in res.arm_states for v in s.position)
+    far = request(z=0.04, count=3)
+    far.object_pose.pose.position.x = 3.0
+    far.use_arm, far.use_base_pose = True, True
+    far.base_pose.orientation.w = 1.0
+    none = call(client_node, select, far)
+    assert none.success and not none.grasps
+    assert 'arm_unreachable' in none.message
+    assert proc.proc.poll() is None
