@@ -49,6 +49,16 @@ class Obstacle:
     pose: np.ndarray = field(default_factory=lambda: np.eye(4))
     mesh: Any = None
 
+    def bounding_radius(self) -> float:
+        """Radius (m) of a sphere about the pose origin holding the obstacle (not planes)."""
+        if self.kind == 'box':
+            return 0.5 * float(np.linalg.norm(self.params))
+        if self.kind == 'cylinder':
+            return float(np.hypot(self.params[0], self.params[1] / 2))
+        if self.kind == 'sphere':
+            return float(self.params[0])
+        return float(np.max(np.linalg.norm(self.mesh.vertices, axis=1)))
+
     def collision_object(self) -> fcl.CollisionObject:
         """Build the python-fcl object of this obstacle, placed at its pose."""
         if self.kind == 'plane':

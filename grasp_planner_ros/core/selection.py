@@ -64,6 +64,64 @@ class GraspSelector:
                        if hand.urdf.shapes.get(n)]
         self.open_poses = hand.link_poses(hand.open_q)
         self._request = fcl.CollisionRequest()
+        # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
+        # their bounding spheres: a selection then costs one product per shape, and one
+        # vectorised pass settles most grasps without fcl.
+        self._radii = np.concatenate([b.radii for b in self.bodies])
+        self._objects = [o for b in self.bodies for o in b.objects]
+        index = {n: i for i, n in enumerate(hand.joint_names)}
+        self._palms = np.array([_grasp_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
+        shapes = []
+        for g, palm in zip(grasp_list.grasps, self._palms):
+            q = hand.rest_q.copy()
+            for name, value in zip(g.joint_names, g.joint_positions):
+                q[index[name]] = value
+            poses = hand.link_poses(q)
+            shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
+        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
+        self._centres = self._shapes[:, :, :3, 3]
+
+    def _broad_phase(self, object_pose: np.ndarray, env: Environment
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Classify every grasp without fcl where the bounding spheres settle it.
+
+        Returns per grasp: certainly colliding (a shape's sphere inside a plane's solid
+        or a box) and certainly free (every sphere clear of every obstacle's bound).
+        """
+        g = len(self._centres)
+        hit, free = np.zeros(g, dtype=bool), np.ones(g, dtype=bool)
+        if g == 0:
+            return hit, free
+        world = self._centres @ object_pose[:3, :3].T + object_pose[:3, 3]
+        for obstacle in env.obstacles:
+            if obstacle.kind == 'plane':
+                n = np.asarray(obstacle.params[:3], float)
+                n /= np.linalg.norm(n)
+                d = world @ n - obstacle.params[3]
+                hit |= np.any(d < -self._radii, axis=1)
+                free &= np.all(d > self._radii, axis=1)
+            elif obstacle.kind == 'box':
+                local = (world - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
+                half = np.asarray(obstacle.params) / 2
+                outside = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=2)
+                free &= np.all(outside > self._radii, axis=1)
+                inside = np.all(np.abs(local) <= half - self._radii[..., None], axis=2)
+                hit |= np.any(inside, axis=1)
+            else:
+                centre, radius = obstacle.pose[:3, 3], obstacle.bounding_radius()
+                gap = np.linalg.norm(world - centre, axis=2) - radius
+                free &= np.all(gap > self._radii, axis=1)
+        return hit, free
+
+    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
+        """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
+        for obj, shape in zip(self._objects, self._shapes[i]):
+            m = object_pose @ shape
+            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+            for e in env.objects:
+                if fcl.collide(obj, e, self._request, fcl.CollisionResult()):
+                    return True
+        return False
 
     def _hits(self, palm: np.ndarray, poses: dict[str, np.ndarray], env: Environment) -> bool:
         for body in self.bodies:
@@ -79,16 +137,16 @@ class GraspSelector:
                ) -> Selection:
         """Return the valid grasps in rank order for the object at ``object_pose`` (world)."""
         out = Selection()
-        index = {n: i for i, n in enumerate(self.hand.joint_names)}
-        for g in self.list.grasps:
+        certain_hit, certain_free = self._broad_phase(object_pose, env)
+        for i, g in enumerate(self.list.grasps):
             if max_count is not None and len(out.grasps) >= max_count:
                 break
             out.examined += 1
-            palm = object_pose @ _grasp_pose(g)
-            q = self.hand.rest_q.copy()
-            for name, value in zip(g.joint_names, g.joint_positions):
-                q[index[name]] = value
-            if self._hits(palm, self.hand.link_poses(q), env):
+            if certain_hit[i]:
+                out.rejected['grasp_collides'] += 1
+                continue
+            palm = object_pose @ self._palms[i]
+            if not certain_free[i] and self._grasp_hits(i, object_pose, env):
                 out.rejected['grasp_collides'] += 1
                 continue
             blocked = False
