@@ -8,7 +8,7 @@ import time
 import rclpy
 from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
-from grasp_planner_interfaces.srv import GetGrasps
+from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from mcap.reader import make_reader
 from rclpy.action import ActionClient
 from rclpy.serialization import deserialize_message
@@ -60,8 +60,15 @@ def test_record_read_back_and_replay(ros, tmp_path):
     rclpy.spin_until_future_complete(client_node, res, timeout_sec=300)
     assert res.result().result.success
     collect(client_node, 10, lambda: len(live['poses']) >= 2)
+    select = wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
+    sel_req = SelectGrasps.Request(object_id='box', max_count=4)
+    sel_req.object_pose.header.frame_id = 'world'
+    sel_req.object_pose.pose.orientation.w = 1.0
+    selected = call(client_node, select, sel_req)
+    assert selected.success and selected.grasps
+    collect(client_node, 10, lambda: len(live['poses']) >= 3)
     assert proc.stop(signal.SIGINT) == 0, (tmp_path / 'node.log').read_text()
-    assert len(live['poses']) == 2 and len(live['joints']) == 2
+    assert len(live['poses']) == 3 and len(live['joints']) == 3
 
     # The file as rosbag2 and Foxglove read it.
     with open(rec, 'rb') as handle:
@@ -82,6 +89,11 @@ def test_record_read_back_and_replay(ros, tmp_path):
         assert 'durability: transient_local' in channels[topic].metadata['offered_qos_profiles']
     assert '/grasp_planner/get_grasps/responses' in channels
     assert '/grasp_planner/compute_grasps/results' in channels
+    recorded_sel = [deserialize_message(m.data, SelectGrasps.Response) for _, c, m in records
+                    if c.topic == '/grasp_planner/select_grasps/responses']
+    assert [g.palm_pose.header.frame_id for g in recorded_sel[0].grasps] == ['world'] * \
+        len(selected.grasps)
+    assert [g.rank for g in recorded_sel[0].grasps] == [g.rank for g in selected.grasps]
     recorded = [deserialize_message(m.data, PoseArray) for _, c, m in records
                 if c.topic == POSES]
     assert [pose_tuple(m) for m in recorded] == [pose_tuple(m) for m in live['poses']]
