@@ -43,6 +43,7 @@ test: setup
 bench: setup
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_node.py
+	$(PY) benchmarks/bench_selection.py
 
 lint: setup
 	$(PY) -m pytest -q test/test_lint.py
