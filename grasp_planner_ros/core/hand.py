@@ -79,7 +79,6 @@ class HandModel:
         thumb_first = sorted(self.fingers, key=lambda f: f.name != desc.thumb)
         self.fingers = thumb_first
         self._check_joint_roles(where)
-        self.held = np.array([self._index[n] for n in desc.fixed_joints], dtype=int)
         mimics = list(self.urdf.mimic.items())
         for name, mim in mimics:
             if mim.joint not in self._index or name not in self._index:
