@@ -3,8 +3,11 @@
 The key hashes the URDF bytes, the hand description bytes, the mesh bytes, the
 scale, every planner parameter and the format and algorithm versions, so a change
 to any of them computes a new list and an unchanged input loads the stored one.
-Entries are written atomically (grasp_list.atomic_write_text); an entry that does
-not parse or validate is reported and treated as absent.
+An entry is a small wrapper (``format: grasp_planner_ros/cache_entry``, ``version``,
+``sha256`` of the canonical JSON of the list, ``grasp_list``) written atomically
+(grasp_list.atomic_write_text). An entry that is truncated, altered (checksum
+mismatch), of a foreign version or otherwise invalid is reported in the log and
+treated as absent, so it is recomputed and overwritten, never served.
 """
 from __future__ import annotations
 
@@ -15,9 +18,11 @@ from pathlib import Path
 from typing import Any
 
 from .errors import PlannerInputError
-from .grasp_list import VERSION, GraspList, read_grasp_list, write_grasp_list
+from .grasp_list import VERSION, GraspList, atomic_write_text, from_dict
 
 ALGORITHM_VERSION = 1
+ENTRY_FORMAT = 'grasp_planner_ros/cache_entry'
+ENTRY_VERSION = 1
 _log = logging.getLogger(__name__)
 
 
@@ -42,18 +47,34 @@ class GraspCache:
         return self.folder / f'{key}.json'
 
     def load(self, key: str) -> GraspList | None:
-        """Return the stored list, or None when absent or unreadable (logged)."""
+        """Return the stored list, or None when absent or invalid (logged)."""
         path = self.path(key)
         if not path.is_file():
             return None
         try:
-            return read_grasp_list(path)
-        except PlannerInputError as exc:
-            _log.warning('ignoring unreadable cache entry %s', exc)
+            entry = json.loads(path.read_text())
+            if not isinstance(entry, dict) or entry.get('format') != ENTRY_FORMAT:
+                raise ValueError('not a cache entry')
+            if entry.get('version') != ENTRY_VERSION:
+                raise ValueError(f'foreign entry version {entry.get("version")!r}')
+            doc = entry.get('grasp_list')
+            if _checksum(doc) != entry.get('sha256'):
+                raise ValueError('checksum mismatch (altered or corrupted)')
+            return from_dict(doc, str(path))
+        except (OSError, UnicodeDecodeError, ValueError, PlannerInputError) as exc:
+            _log.warning('cache entry %s is invalid (%s): recomputing', path, exc)
             return None
 
     def store(self, key: str, grasp_list: GraspList) -> Path:
-        """Write the entry atomically and return its path."""
+        """Write the entry (list and checksum) atomically and return its path."""
         path = self.path(key)
-        write_grasp_list(grasp_list, path)
+        doc = grasp_list.to_dict()
+        entry = {'format': ENTRY_FORMAT, 'version': ENTRY_VERSION, 'sha256': _checksum(doc),
+                 'grasp_list': doc}
+        atomic_write_text(path, json.dumps(entry) + '\n')
         return path
+
+
+def _checksum(doc: Any) -> str:
+    """SHA-256 of the canonical JSON text of a document."""
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
