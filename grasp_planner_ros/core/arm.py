@@ -23,9 +23,8 @@ from scipy.spatial.transform import Rotation
 from .collision import LinkBody
 from .environment import Environment
 from .errors import PlannerInputError
+from .resources import SHIPPED_ARMS, resolve_shipped
 from .urdf import read_urdf
-
-SHIPPED_ARMS = Path(__file__).resolve().parents[1] / 'resources' / 'arms'
 
 
 @dataclass
@@ -40,9 +39,7 @@ class ArmModel:
     """A serial arm that carries the hand."""
 
     def __init__(self, path: str | Path) -> None:
-        text = str(path)
-        shipped = SHIPPED_ARMS / text / f'{text}.yaml'
-        path = shipped if '/' not in text and shipped.is_file() else Path(text)
+        path = resolve_shipped(SHIPPED_ARMS, path)
         where = str(path)
         try:
             doc = yaml.safe_load(Path(path).read_text())
@@ -74,20 +71,18 @@ class ArmModel:
             [rng.uniform(lo, hi) for _ in range(max(self.seeds - 1, 0))]
         # Links rigidly fixed to the base (its mount on the floor or table) are not
         # collision-checked: standing on its support is not a collision.
-        moving = set()
-        for joint, child in self.urdf.joint_child.items():
-            if self.urdf.joint_type[joint] != 'fixed' or self.urdf.joint_parent[joint] in moving:
-                moving.add(child)
-        grew = True
-        while grew:
-            grew = False
-            for joint, child in self.urdf.joint_child.items():
-                if self.urdf.joint_parent[joint] in moving and child not in moving:
-                    moving.add(child)
-                    grew = True
+        moving = self.urdf.descendants({child for joint, child in self.urdf.joint_child.items()
+                                        if self.urdf.joint_type[joint] != 'fixed'})
         self.bodies = [LinkBody(n, self.urdf.shapes[n], 0.0) for n in self.urdf.links
                        if self.urdf.shapes.get(n) and n in moving]
         self._request = fcl.CollisionRequest()
+        # Upper bound (m) on the tip distance from the base: the sum of joint offsets
+        # and the last joint-to-tip offset (computed once; ``reach`` tests it per base).
+        pin.framesForwardKinematics(self.model, self.data, np.zeros(self.model.nq))
+        offsets = sum(float(np.linalg.norm(p.translation)) for p in self.model.jointPlacements)
+        last = self.data.oMi[self.model.njoints - 1].translation
+        self._max_reach = offsets + float(np.linalg.norm(self.data.oMf[self.tip].translation
+                                                         - last))
 
     def ik(self, target: np.ndarray, tol: float = 1e-3, iterations: int = 60
            ) -> np.ndarray | None:
@@ -124,21 +119,12 @@ class ArmModel:
         """Return the first base (in order) from which the arm reaches the palm cleanly."""
         for base in bases:
             target = np.linalg.inv(base) @ palm_world @ self.mount_inv
-            if np.linalg.norm(target[:3, 3]) > self.max_reach:
+            if np.linalg.norm(target[:3, 3]) > self._max_reach:
                 continue
             q = self.ik(target)
             if q is not None and not self.collides(q, base, env):
                 return Reach(q, base)
         return None
-
-    @property
-    def max_reach(self) -> float:
-        """Upper bound (m) on the tip distance from the base: the sum of joint offsets."""
-        total = sum(float(np.linalg.norm(p.translation)) for p in self.model.jointPlacements)
-        pin.framesForwardKinematics(self.model, self.data, np.zeros(self.model.nq))
-        return total + float(np.linalg.norm(self.data.oMf[self.tip].translation
-                                            - self.data.oMi[self.model.njoints - 1]
-                                            .translation))
 
 
 def ring_bases(centre: np.ndarray, r_min: float, r_max: float, count: int,

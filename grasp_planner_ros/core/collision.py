@@ -32,14 +32,18 @@ def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry
     return bvh
 
 
-def _bounding_radius(shape: CollisionShape) -> float:
-    if shape.kind == 'box':
-        return 0.5 * float(np.linalg.norm(shape.params))
-    if shape.kind == 'cylinder':
-        return float(np.hypot(shape.params[0], shape.params[1] / 2))
-    if shape.kind == 'sphere':
-        return shape.params[0]
-    return float(np.max(np.linalg.norm(shape.vertices, axis=1)))
+def bounding_radius(kind: str, params: tuple, vertices: np.ndarray | None = None) -> float:
+    """Return the radius (m) of a sphere about the shape's origin that holds it.
+
+    Shapes: box (size x y z), cylinder (radius, length), sphere (radius), mesh (vertices).
+    """
+    if kind == 'box':
+        return 0.5 * float(np.linalg.norm(params))
+    if kind == 'cylinder':
+        return float(np.hypot(params[0], params[1] / 2))
+    if kind == 'sphere':
+        return float(params[0])
+    return float(np.max(np.linalg.norm(vertices, axis=1)))
 
 
 class LinkBody:
@@ -49,7 +53,7 @@ class LinkBody:
         self.name = name
         self.objects = [fcl.CollisionObject(_fcl_geometry(s, shrink)) for s in shapes]
         self.origins = [s.origin for s in shapes]
-        self.radii = np.array([_bounding_radius(s) for s in shapes])
+        self.radii = np.array([bounding_radius(s.kind, s.params, s.vertices) for s in shapes])
         self.centres = np.zeros((len(shapes), 3))
 
     def place(self, pose: np.ndarray) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
+from .collision import bounding_radius
 from .errors import PlannerInputError
 from .object_model import load_mesh
 
@@ -51,13 +52,8 @@ class Obstacle:
 
     def bounding_radius(self) -> float:
         """Radius (m) of a sphere about the pose origin holding the obstacle (not planes)."""
-        if self.kind == 'box':
-            return 0.5 * float(np.linalg.norm(self.params))
-        if self.kind == 'cylinder':
-            return float(np.hypot(self.params[0], self.params[1] / 2))
-        if self.kind == 'sphere':
-            return float(self.params[0])
-        return float(np.max(np.linalg.norm(self.mesh.vertices, axis=1)))
+        return bounding_radius(self.kind, self.params,
+                               self.mesh.vertices if self.mesh is not None else None)
 
     def collision_object(self) -> fcl.CollisionObject:
         """Build the python-fcl object of this obstacle, placed at its pose."""

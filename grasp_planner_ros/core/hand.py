@@ -16,6 +16,7 @@ import pinocchio as pin
 
 from .errors import PlannerInputError
 from .hand_description import HandDescription, load_hand_description
+from .resources import SHIPPED_HANDS, resolve_shipped
 from .urdf import UrdfInfo, read_urdf
 
 
@@ -122,27 +123,14 @@ class HandModel:
 
     def _chain_links(self, tip: str, joints: set[str], where: str) -> tuple[str, ...]:
         """Links moved by the finger's joints: from its first actuated joint down to any leaf."""
-        chain, link, seen = [], tip, False
-        while True:
-            joint = self.urdf.parent_joint_of(link)
-            if joint is None:
-                break
-            chain.append(link)
+        link, first = tip, None
+        while (joint := self.urdf.parent_joint_of(link)) is not None:
             if joint in joints:
-                seen = True
                 first = joint
             link = self.urdf.joint_parent[joint]
-        if not seen:
+        if first is None:
             raise PlannerInputError(where, f'tip_link {tip!r} is not moved by the finger joints')
-        moved = {self.urdf.joint_child[first]}
-        grew = True
-        while grew:
-            grew = False
-            for joint, child in self.urdf.joint_child.items():
-                if self.urdf.joint_parent[joint] in moved and child not in moved:
-                    moved.add(child)
-                    grew = True
-        return tuple(sorted(moved))
+        return tuple(sorted(self.urdf.descendants({self.urdf.joint_child[first]})))
 
     def _check_joint_roles(self, where: str) -> None:
         for name in self.desc.fixed_joints:
@@ -239,13 +227,6 @@ def load_hand(path: str | Path) -> HandModel:
     return HandModel(load_hand_description(resolve_hand_path(path)))
 
 
-SHIPPED_HANDS = Path(__file__).resolve().parents[1] / 'resources' / 'hands'
-
-
 def resolve_hand_path(path: str | Path) -> Path:
     """Resolve a shipped hand's name ('sah_right', 'tri_finger') or a description path."""
-    text = str(path)
-    shipped = SHIPPED_HANDS / text / f'{text}.yaml'
-    if '/' not in text and not text.endswith(('.yaml', '.yml')) and shipped.is_file():
-        return shipped
-    return Path(text)
+    return resolve_shipped(SHIPPED_HANDS, path)

@@ -55,6 +55,18 @@ class UrdfInfo:
     links: list[str] = field(default_factory=list)
     shapes: dict[str, list[CollisionShape]] = field(default_factory=dict)
 
+    def descendants(self, links: set[str]) -> set[str]:
+        """Return the given links and every link below them in the tree."""
+        out = set(links)
+        grew = True
+        while grew:
+            grew = False
+            for joint, child in self.joint_child.items():
+                if self.joint_parent[joint] in out and child not in out:
+                    out.add(child)
+                    grew = True
+        return out
+
     def parent_joint_of(self, link: str) -> str | None:
         """Name of the joint whose child is ``link`` (None for the root)."""
         for joint, child in self.joint_child.items():

@@ -39,6 +39,7 @@ from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel, load_hand
 from ..core.object_model import load_mesh
+from ..core.resources import SHIPPED_OBJECTS
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
 from ..core.arm import ArmModel, ring_bases
@@ -46,7 +47,6 @@ from ..core.selection import GraspSelector
 from . import conversions
 from .recording import McapRecorder
 
-SHIPPED_OBJECTS = Path(__file__).resolve().parents[1] / 'resources' / 'objects'
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 RESULTS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,

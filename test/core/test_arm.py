@@ -3,11 +3,12 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from grasp_planner_ros.core.arm import SHIPPED_ARMS, ArmModel, ring_bases
+from grasp_planner_ros.core.arm import ArmModel, ring_bases
 from grasp_planner_ros.core.environment import Environment, Obstacle, pose_matrix
 from grasp_planner_ros.core.errors import PlannerInputError
 from grasp_planner_ros.core.hand import load_hand
 from grasp_planner_ros.core.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.resources import SHIPPED_ARMS
 from grasp_planner_ros.core.selection import GraspSelector
 
 from ..conftest import SHIPPED_OBJECTS
