@@ -258,12 +258,20 @@ class GraspPlannerNode(Node):
             frame = self.catalogue[object_id].frame_id
             stamp = grasps[0].palm_pose.header.stamp if grasps else \
                 self.get_clock().now().to_msg()
-            cached = (conversions.pose_array(grasps, frame, stamp),
-                      conversions.joint_states(grasps, frame, stamp),
-                      conversions.markers(grasps, frame, stamp, self.marker_count))
+            cached = self._topic_messages(grasps, frame, stamp)
             with self._lock:
                 self._topic_msgs[key] = cached
-        for publisher, msg in zip((self.pub_poses, self.pub_joints, self.pub_markers), cached):
+        self._publish_topics(cached)
+
+    def _topic_messages(self, grasps: list, frame: str, stamp) -> tuple:
+        """PoseArray, JointState and MarkerArray of grasp messages (in ``frame``)."""
+        return (conversions.pose_array(grasps, frame, stamp),
+                conversions.joint_states(grasps, frame, stamp),
+                conversions.markers(grasps, frame, stamp, self.marker_count))
+
+    def _publish_topics(self, messages: tuple) -> None:
+        """Publish (and record) the messages of ``_topic_messages`` on the latched topics."""
+        for publisher, msg in zip((self.pub_poses, self.pub_joints, self.pub_markers), messages):
             self._publish(publisher, msg, LATCHED)
 
     def _messages(self, object_id: str, grasp_list: GraspList, count: int) -> list:
@@ -280,93 +288,96 @@ class GraspPlannerNode(Node):
                 self._msgs[key] = msgs
         return msgs[:count]
 
-    # -- service ----------------------------------------------------------------------
-    def _on_get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response
-                       ) -> GetGrasps.Response:
-        try:
-            if request.max_count <= 0:
-                raise RequestError('max_count must be positive')
-            deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
-            grasp_list, from_cache = self._list_for(request.object_id,
-                                                    compute=self.max_compute > 0,
-                                                    deadline=deadline)
-            grasps = self._messages(request.object_id, grasp_list, request.max_count)
-            response.success = True
-            response.grasps = grasps
-            response.total_count = len(grasp_list.grasps)
-            response.from_cache = from_cache
-            origin = 'cached' if from_cache else 'computed'
-            response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
-                                f'{request.object_id!r} ({origin})')
-            self._serve(request.object_id, grasp_list, request.max_count)
-        except RequestError as exc:
-            response.success, response.message = False, str(exc)
-        except Exception as exc:  # the node must survive any request
-            self.get_logger().error(f'get_grasps failed: {type(exc).__name__}: {exc}')
-            response.success = False
-            response.message = f'internal error: {type(exc).__name__}: {exc}'
-        if self.recorder is not None:
-            self.recorder.write(self._results_topic, response, RESULTS)
-        return response
+    # -- services ---------------------------------------------------------------------
+    def _answer(self, label: str, topic: str, response, fill):
+        """Run ``fill()`` for a service response; a failure becomes a clear message.
 
-    def _on_select_grasps(self, request: SelectGrasps.Request,
-                          response: SelectGrasps.Response) -> SelectGrasps.Response:
+        Request and input errors give ``success: false`` with their message; anything
+        else is logged and answered as an internal error, so the node keeps serving.
+        The response is recorded when recording is on.
+        """
         try:
-            if request.max_count <= 0:
-                raise RequestError('max_count must be positive')
-            frame = request.object_pose.header.frame_id
-            if not frame:
-                raise RequestError('object_pose.header.frame_id is empty')
-            distance = request.approach_distance or 0.1
-            if not (math.isfinite(distance) and 0 < distance < 2.0):
-                raise RequestError(f'approach_distance must be in (0, 2) m, got {distance}')
-            pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose')
-            env = conversions.environment_from_request(request)
-            deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
-            grasp_list, _ = self._list_for(request.object_id, compute=self.max_compute > 0,
-                                           deadline=deadline)
-            key = grasp_list.stats.get('cache_key', '')
-            with self._lock:
-                selector = self._selectors.get((request.object_id, key))
-            if selector is None or selector.distance != distance:
-                selector = GraspSelector(self.hand, grasp_list,
-                                         hand_grasp_centre(self.hand, self.cache_dir), distance)
-                with self._lock:
-                    self._selectors[(request.object_id, key)] = selector
-            arm, bases = None, None
-            if request.use_arm:
-                arm, bases = self._arm_and_bases(request, pose)
-            result = selector.select(pose, env, request.max_count, arm, bases)
-            if arm is not None:
-                response.arm_states = [JointState(header=request.object_pose.header,
-                                                  name=list(arm.model.names)[1:],
-                                                  position=s.arm.q.tolist())
-                                       for s in result.grasps]
-                response.base_poses = [conversions.matrix_to_pose(s.arm.base)
-                                       for s in result.grasps]
-            grasps = conversions.selected_msgs(result, request.object_id, frame,
-                                               self.get_clock().now().to_msg(), key)
-            response.success, response.grasps = True, grasps
-            response.examined = result.examined
-            response.message = (f'{len(grasps)} valid grasps among the first '
-                                f'{result.examined} of {len(grasp_list.grasps)}; rejected: '
-                                f'{dict(result.rejected) or "none"}')
-            stamp = self.get_clock().now().to_msg()
-            for publisher, msg in zip(
-                    (self.pub_poses, self.pub_joints, self.pub_markers),
-                    (conversions.pose_array(grasps, frame, stamp),
-                     conversions.joint_states(grasps, frame, stamp),
-                     conversions.markers(grasps, frame, stamp, self.marker_count))):
-                self._publish(publisher, msg, LATCHED)
+            fill()
         except (RequestError, PlannerInputError) as exc:
             response.success, response.message = False, str(exc)
         except Exception as exc:  # the node must survive any request
-            self.get_logger().error(f'select_grasps failed: {type(exc).__name__}: {exc}')
+            self.get_logger().error(f'{label} failed: {type(exc).__name__}: {exc}')
             response.success = False
             response.message = f'internal error: {type(exc).__name__}: {exc}'
         if self.recorder is not None:
-            self.recorder.write(self._select_topic, response, RESULTS)
+            self.recorder.write(topic, response, RESULTS)
         return response
+
+    def _on_get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response
+                       ) -> GetGrasps.Response:
+        return self._answer('get_grasps', self._results_topic, response,
+                            lambda: self._get_grasps(request, response))
+
+    def _get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response) -> None:
+        if request.max_count <= 0:
+            raise RequestError('max_count must be positive')
+        deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
+        grasp_list, from_cache = self._list_for(request.object_id,
+                                                compute=self.max_compute > 0,
+                                                deadline=deadline)
+        grasps = self._messages(request.object_id, grasp_list, request.max_count)
+        response.success = True
+        response.grasps = grasps
+        response.total_count = len(grasp_list.grasps)
+        response.from_cache = from_cache
+        origin = 'cached' if from_cache else 'computed'
+        response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
+                            f'{request.object_id!r} ({origin})')
+        self._serve(request.object_id, grasp_list, request.max_count)
+
+    def _on_select_grasps(self, request: SelectGrasps.Request,
+                          response: SelectGrasps.Response) -> SelectGrasps.Response:
+        return self._answer('select_grasps', self._select_topic, response,
+                            lambda: self._select_grasps(request, response))
+
+    def _select_grasps(self, request: SelectGrasps.Request,
+                       response: SelectGrasps.Response) -> None:
+        if request.max_count <= 0:
+            raise RequestError('max_count must be positive')
+        frame = request.object_pose.header.frame_id
+        if not frame:
+            raise RequestError('object_pose.header.frame_id is empty')
+        distance = request.approach_distance or 0.1
+        if not (math.isfinite(distance) and 0 < distance < 2.0):
+            raise RequestError(f'approach_distance must be in (0, 2) m, got {distance}')
+        pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose')
+        env = conversions.environment_from_request(request)
+        deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
+        grasp_list, _ = self._list_for(request.object_id, compute=self.max_compute > 0,
+                                       deadline=deadline)
+        key = grasp_list.stats.get('cache_key', '')
+        with self._lock:
+            selector = self._selectors.get((request.object_id, key))
+        if selector is None or selector.distance != distance:
+            selector = GraspSelector(self.hand, grasp_list,
+                                     hand_grasp_centre(self.hand, self.cache_dir), distance)
+            with self._lock:
+                self._selectors[(request.object_id, key)] = selector
+        arm, bases = None, None
+        if request.use_arm:
+            arm, bases = self._arm_and_bases(request, pose)
+        result = selector.select(pose, env, request.max_count, arm, bases)
+        if arm is not None:
+            response.arm_states = [JointState(header=request.object_pose.header,
+                                              name=list(arm.model.names)[1:],
+                                              position=s.arm.q.tolist())
+                                   for s in result.grasps]
+            response.base_poses = [conversions.matrix_to_pose(s.arm.base)
+                                   for s in result.grasps]
+        grasps = conversions.selected_msgs(result, request.object_id, frame,
+                                           self.get_clock().now().to_msg(), key)
+        response.success, response.grasps = True, grasps
+        response.examined = result.examined
+        response.message = (f'{len(grasps)} valid grasps among the first '
+                            f'{result.examined} of {len(grasp_list.grasps)}; rejected: '
+                            f'{dict(result.rejected) or "none"}')
+        self._publish_topics(self._topic_messages(grasps, frame,
+                                                  self.get_clock().now().to_msg()))
 
     def _arm_and_bases(self, request, object_pose):
         """Return the arm model (loaded once) and the base poses a request asks for."""
