@@ -13,6 +13,7 @@ distance to the nearest sharp edge), in the object frame (m).
 """
 from __future__ import annotations
 
+import fcl
 import numpy as np
 import trimesh
 
@@ -116,7 +117,6 @@ class CloseUntilContact:
         poses = hand.finger_link_poses(q, f)
         tip = col.bodies[f.tip_link]
         tip.place(pose @ poses[f.tip_link])
-        import fcl
         full = fcl.CollisionObject(fcl.Sphere(f.tip_radius), tip.objects[0].getTransform())
         touching = fcl.collide(full, col.obj, fcl.CollisionRequest(), fcl.CollisionResult())
         if col.finger_collides(pose, poses, fi, placed):

@@ -8,13 +8,19 @@ names, so a reader splits it unambiguously (``split_joint_states``).
 """
 from __future__ import annotations
 
+import numpy as np
+import trimesh
 from builtin_interfaces.msg import Time
 from geometry_msgs.msg import Point, Pose, PoseArray, PoseStamped, Quaternion, Vector3
 from grasp_planner_interfaces.msg import Contact, Grasp
+from scipy.spatial.transform import Rotation
 from sensor_msgs.msg import JointState
+from shape_msgs.msg import SolidPrimitive
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from ..core.environment import Environment, Obstacle, pose_matrix
+from ..core.errors import PlannerInputError
 from ..core.grasp_list import Grasp as CoreGrasp
 from ..core.grasp_list import GraspList
 
@@ -94,14 +100,12 @@ def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5) -> Ma
 
 def pose_to_matrix(pose: Pose, where: str):
     """4x4 matrix of a geometry_msgs/Pose (PlannerInputError naming ``where`` if invalid)."""
-    from ..core.environment import pose_matrix
     p, q = pose.position, pose.orientation
     return pose_matrix([p.x, p.y, p.z], [q.x, q.y, q.z, q.w], where)
 
 
 def matrix_to_pose(m) -> Pose:
     """geometry_msgs/Pose of a 4x4 matrix (m)."""
-    from scipy.spatial.transform import Rotation
     q = Rotation.from_matrix(m[:3, :3]).as_quat()
     return Pose(position=Point(x=float(m[0, 3]), y=float(m[1, 3]), z=float(m[2, 3])),
                 orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]),
@@ -113,12 +117,6 @@ def environment_from_request(request):
 
     Raises PlannerInputError naming the bad field (non-unit quaternion, NaN, bad size).
     """
-    import numpy as np
-    from shape_msgs.msg import SolidPrimitive
-
-    from ..core.environment import Environment, Obstacle
-    from ..core.errors import PlannerInputError
-
     if len(request.primitives) != len(request.primitive_poses):
         raise PlannerInputError('primitive_poses', 'needs one pose per primitive')
     if len(request.meshes) != len(request.mesh_poses):
@@ -139,7 +137,6 @@ def environment_from_request(request):
             (dims[0],) if kind == 'sphere' else (dims[1], dims[0]))  # cylinder: r, height
         obstacles.append(Obstacle(kind, params, pose_to_matrix(pose, f'primitive_poses[{i}]')))
     for i, (mesh, pose) in enumerate(zip(request.meshes, request.mesh_poses)):
-        import trimesh
         vertices = np.array([[v.x, v.y, v.z] for v in mesh.vertices], dtype=float)
         faces = np.array([t.vertex_indices for t in mesh.triangles], dtype=np.int64)
         if len(faces) == 0 or not np.all(np.isfinite(vertices)) or \

@@ -46,9 +46,8 @@ def _interface_text(type_name: str) -> str:
     for suffix, index in sections.items():
         if kind in ('srv', 'action') and name.endswith(suffix):
             base, part = name[:-len(suffix)], index
-    ext = {'msg': 'msg', 'srv': 'srv', 'action': 'action'}[kind]
     for share in _share_dirs():
-        path = share / pkg / kind / f'{base}.{ext}'
+        path = share / pkg / kind / f'{base}.{kind}'
         if path.is_file():
             text = path.read_text()
             if part is not None:
