@@ -44,6 +44,7 @@ bench: setup
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_node.py
 	$(PY) benchmarks/bench_selection.py
+	$(PY) benchmarks/bench_load.py
 
 lint: setup
 	$(PY) -m pytest -q test/test_lint.py

@@ -26,5 +26,6 @@ setup(
         'grasp-planner = grasp_planner_ros.cli:main',
         'grasp_planner_node = grasp_planner_ros.ros.node:main',
         'grasp_planner_demo = grasp_planner_ros.ros.demo_client:main',
+        'grasp_planner_soak = grasp_planner_ros.ros.soak:main',
     ]},
 )

@@ -2,7 +2,8 @@
 """Node benchmark: service latency for a cached 1000-grasp list and warm start-up time.
 
 The node runs as its own process (its console script); this script is the second
-process that calls ``~/get_grasps`` 200 times for 1000 grasps and reports p50 / p99,
+process that calls ``~/get_grasps`` 200 times for 10, 100 and 1000 grasps, in the Grasp[]
+and the packed form, and reports p50 / p99,
 then restarts the node on the warm cache and times process start to service ready.
 """
 from __future__ import annotations
@@ -23,6 +24,8 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 import rclpy  # noqa: E402
 from grasp_planner_interfaces.srv import GetGrasps  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from grasp_planner_ros.ros.client import call_service  # noqa: E402
 
 EXECUTOR: SingleThreadedExecutor  # the client's own executor, as a real client has
 
@@ -53,25 +56,26 @@ def wait_ready(node, client, timeout: float = 900.0) -> float:
     request = GetGrasps.Request(object_id='mug', max_count=1)
     while time.perf_counter() - t0 < timeout:
         if client.wait_for_service(timeout_sec=0.05):
-            future = client.call_async(request)
-            EXECUTOR.spin_until_future_complete(future, timeout_sec=timeout)
-            if future.result() is not None and future.result().success:
+            resp = call_service(EXECUTOR, client, request, timeout)
+            if resp is not None and resp.success:
                 return time.perf_counter() - t0
     raise TimeoutError('node did not come up')
 
 
-def latency(node, client, count: int, calls: int = 200) -> tuple[float, float, int]:
-    """p50 and p99 (ms) of ``calls`` service calls for ``count`` grasps, and the size."""
-    request = GetGrasps.Request(object_id='mug', max_count=count)
+def latency(node, client, count: int, packed: bool, calls: int = 200
+            ) -> tuple[float, float, int]:
+    """p50 and p99 (ms) of ``calls`` service calls for ``count`` grasps, and the size.
+
+    ``packed``: ask for the PackedGrasps form (flat arrays) instead of Grasp[].
+    """
+    request = GetGrasps.Request(object_id='mug', max_count=count, packed=packed)
     times, size = [], 0
     for i in range(calls + 1):
         t0 = time.perf_counter()
-        future = client.call_async(request)
-        EXECUTOR.spin_until_future_complete(future, timeout_sec=60)
+        resp = call_service(EXECUTOR, client, request)
         dt = time.perf_counter() - t0
-        resp = future.result()
         assert resp is not None and resp.success, resp
-        size = len(resp.grasps)
+        size = len(resp.packed_grasps.ranks) if packed else len(resp.grasps)
         if i:  # the first call warms the connection
             times.append(dt * 1000)
     times.sort()
@@ -91,7 +95,8 @@ def main() -> None:
     client = node.create_client(GetGrasps, '/grasp_planner/get_grasps')
     proc = start(params)
     cold = wait_ready(node, client)
-    rows = [latency(node, client, n) for n in (10, 100, 1000)]
+    rows = [(latency(node, client, n, False), latency(node, client, n, True))
+            for n in (10, 100, 1000)]
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
     t0 = time.perf_counter()
@@ -100,11 +105,13 @@ def main() -> None:
     warm_total = time.perf_counter() - t0
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
-    print('| grasps per response | p50 (ms) | p99 (ms) |\n|---|---|---|')
-    for p50, p99, size in rows:
-        print(f'| {size} | {p50:.1f} | {p99:.1f} |')
+    print('| grasps per response | Grasp[] p50 (ms) | p99 (ms) | packed p50 (ms) | p99 (ms) |'
+          '\n|---|---|---|---|---|')
+    for (p50, p99, size), (k50, k99, ksize) in rows:
+        assert size == ksize
+        print(f'| {size} | {p50:.1f} | {p99:.1f} | {k50:.1f} | {k99:.1f} |')
     print(f'\nStart-up to first successful call, warm cache: {warm_total:.2f} s; cold cache '
-          f'(computing the {rows[-1][2]}+ grasp list, 2 workers): {cold:.1f} s')
+          f'(computing the {rows[-1][0][2]}+ grasp list, 2 workers): {cold:.1f} s')
     node.destroy_node()
     rclpy.try_shutdown()
 

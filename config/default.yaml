@@ -17,3 +17,10 @@ grasp_planner:
     max_compute_seconds: 30.0
     record_path: ''
     marker_count: 5
+    # Resource limits: a request over one gets a failed response that names the limit.
+    max_frames: 200000                 # positions x orientations of one computation
+    max_grasps_per_response: 10000     # max_count of a get_grasps / select_grasps request
+    max_concurrent_computations: 1     # computations running at once
+    max_action_seconds: 1800.0         # budget of one compute_grasps goal; 0: none
+    max_mesh_faces: 2000000            # triangles of a catalogued mesh
+    max_mesh_bytes: 536870912          # size of a catalogued mesh file (512 MiB)

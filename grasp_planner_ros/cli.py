@@ -1,4 +1,6 @@
-"""``grasp-planner``: the command line over the planner API (plan, show, replay).
+"""``grasp-planner``: the command line over the planner API.
+
+Commands: plan, show, select, render, render-curvature, render-workspace, export, replay.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -26,6 +28,16 @@ def _positive_int(text: str) -> int:
         raise argparse.ArgumentTypeError(f'must be a positive integer, got {text!r}') from None
     if value <= 0:
         raise argparse.ArgumentTypeError(f'must be a positive integer, got {value}')
+    return value
+
+
+def _non_negative_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected an integer, got {text!r}') from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f'must be >= 0, got {value}')
     return value
 
 
@@ -80,6 +92,29 @@ def _parser() -> argparse.ArgumentParser:
     sel.add_argument('--base-ring', nargs=3, type=float, default=[0.3, 0.9, 30],
                      metavar=('RMIN', 'RMAX', 'N'),
                      help='ring of base positions around the object (default 0.3 0.9 30)')
+    ren = sub.add_parser('render', help='PNG of the best grasps (hand, contacts, cones)')
+    ren.add_argument('list', help='grasp list JSON')
+    ren.add_argument('--top', type=_positive_int, default=4, help='best N grasps (default 4)')
+    ren.add_argument('--grasp', type=_non_negative_int, help='only the grasp of this rank')
+    ren.add_argument('--size', nargs=2, type=_positive_int, default=[1200, 900],
+                     metavar=('W', 'H'), help='picture size in pixels (default 1200 900)')
+    ren.add_argument('--output', '-o', required=True, help='PNG file to write')
+    cur = sub.add_parser('render-curvature', help="PNG of an object's curvature score")
+    cur.add_argument('object', help='object mesh')
+    cur.add_argument('--scale', type=_positive_float, default=1.0, help='mesh units to metres')
+    cur.add_argument('--size', nargs=2, type=_positive_int, default=[900, 800],
+                     metavar=('W', 'H'))
+    cur.add_argument('--output', '-o', required=True, help='PNG file to write')
+    wsp = sub.add_parser('render-workspace', help="PNG of a hand's finger workspace spheres")
+    wsp.add_argument('hand', help="hand description YAML or shipped hand ('sah_right')")
+    wsp.add_argument('--size', nargs=2, type=_positive_int, default=[1000, 800],
+                     metavar=('W', 'H'))
+    wsp.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
+    wsp.add_argument('--output', '-o', required=True, help='PNG file to write')
+    exp = sub.add_parser('export', help='glTF binary (GLB) of a grasp: object and posed hand')
+    exp.add_argument('list', help='grasp list JSON')
+    exp.add_argument('--grasp', type=_non_negative_int, default=0, help='rank (default 0)')
+    exp.add_argument('--output', '-o', required=True, help='GLB file to write')
     r = sub.add_parser('replay', help='republish (or print) an MCAP recording of the node')
     r.add_argument('recording', help='MCAP file written by grasp_planner_node')
     r.add_argument('--print', action='store_true', dest='print_only',
@@ -140,18 +175,99 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _list_parts(path: str):
+    """Load the grasp list at ``path``, its hand model and its object mesh (paths resolved)."""
+    from .core.hand import load_hand
+    from .core.object_model import load_mesh
+
+    grasp_list = read_grasp_list(path)
+    base = Path(path).resolve().parent
+    refs = {}
+    for what, value in (('hand', grasp_list.hand.get('description', '')),
+                        ('object', grasp_list.object.get('mesh', ''))):
+        ref = Path(value)
+        if not value:
+            raise PlannerInputError(path, f'the list names no {what} file')
+        refs[what] = ref if ref.is_absolute() else base / ref
+    mesh = load_mesh(refs['object'], float(grasp_list.object.get('scale', 1.0)))
+    return grasp_list, load_hand(refs['hand']), mesh
+
+
+def _output(path: str, suffix: str) -> str:
+    if Path(path).suffix.lower() != suffix:
+        raise PlannerInputError(path, f'output file must end in {suffix}')
+    return path
+
+
+def _ranks(grasp_list: GraspList, top: int, rank: int | None) -> list[int]:
+    known = [g.rank for g in grasp_list.grasps]
+    if not known:
+        raise PlannerInputError('grasp list', 'the list has no grasps')
+    if rank is not None and rank not in known:
+        raise PlannerInputError('--grasp', f'no grasp of rank {rank} (ranks 0 to '
+                                f'{max(known)})')
+    return [rank] if rank is not None else known[:top]
+
+
+def _cmd_render(args: argparse.Namespace) -> int:
+    from .core.render import render_grasps
+
+    out = _output(args.output, '.png')
+    grasp_list, hand, mesh = _list_parts(args.list)
+    ranks = _ranks(grasp_list, args.top, args.grasp)
+    render_grasps(hand, grasp_list, mesh, ranks, out, tuple(args.size))
+    print(f'wrote {out} ({len(ranks)} grasps)')
+    return 0
+
+
+def _cmd_render_curvature(args: argparse.Namespace) -> int:
+    from .core.object_model import load_mesh, normalised_curvature, vertex_mean_curvature
+    from .core.render import render_curvature
+
+    out = _output(args.output, '.png')
+    mesh = load_mesh(args.object, args.scale)
+    render_curvature(mesh, normalised_curvature(vertex_mean_curvature(mesh)), out,
+                     f'{Path(args.object).stem}: curvature score', tuple(args.size))
+    print(f'wrote {out}')
+    return 0
+
+
+def _cmd_render_workspace(args: argparse.Namespace) -> int:
+    from .core.hand import load_hand
+    from .core.planner import load_workspaces
+    from .core.render import render_workspaces
+    from .core.workspace import WorkspaceParams
+
+    out = _output(args.output, '.png')
+    hand = load_hand(args.hand)
+    workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
+    render_workspaces(hand, workspaces, out, tuple(args.size))
+    print(f'wrote {out}')
+    return 0
+
+
+def _cmd_export(args: argparse.Namespace) -> int:
+    from .core.grasp_list import atomic_write_bytes
+    from .core.scene import export_glb, grasp_scene
+
+    out = _output(args.output, '.glb')
+    grasp_list, hand, mesh = _list_parts(args.list)
+    [rank] = _ranks(grasp_list, 1, args.grasp)
+    scene = grasp_scene(hand, grasp_list, rank, mesh)
+    atomic_write_bytes(out, export_glb(scene))
+    print(f'wrote {out} (object, {len(scene.hand)} hand shapes, {len(scene.contacts)} '
+          'contacts with friction cones)')
+    return 0
+
+
 def _cmd_select(args: argparse.Namespace) -> int:
     from scipy.spatial.transform import Rotation
 
     from .core.environment import Environment, Obstacle, pose_matrix
-    from .core.hand import load_hand
     from .core.planner import hand_grasp_centre
     from .core.selection import GraspSelector
 
-    grasp_list = read_grasp_list(args.list)
-    base = Path(args.list).resolve().parent
-    description = Path(grasp_list.hand.get('description', ''))
-    hand = load_hand(description if description.is_absolute() else base / description)
+    grasp_list, hand, _ = _list_parts(args.list)
     env = Environment.from_yaml(args.obstacles) if args.obstacles else Environment([])
     if args.plane:
         env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
@@ -204,6 +320,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         commands = {'plan': _cmd_plan, 'show': _cmd_show, 'select': _cmd_select,
+                    'render': _cmd_render, 'render-curvature': _cmd_render_curvature,
+                    'render-workspace': _cmd_render_workspace, 'export': _cmd_export,
                     'replay': _cmd_replay}
         return commands[args.command](args)
     except PlannerInputError as exc:

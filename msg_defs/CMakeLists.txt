@@ -26,6 +26,7 @@ endforeach()
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Contact.msg"
   "msg/Grasp.msg"
+  "msg/PackedGrasps.msg"
   "srv/GetGrasps.srv"
   "srv/SelectGrasps.srv"
   "action/ComputeGrasps.action"

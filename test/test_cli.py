@@ -5,8 +5,10 @@ import sys
 from pathlib import Path
 
 import pytest
+import trimesh
+from PIL import Image
 
-from .conftest import SHARED_OBJECTS
+from .conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
 
 HORSE = str(SHARED_OBJECTS / 'horse.off')
 
@@ -99,3 +101,31 @@ def test_millimetre_mesh_warns(tmp_path):
             '5', '--orientations', '5', '--no-cache', '--no-progress', '-o',
             str(tmp_path / 'o.json'))
     assert 'warning' in r.stderr and 'millimetres' in r.stderr
+
+
+def test_render_export_and_figures(tmp_path):
+    out = tmp_path / 'mug.json'
+    planned = run('plan', '--hand', 'tri_finger', '--object', str(SHIPPED_OBJECTS / 'mug.obj'),
+                  '--positions', '20', '--orientations', '30', '--no-cache', '--no-progress',
+                  '-o', str(out))
+    assert planned.returncode == 0, planned.stderr
+    png = tmp_path / 'grid.png'
+    rendered = run('render', str(out), '--top', '2', '--size', '640', '480', '-o', str(png))
+    assert rendered.returncode == 0, rendered.stderr
+    assert Image.open(png).size == (640, 480)
+    glb = tmp_path / 'g.glb'
+    exported = run('export', str(out), '--grasp', '0', '-o', str(glb))
+    assert exported.returncode == 0, exported.stderr
+    assert len(trimesh.load(glb).geometry) > 3
+    for args in (['render-curvature', HORSE], ['render-workspace', 'tri_finger',
+                                               '--cache-dir', str(tmp_path / 'c')]):
+        fig = tmp_path / f'{args[0]}.png'
+        done = run(*args, '--size', '300', '200', '-o', str(fig))
+        assert done.returncode == 0, done.stderr
+        assert Image.open(fig).size == (300, 200)
+    bad_rank = run('render', str(out), '--grasp', '100000', '-o', str(tmp_path / 'b.png'))
+    assert bad_rank.returncode == 2 and 'no grasp of rank 100000' in bad_rank.stderr
+    bad_suffix = run('export', str(out), '-o', str(tmp_path / 'b.png'))
+    assert bad_suffix.returncode == 2 and 'must end in .glb' in bad_suffix.stderr
+    assert 'Traceback' not in bad_rank.stderr + bad_suffix.stderr
+    assert not (tmp_path / 'b.png').exists()

@@ -7,13 +7,17 @@ An entry is a small wrapper (``format: grasp_planner_ros/cache_entry``, ``versio
 ``sha256`` of the canonical JSON of the list, ``grasp_list``) written atomically
 (grasp_list.atomic_write_text). An entry that is truncated, altered (checksum
 mismatch), of a foreign version or otherwise invalid is reported in the log and
-treated as absent, so it is recomputed and overwritten, never served.
+treated as absent, so it is recomputed and overwritten, never served. Only regular
+files directly inside the folder are read: a symbolic link (which could point anywhere)
+is refused the same way.
 """
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import logging
+import os
 from pathlib import Path
 from typing import Any
 
@@ -31,9 +35,22 @@ def cache_key(files: list[Path], values: dict[str, Any]) -> str:
     digest = hashlib.sha256()
     digest.update(f'grasp_list v{VERSION} algorithm v{ALGORITHM_VERSION}\n'.encode())
     for f in files:
-        digest.update(hashlib.sha256(Path(f).read_bytes()).digest())
+        stat = Path(f).stat()
+        digest.update(_file_digest(os.path.abspath(f), stat.st_mtime_ns, stat.st_size))
     digest.update(json.dumps(values, sort_keys=True, default=str).encode())
     return digest.hexdigest()
+
+
+def confined_file(path: Path, folder: Path) -> bool:
+    """Tell whether ``path`` is a regular file (not a symlink) directly inside ``folder``."""
+    return (path.is_file() and not path.is_symlink()
+            and path.resolve().parent == folder.resolve())
+
+
+@functools.lru_cache(maxsize=256)
+def _file_digest(path: str, mtime_ns: int, size: int) -> bytes:
+    """SHA-256 of a file's bytes, remembered while its modification time and size hold."""
+    return hashlib.sha256(Path(path).read_bytes()).digest()
 
 
 class GraspCache:
@@ -49,7 +66,11 @@ class GraspCache:
     def load(self, key: str) -> GraspList | None:
         """Return the stored list, or None when absent or invalid (logged)."""
         path = self.path(key)
-        if not path.is_file():
+        if not path.exists() and not path.is_symlink():
+            return None
+        if not confined_file(path, self.folder):
+            _log.warning('cache entry %s is not a regular file in %s: refused, recomputing',
+                         path, self.folder)
             return None
         try:
             entry = json.loads(path.read_text())

@@ -19,6 +19,8 @@ from scipy.spatial import cKDTree
 from .errors import PlannerInputError
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
+MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
+MAX_MESH_BYTES = 512 * 2 ** 20  # default bound on a mesh file's size
 
 
 @dataclass(frozen=True)
@@ -38,11 +40,13 @@ class SurfaceSamples:
     sharp_distance: np.ndarray
 
 
-def load_mesh(path: str | Path, scale: float = 1.0) -> trimesh.Trimesh:
+def load_mesh(path: str | Path, scale: float = 1.0, max_faces: int = MAX_FACES,
+              max_bytes: int = MAX_MESH_BYTES) -> trimesh.Trimesh:
     """Read any mesh trimesh reads, scaled to metres, validated and cleaned.
 
-    Raises PlannerInputError naming the file for a missing or unreadable file, an
-    empty or degenerate mesh, non-finite vertices or a bad scale.
+    Raises PlannerInputError naming the file for a missing or unreadable file, a file
+    over ``max_bytes`` or a mesh over ``max_faces`` triangles, an empty or degenerate
+    mesh, non-finite vertices or a bad scale.
     """
     where = str(path)
     if not isinstance(scale, (int, float)) or not math.isfinite(scale) or scale <= 0:
@@ -50,17 +54,24 @@ def load_mesh(path: str | Path, scale: float = 1.0) -> trimesh.Trimesh:
     p = Path(path)
     if not p.is_file():
         raise PlannerInputError(where, 'mesh file not found')
+    if p.stat().st_size > max_bytes:
+        raise PlannerInputError(where, f'mesh file is {p.stat().st_size} bytes, over the '
+                                f'limit of {max_bytes} bytes')
     try:
         loaded = trimesh.load(p, force='mesh', process=False)
     except Exception as exc:  # trimesh raises many types for unreadable files
         raise PlannerInputError(where, f'cannot read mesh: {type(exc).__name__}: {exc}') from None
     if not isinstance(loaded, trimesh.Trimesh) or len(loaded.faces) == 0:
         raise PlannerInputError(where, 'mesh has no triangles')
+    if len(loaded.faces) > max_faces:
+        raise PlannerInputError(where, f'mesh has {len(loaded.faces)} triangles, over the '
+                                f'limit of {max_faces}')
     vertices = np.asarray(loaded.vertices, dtype=float)
     if not np.all(np.isfinite(vertices)):
         raise PlannerInputError(where, 'mesh has NaN or infinite vertex coordinates')
     mesh = trimesh.Trimesh(vertices * float(scale), np.asarray(loaded.faces), process=True)
     mesh.update_faces(mesh.nondegenerate_faces(height=1e-12))
+    mesh.update_faces(mesh.unique_faces())  # duplicated triangles would double-count
     mesh.remove_unreferenced_vertices()
     if len(mesh.faces) == 0 or mesh.area <= 0:
         raise PlannerInputError(where, 'mesh is degenerate (zero surface area)')

@@ -23,7 +23,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import ranking
-from .cache import GraspCache, cache_key
+from .cache import GraspCache, cache_key, confined_file
 from .collision import HandCollider
 from .contacts import ContactSearch, FrameGrasp
 from .errors import PlannerInputError
@@ -201,9 +201,11 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
                     cache_dir: Path | None) -> list[FingerWorkspace]:
     """Algorithm 1 for every finger, computed once per hand and cached (npz)."""
     path = cache_dir / 'workspaces' / f'{_workspace_key(hand, params)}.npz' if cache_dir else None
-    if path is not None and path.is_file():
+    if path is not None and path.is_symlink():
+        _log.warning('refusing workspace cache %s: a symbolic link', path)
+    elif path is not None and confined_file(path, path.parent):
         try:
-            with np.load(path) as data:
+            with np.load(path, allow_pickle=False) as data:
                 return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'], data[f'p{i}'],
                                         data[f'q{i}'], data[f'a{i}'])
                         for i in range(len(hand.fingers))]

@@ -16,13 +16,13 @@ from dataclasses import dataclass, field
 
 import fcl
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from .arm import ArmModel, Reach
 from .collision import LinkBody
 from .environment import Environment
 from .grasp_list import Grasp, GraspList
 from .hand import HandModel
+from .scene import grasp_configuration, grasp_palm_pose
 
 
 @dataclass
@@ -44,13 +44,6 @@ class Selection:
     examined: int = 0
 
 
-def _grasp_pose(g: Grasp) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, :3] = Rotation.from_quat(g.palm_pose['orientation']).as_matrix()
-    m[:3, 3] = g.palm_pose['position']
-    return m
-
-
 class GraspSelector:
     """Checks the grasps of one list for one hand against environments."""
 
@@ -69,14 +62,11 @@ class GraspSelector:
         # vectorised pass settles most grasps without fcl.
         self._radii = np.concatenate([b.radii for b in self.bodies])
         self._objects = [o for b in self.bodies for o in b.objects]
-        index = {n: i for i, n in enumerate(hand.joint_names)}
-        self._palms = np.array([_grasp_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
+        self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
         shapes = []
         for g, palm in zip(grasp_list.grasps, self._palms):
-            q = hand.rest_q.copy()
-            for name, value in zip(g.joint_names, g.joint_positions):
-                q[index[name]] = value
-            poses = hand.link_poses(q)
+            poses = hand.link_poses(grasp_configuration(hand, g.joint_names,
+                                                        g.joint_positions))
             shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
         self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
         self._centres = self._shapes[:, :, :3, 3]

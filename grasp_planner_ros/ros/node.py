@@ -3,7 +3,10 @@
 Parameters (``config/default.yaml``): ``hand_description``, ``object_ids`` and, per id,
 ``objects.<id>.mesh`` / ``.scale`` / ``.frame_id``, sampling counts, ``friction``,
 ``workers``, ``cache_dir``, ``precompute_at_start``, ``max_compute_seconds``,
-``record_path``, ``marker_count``. Interfaces: service ``~/get_grasps``
+``record_path``, ``marker_count``, and the resource limits ``max_frames``,
+``max_grasps_per_response``, ``max_concurrent_computations``, ``max_action_seconds``,
+``max_mesh_faces``, ``max_mesh_bytes`` (a request over one fails with a message naming
+it). Interfaces: service ``~/get_grasps``
 (grasp_planner_interfaces/GetGrasps), service ``~/select_grasps`` (SelectGrasps: the
 valid grasps where the object is, paper 3.7), action ``~/compute_grasps`` (ComputeGrasps), and
 latched topics ``~/grasp_poses`` (PoseArray), ``~/grasp_joint_states`` (one JointState,
@@ -38,7 +41,7 @@ from visualization_msgs.msg import MarkerArray
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel, load_hand
-from ..core.object_model import load_mesh
+from ..core.object_model import MAX_FACES, MAX_MESH_BYTES, load_mesh
 from ..core.resources import SHIPPED_OBJECTS
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
@@ -49,6 +52,11 @@ from .recording import McapRecorder
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# Services keep more answers than the default depth of 10: with many clients and large
+# answers a reliable keep-last writer would otherwise overwrite answers not yet
+# acknowledged (measured: 1 to 2 lost answers per 7000 calls from 8 clients).
+SERVICES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
 RESULTS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE)
 
@@ -90,6 +98,8 @@ class GraspPlannerNode(Node):
         # changes, and converting 1000 grasps per call would dominate the latency.
         self._msgs: dict[tuple[str, str], list] = {}
         self._topic_msgs: dict[tuple[str, str, int], tuple] = {}
+        self._packed: dict[tuple[str, str], conversions.PackedList] = {}
+        self._last_served: tuple[str, str, int] | None = None  # what the topics hold
         self._busy: set[str] = set()
         self._lock = threading.Lock()
         record = self._get('record_path')
@@ -99,13 +109,17 @@ class GraspPlannerNode(Node):
         self.pub_joints = self.create_publisher(JointState, '~/grasp_joint_states', LATCHED)
         self.pub_markers = self.create_publisher(MarkerArray, '~/grasp_markers', LATCHED)
         self.srv = self.create_service(GetGrasps, '~/get_grasps', self._on_get_grasps,
-                                       callback_group=group)
+                                       qos_profile=SERVICES, callback_group=group)
         self.select_srv = self.create_service(SelectGrasps, '~/select_grasps',
-                                              self._on_select_grasps, callback_group=group)
+                                              self._on_select_grasps, qos_profile=SERVICES,
+                                              callback_group=group)
         self._selectors: dict[tuple[str, str], GraspSelector] = {}
         self.action = ActionServer(self, ComputeGrasps, '~/compute_grasps', self._execute,
                                    goal_callback=lambda _: GoalResponse.ACCEPT,
                                    cancel_callback=lambda _: CancelResponse.ACCEPT,
+                                   goal_service_qos_profile=SERVICES,
+                                   result_service_qos_profile=SERVICES,
+                                   cancel_service_qos_profile=SERVICES,
                                    callback_group=group)
         self._results_topic = f'{self.get_fully_qualified_name()}/get_grasps/responses'
         self._select_topic = f'{self.get_fully_qualified_name()}/select_grasps/responses'
@@ -132,6 +146,14 @@ class GraspPlannerNode(Node):
             ('record_path', '', 'MCAP file to record to; empty: no recording'),
             ('marker_count', 5, 'grasps shown on ~/grasp_markers'),
             ('arm_description', 'arm6', 'arm YAML or shipped arm for select_grasps use_arm'),
+            ('max_frames', 200_000, 'limit: grasp frames (positions x orientations) of one '
+             'computation'),
+            ('max_grasps_per_response', 10_000, 'limit: max_count of a request'),
+            ('max_concurrent_computations', 1, 'limit: computations running at once; more '
+             'are refused'),
+            ('max_action_seconds', 1800.0, 'limit: longest compute_grasps goal; 0: none'),
+            ('max_mesh_faces', MAX_FACES, 'limit: triangles of a catalogued mesh'),
+            ('max_mesh_bytes', MAX_MESH_BYTES, 'limit: size of a catalogued mesh file'),
         ]
         for name, value, text in defaults:
             self.declare_parameter(name, value, _descriptor(text))
@@ -153,18 +175,26 @@ class GraspPlannerNode(Node):
             hand = load_hand(self._get('hand_description'))
         except PlannerInputError as exc:
             raise ConfigError(f'parameter hand_description: {exc}') from None
-        for name in ('positions', 'orientations', 'workers', 'marker_count'):
+        for name in ('positions', 'orientations', 'workers', 'marker_count', 'max_frames',
+                     'max_grasps_per_response', 'max_concurrent_computations',
+                     'max_mesh_faces', 'max_mesh_bytes'):
             if int(self._get(name)) <= 0:
                 raise ConfigError(f'parameter {name}: must be positive, got {self._get(name)}')
-        if float(self._get('max_compute_seconds')) < 0:
-            raise ConfigError('parameter max_compute_seconds: must be >= 0')
+        for name in ('max_compute_seconds', 'max_action_seconds'):
+            value = float(self._get(name))
+            if not math.isfinite(value) or value < 0:
+                raise ConfigError(f'parameter {name}: must be a finite number >= 0, got '
+                                  f'{value}')
         params = PlannerParams(positions=int(self._get('positions')),
                                orientations=int(self._get('orientations')),
                                friction=float(self._get('friction')))
         try:
             params.validate()
+            self._check_frames(params)
         except PlannerInputError as exc:
             raise ConfigError(f'parameter {exc}') from None
+        except RequestError as exc:
+            raise ConfigError(f'parameters positions, orientations: {exc}') from None
         catalogue = {}
         ids = self._get('object_ids')
         if not ids:
@@ -181,12 +211,22 @@ class GraspPlannerNode(Node):
                 path = shipped
             scale = float(self._get(f'objects.{object_id}.scale'))
             try:
-                load_mesh(path, scale)
+                load_mesh(path, scale, int(self._get('max_mesh_faces')),
+                          int(self._get('max_mesh_bytes')))
             except PlannerInputError as exc:
                 raise ConfigError(f'parameter objects.{object_id}.mesh: {exc}') from None
             catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
                                                   self._get(f'objects.{object_id}.frame_id'))
         return hand, catalogue, params
+
+    def _check_frames(self, params: PlannerParams) -> None:
+        """Refuse a computation over the max_frames limit (RequestError)."""
+        frames = params.positions * params.orientations
+        limit = int(self._get('max_frames'))
+        if frames > limit:
+            raise RequestError(f'{params.positions} positions x {params.orientations} '
+                               f'orientations = {frames} frames, over the max_frames limit '
+                               f'({limit})')
 
     # -- lists ------------------------------------------------------------------------
     def _params_for(self, positions: int = 0, orientations: int = 0) -> PlannerParams:
@@ -195,9 +235,13 @@ class GraspPlannerNode(Node):
                              orientations=orientations or p.orientations, friction=p.friction)
 
     def _list_for(self, object_id: str, compute: bool, deadline: float | None,
-                  params: PlannerParams | None = None, progress=None, should_stop=None
-                  ) -> tuple[GraspList, bool]:
-        """Return the list of an object and whether it came from a cache (memory or disk)."""
+                  params: PlannerParams | None = None, progress=None, should_stop=None,
+                  budget: str = '') -> tuple[GraspList, bool]:
+        """Return the list of an object and whether it came from a cache (memory or disk).
+
+        ``deadline`` (time.monotonic) bounds a computation; ``budget`` names that limit in
+        the message of a computation stopped by it.
+        """
         if object_id not in self.catalogue:
             raise RequestError(f'unknown object id {object_id!r}; catalogue: '
                                f'{", ".join(sorted(self.catalogue))}')
@@ -219,9 +263,15 @@ class GraspPlannerNode(Node):
         if not compute:
             raise RequestError(f'no cached list for {object_id!r} and computing is disabled '
                                '(max_compute_seconds = 0); use the compute_grasps action')
+        self._check_frames(params)
         with self._lock:
             if object_id in self._busy:
                 raise RequestError(f'object {object_id!r} is still computing')
+            limit = int(self._get('max_concurrent_computations'))
+            if len(self._busy) >= limit:
+                raise RequestError(f'{len(self._busy)} computation(s) already running '
+                                   f'(max_concurrent_computations = {limit}); try again '
+                                   'later')
             self._busy.add(object_id)
         try:
             def stop() -> bool:
@@ -231,9 +281,8 @@ class GraspPlannerNode(Node):
                           cache_dir=self.cache_dir, progress=progress, should_stop=stop)
         except PlanningStopped as exc:
             if deadline is not None and time.monotonic() > deadline:
-                raise RequestError(f'computing {object_id!r} exceeded max_compute_seconds '
-                                   f'({self.max_compute:g} s, {exc}); use the compute_grasps '
-                                   'action') from None
+                raise RequestError(f'computing {object_id!r} exceeded its time budget '
+                                   f'({budget}, {exc}); nothing was stored') from None
             raise
         finally:
             with self._lock:
@@ -252,6 +301,9 @@ class GraspPlannerNode(Node):
         """Publish the first ``count`` grasps of a list on the latched topics."""
         key = (object_id, grasp_list.stats.get('cache_key', ''), count)
         with self._lock:
+            if self._last_served == key:
+                return  # the latched topics already hold this list
+            self._last_served = key
             cached = self._topic_msgs.get(key)
         if cached is None:
             grasps = self._messages(object_id, grasp_list, count)
@@ -267,7 +319,8 @@ class GraspPlannerNode(Node):
         """PoseArray, JointState and MarkerArray of grasp messages (in ``frame``)."""
         return (conversions.pose_array(grasps, frame, stamp),
                 conversions.joint_states(grasps, frame, stamp),
-                conversions.markers(grasps, frame, stamp, self.marker_count))
+                conversions.markers(grasps, frame, stamp, self.marker_count, self.hand,
+                                    self.params.friction))
 
     def _publish_topics(self, messages: tuple) -> None:
         """Publish (and record) the messages of ``_topic_messages`` on the latched topics."""
@@ -287,6 +340,33 @@ class GraspPlannerNode(Node):
             with self._lock:
                 self._msgs[key] = msgs
         return msgs[:count]
+
+    def _packed_msg(self, object_id: str, grasp_list: GraspList, count: int):
+        """Build the PackedGrasps of the first ``count`` grasps (arrays made once per list)."""
+        key = (object_id, grasp_list.stats.get('cache_key', ''))
+        with self._lock:
+            packed = self._packed.get(key)
+        if packed is None:
+            packed = conversions.pack_list(grasp_list)
+            with self._lock:
+                self._packed[key] = packed
+        return conversions.packed_msg(packed, count, self.catalogue[object_id].frame_id,
+                                      self.get_clock().now().to_msg(),
+                                      conversions.grasp_id_prefix(object_id, key[1]))
+
+    @property
+    def _budget(self) -> str:
+        return (f'max_compute_seconds = {self.max_compute:g} s; use the compute_grasps '
+                'action for longer computations')
+
+    def _check_count(self, count: int) -> None:
+        """Refuse a max_count of 0 or over the max_grasps_per_response limit."""
+        limit = int(self._get('max_grasps_per_response'))
+        if count <= 0:
+            raise RequestError('max_count must be positive')
+        if count > limit:
+            raise RequestError(f'max_count {count} is over the max_grasps_per_response limit '
+                               f'({limit})')
 
     # -- services ---------------------------------------------------------------------
     def _answer(self, label: str, topic: str, response, fill):
@@ -314,19 +394,24 @@ class GraspPlannerNode(Node):
                             lambda: self._get_grasps(request, response))
 
     def _get_grasps(self, request: GetGrasps.Request, response: GetGrasps.Response) -> None:
-        if request.max_count <= 0:
-            raise RequestError('max_count must be positive')
+        self._check_count(request.max_count)
         deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
         grasp_list, from_cache = self._list_for(request.object_id,
                                                 compute=self.max_compute > 0,
-                                                deadline=deadline)
-        grasps = self._messages(request.object_id, grasp_list, request.max_count)
+                                                deadline=deadline, budget=self._budget)
+        if request.packed:
+            response.packed_grasps = self._packed_msg(request.object_id, grasp_list,
+                                                      request.max_count)
+            served = len(response.packed_grasps.ranks)
+        else:
+            response.grasps = self._messages(request.object_id, grasp_list,
+                                             request.max_count)
+            served = len(response.grasps)
         response.success = True
-        response.grasps = grasps
         response.total_count = len(grasp_list.grasps)
         response.from_cache = from_cache
         origin = 'cached' if from_cache else 'computed'
-        response.message = (f'{len(grasps)} of {len(grasp_list.grasps)} grasps for '
+        response.message = (f'{served} of {len(grasp_list.grasps)} grasps for '
                             f'{request.object_id!r} ({origin})')
         self._serve(request.object_id, grasp_list, request.max_count)
 
@@ -337,8 +422,7 @@ class GraspPlannerNode(Node):
 
     def _select_grasps(self, request: SelectGrasps.Request,
                        response: SelectGrasps.Response) -> None:
-        if request.max_count <= 0:
-            raise RequestError('max_count must be positive')
+        self._check_count(request.max_count)
         frame = request.object_pose.header.frame_id
         if not frame:
             raise RequestError('object_pose.header.frame_id is empty')
@@ -349,7 +433,7 @@ class GraspPlannerNode(Node):
         env = conversions.environment_from_request(request)
         deadline = time.monotonic() + self.max_compute if self.max_compute > 0 else None
         grasp_list, _ = self._list_for(request.object_id, compute=self.max_compute > 0,
-                                       deadline=deadline)
+                                       deadline=deadline, budget=self._budget)
         key = grasp_list.stats.get('cache_key', '')
         with self._lock:
             selector = self._selectors.get((request.object_id, key))
@@ -376,6 +460,8 @@ class GraspPlannerNode(Node):
         response.message = (f'{len(grasps)} valid grasps among the first '
                             f'{result.examined} of {len(grasp_list.grasps)}; rejected: '
                             f'{dict(result.rejected) or "none"}')
+        with self._lock:
+            self._last_served = None
         self._publish_topics(self._topic_messages(grasps, frame,
                                                   self.get_clock().now().to_msg()))
 
@@ -409,9 +495,12 @@ class GraspPlannerNode(Node):
         try:
             params = self._params_for(req.positions, req.orientations)
             params.validate()
+            limit = float(self._get('max_action_seconds'))
             grasp_list, from_cache = self._list_for(
-                req.object_id, compute=True, deadline=None, params=params, progress=progress,
-                should_stop=lambda: goal_handle.is_cancel_requested)
+                req.object_id, compute=True, deadline=start + limit if limit > 0 else None,
+                params=params, progress=progress,
+                should_stop=lambda: goal_handle.is_cancel_requested,
+                budget=f'max_action_seconds = {limit:g} s')
             result.success, result.from_cache = True, from_cache
             result.grasp_count = len(grasp_list.grasps)
             result.message = (f'{result.grasp_count} grasps for {req.object_id!r} '

@@ -212,7 +212,9 @@ def read_messages(path: str | Path) -> Iterator[tuple[str, str, Any, int, str]]:
         handle.seek(0)
         stream = NonSeekingReader(handle)
         try:
-            for schema, channel, message in stream.iter_messages():
+            # In file order: a time-ordered read collects everything first and so
+            # would lose every message at the damage.
+            for schema, channel, message in stream.iter_messages(log_time_order=False):
                 yield _decode(schema, channel, message)
         except InvalidMagic as exc:
             raise ValueError(f'not an MCAP file ({exc})') from None

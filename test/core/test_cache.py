@@ -56,3 +56,21 @@ def test_plan_recomputes_over_a_corrupt_entry(tmp_path):
     assert [g.quality for g in again.grasps] == [g.quality for g in first.grasps]
     third = plan('sah_right', mug, 1.0, params, cache_dir=tmp_path)
     assert third.stats['cached'] is True
+
+
+def test_symlinked_entry_is_refused_and_replaced_by_a_real_file(tmp_path, caplog):
+    outside = tmp_path / 'outside'
+    outside.mkdir()
+    cache = GraspCache(tmp_path / 'cache')
+    real = cache.store('k', sample_list())
+    planted = sample_list()
+    planted.grasps[0].quality = 0.01
+    target = GraspCache(outside).store('k', planted)  # valid, but outside the cache folder
+    planted_text = target.read_text()
+    real.unlink()
+    real.symlink_to(target)
+    assert cache.load('k') is None
+    assert 'not a regular file' in caplog.text
+    cache.store('k', sample_list())  # the rename replaces the link, not its target
+    assert not real.is_symlink() and cache.load('k') == sample_list()
+    assert target.read_text() == planted_text

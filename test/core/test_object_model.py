@@ -95,3 +95,25 @@ def test_huge_surface_is_refused(tmp_path):
     trimesh.creation.box((100.0, 100.0, 100.0)).export(tmp_path / 'big.stl')
     with pytest.raises(PlannerInputError, match='millimetres'):
         load_object(tmp_path / 'big.stl', sample_step=0.004)
+
+
+def test_duplicate_faces_are_dropped_and_edges_stay_sharp(tmp_path):
+    box = trimesh.creation.box((0.1, 0.1, 0.1))
+    doubled = trimesh.Trimesh(box.vertices, np.vstack([box.faces, box.faces[:5]]),
+                              process=False)
+    doubled.export(tmp_path / 'doubled.ply')
+    mesh = load_mesh(tmp_path / 'doubled.ply')
+    assert len(mesh.faces) == 12 and mesh.is_watertight
+    edges = sharp_edges(mesh, 80.0)
+    assert np.isclose(np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1).sum(), 12 * 0.1)
+
+
+def test_mesh_size_limits_name_the_file(tmp_path):
+    path = tmp_path / 'sphere.stl'
+    trimesh.creation.icosphere(subdivisions=3).export(path)  # 1280 triangles
+    with pytest.raises(PlannerInputError, match='1280 triangles, over the limit of 1000'):
+        load_mesh(path, max_faces=1000)
+    with pytest.raises(PlannerInputError, match=r'bytes, over the limit of 1000 bytes') as err:
+        load_mesh(path, max_bytes=1000)
+    assert str(path) in str(err.value)
+    assert len(load_mesh(path, max_faces=1280).faces) == 1280

@@ -20,17 +20,23 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(50, 99)))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 import rclpy  # noqa: E402  (after the environment is set)
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from grasp_planner_ros.ros.client import call_service  # noqa: E402
 
 BIN = Path(sys.executable).parent
 
 
-def write_params(path: Path, **overrides) -> Path:
-    """A params file for a small, fast node (box and mug, few frames)."""
+def write_params(path: Path, node_name: str = 'grasp_planner', **overrides) -> Path:
+    """A params file for a small, fast node (box and mug, few frames).
+
+    ``node_name``: the node the parameters are for ('/**' for any node).
+    """
     values = {'hand_description': 'sah_right', 'object_ids': "['box', 'mug']",
               'positions': 25, 'orientations': 30, 'precompute_at_start': 'true',
               'max_compute_seconds': 60.0, 'record_path': "''", 'cache_dir': "''"}
     values.update(overrides)
-    lines = ['grasp_planner:', '  ros__parameters:']
+    lines = [f'{node_name}:', '  ros__parameters:']
     lines += [f'    {k}: {v}' for k, v in values.items()]
     lines += ['    objects:', '      box: {mesh: box.stl, frame_id: box_frame}',
               '      mug: {mesh: mug.obj, frame_id: mug_frame}']
@@ -41,10 +47,11 @@ def write_params(path: Path, **overrides) -> Path:
 class NodeProcess:
     """grasp_planner_node started from its console script."""
 
-    def __init__(self, params: Path, log: Path) -> None:
+    def __init__(self, params: Path, log: Path, name: str = 'grasp_planner') -> None:
         self.log = log
         self.proc = subprocess.Popen(
-            [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(params)],
+            [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(params),
+             '-r', f'__node:={name}'],
             stdout=open(log, 'w'), stderr=subprocess.STDOUT)
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
@@ -71,6 +78,12 @@ def node_dir(tmp_path_factory):
     return tmp_path_factory.mktemp('node')
 
 
+@pytest.fixture(scope='session')
+def list_cache(tmp_path_factory):
+    """One cache dir for the nodes with the default test parameters: computed once."""
+    return tmp_path_factory.mktemp('lists')
+
+
 def wait_for_service(client_node, srv_type, name: str, timeout: float = 120.0):
     """A client for ``name`` once the service is up."""
     client = client_node.create_client(srv_type, name)
@@ -83,10 +96,15 @@ def wait_for_service(client_node, srv_type, name: str, timeout: float = 120.0):
 
 def call(client_node, client, request, timeout: float = 120.0):
     """Call a service and wait for the answer."""
-    future = client.call_async(request)
-    rclpy.spin_until_future_complete(client_node, future, timeout_sec=timeout)
-    assert future.done(), 'no answer in time'
-    return future.result()
+    executor = SingleThreadedExecutor()
+    executor.add_node(client_node)
+    try:
+        answer = call_service(executor, client, request, timeout)
+    finally:
+        executor.remove_node(client_node)
+        executor.shutdown()
+    assert answer is not None, 'no answer in time'
+    return answer
 
 
 def clean(path: Path) -> None:

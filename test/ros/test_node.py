@@ -8,15 +8,18 @@ import time
 import numpy as np
 import pytest
 import rclpy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from action_msgs.msg import GoalStatus
 from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
-from grasp_planner_interfaces.srv import GetGrasps
+from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
+from shape_msgs.msg import SolidPrimitive
 
-from grasp_planner_ros.ros.conversions import split_joint_states
+from grasp_planner_ros.ros.conversions import split_joint_states, unpack_grasps
 from grasp_planner_ros.ros.node import LATCHED
 
 from .conftest import BIN, NodeProcess, call, wait_for_service, write_params
@@ -25,14 +28,21 @@ SERVICE = '/grasp_planner/get_grasps'
 
 
 @pytest.fixture(scope='module')
-def node(ros, node_dir):
-    params = write_params(node_dir / 'params.yaml', cache_dir=str(node_dir / 'cache'))
+def node(ros, node_dir, list_cache):
+    params = write_params(node_dir / 'params.yaml', cache_dir=str(list_cache))
     proc = NodeProcess(params, node_dir / 'node.log')
     client_node = rclpy.create_node('test_client')
     client = wait_for_service(client_node, GetGrasps, SERVICE)
     yield proc, client_node, client
     client_node.destroy_node()
     assert proc.stop() == 0, (node_dir / 'node.log').read_text()
+
+
+@pytest.fixture(scope='module')
+def select_client(node):
+    """A ~/select_grasps client of the module's node, once the service is up."""
+    _, client_node, _ = node
+    return wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
 
 
 def latest(client_node, msg_type, topic, timeout=20.0):
@@ -68,6 +78,24 @@ def test_service_returns_sorted_list_and_topics_match(node):
                                        '/grasp_planner/grasp_joint_states'))
     assert joints == [dict(zip(g.joint_state.name, g.joint_state.position))
                       for g in resp.grasps]
+
+
+def test_packed_answer_holds_the_same_grasps(node):
+    _, client_node, client = node
+    plain = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=30))
+    packed = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=30,
+                                                         packed=True))
+    assert plain.success and packed.success, packed.message
+    assert not packed.grasps and len(packed.packed_grasps.ranks) == len(plain.grasps) > 3
+    assert packed.packed_grasps.header.frame_id == 'mug_frame'
+    unpacked = unpack_grasps(packed.packed_grasps)
+    for a, b in zip(unpacked, plain.grasps):
+        assert (a.id, a.rank, a.quality) == (b.id, b.rank, b.quality)
+        assert a.palm_pose.pose == b.palm_pose.pose
+        assert a.palm_pose.header.frame_id == b.palm_pose.header.frame_id
+        assert list(a.joint_state.name) == list(b.joint_state.name)
+        assert list(a.joint_state.position) == list(b.joint_state.position)
+        assert a.contacts == b.contacts
 
 
 def test_bad_requests_fail_clearly_and_node_keeps_serving(node):
@@ -189,3 +217,62 @@ def test_joint_state_blocks_split_back():
     msg = JointState(name=['a', 'b'] * 3, position=list(np.arange(6.0)))
     assert split_joint_states(msg) == [{'a': 0.0, 'b': 1.0}, {'a': 2.0, 'b': 3.0},
                                        {'a': 4.0, 'b': 5.0}]
+
+
+TEXT = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
+               max_size=40)
+IDS = st.one_of(st.sampled_from(['box', 'mug', '', '../../etc/passwd', '/etc/passwd',
+                                 'box/../mug', 'box ', 'BOX']), TEXT)
+COUNTS = st.one_of(st.integers(0, 2 ** 32 - 1), st.sampled_from([0, 1, 10000, 10001]))
+ANY_FLOAT = st.one_of(st.floats(width=64), st.sampled_from([0.0, 1.0, -1.0, 1e308]))
+POSE = st.one_of(st.lists(ANY_FLOAT, min_size=7, max_size=7),
+                 st.just([0.0, 0.0, 0.5, 0.0, 0.0, 0.0, 1.0]),
+                 st.just([0.3, -0.1, 0.0, 0.0, 0.7071068, 0.0, 0.7071068]))
+FUZZ = settings(max_examples=60, deadline=None,
+                suppress_health_check=[HealthCheck.function_scoped_fixture])
+
+
+@FUZZ
+@given(object_id=IDS, count=COUNTS, packed=st.booleans())
+def test_random_get_requests_are_all_answered(node, object_id, count, packed):
+    proc, client_node, client = node
+    resp = call(client_node, client, GetGrasps.Request(object_id=object_id, max_count=count,
+                                                       packed=packed), timeout=30)
+    valid = object_id in ('box', 'mug') and 0 < count <= 10000
+    assert resp.success == valid, resp.message
+    assert resp.message
+    if valid:
+        got = len(resp.packed_grasps.ranks) if packed else len(resp.grasps)
+        assert got == min(count, resp.total_count)
+    assert proc.proc.poll() is None
+
+
+@FUZZ
+@given(object_id=st.sampled_from(['box', 'mug', 'nope']), frame=st.sampled_from(['world', '']),
+       pose=POSE, prims=st.lists(st.tuples(st.integers(0, 6), st.lists(ANY_FLOAT, max_size=3),
+                                           POSE), max_size=3),
+       distance=ANY_FLOAT, count=COUNTS, use_arm=st.booleans(),
+       samples=st.integers(0, 2000))
+def test_random_select_requests_are_all_answered(node, select_client, object_id, frame, pose,
+                                                 prims, distance, count, use_arm, samples):
+    proc, client_node, _ = node
+    req = SelectGrasps.Request(object_id=object_id, max_count=count, approach_distance=distance,
+                               use_arm=use_arm, base_samples=samples)
+    req.object_pose.header.frame_id = frame
+    p = req.object_pose.pose
+    (p.position.x, p.position.y, p.position.z, p.orientation.x, p.orientation.y,
+     p.orientation.z, p.orientation.w) = pose
+    for kind, dims, where in prims:
+        req.primitives.append(SolidPrimitive(type=kind, dimensions=dims))
+        pp = type(p)()
+        (pp.position.x, pp.position.y, pp.position.z, pp.orientation.x, pp.orientation.y,
+         pp.orientation.z, pp.orientation.w) = where
+        req.primitive_poses.append(pp)
+    resp = call(client_node, select_client, req, timeout=30)
+    assert resp.message
+    norm = float(np.linalg.norm(pose[3:]))
+    if not np.all(np.isfinite(pose)) or abs(norm - 1) > 1e-3 or not frame:
+        assert not resp.success, resp.message
+    if object_id == 'nope' or count == 0 or count > 10000:
+        assert not resp.success
+    assert proc.proc.poll() is None

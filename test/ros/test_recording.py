@@ -126,3 +126,28 @@ def test_corrupt_recording_is_refused(tmp_path):
                        capture_output=True, text=True, timeout=60)
     assert r.returncode == 2 and 'not a readable MCAP recording' in r.stderr
     assert 'Traceback' not in r.stderr
+
+
+def test_unfinished_and_truncated_files_read_up_to_the_damage(tmp_path):
+    from geometry_msgs.msg import Pose
+
+    from grasp_planner_ros.ros.recording import McapRecorder, read_messages
+
+    path = tmp_path / 'open.mcap'
+    recorder = McapRecorder(path)  # never closed: as after SIGKILL
+    sent = []
+    for i in range(40):
+        msg = PoseArray(poses=[Pose() for _ in range(5 + i)])
+        msg.header.frame_id = f'm{i}'
+        recorder.write('/poses', msg, LATCHED)
+        sent.append(msg.header.frame_id)
+    got = [m.header.frame_id for _, _, m, _, _ in read_messages(path)]
+    assert 30 < len(got) <= 40 and got == sent[:len(got)]
+    data = path.read_bytes()
+    for cut in (len(data) // 2, len(data) - 7):
+        short = tmp_path / f'cut{cut}.mcap'
+        short.write_bytes(data[:cut])
+        part = [m.header.frame_id for _, _, m, _, _ in read_messages(short)]
+        assert 0 < len(part) <= len(got) and part == sent[:len(part)]
+    recorder.close()
+    assert [m.header.frame_id for _, _, m, _, _ in read_messages(path)] == sent

@@ -13,8 +13,8 @@ from .conftest import NodeProcess, call, wait_for_service, write_params
 
 
 @pytest.fixture(scope='module')
-def node(ros, node_dir):
-    params = write_params(node_dir / 'select.yaml', cache_dir=str(node_dir / 'cache'))
+def node(ros, node_dir, list_cache):
+    params = write_params(node_dir / 'select.yaml', cache_dir=str(list_cache))
     proc = NodeProcess(params, node_dir / 'select.log')
     client_node = rclpy.create_node('select_client')
     get = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')

@@ -1,0 +1,78 @@
+"""Grasp list <-> messages: the packed form round-trips through CDR to the Grasp form."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from grasp_planner_interfaces.msg import PackedGrasps
+from rclpy.serialization import deserialize_message, serialize_message
+
+from grasp_planner_ros.core.errors import PlannerInputError
+from grasp_planner_ros.core.grasp_list import Contact, Grasp, GraspList
+from grasp_planner_ros.ros import conversions
+
+NAMES = ['j0', 'j1', 'j2']
+
+
+def _list() -> GraspList:
+    grasps = []
+    for rank in range(5):
+        contacts = [Contact(finger, [0.01 * rank, 0.02 * k, -0.03], [0.0, 0.6, 0.8],
+                            0.9 - 0.1 * k)
+                    for k, finger in enumerate(['thumb', 'first', 'middle'][:3 - rank % 2])]
+        grasps.append(Grasp(rank, {'position': [0.1, 0.2 * rank, 0.3],
+                                   'orientation': [0.0, 0.0, 0.6, 0.8]},
+                            NAMES, [0.1 * rank, -0.2, 0.3], contacts, 0.9 - 0.1 * rank))
+    hand = {'fingers': [{'name': n} for n in ('thumb', 'first', 'middle')]}
+    return GraspList(hand, {}, 0.5, grasps)
+
+
+def test_packed_round_trip_equals_grasp_messages():
+    grasps = _list()
+    stamp = Time(sec=3, nanosec=4)
+    packed = conversions.packed_msg(conversions.pack_list(grasps), 4, 'obj', stamp,
+                                    conversions.grasp_id_prefix('cup', 'abcdef' * 4))
+    wire = deserialize_message(serialize_message(packed), PackedGrasps)
+    got = conversions.unpack_grasps(wire)
+    want = conversions.grasp_msgs(grasps, 'cup', 'obj', stamp, 'abcdef' * 4, 4)
+    assert len(got) == 4 and got == want
+    assert len(wire.contact_starts) == 5 and wire.contact_starts[-1] == 3 + 2 + 3 + 2
+
+
+def test_inconsistent_packed_message_is_refused():
+    packed = conversions.packed_msg(conversions.pack_list(_list()), 5, 'obj', Time(), 'x/')
+    packed.contact_fingers[0] = 7  # no such finger
+    with pytest.raises(PlannerInputError, match='packed_grasps'):
+        conversions.unpack_grasps(packed)
+    short = conversions.packed_msg(conversions.pack_list(_list()), 5, 'obj', Time(), 'x/')
+    short.palm_poses = short.palm_poses[:-1]
+    with pytest.raises(PlannerInputError, match='packed_grasps'):
+        conversions.unpack_grasps(short)
+
+
+def test_markers_show_the_posed_hand_and_cones():
+    from visualization_msgs.msg import Marker
+
+    from grasp_planner_ros.core.hand import load_hand
+    from grasp_planner_ros.core.planner import PlannerParams, plan
+
+    from ..conftest import SHIPPED_OBJECTS
+
+    hand = load_hand('tri_finger')
+    grasps = plan(hand, SHIPPED_OBJECTS / 'box.stl', 1.0,
+                  PlannerParams(positions=20, orientations=30))
+    msgs = conversions.grasp_msgs(grasps, 'box', 'box_frame', Time(), 'k' * 12, 3)
+    array = conversions.markers(msgs, 'box_frame', Time(), 2, hand, 0.5)
+    shapes = sum(len(v) for v in hand.urdf.shapes.values())
+    for rank in (0, 1):
+        hand_markers = [m for m in array.markers if m.ns == f'hand_{rank}']
+        assert len(hand_markers) == shapes
+        assert all(m.header.frame_id == 'box_frame' for m in hand_markers)
+        tips = [np.array([m.pose.position.x, m.pose.position.y, m.pose.position.z])
+                for m in hand_markers if m.type == Marker.SPHERE]
+        for c in msgs[rank].contacts:
+            p = np.array([c.position.x, c.position.y, c.position.z])
+            assert min(np.linalg.norm(t - p) for t in tips) < 0.02
+        [cones] = [m for m in array.markers if m.ns == 'friction_cones' and m.id == rank]
+        assert len(cones.points) == 3 * 16 * len(msgs[rank].contacts)
+    assert not [m for m in array.markers if m.ns == 'hand_2']
