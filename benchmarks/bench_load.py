@@ -60,7 +60,7 @@ def main() -> int:
         assert client.wait_for_service(timeout_sec=120)
         for obj in ('mug', 'box'):
             request = GetGrasps.Request(object_id=obj, max_count=1)
-            resp = call_service(executor, client, request, 900)
+            resp, _ = call_service(executor, client, request, 900)
             assert resp is not None and resp.success, resp
         executor.shutdown()
         node.destroy_node()
@@ -70,11 +70,11 @@ def main() -> int:
     finally:
         proc.send_signal(signal.SIGINT)
         proc.wait(60)
-    print('| clients | seconds | calls | calls/s | p50 (ms) | p99 (ms) | lost | failed | '
-          'mixed up |\n|---|---|---|---|---|---|---|---|---|')
+    print('| clients | seconds | calls | calls/s | p50 (ms) | p99 (ms) | resent | lost | '
+          'failed | mixed up |\n|---|---|---|---|---|---|---|---|---|---|')
     print(f"| {clients} | {seconds:g} | {totals['calls']} | {totals['calls_per_s']:.0f} | "
-          f"{totals['p50_ms']:.1f} | {totals['p99_ms']:.1f} | {totals['lost']} | "
-          f"{totals['failed']} | {totals['mismatched']} |")
+          f"{totals['p50_ms']:.1f} | {totals['p99_ms']:.1f} | {totals['retried']} | "
+          f"{totals['lost']} | {totals['failed']} | {totals['mismatched']} |")
     print(f'node exit status after SIGINT: {proc.returncode}')
     return 1 if totals['lost'] or totals['failed'] or totals['mismatched'] else 0
 

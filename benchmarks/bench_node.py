@@ -56,7 +56,7 @@ def wait_ready(node, client, timeout: float = 900.0) -> float:
     request = GetGrasps.Request(object_id='mug', max_count=1)
     while time.perf_counter() - t0 < timeout:
         if client.wait_for_service(timeout_sec=0.05):
-            resp = call_service(EXECUTOR, client, request, timeout)
+            resp, _ = call_service(EXECUTOR, client, request, timeout)
             if resp is not None and resp.success:
                 return time.perf_counter() - t0
     raise TimeoutError('node did not come up')
@@ -72,7 +72,8 @@ def latency(node, client, count: int, packed: bool, calls: int = 200
     times, size = [], 0
     for i in range(calls + 1):
         t0 = time.perf_counter()
-        resp = call_service(EXECUTOR, client, request)
+        resp, sent = call_service(EXECUTOR, client, request)
+        assert sent == 1
         dt = time.perf_counter() - t0
         assert resp is not None and resp.success, resp
         size = len(resp.packed_grasps.ranks) if packed else len(resp.grasps)

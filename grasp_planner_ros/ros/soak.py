@@ -2,8 +2,9 @@
 
 Each client process takes its own requests (object, count, Grasp[] or packed form) in
 turn, and compares every answer with the reference answer it got first for the same
-request: a lost answer (timeout), a failure or an answer that differs (a mixed-up
-response) is counted. Prints calls/s and latency percentiles; the exit status is 1 when
+request: a request answered only after a resend (client.call_service), a lost answer
+(none after all resends), a failure or an answer that differs (a mixed-up response) is
+counted. Prints calls/s and latency percentiles; the exit status is 1 when
 anything went wrong. Used by ``benchmarks/bench_load.py`` (8 clients, 60 s) and the
 reliability tests (shorter).
 """
@@ -22,6 +23,7 @@ class ClientReport:
     """What one client saw: calls answered, problems, latencies (ms)."""
 
     calls: int = 0
+    retried: int = 0
     lost: int = 0
     failed: int = 0
     mismatched: int = 0
@@ -40,7 +42,7 @@ def _fingerprint(resp, packed: bool) -> tuple:
 
 
 def _client(index: int, service: str, requests: list[tuple[str, int, bool]], seconds: float,
-            timeout: float, out) -> None:
+            timeout: float, retry_after: float, out) -> None:
     """Body of one client process: call ``service`` for ``seconds``, put a ClientReport."""
     import rclpy
     from grasp_planner_interfaces.srv import GetGrasps
@@ -65,8 +67,9 @@ def _client(index: int, service: str, requests: list[tuple[str, int, bool]], sec
             obj, count, packed = requests[(index + turn) % len(requests)]
             turn += 1
             t0 = time.perf_counter()
-            resp = call_service(executor, client, GetGrasps.Request(
-                object_id=obj, max_count=count, packed=packed), timeout)
+            resp, sent = call_service(executor, client, GetGrasps.Request(
+                object_id=obj, max_count=count, packed=packed), timeout, retry_after)
+            report.retried += sent > 1
             dt = (time.perf_counter() - t0) * 1000
             if resp is None:
                 report.lost += 1
@@ -92,13 +95,18 @@ def _client(index: int, service: str, requests: list[tuple[str, int, bool]], sec
 
 
 def run_soak(service: str, objects: list[str], clients: int = 8, seconds: float = 60.0,
-             counts: tuple[int, ...] = (1, 10, 100), timeout: float = 30.0
-             ) -> list[ClientReport]:
-    """Run ``clients`` client processes for ``seconds`` and return their reports."""
+             counts: tuple[int, ...] = (1, 10, 100), timeout: float = 30.0,
+             retry_after: float = 5.0) -> list[ClientReport]:
+    """Run ``clients`` client processes for ``seconds`` and return their reports.
+
+    A request unanswered for ``retry_after`` s is sent again (counted as retried); one
+    unanswered for ``timeout`` s is lost.
+    """
     requests = [(o, c, packed) for o in objects for c in counts for packed in (False, True)]
     ctx = multiprocessing.get_context('spawn')  # a fresh rclpy in every client
     out = ctx.Queue()
-    procs = [ctx.Process(target=_client, args=(i, service, requests, seconds, timeout, out))
+    procs = [ctx.Process(target=_client, args=(i, service, requests, seconds, timeout,
+                                               retry_after, out))
              for i in range(clients)]
     for p in procs:
         p.start()
@@ -113,7 +121,8 @@ def summary(reports: list[ClientReport], seconds: float) -> dict[str, float]:
     latencies = sorted(t for r in reports for t in r.latencies_ms)
     calls = sum(r.calls for r in reports)
     return {'clients': len(reports), 'calls': calls, 'calls_per_s': calls / seconds,
-            'lost': sum(r.lost for r in reports), 'failed': sum(r.failed for r in reports),
+            'retried': sum(r.retried for r in reports), 'lost': sum(r.lost for r in reports),
+            'failed': sum(r.failed for r in reports),
             'mismatched': sum(r.mismatched for r in reports),
             'p50_ms': statistics.median(latencies) if latencies else float('nan'),
             'p99_ms': latencies[int(0.99 * (len(latencies) - 1))] if latencies

@@ -95,11 +95,11 @@ def wait_for_service(client_node, srv_type, name: str, timeout: float = 120.0):
 
 
 def call(client_node, client, request, timeout: float = 120.0):
-    """Call a service and wait for the answer."""
+    """Call a service and wait for the answer (resent after 10 s without one)."""
     executor = SingleThreadedExecutor()
     executor.add_node(client_node)
     try:
-        answer = call_service(executor, client, request, timeout)
+        answer, _ = call_service(executor, client, request, timeout, retry_after=10.0)
     finally:
         executor.remove_node(client_node)
         executor.shutdown()

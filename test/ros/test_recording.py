@@ -10,6 +10,7 @@ from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from mcap.reader import make_reader
+from mcap_ros2.decoder import DecoderFactory
 from rclpy.action import ActionClient
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
@@ -89,6 +90,17 @@ def test_record_read_back_and_replay(ros, tmp_path):
         assert 'durability: transient_local' in channels[topic].metadata['offered_qos_profiles']
     assert '/grasp_planner/get_grasps/responses' in channels
     assert '/grasp_planner/compute_grasps/results' in channels
+    # Every record decodes from the schema text in the file alone (as Foxglove reads it,
+    # with mcap_ros2's own CDR decoder, not rclpy), and agrees with rclpy's decoding.
+    factory = DecoderFactory()
+    for schema, channel, message in records:
+        decoded = factory.decoder_for('cdr', schema)(message.data)
+        if channel.topic == POSES:
+            assert [p.position.x for p in decoded.poses] == \
+                [p.position.x for p in deserialize_message(message.data, PoseArray).poses]
+        elif channel.topic == '/grasp_planner/get_grasps/responses':
+            assert [g.id for g in decoded.grasps] == [g.id for g in deserialize_message(
+                message.data, GetGrasps.Response).grasps]
     recorded_sel = [deserialize_message(m.data, SelectGrasps.Response) for _, c, m in records
                     if c.topic == '/grasp_planner/select_grasps/responses']
     assert [g.palm_pose.header.frame_id for g in recorded_sel[0].grasps] == ['world'] * \
