@@ -9,7 +9,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    package_data={PACKAGE: ['resources/hands/*/*', 'resources/objects/*']},
+    package_data={PACKAGE: ['resources/hands/*/*', 'resources/arms/*/*', 'resources/objects/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),

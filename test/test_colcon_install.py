@@ -1,0 +1,55 @@
+"""The package as a full ROS 2 install sees it: built by colcon, run from the install tree.
+
+``ros2 run grasp_planner_ros grasp_planner_node`` executes
+``<prefix>/lib/grasp_planner_ros/grasp_planner_node`` of the package found in the ament
+index; this builds the package with the venv's colcon into a temporary install prefix
+and runs that executable from there, importing the installed copy, not the source tree.
+"""
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+VENV = Path(sys.executable).parent.parent
+
+
+def test_colcon_install_is_complete_and_runs(tmp_path):
+    env = dict(os.environ, AMENT_PREFIX_PATH=str(VENV), CMAKE_PREFIX_PATH=str(VENV),
+               PATH=f'{VENV / "bin"}{os.pathsep}{os.environ["PATH"]}')
+    build = subprocess.run(
+        [str(VENV / 'bin' / 'colcon'), '--log-base', str(tmp_path / 'log'), 'build',
+         '--base-paths', str(ROOT), '--packages-select', 'grasp_planner_ros',
+         '--build-base', str(tmp_path / 'build'), '--install-base', str(tmp_path / 'install')],
+        cwd=tmp_path, env=env, capture_output=True, text=True, timeout=600)
+    assert build.returncode == 0, build.stdout + build.stderr
+    prefix = tmp_path / 'install' / 'grasp_planner_ros'
+    assert (prefix / 'share/ament_index/resource_index/packages/grasp_planner_ros').is_file()
+    assert (prefix / 'share/grasp_planner_ros/package.xml').is_file()
+    assert (prefix / 'share/grasp_planner_ros/config/default.yaml').is_file()
+    for exe in ('grasp_planner_node', 'grasp-planner', 'grasp_planner_demo'):
+        assert os.access(prefix / 'lib/grasp_planner_ros' / exe, os.X_OK), exe
+    site = prefix / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / \
+        'site-packages'
+    source = ROOT / 'grasp_planner_ros' / 'resources'
+    shipped = sorted(p.relative_to(source) for p in source.rglob('*') if p.is_file())
+    installed = site / 'grasp_planner_ros' / 'resources'
+    assert shipped and all((installed / p).is_file() for p in shipped), \
+        [str(p) for p in shipped if not (installed / p).is_file()]
+
+    run_env = dict(env, PYTHONPATH=str(site))
+    probe = subprocess.run(
+        [sys.executable, '-c', 'import grasp_planner_ros; print(grasp_planner_ros.__file__); '
+         'from grasp_planner_ros.core.hand import load_hand; '
+         'from grasp_planner_ros.core.arm import ArmModel; '
+         'print(load_hand("sah_right").name, len(ArmModel("arm6").model.names))'],
+        cwd=tmp_path, env=run_env, capture_output=True, text=True, timeout=120)
+    assert probe.returncode == 0, probe.stderr
+    assert probe.stdout.splitlines()[0].startswith(str(site)), probe.stdout
+    params = tmp_path / 'bad.yaml'
+    params.write_text('grasp_planner:\n  ros__parameters:\n    positions: 0\n')
+    node = subprocess.run([str(prefix / 'lib/grasp_planner_ros/grasp_planner_node'),
+                           '--ros-args', '--params-file', str(params)],
+                          cwd=tmp_path, env=run_env, capture_output=True, text=True,
+                          timeout=120)
+    assert node.returncode == 2 and 'parameter positions' in node.stderr, node.stderr
