@@ -19,6 +19,9 @@ from .errors import PlannerInputError
 
 FORMAT = 'grasp_planner_ros/grasp_list'
 VERSION = 1
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)  # read once, at import, while nothing else runs
+_FILE_MODE = 0o666 & ~_UMASK
 
 
 @dataclass
@@ -117,6 +120,7 @@ def atomic_write_bytes(path: str | Path, data: bytes) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f'.{path.name}.', suffix='.tmp')
     try:
+        os.fchmod(fd, _FILE_MODE)  # mkstemp makes 0600; a written file reads as usual
         with os.fdopen(fd, 'wb') as handle:
             handle.write(data)
             handle.flush()

@@ -8,11 +8,10 @@ from __future__ import annotations
 
 import dataclasses
 import hashlib
+import io
 import logging
 import math
 import multiprocessing
-import os
-import tempfile
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -29,7 +28,7 @@ from .contacts import ContactSearch, FrameGrasp
 from .errors import PlannerInputError
 from .filters import force_axis, force_direction_ok, sharp_edge_ok
 from .frames import GraspFrames
-from .grasp_list import Contact, Grasp, GraspList
+from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import ObjectModel, load_mesh
 from .stability import is_force_closure
@@ -217,13 +216,9 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
         for i, w in enumerate(workspaces):
             arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'p{i}': w.grid_points,
                            f'q{i}': w.grid_configs, f'a{i}': w.grid_axes})
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, suffix='.npz')
-        with os.fdopen(fd, 'wb') as handle:
-            np.savez(handle, **arrays)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.replace(tmp, path)
+        buffer = io.BytesIO()
+        np.savez(buffer, **arrays)
+        atomic_write_bytes(path, buffer.getvalue())
     return workspaces
 
 

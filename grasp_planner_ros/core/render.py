@@ -120,8 +120,8 @@ def render_grasps(hand: HandModel, grasps: GraspList, object_mesh: trimesh.Trime
         ax.set_title(f'rank {rank}   quality {by_rank[rank].quality:.3f}   '
                      f'{len(scene.contacts)} contacts', fontsize=10)
     fig.suptitle(f'{grasps.hand.get("name", "hand")} on {grasps.object.get("name", "object")}'
-                 f' (mu = {grasps.friction_coefficient:g})', fontsize=12)
-    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.94, wspace=0, hspace=0.04)
+                 f' (mu = {grasps.friction_coefficient:g})', fontsize=12, y=0.985)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.90, wspace=0, hspace=0.06)
     _save(fig, path)
 
 

@@ -1,11 +1,14 @@
 """Grasp list file: round trip, validation, atomic writes."""
 import json
+import os
+import stat
 
 import pytest
 
 from grasp_planner_ros.core.errors import PlannerInputError
-from grasp_planner_ros.core.grasp_list import (Contact, Grasp, GraspList, atomic_write_text,
-                                               read_grasp_list, write_grasp_list)
+from grasp_planner_ros.core.grasp_list import (Contact, Grasp, GraspList, atomic_write_bytes,
+                                               atomic_write_text, read_grasp_list,
+                                               write_grasp_list)
 
 
 def sample_list() -> GraspList:
@@ -51,6 +54,14 @@ def test_atomic_write_keeps_old_file_on_failure(tmp_path):
     atomic_write_text(path, 'old')
 
     with pytest.raises(TypeError):
-        atomic_write_text(path, 12345)  # not text: the write fails half way
+        atomic_write_bytes(path, 12345)  # not bytes: the write fails half way
     assert path.read_text() == 'old'
     assert [p.name for p in tmp_path.iterdir()] == ['x.txt']
+
+
+def test_written_files_get_the_usual_permissions(tmp_path):
+    umask = os.umask(0o022)
+    os.umask(umask)
+    path = tmp_path / 'list.json'
+    write_grasp_list(sample_list(), path)
+    assert stat.S_IMODE(path.stat().st_mode) == 0o666 & ~umask

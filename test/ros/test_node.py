@@ -18,6 +18,7 @@ from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
+from visualization_msgs.msg import MarkerArray
 
 from grasp_planner_ros.ros.conversions import split_joint_states, unpack_grasps
 from grasp_planner_ros.ros.node import LATCHED
@@ -78,6 +79,10 @@ def test_service_returns_sorted_list_and_topics_match(node):
                                        '/grasp_planner/grasp_joint_states'))
     assert joints == [dict(zip(g.joint_state.name, g.joint_state.position))
                       for g in resp.grasps]
+    markers = latest(client_node, MarkerArray, '/grasp_planner/grasp_markers')
+    hand = [m for m in markers.markers if m.ns == 'hand_0']
+    assert len(hand) > 10 and all(m.header.frame_id == 'box_frame' for m in hand)
+    assert {m.ns for m in markers.markers} >= {'palm', 'contacts', 'friction_cones'}
 
 
 def test_packed_answer_holds_the_same_grasps(node):
