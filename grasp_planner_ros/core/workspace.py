@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.spatial import cKDTree
+from scipy.spatial.distance import cdist
 
 from .filters import force_axis
 from .hand import Finger, HandModel
@@ -159,6 +160,6 @@ def grasp_centre(workspaces: list[FingerWorkspace]) -> np.ndarray:
     grid = np.array(list(itertools.product(*axes)))
     worst = np.full(len(grid), -np.inf)
     for w in workspaces:
-        dist = np.linalg.norm(grid[:, None, :] - w.centres[None], axis=2) - w.radii[None]
+        dist = cdist(grid, w.centres) - w.radii[None]
         worst = np.maximum(worst, dist.min(axis=1))
     return grid[int(np.argmin(worst))]

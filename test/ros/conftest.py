@@ -78,6 +78,17 @@ def node_dir(tmp_path_factory):
     return tmp_path_factory.mktemp('node')
 
 
+@pytest.fixture
+def spawned():
+    """Node processes a test starts: any still running when it ends are killed."""
+    procs: list = []
+    yield procs
+    for p in procs:
+        if p.proc.poll() is None:
+            p.proc.kill()
+            p.proc.wait()
+
+
 @pytest.fixture(scope='session')
 def list_cache(tmp_path_factory):
     """One cache dir for the nodes with the default test parameters: computed once."""

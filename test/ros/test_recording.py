@@ -39,11 +39,12 @@ def collect(node, seconds, until=None):
         rclpy.spin_once(node, timeout_sec=0.1)
 
 
-def test_record_read_back_and_replay(ros, tmp_path):
+def test_record_read_back_and_replay(ros, tmp_path, spawned):
     rec = tmp_path / 'session.mcap'
     params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'cache'),
                           record_path=str(rec))
     proc = NodeProcess(params, tmp_path / 'node.log')
+    spawned.append(proc)
     client_node = rclpy.create_node('rec_client')
     live = {'poses': [], 'joints': []}
     client_node.create_subscription(PoseArray, POSES, live['poses'].append, LATCHED)

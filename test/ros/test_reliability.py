@@ -117,13 +117,14 @@ def test_limits_refuse_with_messages_naming_them(limited):
     assert proc.proc.poll() is None
 
 
-def test_sigkill_mid_computation_then_sigterm_and_restart(ros, tmp_path):
+def test_sigkill_mid_computation_then_sigterm_and_restart(ros, tmp_path, spawned):
     cache, rec = tmp_path / 'cache', tmp_path / 'killed.mcap'
     params = write_params(tmp_path / 'p.yaml', node_name=FAULT, cache_dir=str(cache),
                           record_path=str(rec),
                           precompute_at_start='false', max_compute_seconds=0.0)
     client_node = rclpy.create_node('fault_client')
     proc = NodeProcess(params, tmp_path / 'killed.log', name=FAULT)
+    spawned.append(proc)
     client = wait_for_service(client_node, GetGrasps, f'/{FAULT}/get_grasps')
     action = ActionClient(client_node, ComputeGrasps, f'/{FAULT}/compute_grasps')
     assert action.wait_for_server(timeout_sec=30)
@@ -154,6 +155,7 @@ def test_sigkill_mid_computation_then_sigterm_and_restart(ros, tmp_path):
     rec2 = tmp_path / 'restart.mcap'
     params.write_text(params.read_text().replace(str(rec), str(rec2)))
     proc = NodeProcess(params, tmp_path / 'restart.log', name=FAULT)
+    spawned.append(proc)
     client = wait_for_service(client_node, GetGrasps, f'/{FAULT}/get_grasps')
     again = call(client_node, client, GetGrasps.Request(object_id='box', max_count=3))
     assert again.success and again.from_cache and len(again.grasps) == 3
@@ -166,12 +168,13 @@ def test_sigkill_mid_computation_then_sigterm_and_restart(ros, tmp_path):
     client_node.destroy_node()
 
 
-def test_two_nodes_share_one_cache_dir(ros, tmp_path):
+def test_two_nodes_share_one_cache_dir(ros, tmp_path, spawned):
     cache = tmp_path / 'shared_cache'
     params = write_params(tmp_path / 'p.yaml', node_name='/**', cache_dir=str(cache),
                           max_compute_seconds=0.0)
     nodes = [NodeProcess(params, tmp_path / f'{n}.log', name=n)
              for n in ('planner_a', 'planner_b')]  # both compute box and mug at start
+    spawned += nodes
     client_node = rclpy.create_node('shared_client')
     try:
         answers = {name: wait_for_service(client_node, GetGrasps, f'/{name}/get_grasps')
