@@ -160,6 +160,17 @@ class HandModel:
         if len(self._mimic_dst):
             q[self._mimic_dst] = self._mimic_mul * q[self._mimic_src] + self._mimic_off
 
+    def configuration(self, names: list[str], values: list[float]) -> np.ndarray:
+        """Rest configuration with the named joints set to ``values`` (rad); others ignored.
+
+        Used for the joint state of a grasp: every non-fixed joint, mimic joints included.
+        """
+        q = self.rest_q.copy()
+        for name, value in zip(names, values):
+            if name in self._index:
+                q[self._index[name]] = value
+        return q
+
     def with_finger(self, q: np.ndarray, finger: Finger, values: np.ndarray) -> np.ndarray:
         """Copy of ``q`` with the finger's actuated joints set to ``values`` (mimics follow)."""
         out = q.copy()

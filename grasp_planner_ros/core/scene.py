@@ -31,16 +31,6 @@ class PlacedShape:
     pose: np.ndarray
 
 
-def grasp_configuration(hand: HandModel, names: list[str], values: list[float]) -> np.ndarray:
-    """Hand configuration of a grasp: the rest configuration with the named joints set."""
-    q = hand.rest_q.copy()
-    index = {n: i for i, n in enumerate(hand.joint_names)}
-    for name, value in zip(names, values):
-        if name in index:
-            q[index[name]] = value
-    return q
-
-
 def placed_shapes(hand: HandModel, q: np.ndarray, palm_pose: np.ndarray) -> list[PlacedShape]:
     """Every collision shape of the hand at configuration ``q`` and palm pose (4x4)."""
     poses = hand.link_poses(q)
@@ -58,7 +48,7 @@ def grasp_palm_pose(grasp: Grasp) -> np.ndarray:
 
 def grasp_shapes(hand: HandModel, grasp: Grasp) -> list[PlacedShape]:
     """Place the hand's collision shapes at a grasp of a list (object frame)."""
-    q = grasp_configuration(hand, grasp.joint_names, grasp.joint_positions)
+    q = hand.configuration(grasp.joint_names, grasp.joint_positions)
     return placed_shapes(hand, q, grasp_palm_pose(grasp))
 
 

@@ -22,7 +22,7 @@ from .collision import LinkBody
 from .environment import Environment
 from .grasp_list import Grasp, GraspList
 from .hand import HandModel
-from .scene import grasp_configuration, grasp_palm_pose
+from .scene import grasp_palm_pose
 
 
 @dataclass
@@ -65,8 +65,7 @@ class GraspSelector:
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
         shapes = []
         for g, palm in zip(grasp_list.grasps, self._palms):
-            poses = hand.link_poses(grasp_configuration(hand, g.joint_names,
-                                                        g.joint_positions))
+            poses = hand.link_poses(hand.configuration(g.joint_names, g.joint_positions))
             shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
         self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
         self._centres = self._shapes[:, :, :3, 3]

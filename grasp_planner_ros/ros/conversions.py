@@ -32,8 +32,7 @@ from ..core.errors import PlannerInputError
 from ..core.grasp_list import Grasp as CoreGrasp
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel
-from ..core.scene import (PlacedShape, friction_cone, grasp_configuration, placed_shapes,
-                          shape_mesh)
+from ..core.scene import PlacedShape, friction_cone, placed_shapes, shape_mesh
 
 
 def _pose(g: CoreGrasp) -> Pose:
@@ -257,8 +256,7 @@ def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5,
                              for x, y, z in cone.triangles.reshape(-1, 3)]
         out.markers += [arrow, dots, cones]
         if hand is not None:
-            q = grasp_configuration(hand, list(g.joint_state.name),
-                                    list(g.joint_state.position))
+            q = hand.configuration(list(g.joint_state.name), list(g.joint_state.position))
             palm = pose_to_matrix(g.palm_pose.pose, f'grasp {rank} palm_pose')
             colour = ColorRGBA(r=0.3, g=0.5, b=0.86, a=0.5 * fade)
             out.markers += [_shape_marker(placed, header, f'hand_{rank}', i, colour)
