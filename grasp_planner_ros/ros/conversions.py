@@ -195,6 +195,12 @@ def split_joint_states(msg: JointState) -> list[dict[str, float]]:
             for i in range(0, len(msg.name), size)]
 
 
+def _triangle_points(mesh: trimesh.Trimesh) -> list[Point]:
+    """Corners of every triangle of a mesh, three per triangle (a TRIANGLE_LIST's points)."""
+    return [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in
+            mesh.triangles.reshape(-1, 3)]
+
+
 def _shape_marker(placed: PlacedShape, header: Header, ns: str, marker_id: int,
                   colour: ColorRGBA) -> Marker:
     """Build the marker of one placed hand shape (a primitive, or triangles for a mesh)."""
@@ -204,8 +210,7 @@ def _shape_marker(placed: PlacedShape, header: Header, ns: str, marker_id: int,
         marker.type = Marker.TRIANGLE_LIST
         marker.pose.orientation.w = 1.0
         marker.scale = Vector3(x=1.0, y=1.0, z=1.0)
-        tris = shape_mesh(shape, placed.pose).triangles.reshape(-1, 3)
-        marker.points = [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in tris]
+        marker.points = _triangle_points(shape_mesh(shape, placed.pose))
         return marker
     marker.pose = matrix_to_pose(placed.pose)
     p = shape.params
@@ -252,8 +257,7 @@ def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5,
         for c in g.contacts:
             cone = friction_cone(np.array([c.position.x, c.position.y, c.position.z]),
                                  np.array([c.normal.x, c.normal.y, c.normal.z]), friction)
-            cones.points += [Point(x=float(x), y=float(y), z=float(z))
-                             for x, y, z in cone.triangles.reshape(-1, 3)]
+            cones.points += _triangle_points(cone)
         out.markers += [arrow, dots, cones]
         if hand is not None:
             q = hand.configuration(list(g.joint_state.name), list(g.joint_state.position))
