@@ -88,9 +88,14 @@ class GraspPlannerNode(Node):
     def __init__(self) -> None:
         super().__init__('grasp_planner')
         self._declare()
+        # Limits are read once (validated in _configure): requests check against these.
+        self.max_frames = int(self._get('max_frames'))
+        self.max_grasps = int(self._get('max_grasps_per_response'))
+        self.max_concurrent = int(self._get('max_concurrent_computations'))
+        self.max_action = float(self._get('max_action_seconds'))
+        self.max_compute = float(self._get('max_compute_seconds'))
         self.hand, self.catalogue, self.params = self._configure()
         self.cache_dir = Path(self._get('cache_dir')).expanduser()
-        self.max_compute = float(self._get('max_compute_seconds'))
         self.marker_count = int(self._get('marker_count'))
         self.workers = int(self._get('workers'))
         self._lists: dict[str, GraspList] = {}
@@ -222,11 +227,10 @@ class GraspPlannerNode(Node):
     def _check_frames(self, params: PlannerParams) -> None:
         """Refuse a computation over the max_frames limit (RequestError)."""
         frames = params.positions * params.orientations
-        limit = int(self._get('max_frames'))
-        if frames > limit:
+        if frames > self.max_frames:
             raise RequestError(f'{params.positions} positions x {params.orientations} '
                                f'orientations = {frames} frames, over the max_frames limit '
-                               f'({limit})')
+                               f'({self.max_frames})')
 
     # -- lists ------------------------------------------------------------------------
     def _params_for(self, positions: int = 0, orientations: int = 0) -> PlannerParams:
@@ -267,11 +271,10 @@ class GraspPlannerNode(Node):
         with self._lock:
             if object_id in self._busy:
                 raise RequestError(f'object {object_id!r} is still computing')
-            limit = int(self._get('max_concurrent_computations'))
-            if len(self._busy) >= limit:
+            if len(self._busy) >= self.max_concurrent:
                 raise RequestError(f'{len(self._busy)} computation(s) already running '
-                                   f'(max_concurrent_computations = {limit}); try again '
-                                   'later')
+                                   f'(max_concurrent_computations = {self.max_concurrent}); '
+                                   'try again later')
             self._busy.add(object_id)
         try:
             def stop() -> bool:
@@ -361,12 +364,11 @@ class GraspPlannerNode(Node):
 
     def _check_count(self, count: int) -> None:
         """Refuse a max_count of 0 or over the max_grasps_per_response limit."""
-        limit = int(self._get('max_grasps_per_response'))
         if count <= 0:
             raise RequestError('max_count must be positive')
-        if count > limit:
+        if count > self.max_grasps:
             raise RequestError(f'max_count {count} is over the max_grasps_per_response limit '
-                               f'({limit})')
+                               f'({self.max_grasps})')
 
     # -- services ---------------------------------------------------------------------
     def _answer(self, label: str, topic: str, response, fill):
@@ -495,7 +497,7 @@ class GraspPlannerNode(Node):
         try:
             params = self._params_for(req.positions, req.orientations)
             params.validate()
-            limit = float(self._get('max_action_seconds'))
+            limit = self.max_action
             grasp_list, from_cache = self._list_for(
                 req.object_id, compute=True, deadline=start + limit if limit > 0 else None,
                 params=params, progress=progress,
