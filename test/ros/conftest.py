@@ -20,6 +20,7 @@ os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(50, 99)))
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 
 import rclpy  # noqa: E402  (after the environment is set)
+from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from grasp_planner_ros.ros.client import call_service  # noqa: E402
@@ -78,6 +79,15 @@ def node_dir(tmp_path_factory):
     return tmp_path_factory.mktemp('node')
 
 
+@pytest.fixture(scope='module')
+def default_node(ros, node_dir, list_cache):
+    """The node with the default test parameters (lists computed once per session)."""
+    params = write_params(node_dir / 'default.yaml', cache_dir=str(list_cache))
+    proc = NodeProcess(params, node_dir / 'default.log')
+    yield proc
+    assert proc.stop() == 0, (node_dir / 'default.log').read_text()
+
+
 @pytest.fixture
 def spawned():
     """Node processes a test starts: any still running when it ends are killed."""
@@ -116,6 +126,34 @@ def call(client_node, client, request, timeout: float = 120.0):
         executor.shutdown()
     assert answer is not None, 'no answer in time'
     return answer
+
+
+def start_goal(client_node, action: ActionClient, goal, feedback: list | None = None):
+    """Send a goal and return its accepted handle."""
+    send = action.send_goal_async(
+        goal, feedback_callback=(lambda f: feedback.append(f.feedback)) if feedback is not None
+        else None)
+    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
+    handle = send.result()
+    assert handle is not None and handle.accepted
+    return handle
+
+
+def goal_result(client_node, handle, timeout: float = 300.0):
+    """(status, result) of a goal once it ends."""
+    res = handle.get_result_async()
+    rclpy.spin_until_future_complete(client_node, res, timeout_sec=timeout)
+    assert res.done(), 'goal did not end in time'
+    return res.result().status, res.result().result
+
+
+def spin_until(client_node, condition, timeout: float = 60.0, what: str = 'condition'
+               ) -> None:
+    """Spin the client until ``condition()`` holds (``what`` names it on a timeout)."""
+    deadline = time.monotonic() + timeout
+    while not condition():
+        assert time.monotonic() < deadline, f'{what}: not met in time'
+        rclpy.spin_once(client_node, timeout_sec=0.05)
 
 
 def clean(path: Path) -> None:

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import subprocess
 import threading
-import time
 
 import numpy as np
 import pytest
@@ -23,20 +22,18 @@ from visualization_msgs.msg import MarkerArray
 from grasp_planner_ros.ros.conversions import split_joint_states, unpack_grasps
 from grasp_planner_ros.ros.node import LATCHED
 
-from .conftest import BIN, NodeProcess, call, wait_for_service, write_params
+from .conftest import (BIN, call, goal_result, spin_until, start_goal, wait_for_service,
+                       write_params)
 
 SERVICE = '/grasp_planner/get_grasps'
 
 
 @pytest.fixture(scope='module')
-def node(ros, node_dir, list_cache):
-    params = write_params(node_dir / 'params.yaml', cache_dir=str(list_cache))
-    proc = NodeProcess(params, node_dir / 'node.log')
+def node(default_node):
     client_node = rclpy.create_node('test_client')
     client = wait_for_service(client_node, GetGrasps, SERVICE)
-    yield proc, client_node, client
+    yield default_node, client_node, client
     client_node.destroy_node()
-    assert proc.stop() == 0, (node_dir / 'node.log').read_text()
 
 
 @pytest.fixture(scope='module')
@@ -50,11 +47,10 @@ def latest(client_node, msg_type, topic, timeout=20.0):
     """First message a fresh transient-local subscriber gets on ``topic``."""
     got = []
     sub = client_node.create_subscription(msg_type, topic, got.append, LATCHED)
-    deadline = time.monotonic() + timeout
-    while not got and time.monotonic() < deadline:
-        rclpy.spin_once(client_node, timeout_sec=0.1)
-    client_node.destroy_subscription(sub)
-    assert got, f'nothing on {topic}'
+    try:
+        spin_until(client_node, lambda: got, timeout, f'a message on {topic}')
+    finally:
+        client_node.destroy_subscription(sub)
     return got[-1]
 
 
@@ -150,16 +146,11 @@ def test_action_reports_progress_and_result(node):
     action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
     assert action.wait_for_server(timeout_sec=20)
     feedback = []
-    goal = ComputeGrasps.Goal(object_id='box', positions=20, orientations=40)
-    send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f.feedback))
-    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
-    handle = send.result()
-    assert handle.accepted
-    res = handle.get_result_async()
-    rclpy.spin_until_future_complete(client_node, res, timeout_sec=300)
-    result = res.result()
-    assert result.status == GoalStatus.STATUS_SUCCEEDED, result.result.message
-    assert result.result.success and result.result.grasp_count > 0
+    handle = start_goal(client_node, action, ComputeGrasps.Goal(
+        object_id='box', positions=20, orientations=40), feedback)
+    status, result = goal_result(client_node, handle)
+    assert status == GoalStatus.STATUS_SUCCEEDED, result.message
+    assert result.success and result.grasp_count > 0
     assert feedback and feedback[-1].frames_done == feedback[-1].frames_total > 0
     done = [f.frames_done for f in feedback]
     assert done == sorted(done)
@@ -171,26 +162,18 @@ def test_action_cancel_and_unknown_object(node):
     action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
     assert action.wait_for_server(timeout_sec=20)
     feedback = []
-    goal = ComputeGrasps.Goal(object_id='mug', positions=300, orientations=500)
-    send = action.send_goal_async(goal, feedback_callback=lambda f: feedback.append(f))
-    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
-    handle = send.result()
-    deadline = time.monotonic() + 60
-    while not feedback and time.monotonic() < deadline:
-        rclpy.spin_once(client_node, timeout_sec=0.1)
-    assert feedback, 'no feedback before cancel'
+    handle = start_goal(client_node, action, ComputeGrasps.Goal(
+        object_id='mug', positions=300, orientations=500), feedback)
+    spin_until(client_node, lambda: feedback, what='feedback before the cancel')
     cancel = handle.cancel_goal_async()
     rclpy.spin_until_future_complete(client_node, cancel, timeout_sec=30)
-    res = handle.get_result_async()
-    rclpy.spin_until_future_complete(client_node, res, timeout_sec=60)
-    assert res.result().status == GoalStatus.STATUS_CANCELED
-    assert 'canceled' in res.result().result.message
-    bad = action.send_goal_async(ComputeGrasps.Goal(object_id='nope'))
-    rclpy.spin_until_future_complete(client_node, bad, timeout_sec=30)
-    bad_res = bad.result().get_result_async()
-    rclpy.spin_until_future_complete(client_node, bad_res, timeout_sec=30)
-    assert bad_res.result().status == GoalStatus.STATUS_ABORTED
-    assert 'unknown object id' in bad_res.result().result.message
+    status, result = goal_result(client_node, handle, 60)
+    assert status == GoalStatus.STATUS_CANCELED
+    assert 'canceled' in result.message
+    status, result = goal_result(client_node, start_goal(
+        client_node, action, ComputeGrasps.Goal(object_id='nope')), 30)
+    assert status == GoalStatus.STATUS_ABORTED
+    assert 'unknown object id' in result.message
     again = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=2))
     assert again.success and proc.proc.poll() is None
     action.destroy()

@@ -18,7 +18,8 @@ from sensor_msgs.msg import JointState
 from grasp_planner_ros.ros.node import LATCHED
 from grasp_planner_ros.ros.recording import definition_text
 
-from .conftest import BIN, NodeProcess, call, wait_for_service, write_params
+from .conftest import (BIN, NodeProcess, call, goal_result, start_goal, wait_for_service,
+                       write_params)
 
 POSES, JOINTS = '/grasp_planner/grasp_poses', '/grasp_planner/grasp_joint_states'
 
@@ -55,12 +56,9 @@ def test_record_read_back_and_replay(ros, tmp_path, spawned):
     collect(client_node, 10, lambda: live['poses'])
     action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
     assert action.wait_for_server(timeout_sec=20)
-    send = action.send_goal_async(ComputeGrasps.Goal(object_id='box', positions=20,
-                                                     orientations=35))
-    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
-    res = send.result().get_result_async()
-    rclpy.spin_until_future_complete(client_node, res, timeout_sec=300)
-    assert res.result().result.success
+    _, result = goal_result(client_node, start_goal(
+        client_node, action, ComputeGrasps.Goal(object_id='box', positions=20, orientations=35)))
+    assert result.success
     collect(client_node, 10, lambda: len(live['poses']) >= 2)
     select = wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
     sel_req = SelectGrasps.Request(object_id='box', max_count=4)

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import json
 import signal
-import time
 
 import pytest
 import rclpy
@@ -20,36 +19,10 @@ from rclpy.action import ActionClient
 from grasp_planner_ros.core.cache import GraspCache
 from grasp_planner_ros.ros.recording import read_messages
 
-from .conftest import NodeProcess, call, wait_for_service, write_params
+from .conftest import (NodeProcess, call, goal_result, spin_until, start_goal,
+                       wait_for_service, write_params)
 
 LIMITED, FAULT = 'limited_planner', 'fault_planner'  # one node name per test: no cross-talk
-
-
-def start_goal(client_node, action: ActionClient, goal, feedback: list | None = None):
-    """Send a goal and return its accepted handle."""
-    send = action.send_goal_async(
-        goal, feedback_callback=(lambda f: feedback.append(f.feedback)) if feedback is not None
-        else None)
-    rclpy.spin_until_future_complete(client_node, send, timeout_sec=30)
-    handle = send.result()
-    assert handle is not None and handle.accepted
-    return handle
-
-
-def goal_result(client_node, handle, timeout: float = 300.0):
-    """(status, result) of a goal once it ends."""
-    res = handle.get_result_async()
-    rclpy.spin_until_future_complete(client_node, res, timeout_sec=timeout)
-    assert res.done(), 'goal did not end in time'
-    return res.result().status, res.result().result
-
-
-def spin_until(client_node, condition, timeout: float = 60.0) -> None:
-    """Spin the client until ``condition()`` holds."""
-    deadline = time.monotonic() + timeout
-    while not condition():
-        assert time.monotonic() < deadline, 'condition not met in time'
-        rclpy.spin_once(client_node, timeout_sec=0.05)
 
 
 def cache_entries_valid(folder) -> int:

@@ -9,19 +9,16 @@ from geometry_msgs.msg import Pose, PoseStamped
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from shape_msgs.msg import Plane, SolidPrimitive
 
-from .conftest import NodeProcess, call, wait_for_service, write_params
+from .conftest import call, wait_for_service
 
 
 @pytest.fixture(scope='module')
-def node(ros, node_dir, list_cache):
-    params = write_params(node_dir / 'select.yaml', cache_dir=str(list_cache))
-    proc = NodeProcess(params, node_dir / 'select.log')
+def node(default_node):
     client_node = rclpy.create_node('select_client')
     get = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')
     select = wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
-    yield proc, client_node, get, select
+    yield default_node, client_node, get, select
     client_node.destroy_node()
-    assert proc.stop() == 0
 
 
 def request(z=0.5, table=True, count=200) -> SelectGrasps.Request:

@@ -7,20 +7,17 @@ from grasp_planner_interfaces.srv import GetGrasps
 
 from grasp_planner_ros.ros.soak import run_soak, summary
 
-from .conftest import NodeProcess, call, wait_for_service, write_params
+from .conftest import call, wait_for_service
 
 
 @pytest.fixture(scope='module')
-def node(ros, node_dir, list_cache):
-    params = write_params(node_dir / 'soak.yaml', cache_dir=str(list_cache))
-    proc = NodeProcess(params, node_dir / 'soak.log')
+def node(default_node):
     client_node = rclpy.create_node('soak_ready')
     client = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')
     for obj in ('box', 'mug'):  # the lists are ready before the clients start
         assert call(client_node, client, GetGrasps.Request(object_id=obj, max_count=1)).success
     client_node.destroy_node()
-    yield proc
-    assert proc.stop() == 0, (node_dir / 'soak.log').read_text()
+    return default_node
 
 
 def test_eight_clients_get_complete_unmixed_answers(node):
