@@ -22,7 +22,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import ranking
-from .cache import GraspCache, cache_key, confined_file
+from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import ContactSearch, FrameGrasp
 from .errors import PlannerInputError
@@ -202,7 +202,7 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
     path = cache_dir / 'workspaces' / f'{_workspace_key(hand, params)}.npz' if cache_dir else None
     if path is not None and path.is_symlink():
         _log.warning('refusing workspace cache %s: a symbolic link', path)
-    elif path is not None and confined_file(path, path.parent):
+    elif path is not None and path.is_file():
         try:
             with np.load(path, allow_pickle=False) as data:
                 return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'], data[f'p{i}'],
