@@ -17,6 +17,12 @@ import sys
 import time
 from dataclasses import dataclass, field
 
+import rclpy
+from grasp_planner_interfaces.srv import GetGrasps
+from rclpy.executors import SingleThreadedExecutor
+
+from .client import call_service
+
 
 @dataclass
 class ClientReport:
@@ -44,12 +50,6 @@ def _fingerprint(resp, packed: bool) -> tuple:
 def _client(index: int, service: str, requests: list[tuple[str, int, bool]], seconds: float,
             timeout: float, retry_after: float, out) -> None:
     """Body of one client process: call ``service`` for ``seconds``, put a ClientReport."""
-    import rclpy
-    from grasp_planner_interfaces.srv import GetGrasps
-    from rclpy.executors import SingleThreadedExecutor
-
-    from .client import call_service
-
     rclpy.init()
     node = rclpy.create_node(f'soak_client_{index}')
     executor = SingleThreadedExecutor()
