@@ -125,6 +125,9 @@ def test_render_export_and_figures(tmp_path):
         assert Image.open(fig).size == (300, 200)
     bad_rank = run('render', str(out), '--grasp', '100000', '-o', str(tmp_path / 'b.png'))
     assert bad_rank.returncode == 2 and 'no grasp of rank 100000' in bad_rank.stderr
+    tiny = run('render', str(out), '--size', '10', '10', '-o', str(tmp_path / 'b.png'))
+    assert tiny.returncode == 2 and 'at least 64 x 64 pixels' in tiny.stderr
+    assert 'Traceback' not in tiny.stderr
     bad_suffix = run('export', str(out), '-o', str(tmp_path / 'b.png'))
     assert bad_suffix.returncode == 2 and 'must end in .glb' in bad_suffix.stderr
     assert 'Traceback' not in bad_rank.stderr + bad_suffix.stderr

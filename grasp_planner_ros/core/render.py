@@ -18,6 +18,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .errors import PlannerInputError
 from .grasp_list import GraspList, atomic_write_bytes
 from .hand import HandModel
 from .scene import GraspScene, grasp_scene, placed_shapes, shape_mesh
@@ -72,7 +73,8 @@ class _Parts:
 def _figure(size: tuple[int, int]) -> Figure:
     width, height = size
     if width < 64 or height < 64:
-        raise ValueError(f'picture size must be at least 64 x 64 pixels, got {width} x {height}')
+        raise PlannerInputError('picture size', f'must be at least 64 x 64 pixels, got {width} '
+                                f'x {height}')
     return Figure(figsize=(width / DPI, height / DPI), dpi=DPI, facecolor='white')
 
 
@@ -101,7 +103,7 @@ def render_grasps(hand: HandModel, grasps: GraspList, object_mesh: trimesh.Trime
                   ) -> None:
     """PNG of the grasps of the given ranks, one view each, titled with rank and quality."""
     if not ranks:
-        raise ValueError('no grasp to render')
+        raise PlannerInputError('grasps to render', 'none given')
     by_rank = {g.rank: g for g in grasps.grasps}
     fig = _figure(size)
     rows, columns = _grid(len(ranks))
