@@ -50,7 +50,7 @@ class BruteForce:
             hand.tip_position(hand.rest_q, f)
             base = hand.data.oMi[jid].translation.copy()
             self.bases.append(base)
-            self.reach.append(float(np.max(np.linalg.norm(w.grid_points - base, axis=1))))
+            self.reach.append(float(np.max(np.linalg.norm(w.reach.points - base, axis=1))))
         smp = planner.obj.samples
         self.smooth = np.flatnonzero(smp.sharp_distance >= planner.sharp_distance)
 
@@ -65,7 +65,7 @@ class BruteForce:
         contacts, placed, thumb_push = [], [], p.search.fingers_push
         normals = p.obj.samples.normals
         for fi, f in enumerate(hand.fingers):
-            offsets = p.search.offsets[fi][self.smooth]
+            offsets = p.obj.tree(f.tip_radius).data[self.smooth]
             targets = (offsets - trans) @ rot
             near = np.linalg.norm(targets - self.bases[fi], axis=1) <= self.reach[fi]
             solved = []

@@ -47,14 +47,18 @@ def bounding_radius(kind: str, params: tuple, vertices: np.ndarray | None = None
 
 
 class LinkBody:
-    """The fcl objects of one link, with their local poses and bounding spheres."""
+    """The fcl objects of one link, with their local poses and bounding spheres.
 
-    def __init__(self, name: str, shapes: list[CollisionShape], shrink: float) -> None:
+    ``centres`` (S,3) may be a view into the collider's array of every shape centre.
+    """
+
+    def __init__(self, name: str, shapes: list[CollisionShape], shrink: float,
+                 centres: np.ndarray | None = None) -> None:
         self.name = name
         self.objects = [fcl.CollisionObject(_fcl_geometry(s, shrink)) for s in shapes]
         self.origins = [s.origin for s in shapes]
         self.radii = np.array([bounding_radius(s.kind, s.params, s.vertices) for s in shapes])
-        self.centres = np.zeros((len(shapes), 3))
+        self.centres = np.zeros((len(shapes), 3)) if centres is None else centres
 
     def place(self, pose: np.ndarray) -> None:
         """Set the fcl transforms and bounding-sphere centres (S,3) for link pose ``pose``."""
@@ -64,6 +68,9 @@ class LinkBody:
             self.centres[i] = m[:3, 3]
 
 
+_PairPlan = tuple[LinkBody, np.ndarray, np.ndarray, list[LinkBody]]
+
+
 class HandCollider:
     """Collision queries of one hand against one object (an fcl CollisionObject)."""
 
@@ -71,14 +78,24 @@ class HandCollider:
                  contact_tolerance: float = 1e-3) -> None:
         self.hand, self.obj = hand, obj
         tips = {f.tip_link for f in hand.fingers}
-        self.bodies = {name: LinkBody(name, hand.urdf.shapes.get(name, []),
-                                      contact_tolerance if name in tips else 0.0)
-                       for name in hand.urdf.links if hand.urdf.shapes.get(name)}
+        shaped = [n for n in hand.urdf.links if hand.urdf.shapes.get(n)]
+        self.centres = np.zeros((sum(len(hand.urdf.shapes[n]) for n in shaped), 3))
+        self.bodies: dict[str, LinkBody] = {}
+        self._slices: dict[str, slice] = {}
+        start = 0
+        for name in shaped:
+            shapes = hand.urdf.shapes[name]
+            self._slices[name] = slice(start, start + len(shapes))
+            self.bodies[name] = LinkBody(name, shapes, contact_tolerance if name in tips else 0.0,
+                                         self.centres[self._slices[name]])
+            start += len(shapes)
+        self.radii = np.concatenate([b.radii for b in self.bodies.values()])
         finger_links = {link for f in hand.fingers for link in f.links}
         self.palm_links = [n for n in self.bodies if n not in finger_links]
         self.finger_links = [[n for n in f.links if n in self.bodies] for f in hand.fingers]
         self._request = fcl.CollisionRequest()
         self.ignored = self._touching_pairs()
+        self._plans: dict[tuple[int, tuple[int, ...]], list[_PairPlan]] = {}
 
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
@@ -113,29 +130,53 @@ class HandCollider:
                 return True
         return False
 
+    def _pair_plan(self, finger: int, placed: tuple[int, ...]) -> list[_PairPlan]:
+        """List, per link of ``finger``, the shapes it may hit; cached per (finger, placed).
+
+        Each entry: the link, the other shapes' indices into ``centres``, the squared
+        sums of bounding radii with each of its shapes, and each other shape's link.
+        Others are the palm links and the links of the ``placed`` fingers, less the
+        ignored pairs.
+        """
+        key = (finger, placed)
+        if key not in self._plans:
+            others = list(self.palm_links)
+            for p in placed:
+                others += self.finger_links[p]
+            plan = []
+            for name in self.finger_links[finger]:
+                body = self.bodies[name]
+                partners = [o for o in others if frozenset((name, o)) not in self.ignored]
+                index = np.concatenate([np.arange(self.centres.shape[0])[self._slices[o]]
+                                        for o in partners]) if partners else np.zeros(0, int)
+                owners = [self.bodies[o] for o in partners for _ in self.bodies[o].objects]
+                reach = (body.radii[:, None] + self.radii[index][None]) ** 2
+                plan.append((body, index, reach, owners))
+            self._plans[key] = plan
+        return self._plans[key]
+
     def finger_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray],
                         finger: int, placed: list[int]) -> bool:
         """Tell whether a finger collides.
 
         Finger ``finger`` (its links at ``poses``, root frame) is tested against the
-        object, the palm links and the links of the ``placed`` fingers.
+        object first (the usual hit), then the palm links and the links of the
+        ``placed`` fingers (bounding spheres, then fcl).
         """
-        others = list(self.palm_links)
-        for p in placed:
-            others += self.finger_links[p]
-        owner = [n for n in others for _ in self.bodies[n].objects]
-        other_centres = np.vstack([self.bodies[n].centres for n in others])
-        other_radii = np.concatenate([self.bodies[n].radii for n in others])
-        for name in self.finger_links[finger]:
-            body = self.bodies[name]
-            body.place(palm_pose @ poses[name])
+        plan = self._pair_plan(finger, tuple(placed))
+        for body, _, _, _ in plan:
+            body.place(palm_pose @ poses[body.name])
             if self._hits_object(body):
                 return True
-            diff = body.centres[:, None, :] - other_centres[None]
-            reach = (body.radii[:, None] + other_radii[None]) ** 2
+        for body, index, reach, owners in plan:
+            if not len(index):
+                continue
+            diff = body.centres[:, None, :] - self.centres[index][None]
             near = np.einsum('ijk,ijk->ij', diff, diff) <= reach
-            for other_name in {owner[j] for j in np.flatnonzero(near.any(axis=0))}:
-                if frozenset((name, other_name)) not in self.ignored and \
-                        self._pair_collides(body, self.bodies[other_name]):
+            if not near.any():
+                continue
+            for other in {owners[j].name: owners[j] for j in np.flatnonzero(near.any(axis=0))
+                          }.values():
+                if self._pair_collides(body, other):
                     return True
         return False

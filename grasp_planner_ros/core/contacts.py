@@ -17,12 +17,14 @@ dropped.
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from .batch_kinematics import FingerBatch
 from .collision import HandCollider
-from .hand import HandModel
+from .hand import IK_TOLERANCE, HandModel
 from .object_model import ObjectModel
 from .workspace import FingerWorkspace
 
@@ -58,48 +60,94 @@ class ContactSearch:
         self.max_candidates = max_candidates
         self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
         self.smooth = obj.samples.sharp_distance >= min_sharp_distance
-        self.trees = [obj.tree(f.tip_radius) for f in hand.fingers]
-        self.offsets = [t.data for t in self.trees]
+        self.radius_of = [f.tip_radius for f in hand.fingers]
+        self.trees = {r: obj.tree(r) for r in set(self.radius_of)}
+        # Ball (root frame) holding every finger's reach: one tree query per frame.
+        reach = np.vstack([w.reach.points for w in workspaces])
+        self.reach_centre = 0.5 * (reach.min(axis=0) + reach.max(axis=0))
+        self.reach_radius = float(np.max(np.linalg.norm(reach - self.reach_centre, axis=1)))
+        self.reach_radius += max(w.reach.voxel for w in workspaces)
         self.rest_poses = hand.link_poses(hand.rest_q)
+        self.batches = [FingerBatch(hand, f) for f in hand.fingers]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
-        # their grid configuration nearest the grasp centre: the thumb should oppose it.
+        # their reach sample nearest the middle of their biggest spheres: the thumb
+        # should oppose it.
         centre = np.mean([w.centres[0] for w in workspaces], axis=0)
-        axes = [w.grid_axes[w.grid_tree.query(centre)[1]] for w in workspaces[1:]]
+        axes = [w.reach.axes[w.reach.nearest(centre)] for w in workspaces[1:]]
         self.fingers_push = np.mean(axes, axis=0)
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
-    def candidates(self, finger: int, rot: np.ndarray, trans: np.ndarray,
-                   thumb_push: np.ndarray | None = None
-                   ) -> list[tuple[int, np.ndarray, np.ndarray]]:
-        """List the finger's candidate contacts for a frame.
+    def near_samples(self, rot: np.ndarray, trans: np.ndarray
+                     ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+        """Smooth samples the hand can reach in a frame, per tip radius.
 
-        Each is (sample, target in the root frame, IK seed): reachable samples,
-        biggest sphere first, pre-screened (see module doc), at most max_candidates.
+        Each is (sample indices, their candidate tip centres in the root frame, m):
+        the paper's tree query, once per frame for all fingers of that radius.
+        """
+        out = {}
+        centre = rot @ self.reach_centre + trans
+        for r, tree in self.trees.items():
+            near = np.asarray(tree.query_ball_point(centre, self.reach_radius), dtype=np.intp)
+            near = near[self.smooth[near]]
+            out[r] = (near, (tree.data[near] - trans) @ rot)
+        return out
+
+    def candidates(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray,
+                   thumb_push: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """List the finger's candidate contacts for a frame (see the module doc).
+
+        ``near``: near_samples' entry for the finger's tip radius. Returns sample
+        indices (n,), target tip centres (n,3; root frame, m) and reach-map seed
+        indices (n,): points in the sphere set first, then points only in the reach
+        map, each group in pre-screen order, at most max_candidates per group.
         """
         ws = self.ws[finger]
-        near = self.trees[finger].query_ball_point(ws.bound_centre @ rot.T + trans,
-                                                   ws.bound_radius)
-        if not near:
-            return []
-        idx = np.asarray(near)
-        idx = idx[self.smooth[idx]]
-        local = (self.offsets[finger][idx] - trans) @ rot
-        sphere = ws.sphere_of(local)
-        hit = sphere >= 0
-        idx, local, sphere = idx[hit], local[hit], sphere[hit]
-        diff = local - ws.centres[sphere]
-        pool = idx[np.lexsort((np.einsum('ij,ij->i', diff, diff), sphere))].tolist()
-        if not pool:
-            return []
-        targets = (self.offsets[finger][pool] - trans) @ rot
-        seeds = ws.grid_tree.query(targets)[1]
-        inverted = -(self.obj.samples.normals[pool] @ rot)
-        cos = np.einsum('ij,ij->i', ws.grid_axes[seeds], inverted)
-        score = cos if thumb_push is None else cos - inverted @ thumb_push
-        order = [i for i in np.argsort(-score, kind='stable') if cos[i] >= self.min_cos]
-        return [(pool[i], targets[i], ws.grid_configs[seeds[i]])
-                for i in order[:self.max_candidates]]
+        idx, local = near
+        seed = ws.reach.lookup(local)
+        reached = np.flatnonzero(seed >= 0)
+        idx, local, seed = idx[reached], local[reached], seed[reached]
+        inverted = -(self.obj.samples.normals[idx] @ rot)
+        cos = np.einsum('ij,ij->i', ws.reach.axes[seed], inverted)
+        keep = np.flatnonzero(cos >= self.min_cos)
+        score = cos[keep] if thumb_push is None else cos[keep] - inverted[keep] @ thumb_push
+        sphere = ws.sphere_of(local[keep])
+        outer = sphere < 0
+        order = keep[np.lexsort((sphere, -score, outer))]
+        inner = len(keep) - int(np.count_nonzero(outer))
+        m = self.max_candidates
+        chosen = np.concatenate([order[:min(inner, m)], order[inner:inner + m]])
+        return idx[chosen], local[chosen], seed[chosen]
+
+    def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray
+                   ) -> Iterator[tuple[np.ndarray, dict[str, np.ndarray]] | None]:
+        """Yield, per target, the configuration reaching it and the finger's link poses.
+
+        None where the IK fails. One linearised step from every reach-map seed at
+        once; the link poses (needed for the collision test) check it, and a target
+        the step misses gets the iterative IK from there, only when the caller gets
+        that far.
+        """
+        if not len(targets):
+            return
+        m, hand = self.ws[finger].reach, self.hand
+        f = hand.fingers[finger]
+        steps = self.batches[finger].step_to(targets, m.configs[seeds], m.points[seeds],
+                                             m.jacobians[seeds])
+        tol2 = IK_TOLERANCE ** 2
+        for values, target in zip(steps, targets):
+            trial = hand.with_finger(q, f, values)
+            poses = hand.finger_link_poses(trial, f)
+            miss = poses[f.tip_link][:3, 3] - target
+            if miss @ miss >= tol2:
+                values = hand.finger_ik(q, f, target, values)
+                if values is None:
+                    yield None
+                    continue
+                trial = hand.with_finger(q, f, values)
+                poses = hand.finger_link_poses(trial, f)
+            yield trial, poses
 
     def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
         """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
@@ -109,6 +157,7 @@ class ContactSearch:
         if col.palm_collides(palm_pose, self.rest_poses):
             outcomes['palm_collision'] += 1
             return None
+        near = self.near_samples(rot, trans)
         q = hand.rest_q.copy()
         contacts: list[tuple[int, int]] = []
         placed: list[int] = []
@@ -122,13 +171,13 @@ class ContactSearch:
             thumb_push = self.fingers_push if fi == 0 else None
             if contacts and contacts[0][0] == 0:
                 thumb_push = -(self.obj.samples.normals[contacts[0][1]] @ rot)
-            for s, target, seed in self.candidates(fi, rot, trans, thumb_push):
-                sol = hand.finger_ik(q, finger, target, seed)
-                if sol is None:
+            samples, targets, seeds = self.candidates(fi, near[self.radius_of[fi]], rot,
+                                                      thumb_push)
+            for s, placement in zip(samples.tolist(), self.placements(fi, q, targets, seeds)):
+                if placement is None:
                     continue
-                trial = hand.with_finger(q, finger, sol)
-                if not col.finger_collides(palm_pose, hand.finger_link_poses(trial, finger),
-                                           fi, placed):
+                trial, poses = placement
+                if not col.finger_collides(palm_pose, poses, fi, placed):
                     q, found = trial, True
                     contacts.append((fi, s))
                     break

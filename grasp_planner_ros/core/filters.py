@@ -29,6 +29,15 @@ def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
     return axis
 
 
+def force_axes(jacobians: np.ndarray, flex: np.ndarray) -> np.ndarray:
+    """Return unit force axes (N,3) from tip Jacobians (N,3,k), as force_axis does for one."""
+    jac = jacobians[:, :, flex]
+    u = np.linalg.svd(jac, full_matrices=False)[0][:, :, 0]
+    closing = np.einsum('nij->ni', jac)
+    sign = np.where(np.einsum('ni,ni->n', u, closing) < 0, -1.0, 1.0)
+    return u * sign[:, None]
+
+
 def force_direction_ok(axis_obj: np.ndarray, normal_obj: np.ndarray, max_angle_deg: float
                        ) -> bool:
     """Whether the angle between the axis and the inverted normal is <= the threshold."""

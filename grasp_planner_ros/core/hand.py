@@ -20,7 +20,8 @@ from .resources import SHIPPED_HANDS, resolve_shipped
 from .urdf import UrdfInfo, read_urdf
 
 
-_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2), keeps IK steps finite near singularities
+IK_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2): steps stay finite at singularities
+IK_TOLERANCE = 5e-4  # m, largest tip-centre error of an IK solution
 
 
 @dataclass
@@ -156,9 +157,9 @@ class HandModel:
 
     # -- configurations ---------------------------------------------------------
     def apply_mimic(self, q: np.ndarray) -> None:
-        """Set every mimic joint of ``q`` (in place) from the joint it follows."""
+        """Set every mimic joint of ``q`` (a vector or rows of them, in place) from its leader."""
         if len(self._mimic_dst):
-            q[self._mimic_dst] = self._mimic_mul * q[self._mimic_src] + self._mimic_off
+            q[..., self._mimic_dst] = self._mimic_mul * q[..., self._mimic_src] + self._mimic_off
 
     def configuration(self, names: list[str], values: list[float]) -> np.ndarray:
         """Rest configuration with the named joints set to ``values`` (rad); others ignored.
@@ -192,7 +193,7 @@ class HandModel:
         return jac @ finger.select
 
     def finger_ik(self, q: np.ndarray, finger: Finger, target: np.ndarray,
-                  seed: np.ndarray, tol: float = 5e-4, iterations: int = 12
+                  seed: np.ndarray, tol: float = IK_TOLERANCE, iterations: int = 12
                   ) -> np.ndarray | None:
         """Actuated joint values placing the tip centre at ``target`` (m, root frame).
 
@@ -210,7 +211,7 @@ class HandModel:
             if err @ err < tol * tol:
                 return values
             jac = jac @ finger.select
-            step = jac.T @ np.linalg.solve(jac @ jac.T + _DAMPING, err)
+            step = jac.T @ np.linalg.solve(jac @ jac.T + IK_DAMPING, err)
             values = np.clip(values + step, finger.lower, finger.upper)
         full[finger.cols] = values
         self.apply_mimic(full)

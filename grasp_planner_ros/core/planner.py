@@ -32,7 +32,8 @@ from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import ObjectModel, load_mesh
 from .stability import is_force_closure
-from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, hand_workspaces
+from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
+                        hand_workspaces)
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
@@ -188,8 +189,11 @@ class Planner:
 
 
 # -- workspace cache -------------------------------------------------------------
+_WORKSPACE_FORMAT = b'spheres+reach-map/1'  # change when the cached arrays change
+
+
 def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
-    digest = hashlib.sha256()
+    digest = hashlib.sha256(_WORKSPACE_FORMAT)
     digest.update(hand.urdf_path.read_bytes())
     digest.update(hand.desc.path.read_bytes())
     digest.update(repr(dataclasses.astuple(params)).encode())
@@ -205,8 +209,10 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
     elif path is not None and path.is_file():
         try:
             with np.load(path, allow_pickle=False) as data:
-                return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'], data[f'p{i}'],
-                                        data[f'q{i}'], data[f'a{i}'])
+                return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'],
+                                        ReachMap(data[f'o{i}'], float(data[f'v{i}']),
+                                                 data[f'g{i}'], data[f'p{i}'], data[f'q{i}'],
+                                                 data[f'a{i}'], data[f'j{i}']))
                         for i in range(len(hand.fingers))]
         except (OSError, KeyError, ValueError) as exc:
             _log.warning('recomputing unreadable workspace cache %s: %s', path, exc)
@@ -214,8 +220,10 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
     if path is not None:
         arrays = {}
         for i, w in enumerate(workspaces):
-            arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'p{i}': w.grid_points,
-                           f'q{i}': w.grid_configs, f'a{i}': w.grid_axes})
+            m = w.reach
+            arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'o{i}': m.origin,
+                           f'v{i}': np.array(m.voxel), f'g{i}': m.grid, f'p{i}': m.points,
+                           f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians})
         buffer = io.BytesIO()
         np.savez(buffer, **arrays)
         atomic_write_bytes(path, buffer.getvalue())

@@ -5,12 +5,17 @@ the wrench (f, (p - c) x f / L), c the object's centre of mass and L a
 characteristic length (largest vertex distance to c) that makes torques
 comparable with forces. The grasp is force closure iff the wrenches positively
 span R^6: rank 6 and max t s.t. W lambda = 0, sum lambda = 1, lambda_i >= t has
-t* > 0 (scipy linprog, HiGHS).
+t* > 0 (scipy linprog, HiGHS). Before the LP, a necessary condition settles most
+negatives in a fraction of its time: if some lambda > 0 has W lambda = 0, scaled so
+that lambda >= 1 it gives mu = lambda - 1 >= 0 with W mu = -W 1, so a non-negative
+least-squares residual of that system above round-off proves "not force closure".
 """
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog
+from scipy.optimize import linprog, nnls
+
+_NNLS_RESIDUAL = 1e-7  # relative to |W 1|: far above round-off, far below any real gap
 
 
 def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
@@ -29,10 +34,21 @@ def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centr
     return np.concatenate([f, torque], axis=2).reshape(-1, 6).T
 
 
+def in_positive_span(wrenches: np.ndarray) -> bool:
+    """Whether -W 1 is a non-negative combination of the columns (module doc).
+
+    Necessary for force closure; with rank 6 and a strictly positive solution it is
+    also sufficient, which the LP then decides with a margin.
+    """
+    target = -wrenches.sum(axis=1)
+    residual = nnls(wrenches, target)[1]
+    return bool(residual <= _NNLS_RESIDUAL * max(float(np.linalg.norm(target)), 1.0))
+
+
 def force_closure_margin(wrenches: np.ndarray) -> float:
     """t* of the LP above (0 when the wrenches do not span R^6)."""
     n = wrenches.shape[1]
-    if np.linalg.matrix_rank(wrenches, tol=1e-9) < 6:
+    if np.linalg.matrix_rank(wrenches, tol=1e-9) < 6 or not in_positive_span(wrenches):
         return 0.0
     # Variables (lambda_1..n, t); maximise t.
     c = np.zeros(n + 1)

@@ -1,9 +1,13 @@
-"""Finger workspace model (paper 3.4, Algorithm 1): a set of spheres inside it.
+"""Finger workspace models: the paper's sphere set (3.4, Algorithm 1) and a reach map.
 
-W samples the fingertip centre over a grid of the (slightly reduced) joint ranges
+Algorithm 1: W samples the fingertip centre over a grid of the (slightly reduced) joint ranges
 strictly inside the bounds; E holds the positions with one joint at a bound and
 the others sampled. Spheres are placed greedily at the interior point farthest
-from E and from the spheres already placed, biggest first. Everything is in
+from E and from the spheres already placed, biggest first. The spheres cover about
+half of the reachable space (the rest is a layer near the joint limits, thinner than
+any useful sphere), so the contact search also uses a reach map: voxels reached by
+a dense sampling of the full joint ranges, each with a seed configuration and its
+force axis (see contacts.py for the order in which the two are used). Everything is in
 metres in the hand root frame, with the held joints at their fixed values.
 """
 from __future__ import annotations
@@ -15,41 +19,75 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
 
-from .filters import force_axis
+from .batch_kinematics import FingerBatch
+from .filters import force_axes
 from .hand import Finger, HandModel
 
 
 @dataclass(frozen=True)
 class WorkspaceParams:
-    """Parameters of Algorithm 1.
+    """Parameters of Algorithm 1 and of the reach map.
 
     Grid points per joint, range reduction (fraction of each range at each end),
-    maximum sphere count and minimum radius (m).
+    maximum sphere count and minimum radius (m); the reach map's voxel edge (m) and
+    its cap on sampled configurations.
     """
 
     grid_points: int = 14
     range_margin: float = 0.02
     max_spheres: int = 300
     min_radius: float = 0.002
+    reach_voxel: float = 0.002
+    reach_samples: int = 1_000_000
+
+
+@dataclass
+class ReachMap:
+    """Voxels of the space the fingertip centre reaches over the full joint ranges.
+
+    ``grid`` (int32, voxel edge ``voxel`` m from ``origin``, root frame) holds for each
+    voxel the index of one sampled configuration whose tip centre lies in it, the one
+    nearest the voxel centre, or -1. Per sample: tip centre ``points`` (M,3 m), actuated
+    joint values ``configs`` (M,k rad), used to seed the IK, and the unit force axis
+    ``axes`` (M,3, filters.force_axis) there, used to pre-screen contacts, and the tip
+    Jacobian ``jacobians`` (M,3,k), for the first IK step. The sphere
+    set is the paper's model of the same space, inside it; the map also covers the
+    thin layer near the joint limits that no sphere reaches.
+    """
+
+    origin: np.ndarray
+    voxel: float
+    grid: np.ndarray
+    points: np.ndarray
+    configs: np.ndarray
+    axes: np.ndarray
+    jacobians: np.ndarray
+
+    def lookup(self, points: np.ndarray) -> np.ndarray:
+        """Sample index for each point (root frame, m); -1 outside the reached voxels."""
+        cell = np.floor((points - self.origin) / self.voxel).astype(np.intp)
+        inside = np.all((cell >= 0) & (cell < self.grid.shape), axis=1)
+        out = np.full(len(points), -1, dtype=np.intp)
+        c = cell[inside]
+        out[inside] = self.grid[c[:, 0], c[:, 1], c[:, 2]]
+        return out
+
+    def nearest(self, points: np.ndarray) -> np.ndarray:
+        """Index of the sample nearest to each point (root frame, m)."""
+        if not hasattr(self, '_tree'):
+            self._tree = cKDTree(self.points)
+        return self._tree.query(points)[1]
 
 
 @dataclass
 class FingerWorkspace:
-    """A finger's sphere set and interior grid.
-
-    Spheres (centres (K,3) m, radii (K,), biggest first) and the interior grid:
-    tip centres (N,3), their actuated joint values (N,k), used to seed the IK, and
-    the unit force axis (N,3, filters.force_axis) there, used to pre-screen contacts.
-    """
+    """A finger's sphere set (centres (K,3) m, radii (K,), biggest first) and reach map."""
 
     centres: np.ndarray
     radii: np.ndarray
-    grid_points: np.ndarray
-    grid_configs: np.ndarray
-    grid_axes: np.ndarray
+    reach: ReachMap
 
     def __post_init__(self) -> None:
-        self.grid_tree = cKDTree(self.grid_points)
         self._build_voxels()
 
     def _build_voxels(self) -> None:
@@ -74,21 +112,18 @@ class FingerWorkspace:
             block = grid[a[0]:b[0], a[1]:b[1], a[2]:b[2]]
             block[inside] = k
         self.voxels = grid
-        mid = 0.5 * (lo + hi)
-        self.bound_centre = mid
-        self.bound_radius = float(np.max(np.linalg.norm(self.centres - mid, axis=1)
-                                         + self.radii))
 
     def sphere_of(self, points: np.ndarray) -> np.ndarray:
         """Index of the biggest sphere containing each point (root frame, m); -1 if none."""
-        cell = np.floor((points - self.voxel_origin) / self.voxel).astype(int)
-        valid = np.all((cell >= 0) & (cell < np.array(self.voxels.shape)), axis=1)
-        out = np.full(len(points), -1, dtype=int)
+        cell = np.floor((points - self.voxel_origin) / self.voxel).astype(np.intp)
+        valid = np.all((cell >= 0) & (cell < self.voxels.shape), axis=1)
+        out = np.full(len(points), -1, dtype=np.intp)
         cv = cell[valid]
         out[valid] = self.voxels[cv[:, 0], cv[:, 1], cv[:, 2]]
-        hit = out >= 0
-        d = np.linalg.norm(points[hit] - self.centres[out[hit]], axis=1)
-        out[np.flatnonzero(hit)[d > self.radii[out[hit]]]] = -1
+        hit = np.flatnonzero(out >= 0)
+        diff = points[hit] - self.centres[out[hit]]
+        outside = np.einsum('ij,ij->i', diff, diff) > self.radii[out[hit]] ** 2
+        out[hit[outside]] = -1
         return out
 
 
@@ -97,15 +132,9 @@ def _grid_size(params: WorkspaceParams, dof: int) -> int:
     return max(3, int(round(params.grid_points ** (3.0 / max(dof, 3)))))
 
 
-def _positions(hand: HandModel, finger: Finger, configs: np.ndarray) -> np.ndarray:
-    base = hand.rest_q
-    return np.array([hand.tip_position(hand.with_finger(base, finger, c), finger)
-                     for c in configs])
-
-
-def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams
-                     ) -> FingerWorkspace:
-    """Algorithm 1 for one finger."""
+def sphere_set(batch: FingerBatch, params: WorkspaceParams) -> tuple[np.ndarray, np.ndarray]:
+    """Algorithm 1 for one finger: sphere centres (K,3 m, root frame) and radii, biggest first."""
+    finger = batch.finger
     span = finger.upper - finger.lower
     lo = finger.lower + params.range_margin * span
     hi = finger.upper - params.range_margin * span
@@ -119,9 +148,8 @@ def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams
         for bound in (lo[j], hi[j]):
             for combo in itertools.product(*others):
                 envelope.append(np.insert(np.array(combo), j, bound))
-    w = _positions(hand, finger, interior)
-    e = _positions(hand, finger, np.array(envelope))
-    d = cKDTree(e).query(w)[0]
+    w = batch.tip_positions(interior)
+    d = cKDTree(batch.tip_positions(np.array(envelope))).query(w)[0]
     alive = np.ones(len(w), dtype=bool)
     centres, radii = [], []
     while len(centres) < params.max_spheres and alive.any():
@@ -136,10 +164,48 @@ def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams
         dist = np.linalg.norm(w - centre, axis=1)
         alive &= dist > radius
         d = np.minimum(d, dist - radius)
-    base = hand.rest_q
-    axes = np.array([force_axis(hand, hand.with_finger(base, finger, c), finger)
-                     for c in interior])
-    return FingerWorkspace(np.array(centres).reshape(-1, 3), np.array(radii), w, interior, axes)
+    return np.array(centres).reshape(-1, 3), np.array(radii)
+
+
+def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
+    """Sample the full joint ranges densely (tip steps under one voxel) into a ReachMap.
+
+    The count per joint follows from the tip's motion bound per unit of that joint;
+    when the product exceeds ``reach_samples`` the steps grow evenly (the map then
+    may miss voxels, which only removes candidates).
+    """
+    finger, h = batch.finger, params.reach_voxel
+    span = finger.upper - finger.lower
+    counts = np.maximum(np.ceil(span * batch.displacement_bounds() / h), 1).astype(int) + 1
+    scale = (params.reach_samples / float(np.prod(counts))) ** (1.0 / len(counts))
+    if scale < 1.0:
+        counts = np.maximum((counts * scale).astype(int), 2)
+    axes = [np.linspace(finger.lower[i], finger.upper[i], counts[i]) for i in range(len(span))]
+    values = np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, len(span))
+    points = np.vstack([batch.tip_positions(values[a:a + 100_000])
+                        for a in range(0, len(values), 100_000)])
+    origin = points.min(axis=0) - h
+    cell = np.floor((points - origin) / h).astype(np.intp)
+    shape = tuple(cell.max(axis=0) + 2)
+    linear = np.ravel_multi_index(cell.T, shape)
+    off = points - (origin + (cell + 0.5) * h)
+    order = np.lexsort((np.einsum('ij,ij->i', off, off), linear))
+    occupied, first = np.unique(linear[order], return_index=True)
+    chosen = order[first]
+    grid = np.full(shape, -1, dtype=np.int32)
+    grid.flat[occupied] = np.arange(len(chosen), dtype=np.int32)
+    configs = values[chosen]
+    jacobians = batch.tip_jacobians(configs)
+    return ReachMap(origin, h, grid, points[chosen], configs,
+                    force_axes(jacobians, finger.flex), jacobians)
+
+
+def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams
+                     ) -> FingerWorkspace:
+    """Algorithm 1 and the reach map for one finger."""
+    batch = FingerBatch(hand, finger)
+    centres, radii = sphere_set(batch, params)
+    return FingerWorkspace(centres, radii, reach_map(batch, params))
 
 
 def hand_workspaces(hand: HandModel, params: WorkspaceParams) -> list[FingerWorkspace]:

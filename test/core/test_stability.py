@@ -37,3 +37,34 @@ def test_wrench_shape_and_rank_deficiency():
     w = primitive_wrenches(p, p, 0.5, C, 1.0, edges=6)
     assert w.shape == (6, 6)
     assert force_closure_margin(w) == 0.0
+
+
+def _lp_margin(w):
+    """The LP of the module doc, written out here without any screen."""
+    from scipy.optimize import linprog
+    n = w.shape[1]
+    res = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.hstack([-np.eye(n), np.ones((n, 1))]),
+                  b_ub=np.zeros(n), A_eq=np.vstack([np.hstack([w, np.zeros((6, 1))]),
+                                                    np.r_[np.ones(n), 0.0]]),
+                  b_eq=np.r_[np.zeros(6), 1.0], bounds=[(0, None)] * n + [(None, None)])
+    return -res.fun if res.status == 0 else 0.0
+
+
+def test_positive_span_screen_never_rejects_a_closure_grasp():
+    """On random 3-4 contact grasps the screen rejects only grasps the plain LP rejects."""
+    from grasp_planner_ros.core.stability import in_positive_span
+    rng = np.random.default_rng(11)
+    rejected = closed = 0
+    for _ in range(400):
+        k = int(rng.integers(3, 5))
+        p = rng.normal(size=(k, 3))
+        p /= np.linalg.norm(p, axis=1, keepdims=True)
+        n = p + rng.normal(scale=0.4, size=(k, 3))
+        w = primitive_wrenches(p, n, 0.5, C, 1.0)
+        margin = _lp_margin(w)
+        closed += margin > 1e-4
+        if not in_positive_span(w):
+            rejected += 1
+            assert margin < 1e-9
+        assert (force_closure_margin(w) > 1e-4) == (margin > 1e-4)
+    assert rejected > 50 and closed > 50

@@ -55,7 +55,7 @@ def test_spheres_do_not_overlap_and_hold_reachable_points(sah):
     rng = np.random.default_rng(0)
     for c, r in zip(w.centres[:10], w.radii[:10]):
         target = c + rng.normal(size=3) * r / 3 / np.sqrt(3)
-        seed = w.grid_configs[w.grid_tree.query(target)[1]]
+        seed = w.reach.configs[w.reach.nearest(target[None])[0]]
         assert hand.finger_ik(hand.rest_q, f, target, seed) is not None
 
 
@@ -65,10 +65,47 @@ def test_second_hand_and_grasp_centre_is_reachable():
     centre = grasp_centre(workspaces)
     for w in workspaces:
         assert len(w.radii) > 20
-        assert np.min(np.linalg.norm(w.grid_points - centre, axis=1)) < 0.02
+        assert np.min(np.linalg.norm(w.reach.points - centre, axis=1)) < 0.02
 
 
 def test_sphere_count_is_bounded():
     hand = load_hand('tri_finger')
     w = finger_workspace(hand, hand.fingers[0], WorkspaceParams(max_spheres=5))
     assert len(w.radii) == 5
+
+
+@pytest.mark.parametrize('name', ['sah_right', 'tri_finger'])
+def test_reach_map_holds_what_the_finger_reaches(name):
+    """Tips of random configurations over the full ranges fall in mapped voxels, and each
+    voxel's seed is a real configuration whose tip lies in that voxel."""
+    hand = load_hand(name)
+    rng = np.random.default_rng(3)
+    for f, w in zip(hand.fingers, hand_workspaces(hand, WorkspaceParams())):
+        m = w.reach
+        values = f.lower + rng.random((400, len(f.cols))) * (f.upper - f.lower)
+        tips = np.array([hand.tip_position(hand.with_finger(hand.rest_q, f, v), f)
+                         for v in values])
+        assert np.mean(m.lookup(tips) >= 0) > 0.98
+        for i in rng.integers(0, len(m.points), 30):
+            tip = hand.tip_position(hand.with_finger(hand.rest_q, f, m.configs[i]), f)
+            np.testing.assert_allclose(tip, m.points[i], atol=1e-9)
+            assert m.lookup(tip[None])[0] == i
+            np.testing.assert_allclose(m.jacobians[i], hand.tip_jacobian(
+                hand.with_finger(hand.rest_q, f, m.configs[i]), f), atol=1e-9)
+        far = w.centres[0] + np.array([1.0, 0.0, 0.0])
+        assert m.lookup(far[None])[0] == -1
+
+
+def test_reach_map_seeds_make_the_ik_converge(sah):
+    hand, workspaces = sah
+    rng = np.random.default_rng(4)
+    f, m = hand.fingers[2], workspaces[2].reach
+    values = f.lower + rng.random((100, len(f.cols))) * (f.upper - f.lower)
+    solved = 0
+    for v in values:
+        target = hand.tip_position(hand.with_finger(hand.rest_q, f, v), f)
+        index = m.lookup(target[None])[0]
+        assert np.linalg.norm(m.points[index] - target) < 2 * m.voxel
+        sol = hand.finger_ik(hand.rest_q, f, target, m.configs[index], iterations=3)
+        solved += sol is not None
+    assert solved >= 97
