@@ -1,18 +1,24 @@
 """Contact search per grasp frame (paper 3.5, Algorithm 2).
 
-Finger by finger, thumb first: the finger's workspace spheres, moved to the frame,
-are intersected with the tree of fingertip-centre candidates, biggest sphere first
-(within a sphere, nearest its centre first); the first candidate whose finger IK
-succeeds and whose finger is collision-free (object, palm, fingers already placed)
-becomes the contact. Candidates that the contact filters (filters.py) would
-remove are skipped before the IK: those near a sharp edge, and those whose inverted
-normal is further than ``max_axis_angle_deg`` from the force axis of the nearest
-workspace-grid configuration (an estimate, hence a margin over the filter's own
-threshold; the filter stage re-checks exactly). The pool of candidates comes from
-the biggest spheres first; within it, the best-aligned candidates are tried first.
-A finger without contact stays at rest (or open, if rest collides). Frames with
-fewer than three contacts, or no thumb contact (no stable grasp without it), are
-dropped.
+Finger by finger, thumb first. The tree of fingertip-centre candidates (object
+samples pushed out by the tip radius) is queried once per frame with a ball holding
+every finger's reach; each finger keeps the candidates its workspace model holds:
+- ``reach`` (default): voxels of the reach map (workspace.py), i.e. everything the
+  fingertip reaches over its full joint ranges;
+- ``spheres``: the paper's sphere set (Algorithm 1) only. It holds about half of the
+  reachable space, and on the horse benchmark finds about 30 % fewer grasps than a
+  brute-force search over every sample; the reach map comes within a few percent.
+Candidates that the contact filters (filters.py) would remove are skipped before the
+IK: those near a sharp edge, and those whose inverted normal is further than
+``max_axis_angle_deg`` from the force axis at the reach-map seed (an estimate, hence
+a margin over the filter's own threshold; the filter stage re-checks exactly). The
+rest are tried best-aligned first (the thumb also opposing the other fingers' push,
+the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
+sphere), at most ``max_candidates``: IK from the seed, then the collision test of
+the finger (object, palm, fingers already placed). The first that passes becomes
+the contact. A finger without contact stays at rest (or open, if rest collides).
+Frames with fewer than three contacts, or no thumb contact (no stable grasp without
+it), are dropped.
 """
 from __future__ import annotations
 
@@ -50,13 +56,20 @@ class SearchStats:
     outcomes: Counter = field(default_factory=Counter)
 
 
+CONTACT_MODELS = ('reach', 'spheres')
+
+
 class ContactSearch:
     """Algorithm 2 for one hand and one object."""
 
     def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
                  collider: HandCollider, max_candidates: int = 8,
-                 max_axis_angle_deg: float = 80.0, min_sharp_distance: float = 0.0) -> None:
+                 max_axis_angle_deg: float = 80.0, min_sharp_distance: float = 0.0,
+                 model: str = 'reach') -> None:
+        if model not in CONTACT_MODELS:
+            raise ValueError(f'contact model {model!r}: expected one of {CONTACT_MODELS}')
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
+        self.model = model
         self.max_candidates = max_candidates
         self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
         self.smooth = obj.samples.sharp_distance >= min_sharp_distance
@@ -100,24 +113,30 @@ class ContactSearch:
 
         ``near``: near_samples' entry for the finger's tip radius. Returns sample
         indices (n,), target tip centres (n,3; root frame, m) and reach-map seed
-        indices (n,): points in the sphere set first, then points only in the reach
-        map, each group in pre-screen order, at most max_candidates per group.
+        indices (n,), in the order to try them, at most max_candidates.
         """
         ws = self.ws[finger]
         idx, local = near
         seed = ws.reach.lookup(local)
-        reached = np.flatnonzero(seed >= 0)
-        idx, local, seed = idx[reached], local[reached], seed[reached]
+        if self.model == 'spheres':
+            sphere = ws.sphere_of(local)
+            inside = np.flatnonzero(sphere >= 0)
+            idx, local, seed, sphere = idx[inside], local[inside], seed[inside], sphere[inside]
+            hole = np.flatnonzero(seed < 0)
+            if len(hole):
+                seed[hole] = ws.reach.nearest(local[hole])
+        else:
+            inside = np.flatnonzero(seed >= 0)
+            idx, local, seed = idx[inside], local[inside], seed[inside]
         inverted = -(self.obj.samples.normals[idx] @ rot)
         cos = np.einsum('ij,ij->i', ws.reach.axes[seed], inverted)
         keep = np.flatnonzero(cos >= self.min_cos)
         score = cos[keep] if thumb_push is None else cos[keep] - inverted[keep] @ thumb_push
-        sphere = ws.sphere_of(local[keep])
-        outer = sphere < 0
-        order = keep[np.lexsort((sphere, -score, outer))]
-        inner = len(keep) - int(np.count_nonzero(outer))
-        m = self.max_candidates
-        chosen = np.concatenate([order[:min(inner, m)], order[inner:inner + m]])
+        if self.model == 'spheres':
+            order = np.lexsort((sphere[keep], -score))
+        else:
+            order = np.argsort(-score, kind='stable')
+        chosen = keep[order[:self.max_candidates]]
         return idx[chosen], local[chosen], seed[chosen]
 
     def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray

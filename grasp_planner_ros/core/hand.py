@@ -22,6 +22,23 @@ from .urdf import UrdfInfo, read_urdf
 
 IK_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2): steps stay finite at singularities
 IK_TOLERANCE = 5e-4  # m, largest tip-centre error of an IK solution
+_STALL = 0.95 ** 2  # IK gives up when a step leaves more than 95 % of the error
+
+
+def _solve3(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """Solve (gram + IK_DAMPING) x = rhs for a 3 x 3 gram, by Cramer's rule.
+
+    numpy's solve costs ~14 us a call in overhead; this is the IK's inner loop.
+    """
+    (a, b, c), (d, e, f), (g, h, i) = gram.tolist()
+    damp = float(IK_DAMPING[0, 0])
+    a, e, i = a + damp, e + damp, i + damp
+    x, y, z = rhs.tolist()
+    c1, c2, c3 = e * i - f * h, f * g - d * i, d * h - e * g
+    det = a * c1 + b * c2 + c * c3
+    return np.array(((x * c1 + y * (c * h - b * i) + z * (b * f - c * e)) / det,
+                     (x * c2 + y * (a * i - c * g) + z * (c * d - a * f)) / det,
+                     (x * c3 + y * (b * g - a * h) + z * (a * e - b * d)) / det))
 
 
 @dataclass
@@ -198,21 +215,28 @@ class HandModel:
         """Actuated joint values placing the tip centre at ``target`` (m, root frame).
 
         Damped least squares from ``seed`` within the joint limits; returns None when
-        the residual stays above ``tol`` (m).
+        the residual stays above ``tol`` (m), or stops shrinking by 5 % a step (a
+        target beyond the limits: the clipped steps stall there).
         """
         values = seed.copy()
         full = q.copy()
         model, data, fid = self.model, self.data, finger.tip_frame
+        lower, upper = finger.lower, finger.upper
+        last = np.inf
         for _ in range(iterations):
             full[finger.cols] = values
             self.apply_mimic(full)
             jac = pin.computeFrameJacobian(model, data, full, fid, pin.LOCAL_WORLD_ALIGNED)[:3]
             err = target - data.oMf[fid].translation
-            if err @ err < tol * tol:
+            size = err @ err
+            if size < tol * tol:
                 return values
+            if size > _STALL * last:
+                return None
+            last = size
             jac = jac @ finger.select
-            step = jac.T @ np.linalg.solve(jac @ jac.T + IK_DAMPING, err)
-            values = np.clip(values + step, finger.lower, finger.upper)
+            step = jac.T @ _solve3(jac @ jac.T, err)
+            values = np.minimum(np.maximum(values + step, lower), upper)
         full[finger.cols] = values
         self.apply_mimic(full)
         err = target - self.tip_position(full, finger)

@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 from . import ranking
 from .cache import GraspCache, cache_key
 from .collision import HandCollider
-from .contacts import ContactSearch, FrameGrasp
+from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError
 from .filters import force_axis, force_direction_ok, sharp_edge_ok
 from .frames import GraspFrames
@@ -50,7 +50,9 @@ class PlannerParams:
     """Every parameter of a computation (lengths in metres, angles in degrees).
 
     ``sample_step`` and ``sharp_edge_distance`` default (None) to 0.3 x and 1 x the
-    smallest fingertip radius; ``max_grasps`` (None: all) cuts the final list.
+    smallest fingertip radius; ``max_grasps`` (None: all) cuts the final list;
+    ``contact_model`` is the finger workspace model of the contact search ('reach' or
+    the paper's 'spheres', see contacts.py).
     """
 
     positions: int = 100
@@ -64,6 +66,7 @@ class PlannerParams:
     max_candidates: int = 16
     contact_tolerance: float = 1e-3
     max_grasps: int | None = None
+    contact_model: str = 'reach'
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -83,6 +86,9 @@ class PlannerParams:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+        if self.contact_model not in CONTACT_MODELS:
+            raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
+                                    f', got {self.contact_model!r}')
         for name in ('sample_step', 'sharp_edge_distance'):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
@@ -116,7 +122,7 @@ class Planner:
                                else min_radius)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
-                                    self.sharp_distance)
+                                    self.sharp_distance, params.contact_model)
         self.stages: Counter = Counter()
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:

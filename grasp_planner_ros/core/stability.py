@@ -5,10 +5,11 @@ the wrench (f, (p - c) x f / L), c the object's centre of mass and L a
 characteristic length (largest vertex distance to c) that makes torques
 comparable with forces. The grasp is force closure iff the wrenches positively
 span R^6: rank 6 and max t s.t. W lambda = 0, sum lambda = 1, lambda_i >= t has
-t* > 0 (scipy linprog, HiGHS). Before the LP, a necessary condition settles most
-negatives in a fraction of its time: if some lambda > 0 has W lambda = 0, scaled so
-that lambda >= 1 it gives mu = lambda - 1 >= 0 with W mu = -W 1, so a non-negative
-least-squares residual of that system above round-off proves "not force closure".
+t* > 0 (scipy linprog, HiGHS). A non-negative least-squares screen settles almost
+every grasp in a fraction of the LP's time: if some lambda > 0 has W lambda = 0,
+scaled so that lambda >= 1 it gives mu = lambda - 1 >= 0 with W mu = -W 1, so a
+residual of that system above round-off proves "not force closure"; conversely a
+solution mu gives the null vector 1 + mu, hence a lower bound on t*.
 """
 from __future__ import annotations
 
@@ -34,22 +35,34 @@ def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centr
     return np.concatenate([f, torque], axis=2).reshape(-1, 6).T
 
 
-def in_positive_span(wrenches: np.ndarray) -> bool:
-    """Whether -W 1 is a non-negative combination of the columns (module doc).
+def closure_bound(wrenches: np.ndarray) -> tuple[bool, float]:
+    """Screen a wrench matrix without the LP: (closure possible, lower bound on t*).
 
-    Necessary for force closure; with rank 6 and a strictly positive solution it is
-    also sufficient, which the LP then decides with a margin.
+    Not possible when the rank is below 6 or -W 1 is outside the cone of the columns
+    (module doc). Otherwise lambda = 1 + mu, corrected for the NNLS residual r by at
+    most |r| / sigma_min, is a strictly positive null vector, so t* >= (1 - drift) /
+    (n + sum(mu) + sqrt(n) drift); the bound is 0 when that correction is too large
+    to trust.
     """
+    sigma = np.linalg.svd(wrenches, compute_uv=False)
+    if len(sigma) < 6 or sigma[5] <= 1e-9:
+        return False, 0.0
     target = -wrenches.sum(axis=1)
-    residual = nnls(wrenches, target)[1]
-    return bool(residual <= _NNLS_RESIDUAL * max(float(np.linalg.norm(target)), 1.0))
+    mu, residual = nnls(wrenches, target)
+    if residual > _NNLS_RESIDUAL * max(float(np.linalg.norm(target)), 1.0):
+        return False, 0.0
+    drift = residual / sigma[5]
+    if drift >= 0.5:
+        return True, 0.0
+    n = wrenches.shape[1]
+    return True, (1.0 - drift) / (n + float(mu.sum()) + np.sqrt(n) * drift)
 
 
 def force_closure_margin(wrenches: np.ndarray) -> float:
     """t* of the LP above (0 when the wrenches do not span R^6)."""
-    n = wrenches.shape[1]
-    if np.linalg.matrix_rank(wrenches, tol=1e-9) < 6 or not in_positive_span(wrenches):
+    if not closure_bound(wrenches)[0]:
         return 0.0
+    n = wrenches.shape[1]
     # Variables (lambda_1..n, t); maximise t.
     c = np.zeros(n + 1)
     c[-1] = -1.0
@@ -69,10 +82,13 @@ def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre:
     """Tell whether point contacts with friction form a force-closure grasp.
 
     Contacts at ``points`` (m) with outward ``normals``; the LP margin must exceed
-    ``tol`` so that a
-    grasp only marginally closed by this cone linearisation is not accepted.
+    ``tol`` so that a grasp only marginally closed by this cone linearisation is not
+    accepted. The LP runs only when the screen (closure_bound) cannot decide.
     """
     if len(points) < 2:
         return False
     w = primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre, length, edges)
-    return force_closure_margin(w) > tol
+    possible, bound = closure_bound(w)
+    if not possible:
+        return False
+    return bound > tol or force_closure_margin(w) > tol

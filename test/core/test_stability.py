@@ -50,11 +50,12 @@ def _lp_margin(w):
     return -res.fun if res.status == 0 else 0.0
 
 
-def test_positive_span_screen_never_rejects_a_closure_grasp():
-    """On random 3-4 contact grasps the screen rejects only grasps the plain LP rejects."""
-    from grasp_planner_ros.core.stability import in_positive_span
+def test_screen_agrees_with_the_plain_lp():
+    """On random 3-4 contact grasps the screen rejects only grasps the plain LP rejects,
+    its bound never exceeds the LP's margin, and the answers agree."""
+    from grasp_planner_ros.core.stability import closure_bound
     rng = np.random.default_rng(11)
-    rejected = closed = 0
+    rejected = closed = certified = 0
     for _ in range(400):
         k = int(rng.integers(3, 5))
         p = rng.normal(size=(k, 3))
@@ -63,8 +64,12 @@ def test_positive_span_screen_never_rejects_a_closure_grasp():
         w = primitive_wrenches(p, n, 0.5, C, 1.0)
         margin = _lp_margin(w)
         closed += margin > 1e-4
-        if not in_positive_span(w):
+        possible, bound = closure_bound(w)
+        if not possible:
             rejected += 1
             assert margin < 1e-9
+        assert bound <= margin + 1e-9
+        certified += bound > 1e-4
         assert (force_closure_margin(w) > 1e-4) == (margin > 1e-4)
-    assert rejected > 50 and closed > 50
+        assert is_force_closure(p, n, 0.5, C, 1.0) == (margin > 1e-4)
+    assert rejected > 50 and closed > 50 and certified > 0.8 * closed
