@@ -65,7 +65,7 @@ class ContactSearch:
     def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
                  collider: HandCollider, max_candidates: int = 8,
                  max_axis_angle_deg: float = 80.0, min_sharp_distance: float = 0.0,
-                 model: str = 'reach') -> None:
+                 model: str = 'reach', centre: np.ndarray | None = None) -> None:
         if model not in CONTACT_MODELS:
             raise ValueError(f'contact model {model!r}: expected one of {CONTACT_MODELS}')
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
@@ -75,11 +75,14 @@ class ContactSearch:
         self.smooth = obj.samples.sharp_distance >= min_sharp_distance
         self.radius_of = [f.tip_radius for f in hand.fingers]
         self.trees = {r: obj.tree(r) for r in set(self.radius_of)}
-        # Ball (root frame) holding every finger's reach: one tree query per frame.
+        # Ball about ``centre`` (root frame; the frames' grasp centre) holding every
+        # finger's reach in any orientation: frames that share a position (the frame
+        # grid's consecutive orientations) share one tree query.
         reach = np.vstack([w.reach.points for w in workspaces])
-        self.reach_centre = 0.5 * (reach.min(axis=0) + reach.max(axis=0))
-        self.reach_radius = float(np.max(np.linalg.norm(reach - self.reach_centre, axis=1)))
+        self.centre = np.zeros(3) if centre is None else np.asarray(centre, dtype=float)
+        self.reach_radius = float(np.max(np.linalg.norm(reach - self.centre, axis=1)))
         self.reach_radius += max(w.reach.voxel for w in workspaces)
+        self._near_at: tuple[np.ndarray, dict[float, tuple[np.ndarray, np.ndarray]]] | None = None
         self.rest_poses = hand.link_poses(hand.rest_q)
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
         self.stats = SearchStats()
@@ -93,18 +96,23 @@ class ContactSearch:
 
     def near_samples(self, rot: np.ndarray, trans: np.ndarray
                      ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
-        """Smooth samples the hand can reach in a frame, per tip radius.
+        """Smooth samples the hand may reach in a frame, per tip radius.
 
         Each is (sample indices, their candidate tip centres in the root frame, m):
-        the paper's tree query, once per frame for all fingers of that radius.
+        the paper's tree query, for all fingers of that radius at once and reused by
+        the next frames at the same position.
         """
-        out = {}
-        centre = rot @ self.reach_centre + trans
-        for r, tree in self.trees.items():
-            near = np.asarray(tree.query_ball_point(centre, self.reach_radius), dtype=np.intp)
-            near = near[self.smooth[near]]
-            out[r] = (near, (tree.data[near] - trans) @ rot)
-        return out
+        point = rot @ self.centre + trans
+        if self._near_at is None or not np.allclose(point, self._near_at[0], rtol=0.0,
+                                                     atol=1e-9):
+            found = {}
+            for r, tree in self.trees.items():
+                near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
+                near = near[self.smooth[near]]
+                found[r] = (near, tree.data[near])
+            self._near_at = (point, found)
+        return {r: (near, (centres - trans) @ rot)
+                for r, (near, centres) in self._near_at[1].items()}
 
     def candidates(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray,
                    thumb_push: np.ndarray | None = None

@@ -122,7 +122,7 @@ class Planner:
                                else min_radius)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
-                                    self.sharp_distance, params.contact_model)
+                                    self.sharp_distance, params.contact_model, self.centre)
         self.stages: Counter = Counter()
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
@@ -195,7 +195,7 @@ class Planner:
 
 
 # -- workspace cache -------------------------------------------------------------
-_WORKSPACE_FORMAT = b'spheres+reach-map/1'  # change when the cached arrays change
+_WORKSPACE_FORMAT = b'spheres+reach-map/2'  # change when the cached arrays change
 
 
 def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:

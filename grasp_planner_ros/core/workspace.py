@@ -41,6 +41,14 @@ class WorkspaceParams:
     reach_samples: int = 1_000_000
 
 
+def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.ndarray
+                 ) -> np.ndarray:
+    """Values of a 3-D grid (edge ``voxel`` m from ``origin``) at points, clamped inside."""
+    cell = np.floor((points - origin) * (1.0 / voxel)).astype(np.intp)
+    np.clip(cell, 0, np.array(grid.shape) - 1, out=cell)
+    return grid.ravel()[cell @ (np.array(grid.strides) // grid.itemsize)].astype(np.intp)
+
+
 @dataclass
 class ReachMap:
     """Voxels of the space the fingertip centre reaches over the full joint ranges.
@@ -64,13 +72,11 @@ class ReachMap:
     jacobians: np.ndarray
 
     def lookup(self, points: np.ndarray) -> np.ndarray:
-        """Sample index for each point (root frame, m); -1 outside the reached voxels."""
-        cell = np.floor((points - self.origin) / self.voxel).astype(np.intp)
-        inside = np.all((cell >= 0) & (cell < self.grid.shape), axis=1)
-        out = np.full(len(points), -1, dtype=np.intp)
-        c = cell[inside]
-        out[inside] = self.grid[c[:, 0], c[:, 1], c[:, 2]]
-        return out
+        """Sample index for each point (root frame, m); -1 outside the reached voxels.
+
+        The grid's outer layer is empty, so points beyond it are clamped onto it.
+        """
+        return voxel_values(self.grid, self.origin, self.voxel, points)
 
     def nearest(self, points: np.ndarray) -> np.ndarray:
         """Index of the sample nearest to each point (root frame, m)."""
@@ -114,12 +120,12 @@ class FingerWorkspace:
         self.voxels = grid
 
     def sphere_of(self, points: np.ndarray) -> np.ndarray:
-        """Index of the biggest sphere containing each point (root frame, m); -1 if none."""
-        cell = np.floor((points - self.voxel_origin) / self.voxel).astype(np.intp)
-        valid = np.all((cell >= 0) & (cell < self.voxels.shape), axis=1)
-        out = np.full(len(points), -1, dtype=np.intp)
-        cv = cell[valid]
-        out[valid] = self.voxels[cv[:, 0], cv[:, 1], cv[:, 2]]
+        """Index of the biggest sphere containing each point (root frame, m); -1 if none.
+
+        Points beyond the grid are clamped onto its border; the exact distance test
+        then rejects them.
+        """
+        out = voxel_values(self.voxels, self.voxel_origin, self.voxel, points)
         hit = np.flatnonzero(out >= 0)
         diff = points[hit] - self.centres[out[hit]]
         outside = np.einsum('ij,ij->i', diff, diff) > self.radii[out[hit]] ** 2
@@ -184,7 +190,7 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
     values = np.stack(np.meshgrid(*axes, indexing='ij'), axis=-1).reshape(-1, len(span))
     points = np.vstack([batch.tip_positions(values[a:a + 100_000])
                         for a in range(0, len(values), 100_000)])
-    origin = points.min(axis=0) - h
+    origin = points.min(axis=0) - 1.5 * h  # an empty outer layer (lookup clamps onto it)
     cell = np.floor((points - origin) / h).astype(np.intp)
     shape = tuple(cell.max(axis=0) + 2)
     linear = np.ravel_multi_index(cell.T, shape)
