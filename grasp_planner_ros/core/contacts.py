@@ -103,8 +103,8 @@ class ContactSearch:
         the next frames at the same position.
         """
         point = rot @ self.centre + trans
-        if self._near_at is None or not np.allclose(point, self._near_at[0], rtol=0.0,
-                                                     atol=1e-9):
+        last = self._near_at
+        if last is None or not np.allclose(point, last[0], rtol=0.0, atol=1e-9):
             found = {}
             for r, tree in self.trees.items():
                 near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
