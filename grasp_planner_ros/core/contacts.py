@@ -104,7 +104,7 @@ class ContactSearch:
         """
         point = rot @ self.centre + trans
         last = self._near_at
-        if last is None or not np.allclose(point, last[0], rtol=0.0, atol=1e-9):
+        if last is None or float((point - last[0]) @ (point - last[0])) > 1e-18:
             found = {}
             for r, tree in self.trees.items():
                 near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)

@@ -43,10 +43,16 @@ class WorkspaceParams:
 
 def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.ndarray
                  ) -> np.ndarray:
-    """Values of a 3-D grid (edge ``voxel`` m from ``origin``) at points, clamped inside."""
-    cell = np.floor((points - origin) * (1.0 / voxel)).astype(np.intp)
-    np.clip(cell, 0, np.array(grid.shape) - 1, out=cell)
-    return grid.ravel()[cell @ (np.array(grid.strides) // grid.itemsize)].astype(np.intp)
+    """Values of a C-ordered 3-D grid (edge ``voxel`` m from ``origin``) at points.
+
+    Points are clamped onto the border cells (truncation, not floor: cells just below
+    zero land on the border too).
+    """
+    cell = ((points - origin) * (1.0 / voxel)).astype(np.intp)
+    np.maximum(cell, 0, out=cell)
+    np.minimum(cell, np.array(grid.shape) - 1, out=cell)
+    _, ny, nz = grid.shape
+    return grid.ravel()[(cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]].astype(np.intp)
 
 
 @dataclass
