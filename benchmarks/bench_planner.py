@@ -1,7 +1,10 @@
 #!/usr/bin/env python3
 """Planner benchmark on the horse (shared/objects/horse.off), SAH hand.
 
-1. The planner on about 5000 frames, 1 and 2 workers.
+0. The hand models (Algorithm 1 and the reach maps), computed once per hand and cached.
+1. The planner on about 5000 frames with the hand models cached (as the CLI and the
+   node run it after the first time), each contact model; 1 worker three times
+   (median, min, max), and 2 workers.
 2. The planner and the two baselines (benchmarks/baselines.py) on the same subset of
    those frames with the same checks (force direction, sharp edges, force closure):
    time, valid grasps, speed-up ratios.
@@ -11,8 +14,12 @@ Prints markdown tables; writes out/bench.json. Timings are wall-clock on this ma
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import logging
+import shutil
+import statistics
+import tempfile
 import time
 from pathlib import Path
 
@@ -20,7 +27,8 @@ import numpy as np
 import trimesh
 
 from grasp_planner_ros.core.filters import force_axis, force_direction_ok, sharp_edge_ok
-from grasp_planner_ros.core.planner import PlannerParams, build_planner, plan
+from grasp_planner_ros.core.hand import load_hand
+from grasp_planner_ros.core.planner import PlannerParams, build_planner, load_workspaces, plan
 from grasp_planner_ros.core.stability import is_force_closure
 
 from baselines import BruteForce, CloseUntilContact, planner_contacts
@@ -47,13 +55,35 @@ def valid(planner, frame, found) -> bool:
                             prm.cone_edges)
 
 
-def compare(positions: int, orientations: int, stride: int) -> list[dict]:
-    """Planner vs baselines on every ``stride``-th frame."""
-    planner = build_planner('sah_right', HORSE, 1.0,
-                            PlannerParams(positions=positions, orientations=orientations))
+class HandCache:
+    """A cache folder holding only the SAH hand models; each plan gets a fresh copy.
+
+    So every plan() computes its grasp list (nothing cached) but not the hand models.
+    """
+
+    def __init__(self, params: PlannerParams) -> None:
+        self.root = Path(tempfile.mkdtemp(prefix='bench_hand_'))
+        start = time.perf_counter()
+        load_workspaces(load_hand('sah_right'), params.workspace, self.root / 'hand')
+        self.seconds = time.perf_counter() - start
+
+    def fresh(self) -> Path:
+        """Return a new cache folder with the hand models in it."""
+        folder = Path(tempfile.mkdtemp(dir=self.root))
+        shutil.copytree(self.root / 'hand' / 'workspaces', folder / 'workspaces')
+        return folder
+
+
+def compare(params: PlannerParams, stride: int, hand_dir: Path) -> list[dict]:
+    """Planner (both contact models) vs baselines on every ``stride``-th frame."""
+    planner = build_planner('sah_right', HORSE, 1.0, params, hand_dir)
+    paper = build_planner('sah_right', HORSE, 1.0,
+                          dataclasses.replace(params, contact_model='spheres'), hand_dir)
     frames = range(0, len(planner.frames), stride)
     rows = []
-    methods = [('planner (spheres + tree)', lambda f: planner_contacts(planner, f)),
+    methods = [('planner (reach map + tree)', lambda f: planner_contacts(planner, f)),
+               ('planner, paper model (sphere sets + tree)',
+                lambda f: planner_contacts(paper, f)),
                ('(a) brute-force IK', BruteForce(planner).contacts),
                ('(b) close until contact', CloseUntilContact(planner).contacts)]
     for name, method in methods:
@@ -76,17 +106,27 @@ def main() -> None:
     logging.getLogger('trimesh').setLevel(logging.ERROR)
     results: dict = {}
     prm = PlannerParams(positions=args.positions, orientations=args.orientations)
-    print('## Planner, horse, SAH\n\n| workers | frames | grasps | seconds |\n|---|---|---|---|')
+    hand = HandCache(prm)
+    results['hand_models_seconds'] = round(hand.seconds, 2)
+    print(f'Hand models (once per hand, then cached): {hand.seconds:.2f} s\n')
+    print('## Planner, horse, SAH, hand models cached\n\n| contact model | workers | frames | '
+          'grasps | seconds (median of runs) | runs |\n|---|---|---|---|---|---|')
     results['planner'] = []
-    for workers in (1, 2):
-        g = plan('sah_right', HORSE, 1.0, prm, workers=workers)
-        row = {'workers': workers, 'frames': g.stats['frames'], 'grasps': len(g.grasps),
-               'seconds': g.stats['seconds'], 'stages': g.stats['stages']}
+    for model, workers, repeats in (('reach', 1, 3), ('reach', 2, 1), ('spheres', 1, 1)):
+        params = dataclasses.replace(prm, contact_model=model)
+        runs = [plan('sah_right', HORSE, 1.0, params, workers=workers, cache_dir=hand.fresh())
+                for _ in range(repeats)]
+        seconds = [g.stats['seconds'] for g in runs]
+        g = runs[0]
+        row = {'contact_model': model, 'workers': workers, 'frames': g.stats['frames'],
+               'grasps': len(g.grasps), 'seconds': statistics.median(seconds),
+               'runs': seconds, 'stages': g.stats['stages']}
         results['planner'].append(row)
-        print(f"| {workers} | {row['frames']} | {row['grasps']} | {row['seconds']} |")
-    print('\nStages (1 worker):', results['planner'][0]['stages'])
+        print(f"| {model} | {workers} | {row['frames']} | {row['grasps']} | {row['seconds']} | "
+              f"{', '.join(str(x) for x in seconds)} |")
+    print('\nStages (reach, 1 worker):', results['planner'][0]['stages'])
 
-    rows = compare(args.positions, args.orientations, args.stride)
+    rows = compare(prm, args.stride, hand.root / 'hand')
     results['baselines'] = rows
     ours = rows[0]
     print('\n## Same frames, same checks\n\n| method | frames | valid grasps | seconds | '
@@ -107,7 +147,7 @@ def main() -> None:
     for level in range(4):
         path = out / f'horse_sub{level}.ply'
         mesh.export(path)
-        g = plan('sah_right', path, 1.0, small)
+        g = plan('sah_right', path, 1.0, small, cache_dir=hand.fresh())
         row = {'triangles': len(mesh.faces), 'frames': g.stats['frames'],
                'grasps': len(g.grasps), 'seconds': g.stats['seconds']}
         results['mesh_size'].append(row)
@@ -117,12 +157,14 @@ def main() -> None:
     results['frames'] = []
     counts = [(40, 25), (100, 56)] if args.quick else [(40, 25), (100, 56), (160, 140)]
     for pos, ori in counts:
-        g = plan('sah_right', HORSE, 1.0, PlannerParams(positions=pos, orientations=ori))
+        g = plan('sah_right', HORSE, 1.0, PlannerParams(positions=pos, orientations=ori),
+                 cache_dir=hand.fresh())
         row = {'frames': g.stats['frames'], 'grasps': len(g.grasps),
                'seconds': g.stats['seconds']}
         results['frames'].append(row)
         print(f"| {row['frames']} | {row['grasps']} | {row['seconds']} |")
     (out / 'bench.json').write_text(json.dumps(results, indent=1))
+    shutil.rmtree(hand.root, ignore_errors=True)
 
 
 if __name__ == '__main__':

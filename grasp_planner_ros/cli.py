@@ -13,6 +13,7 @@ import os
 import sys
 from pathlib import Path
 
+from .core.contacts import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .core.planner import PlannerParams, plan
@@ -65,6 +66,9 @@ def _parser() -> argparse.ArgumentParser:
                    help='Coulomb friction coefficient, at most 0.5 (default 0.5)')
     p.add_argument('--workers', type=_positive_int, default=1, help='processes (default 1)')
     p.add_argument('--max-grasps', type=_positive_int, default=None, help='cut the list')
+    p.add_argument('--contact-model', choices=CONTACT_MODELS, default='reach',
+                   help="finger workspace model of the contact search: 'reach' (default) or "
+                        "the paper's sphere sets ('spheres')")
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
     p.add_argument('--no-cache', action='store_true', help='neither read nor write the cache')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
@@ -135,7 +139,8 @@ def _summary(result: GraspList) -> str:
 
 def _cmd_plan(args: argparse.Namespace) -> int:
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
-                           friction=args.friction, max_grasps=args.max_grasps)
+                           friction=args.friction, max_grasps=args.max_grasps,
+                           contact_model=args.contact_model)
     bar = None
 
     def show_progress(done: int, total: int, found: int) -> None:

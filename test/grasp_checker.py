@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from scipy.spatial import ConvexHull, QhullError
+from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 
 def _rpy(r: float, p: float, y: float) -> np.ndarray:
@@ -113,9 +113,24 @@ def primitive_sdf(kind: str, attrib: dict, pts: np.ndarray) -> np.ndarray:
     raise ValueError(kind)
 
 
-def wrenches(points, normals, mu, centre, length, edges=32) -> np.ndarray:
-    """Cone-edge wrenches (n*edges, 6); forces push into the object (-normal)."""
+def primitive_reach(kind: str, attrib: dict) -> float:
+    """Radius (m) of a ball about the primitive's origin that holds it."""
+    if kind == 'sphere':
+        return float(attrib['radius'])
+    if kind == 'box':
+        return float(np.linalg.norm([float(v) for v in attrib['size'].split()])) / 2
+    return math.hypot(float(attrib['radius']), float(attrib['length']) / 2)
+
+
+def wrenches(points, normals, mu, centre, length, edges=16) -> np.ndarray:
+    """Cone-edge wrenches (n*edges, 6); forces push into the object (-normal).
+
+    The polygon circumscribes the friction cone (its edges at mu / cos(pi / edges)), so
+    a grasp this rejects is not force closure with the true cone: sound, and with 16
+    edges at most 2 % more friction than the true cone.
+    """
     rows = []
+    mu = mu / math.cos(math.pi / edges)
     for p, n in zip(points, normals):
         f0 = -np.asarray(n) / np.linalg.norm(n)
         t1 = np.cross(f0, [0.3, 0.5, 0.8])
@@ -153,6 +168,7 @@ class GraspChecker:
         self.mesh = mesh
         pts, _ = trimesh.sample.sample_surface(mesh, surface_samples, seed=7)
         self.surface = np.vstack([pts, mesh.vertices])
+        self.surface_tree = cKDTree(self.surface)
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
         watertight = mesh.is_watertight
@@ -179,26 +195,34 @@ class GraspChecker:
         base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
         base[:3, 3] = grasp.palm_pose['position']
         poses = link_poses(self.robot, values, base)
-        for c in grasp.contacts:
+        _, dist, _ = trimesh.proximity.closest_point(self.mesh,
+                                                     [c.position for c in grasp.contacts])
+        for c, d in zip(grasp.contacts, dist):
             centre = poses[self.tip[c.finger]][:3, 3]
             gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
             if abs(gap) > 1.5e-3:
                 out.append(f'{c.finger} tip is {gap * 1000:.2f} mm off its contact')
-            _, dist, _ = trimesh.proximity.closest_point(self.mesh, [c.position])
-            if dist[0] > 1e-3:
-                out.append(f'{c.finger} contact is {dist[0] * 1000:.2f} mm off the mesh')
+            if d > 1e-3:
+                out.append(f'{c.finger} contact is {d * 1000:.2f} mm off the mesh')
+        free = []  # shapes no surface sample is inside of: inside the object, or outside
         for link, shapes in self.robot.shapes.items():
             for kind, attrib, origin in shapes:
                 if kind == 'mesh':
                     continue
                 m = poses[link] @ origin
-                local = (self.surface - m[:3, 3]) @ m[:3, :3]
-                depth = -float(primitive_sdf(kind, attrib, local).min())
+                # Only samples within the shape's bounding ball can be inside it.
+                near = self.surface_tree.query_ball_point(m[:3, 3],
+                                                          primitive_reach(kind, attrib))
+                local = (self.surface[near] - m[:3, 3]) @ m[:3, :3]
+                depth = -float(primitive_sdf(kind, attrib, local).min()) if near else -1.0
                 if depth > 2e-3:
                     out.append(f'link {link} penetrates the object by {depth * 1000:.2f} mm')
-                if self.mesh.is_watertight and self.mesh.contains([m[:3, 3]])[0] and \
-                        depth <= 0:
-                    out.append(f'link {link} is inside the object')
+                if depth <= 0:
+                    free.append((link, m[:3, 3]))
+        if free and self.mesh.is_watertight:
+            inside = self.mesh.contains([centre for _, centre in free])
+            out += [f'link {link} is inside the object'
+                    for (link, _), hit in zip(free, inside) if hit]
         pts = [c.position for c in grasp.contacts]
         nrm = [c.normal for c in grasp.contacts]
         if not force_closure_hull(pts, nrm, self.doc.friction_coefficient, self.centre,

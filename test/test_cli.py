@@ -73,10 +73,11 @@ def _bad_cases(tmp: Path):
         (['--positions', '0'], 'must be a positive integer'),
         (['--orientations', '-3'], 'must be a positive integer'),
         (['--friction', '0.9'], 'friction'),
+        (['--contact-model', 'voxels'], 'contact-model'),
     ]
 
 
-@pytest.mark.parametrize('case', range(9))
+@pytest.mark.parametrize('case', range(10))
 def test_bad_input_one_line_no_traceback_no_cache(tmp_path, case):
     override, message = _bad_cases(tmp_path)[case]
     base = {'--hand': 'sah_right', '--object': HORSE, '--positions': '10',

@@ -22,20 +22,21 @@ def _primitive(tmp_path: Path, name: str) -> Path:
 
 
 CASES = [
-    ('sah_right', 'horse', 1.0, 60, 60),
-    ('tri_finger', 'horse', 1.0, 60, 60),
-    ('sah_right', 'teapot', 0.001, 40, 40),
-    ('tri_finger', 'bottle', 0.001, 40, 60),
-    ('sah_right', 'mug', 1.0, 40, 40),
-    ('tri_finger', 'mug', 1.0, 40, 40),
-    ('sah_right', 'box', 1.0, 30, 40),
-    ('tri_finger', 'sphere', 1.0, 30, 40),
-    ('sah_right', 'cylinder', 1.0, 30, 40),
+    ('sah_right', 'horse', 1.0, 60, 60, 'reach'),
+    ('sah_right', 'horse', 1.0, 60, 60, 'spheres'),
+    ('tri_finger', 'horse', 1.0, 60, 60, 'reach'),
+    ('sah_right', 'teapot', 0.001, 40, 40, 'reach'),
+    ('tri_finger', 'bottle', 0.001, 40, 60, 'reach'),
+    ('sah_right', 'mug', 1.0, 40, 40, 'reach'),
+    ('tri_finger', 'mug', 1.0, 40, 40, 'spheres'),
+    ('sah_right', 'box', 1.0, 30, 40, 'reach'),
+    ('tri_finger', 'sphere', 1.0, 30, 40, 'reach'),
+    ('sah_right', 'cylinder', 1.0, 30, 40, 'reach'),
 ]
 
 
-@pytest.mark.parametrize('hand,obj,scale,positions,orientations', CASES)
-def test_every_grasp_is_correct(tmp_path, hand, obj, scale, positions, orientations):
+@pytest.mark.parametrize('hand,obj,scale,positions,orientations,model', CASES)
+def test_every_grasp_is_correct(tmp_path, hand, obj, scale, positions, orientations, model):
     if obj in ('box', 'sphere', 'cylinder'):
         mesh_path = _primitive(tmp_path, obj)
     elif obj == 'mug':
@@ -43,7 +44,8 @@ def test_every_grasp_is_correct(tmp_path, hand, obj, scale, positions, orientati
     else:
         mesh_path = SHARED_OBJECTS / f'{obj}.off'
     result = plan(hand, mesh_path, scale, PlannerParams(positions=positions,
-                                                        orientations=orientations))
+                                                        orientations=orientations,
+                                                        contact_model=model))
     assert result.grasps, f'no grasp found for {hand} on {obj}'
     checker = GraspChecker(result, load_mesh(mesh_path, scale))
     problems = {g.rank: checker.problems(g) for g in result.grasps}
