@@ -55,7 +55,7 @@ def closure_bound(wrenches: np.ndarray) -> tuple[bool, float]:
     if drift >= 0.5:
         return True, 0.0
     n = wrenches.shape[1]
-    return True, (1.0 - drift) / (n + float(mu.sum()) + np.sqrt(n) * drift)
+    return True, float((1.0 - drift) / (n + float(mu.sum()) + np.sqrt(n) * drift))
 
 
 def force_closure_margin(wrenches: np.ndarray) -> float:
@@ -91,4 +91,4 @@ def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre:
     possible, bound = closure_bound(w)
     if not possible:
         return False
-    return bound > tol or force_closure_margin(w) > tol
+    return bool(bound > tol or force_closure_margin(w) > tol)

@@ -71,5 +71,5 @@ def test_screen_agrees_with_the_plain_lp():
         assert bound <= margin + 1e-9
         certified += bound > 1e-4
         assert (force_closure_margin(w) > 1e-4) == (margin > 1e-4)
-        assert is_force_closure(p, n, 0.5, C, 1.0) == (margin > 1e-4)
+        assert is_force_closure(p, n, 0.5, C, 1.0) is bool(margin > 1e-4)
     assert rejected > 50 and closed > 50 and certified > 0.8 * closed
