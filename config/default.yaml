@@ -11,6 +11,7 @@ grasp_planner:
     positions: 60
     orientations: 60
     friction: 0.5
+    contact_model: reach               # or spheres: the paper's workspace model only
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

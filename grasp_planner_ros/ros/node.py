@@ -16,6 +16,7 @@ action result goes into an MCAP file.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -143,6 +144,8 @@ class GraspPlannerNode(Node):
             ('positions', 60, 'grasp-frame positions per object'),
             ('orientations', 60, 'grasp-frame orientations per object'),
             ('friction', 0.5, 'friction coefficient of the force-closure test (<= 0.5)'),
+            ('contact_model', 'reach', "finger workspace model of the contact search: 'reach' "
+             "(the reach map) or the paper's sphere sets ('spheres')"),
             ('workers', 1, 'processes per computation'),
             ('cache_dir', '~/.cache/grasp_planner_ros', 'grasp list cache folder'),
             ('precompute_at_start', True, 'load or compute every list at start'),
@@ -192,7 +195,8 @@ class GraspPlannerNode(Node):
                                   f'{value}')
         params = PlannerParams(positions=int(self._get('positions')),
                                orientations=int(self._get('orientations')),
-                               friction=float(self._get('friction')))
+                               friction=float(self._get('friction')),
+                               contact_model=str(self._get('contact_model')))
         try:
             params.validate()
             self._check_frames(params)
@@ -235,8 +239,8 @@ class GraspPlannerNode(Node):
     # -- lists ------------------------------------------------------------------------
     def _params_for(self, positions: int = 0, orientations: int = 0) -> PlannerParams:
         p = self.params
-        return PlannerParams(positions=positions or p.positions,
-                             orientations=orientations or p.orientations, friction=p.friction)
+        return dataclasses.replace(p, positions=positions or p.positions,
+                                   orientations=orientations or p.orientations)
 
     def _list_for(self, object_id: str, compute: bool, deadline: float | None,
                   params: PlannerParams | None = None, progress=None, should_stop=None,

@@ -22,8 +22,8 @@ from visualization_msgs.msg import MarkerArray
 from grasp_planner_ros.ros.conversions import split_joint_states, unpack_grasps
 from grasp_planner_ros.ros.node import LATCHED
 
-from .conftest import (BIN, call, goal_result, spin_until, start_goal, wait_for_service,
-                       write_params)
+from .conftest import (BIN, NodeProcess, call, goal_result, spin_until, start_goal,
+                       wait_for_service, write_params)
 
 SERVICE = '/grasp_planner/get_grasps'
 
@@ -183,6 +183,7 @@ def test_action_cancel_and_unknown_object(node):
     ({'hand_description': 'no_such_hand.yaml'}, 'hand_description'),
     ({'positions': 0}, 'positions'),
     ({'friction': 0.9}, 'friction'),
+    ({'contact_model': 'voxels'}, 'contact_model'),
 ])
 def test_bad_parameters_stop_the_node_with_a_message(tmp_path, override, message):
     params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'c'), **override)
@@ -264,3 +265,29 @@ def test_random_select_requests_are_all_answered(node, select_client, object_id,
     if object_id == 'nope' or count == 0 or count > 10000:
         assert not resp.success
     assert proc.proc.poll() is None
+
+
+def test_contact_model_parameter_reaches_the_planner(ros, tmp_path, spawned):
+    """A node set to the paper's sphere model serves the list plan() gives for it."""
+    from grasp_planner_ros.core.planner import PlannerParams, plan
+
+    from ..conftest import SHIPPED_OBJECTS
+    params = write_params(tmp_path / 'p.yaml', node_name='/**', object_ids="['box']",
+                          contact_model='spheres', cache_dir=str(tmp_path / 'c'))
+    proc = NodeProcess(params, tmp_path / 'node.log', name='spheres_planner')
+    spawned.append(proc)
+    client_node = rclpy.create_node('spheres_client')
+    try:
+        client = wait_for_service(client_node, GetGrasps, '/spheres_planner/get_grasps')
+        resp = call(client_node, client, GetGrasps.Request(object_id='box', max_count=10000))
+        assert resp.success, resp.message
+    finally:
+        client_node.destroy_node()
+        assert proc.stop() == 0, (tmp_path / 'node.log').read_text()
+    lists = {model: plan('sah_right', SHIPPED_OBJECTS / 'box.stl', 1.0,
+                         PlannerParams(positions=25, orientations=30, contact_model=model))
+             for model in ('spheres', 'reach')}
+    served = [(round(g.quality, 9), round(g.palm_pose.pose.position.x, 9)) for g in resp.grasps]
+    expected = {model: [(round(g.quality, 9), round(g.palm_pose['position'][0], 9))
+                        for g in result.grasps] for model, result in lists.items()}
+    assert served == expected['spheres'] and served != expected['reach']
