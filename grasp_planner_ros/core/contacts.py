@@ -1,13 +1,14 @@
 """Contact search per grasp frame (paper 3.5, Algorithm 2).
 
 Finger by finger, thumb first. The tree of fingertip-centre candidates (object
-samples pushed out by the tip radius) is queried once per frame with a ball holding
-every finger's reach; each finger keeps the candidates its workspace model holds:
+samples pushed out by the tip radius) is queried once per frame position with a ball
+holding every finger's reach in any orientation; each finger keeps the candidates its
+workspace model holds:
 - ``reach`` (default): voxels of the reach map (workspace.py), i.e. everything the
   fingertip reaches over its full joint ranges;
 - ``spheres``: the paper's sphere set (Algorithm 1) only. It holds about half of the
-  reachable space, and on the horse benchmark finds about 30 % fewer grasps than a
-  brute-force search over every sample; the reach map comes within a few percent.
+  reachable space, and on the horse benchmark finds about 40 % fewer grasps than a
+  brute-force search over every sample; the reach map comes within 10 %.
 Candidates that the contact filters (filters.py) would remove are skipped before the
 IK: those near a sharp edge, and those whose inverted normal is further than
 ``max_axis_angle_deg`` from the force axis at the reach-map seed (an estimate, hence
