@@ -21,16 +21,15 @@ from .hand import Finger, HandModel
 
 def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
     """Return the unit force axis (root frame) of ``finger`` at ``q`` (module doc)."""
-    jac = hand.tip_jacobian(q, finger)[:, finger.flex]
-    u, _, _ = np.linalg.svd(jac, full_matrices=False)
-    axis = u[:, 0]
-    if axis @ (jac @ np.ones(jac.shape[1])) < 0:
-        axis = -axis
-    return axis
+    return force_axes(hand.tip_jacobian(q, finger)[None], finger.flex)[0]
 
 
 def force_axes(jacobians: np.ndarray, flex: np.ndarray) -> np.ndarray:
-    """Return unit force axes (N,3) from tip Jacobians (N,3,k), as force_axis does for one."""
+    """Return unit force axes (N,3) from tip Jacobians (N,3,k) w.r.t. the actuated joints.
+
+    ``flex``: the flexion joints' columns; the axis is u_1 of their Jacobian, signed
+    along the closing motion (module doc).
+    """
     jac = jacobians[:, :, flex]
     u = np.linalg.svd(jac, full_matrices=False)[0][:, :, 0]
     closing = np.einsum('nij->ni', jac)
