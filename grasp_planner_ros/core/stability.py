@@ -60,8 +60,11 @@ def closure_bound(wrenches: np.ndarray) -> tuple[bool, float]:
 
 def force_closure_margin(wrenches: np.ndarray) -> float:
     """t* of the LP above (0 when the wrenches do not span R^6)."""
-    if not closure_bound(wrenches)[0]:
-        return 0.0
+    return _lp_margin(wrenches) if closure_bound(wrenches)[0] else 0.0
+
+
+def _lp_margin(wrenches: np.ndarray) -> float:
+    """t* of the LP (module doc) for wrenches the screen found possibly closing."""
     n = wrenches.shape[1]
     # Variables (lambda_1..n, t); maximise t.
     c = np.zeros(n + 1)
@@ -91,4 +94,4 @@ def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre:
     possible, bound = closure_bound(w)
     if not possible:
         return False
-    return bool(bound > tol or force_closure_margin(w) > tol)
+    return bool(bound > tol or _lp_margin(w) > tol)
