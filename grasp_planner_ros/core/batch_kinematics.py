@@ -118,8 +118,9 @@ class FingerBatch:
                 rot = _turned(rot, j.axis, q[:, j.index])
             else:
                 pos = pos + _times(rot, j.axis) * q[:, j.index, None]
-            origins.append(pos)
-            axes.append(_times(rot, j.axis))
+            if with_jacobian:
+                origins.append(pos)
+                axes.append(_times(rot, j.axis))
         tip = pos + _times(rot, self.tip_offset)
         if not with_jacobian:
             return tip, None

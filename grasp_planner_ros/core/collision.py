@@ -147,7 +147,7 @@ class HandCollider:
             for name in self.finger_links[finger]:
                 body = self.bodies[name]
                 partners = [o for o in others if frozenset((name, o)) not in self.ignored]
-                index = np.concatenate([np.arange(self.centres.shape[0])[self._slices[o]]
+                index = np.concatenate([np.arange(self._slices[o].start, self._slices[o].stop)
                                         for o in partners]) if partners else np.zeros(0, int)
                 owners = [self.bodies[o] for o in partners for _ in self.bodies[o].objects]
                 reach = (body.radii[:, None] + self.radii[index][None]) ** 2
