@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import signal
 import subprocess
-import time
 
 import rclpy
 from geometry_msgs.msg import PoseArray
@@ -18,8 +17,8 @@ from sensor_msgs.msg import JointState
 from grasp_planner_ros.ros.node import LATCHED
 from grasp_planner_ros.ros.recording import definition_text
 
-from .conftest import (BIN, NodeProcess, call, goal_result, start_goal, wait_for_service,
-                       write_params)
+from .conftest import (BIN, NodeProcess, call, goal_result, spin_until, start_goal,
+                       wait_for_service, write_params)
 
 POSES, JOINTS = '/grasp_planner/grasp_poses', '/grasp_planner/grasp_joint_states'
 
@@ -34,10 +33,9 @@ def joint_tuple(msg: JointState):
     return (msg.header.frame_id, msg.header.stamp.sec, list(msg.name), list(msg.position))
 
 
-def collect(node, seconds, until=None):
-    end = time.monotonic() + seconds
-    while time.monotonic() < end and not (until and until()):
-        rclpy.spin_once(node, timeout_sec=0.1)
+def received(got: dict, count: int):
+    """A condition: ``count`` PoseArray and ``count`` JointState messages have arrived."""
+    return lambda: len(got['poses']) >= count and len(got['joints']) >= count
 
 
 def test_record_read_back_and_replay(ros, tmp_path, spawned):
@@ -53,20 +51,20 @@ def test_record_read_back_and_replay(ros, tmp_path, spawned):
     client = wait_for_service(client_node, GetGrasps, '/grasp_planner/get_grasps')
     resp = call(client_node, client, GetGrasps.Request(object_id='box', max_count=6))
     assert resp.success
-    collect(client_node, 10, lambda: live['poses'])
+    spin_until(client_node, received(live, 1), 30, 'first list on both topics')
     action = ActionClient(client_node, ComputeGrasps, '/grasp_planner/compute_grasps')
     assert action.wait_for_server(timeout_sec=20)
     _, result = goal_result(client_node, start_goal(
         client_node, action, ComputeGrasps.Goal(object_id='box', positions=20, orientations=35)))
     assert result.success
-    collect(client_node, 10, lambda: len(live['poses']) >= 2)
+    spin_until(client_node, received(live, 2), 30, 'second list on both topics')
     select = wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
     sel_req = SelectGrasps.Request(object_id='box', max_count=4)
     sel_req.object_pose.header.frame_id = 'world'
     sel_req.object_pose.pose.orientation.w = 1.0
     selected = call(client_node, select, sel_req)
     assert selected.success and selected.grasps
-    collect(client_node, 10, lambda: len(live['poses']) >= 3)
+    spin_until(client_node, received(live, 3), 30, 'select list on both topics')
     assert proc.stop(signal.SIGINT) == 0, (tmp_path / 'node.log').read_text()
     assert len(live['poses']) == 3 and len(live['joints']) == 3
 
@@ -121,8 +119,12 @@ def test_record_read_back_and_replay(ros, tmp_path, spawned):
     again = {'poses': [], 'joints': []}
     client_node.create_subscription(PoseArray, POSES, again['poses'].append, LATCHED)
     client_node.create_subscription(JointState, JOINTS, again['joints'].append, LATCHED)
-    collect(client_node, 60, lambda: again['poses'] and again['joints'] and
-            pose_tuple(again['poses'][-1]) == pose_tuple(live['poses'][-1]))
+    # Wait for what is asserted: the last list on *both* topics (the replay republishes
+    # every list in turn, so the PoseArray can match before the last JointState arrives).
+    spin_until(client_node, lambda: again['poses'] and again['joints'] and
+               pose_tuple(again['poses'][-1]) == pose_tuple(live['poses'][-1]) and
+               joint_tuple(again['joints'][-1]) == joint_tuple(live['joints'][-1]),
+               60, 'the last recorded list on both replayed topics')
     replay.terminate()
     replay.wait(30)
     client_node.destroy_node()
