@@ -1,7 +1,8 @@
 """Collision tests with python-fcl: hand links vs the object, finger vs finger.
 
-Each link's URDF collision shapes become fcl objects. A fingertip sphere is tested
-shrunk by ``contact_tolerance`` (m) so that the sphere touching the surface at its
+Each link's URDF collision shapes become fcl objects. The shapes of a fingertip link
+(spheres, boxes, cylinders; meshes by moving each vertex inward along its normal) are
+tested shrunk by ``contact_tolerance`` (m) so that the tip touching the surface at its
 contact is not a collision while a deeper penetration is. Link pairs that touch in
 the rest or open configuration (adjacent links) are never tested against each other.
 Poses are 4x4 matrices in metres: hand links in the root frame, the hand in the
@@ -13,21 +14,28 @@ import itertools
 
 import fcl
 import numpy as np
+import trimesh
 
 from .hand import HandModel
 from .urdf import CollisionShape
 
 
 def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry:
+    """The fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
     if shape.kind == 'box':
-        return fcl.Box(*shape.params)
+        return fcl.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
     if shape.kind == 'cylinder':
-        return fcl.Cylinder(*shape.params)
+        return fcl.Cylinder(max(shape.params[0] - shrink, 1e-5),
+                            max(shape.params[1] - 2 * shrink, 1e-5))
     if shape.kind == 'sphere':
         return fcl.Sphere(max(shape.params[0] - shrink, 1e-5))
+    vertices = shape.vertices
+    if shrink > 0:
+        normals = trimesh.Trimesh(shape.vertices, shape.faces, process=False).vertex_normals
+        vertices = shape.vertices - shrink * normals
     bvh = fcl.BVHModel()
-    bvh.beginModel(len(shape.vertices), len(shape.faces))
-    bvh.addSubModel(shape.vertices, shape.faces)
+    bvh.beginModel(len(vertices), len(shape.faces))
+    bvh.addSubModel(vertices, shape.faces)
     bvh.endModel()
     return bvh
 

@@ -15,8 +15,9 @@ IK: those near a sharp edge, and those whose inverted normal is further than
 a margin over the filter's own threshold; the filter stage re-checks exactly). The
 rest are tried best-aligned first (the thumb also opposing the other fingers' push,
 the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
-sphere), at most ``max_candidates``: IK from the seed, then the collision test of
-the finger (object, palm, fingers already placed). The first that passes becomes
+sphere), at most ``max_candidates``: IK from the seed, the tip model's cap (a contact
+where the fitted sphere agrees with the real tip geometry, fingertip.py), then the
+collision test of the finger (object, palm, fingers already placed). The first that passes becomes
 the contact. A finger without contact stays at rest (or open, if rest collides).
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped.
@@ -31,7 +32,7 @@ import numpy as np
 
 from .batch_kinematics import FingerBatch
 from .collision import HandCollider
-from .hand import IK_TOLERANCE, HandModel
+from .hand import IK_TOLERANCE, Finger, HandModel
 from .object_model import ObjectModel
 from .workspace import FingerWorkspace
 
@@ -167,7 +168,7 @@ class ContactSearch:
         for values, target in zip(steps, targets):
             trial = hand.with_finger(q, f, values)
             poses = hand.finger_link_poses(trial, f)
-            miss = poses[f.tip_link][:3, 3] - target
+            miss = f.tip_centre(poses[f.tip_link]) - target
             if miss @ miss >= tol2:
                 values = hand.finger_ik(q, f, target, values)
                 if values is None:
@@ -176,6 +177,19 @@ class ContactSearch:
                 trial = hand.with_finger(q, f, values)
                 poses = hand.finger_link_poses(trial, f)
             yield trial, poses
+
+    def on_pad(self, finger: Finger, poses: dict[str, np.ndarray], sample: int,
+               rot: np.ndarray) -> bool:
+        """Whether the contact at ``sample`` lies in the tip model's cap (fingertip.py).
+
+        ``poses``: the finger's link poses (root frame); ``rot``: the palm rotation.
+        """
+        tip = finger.tip
+        assert tip is not None
+        if tip.cap_deg >= 180.0:
+            return True
+        inverted = -(self.obj.samples.normals[sample] @ rot)
+        return float(inverted @ (poses[finger.tip_link][:3, :3] @ tip.axis)) >= tip.cos_cap
 
     def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
         """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
@@ -205,6 +219,8 @@ class ContactSearch:
                 if placement is None:
                     continue
                 trial, poses = placement
+                if not self.on_pad(finger, poses, s, rot):
+                    continue
                 if not col.finger_collides(palm_pose, poses, fi, placed):
                     q, found = trial, True
                     contacts.append((fi, s))

@@ -8,8 +8,9 @@ mimic joints folded in) and J = U S V^T, the axis is u_1, the left singular vect
 of the *largest* singular value -- the paper's literal "eigenvector of the Jacobian
 with the biggest eigenvalue", the direction in which equal joint velocities move the
 fingertip most, i.e. the closing motion the paper describes. It is signed to point
-along the closing motion (u_1 . J 1 > 0; flexion joints close in their positive
-direction). A contact is kept when the angle between that axis and the inverted
+along the closing motion (u_1 . J c > 0, c the finger's closing signs: the joint
+motion that closes it, which is negative for joints whose axis points the other way;
+see closing_signs.py). A contact is kept when the angle between that axis and the inverted
 outward normal (the direction the finger must push) is at most the threshold.
 """
 from __future__ import annotations
@@ -21,18 +22,18 @@ from .hand import Finger, HandModel
 
 def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
     """Return the unit force axis (root frame) of ``finger`` at ``q`` (module doc)."""
-    return force_axes(hand.tip_jacobian(q, finger)[None], finger.flex)[0]
+    return force_axes(hand.tip_jacobian(q, finger)[None], finger)[0]
 
 
-def force_axes(jacobians: np.ndarray, flex: np.ndarray) -> np.ndarray:
+def force_axes(jacobians: np.ndarray, finger: Finger) -> np.ndarray:
     """Return unit force axes (N,3) from tip Jacobians (N,3,k) w.r.t. the actuated joints.
 
-    ``flex``: the flexion joints' columns; the axis is u_1 of their Jacobian, signed
-    along the closing motion (module doc).
+    The axis is u_1 of the Jacobian of the finger's flexion joints, signed along its
+    closing motion (module doc).
     """
-    jac = jacobians[:, :, flex]
+    jac = jacobians[:, :, finger.flex]
     u = np.linalg.svd(jac, full_matrices=False)[0][:, :, 0]
-    closing = np.einsum('nij->ni', jac)
+    closing = jac @ finger.closing[finger.flex]
     sign = np.where(np.einsum('ni,ni->n', u, closing) < 0, -1.0, 1.0)
     return u * sign[:, None]
 

@@ -2,19 +2,24 @@
 
 Kinematics come from pinocchio, built without mimic support so that the
 configuration vector ``q`` holds every non-fixed URDF joint (the values the
-grasp list reports); mimic joints are kept consistent here, and folded into each
-finger's Jacobian through a selection matrix. All positions are in metres in the
-root (palm) link frame.
+grasp list reports); mimic joints (chains composed to their first non-mimic joint)
+are kept consistent here, and folded into each finger's Jacobian through a
+selection matrix. Each finger's tip frame is an added pinocchio frame at the centre
+of its fingertip sphere (fingertip.py). All positions are in metres in the root
+(palm) link frame: the URDF is cut at the described root link (urdf_source.py).
 """
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
+from . import closing_signs
 from .errors import PlannerInputError
+from .fingertip import TipModel, tip_model
 from .hand_description import HandDescription, load_hand_description
 from .resources import SHIPPED_HANDS, resolve_shipped
 from .urdf import UrdfInfo, read_urdf
@@ -48,7 +53,10 @@ class Finger:
     ``cols``: indices in ``q`` of its actuated joints; ``select``: nq x k matrix
     mapping actuated velocities to all joint velocities (mimics included);
     ``flex``: indices (into the actuated joints) of the flexion joints, i.e. all
-    but the abduction joint; ``lower``/``upper``: actuated joint limits (rad).
+    but the abduction joint; ``closing``: per actuated joint, +1 or -1, the sign of
+    the motion that closes the finger (0 for the abduction joint);
+    ``lower``/``upper``: actuated joint limits (rad). ``tip``: the fingertip sphere
+    (fingertip.py); ``tip_frame``: the pinocchio frame at its centre.
     """
 
     name: str
@@ -56,13 +64,25 @@ class Finger:
     cols: np.ndarray
     select: np.ndarray
     flex: np.ndarray
+    closing: np.ndarray
     lower: np.ndarray
     upper: np.ndarray
-    tip_frame: int
     tip_link: str
-    tip_radius: float
     links: tuple[str, ...]
     link_frames: tuple[int, ...]
+    tip: TipModel | None = None
+    tip_frame: int = -1
+
+    @property
+    def tip_radius(self) -> float:
+        """Fingertip sphere radius (m)."""
+        assert self.tip is not None
+        return self.tip.radius
+
+    def tip_centre(self, tip_pose: np.ndarray) -> np.ndarray:
+        """The sphere centre (3,) for a 4x4 pose of the tip link (same frame, m)."""
+        assert self.tip is not None
+        return tip_pose[:3, :3] @ self.tip.centre + tip_pose[:3, 3]
 
 
 class HandModel:
@@ -72,44 +92,47 @@ class HandModel:
         self.desc = desc
         self.name = desc.name
         self.urdf_path = desc.urdf
-        self.urdf: UrdfInfo = read_urdf(desc.urdf)
+        where = str(desc.path)
+        self.urdf: UrdfInfo = read_urdf(desc.urdf, desc.urdf_args, desc.root_link, where)
         try:
-            self.model = pin.buildModelFromXML(desc.urdf.read_text())
+            self.model = pin.buildModelFromXML(self.urdf.text)
         except (RuntimeError, ValueError) as exc:
             raise PlannerInputError(str(desc.urdf), f'pinocchio cannot build the model: {exc}')
         self.data = self.model.createData()
-        where = str(desc.path)
-        if desc.root_link not in self.urdf.links:
-            raise PlannerInputError(where, f'root_link {desc.root_link!r} is not a link of '
-                                    f'{desc.urdf.name}')
-        if self.urdf.parent_joint_of(desc.root_link) is not None:
-            raise PlannerInputError(where, f'root_link {desc.root_link!r} is not the URDF root')
         self.joint_names: list[str] = list(self.model.names)[1:]
         for name in self.joint_names:
             jtype = self.urdf.joint_type.get(name)
             if jtype not in ('revolute', 'prismatic'):
                 raise PlannerInputError(str(desc.urdf), f'joint {name!r} has type {jtype!r}; '
-                                        'only revolute and prismatic joints are supported')
+                                        'only revolute, continuous and prismatic joints are '
+                                        'supported')
         self._index = {n: self.model.joints[self.model.getJointId(n)].idx_q
                        for n in self.joint_names}
         self.lower = np.array([self.urdf.limits[n][0] for n in self.joint_names])
         self.upper = np.array([self.urdf.limits[n][1] for n in self.joint_names])
-        self.fingers: list[Finger] = [self._finger(f) for f in desc.fingers]
-        thumb_first = sorted(self.fingers, key=lambda f: f.name != desc.thumb)
-        self.fingers = thumb_first
-        self._check_joint_roles(where)
-        mimics = list(self.urdf.mimic.items())
-        for name, mim in mimics:
+        self.mimic = self.urdf.resolved_mimic(str(desc.urdf))
+        for name, mim in self.mimic.items():
             if mim.joint not in self._index or name not in self._index:
                 raise PlannerInputError(str(desc.urdf), f'mimic joint {name!r} follows '
                                         f'{mim.joint!r}, which is not a movable joint')
+        mimics = list(self.mimic.items())
         self._mimic_dst = np.array([self._index[n] for n, _ in mimics], dtype=int)
         self._mimic_src = np.array([self._index[m.joint] for _, m in mimics], dtype=int)
         self._mimic_mul = np.array([m.multiplier for _, m in mimics])
         self._mimic_off = np.array([m.offset for _, m in mimics])
+        self.fixed_joints = self._angles(desc.fixed_joints, 'fixed_joints')
+        fingers = [self._finger(f) for f in desc.fingers]
+        self.fingers: list[Finger] = sorted(fingers, key=lambda f: f.name != desc.thumb)
+        self._check_joint_roles(where)
+        self._check_couplings(where)
         self._link_frames = [(n, self.model.getFrameId(n)) for n in self.urdf.links]
-        self.rest_q = self._configuration(desc.rest, 'rest')
-        self.open_q = self._configuration(desc.open, 'open')
+        self.rest_q = self._configuration(self._angles(desc.rest, 'rest'), 'rest')
+        self.open_q = self._configuration(self._angles(desc.open, 'open'), 'open')
+        closing_signs.infer(self, where)
+        for finger, fd in ((f, next(d for d in desc.fingers if d.name == f.name))
+                           for f in self.fingers):
+            self._add_tip(finger, fd, f'{where}: finger {finger.name!r}')
+        self.data = self.model.createData()
 
     # -- construction helpers -------------------------------------------------
     def _joint(self, name: str, where: str) -> int:
@@ -118,26 +141,45 @@ class HandModel:
                                     f'{self.urdf_path.name}')
         return self._index[name]
 
+    def _angles(self, values: dict[str, float], label: str) -> dict[str, float]:
+        """Description values in the URDF's units: the angle unit applies to revolute joints."""
+        where = f'{self.desc.path}: {label}'
+        return {name: value * (self.desc.angle_scale if self.urdf.joint_type.get(name) ==
+                               'revolute' else 1.0)
+                for name, value in values.items() if self._joint(name, where) >= 0}
+
     def _finger(self, fd) -> Finger:
         where = f'{self.desc.path}: finger {fd.name!r}'
         cols = np.array([self._joint(j, where) for j in fd.joints], dtype=int)
         for j in fd.joints:
-            if j in self.urdf.mimic:
-                raise PlannerInputError(where, f'joint {j!r} is a mimic joint; list the joint '
-                                        'it follows instead')
+            if j in self.mimic:
+                raise PlannerInputError(where, f'joint {j!r} is a mimic joint of '
+                                        f'{self.mimic[j].joint!r}; list that joint instead')
         if fd.tip_link not in self.urdf.links:
             raise PlannerInputError(where, f'tip_link {fd.tip_link!r} is not a link of '
-                                    f'{self.urdf_path.name}')
+                                    f'{self.urdf_path.name} below the root link')
         select = np.zeros((self.model.nq, len(cols)))
         select[cols, np.arange(len(cols))] = 1.0
-        for mim_name, mim in self.urdf.mimic.items():
+        for mim_name, mim in self.mimic.items():
             if mim.joint in fd.joints:
                 select[self._index[mim_name], fd.joints.index(mim.joint)] = mim.multiplier
         flex = np.array([i for i, j in enumerate(fd.joints) if j != fd.abduction_joint], int)
         links = self._chain_links(fd.tip_link, set(fd.joints), where)
-        return Finger(fd.name, fd.joints, cols, select, flex, self.lower[cols], self.upper[cols],
-                      self.model.getFrameId(fd.tip_link), fd.tip_link, fd.tip_radius, links,
+        return Finger(fd.name, fd.joints, cols, select, flex, np.zeros(len(cols)),
+                      self.lower[cols], self.upper[cols], fd.tip_link, links,
                       tuple(self.model.getFrameId(n) for n in links))
+
+    def _add_tip(self, finger: Finger, fd, where: str) -> None:
+        """Derive the finger's tip model and add a pinocchio frame at its centre."""
+        axis, distal = closing_signs.tip_axes(self, finger)
+        finger.tip = tip_model(self.urdf.shapes.get(finger.tip_link, []), axis, distal,
+                               fd.tip_radius, fd.tip_centre, where)
+        link = self.model.getFrameId(finger.tip_link)
+        frame = self.model.frames[link]
+        placement = frame.placement * pin.SE3(np.eye(3), finger.tip.centre)
+        finger.tip_frame = self.model.addFrame(pin.Frame(
+            f'{finger.name}_tip_centre', frame.parentJoint, link, placement,
+            pin.FrameType.OP_FRAME))
 
     def _chain_links(self, tip: str, joints: set[str], where: str) -> tuple[str, ...]:
         """Links moved by the finger's joints: from its first actuated joint down to any leaf."""
@@ -151,18 +193,40 @@ class HandModel:
         return tuple(sorted(self.urdf.descendants({self.urdf.joint_child[first]})))
 
     def _check_joint_roles(self, where: str) -> None:
-        for name in self.desc.fixed_joints:
-            self._joint(name, where)
         owned = {j for f in self.fingers for j in f.joints}
         for name in self.joint_names:
-            if name not in owned and name not in self.urdf.mimic \
-                    and name not in self.desc.fixed_joints:
+            if name not in owned and name not in self.mimic \
+                    and name not in self.fixed_joints:
                 raise PlannerInputError(where, f'joint {name!r} belongs to no finger and is not '
                                         'in fixed_joints')
+        for name in owned & set(self.fixed_joints):
+            raise PlannerInputError(where, f'joint {name!r} is both a finger joint and in '
+                                    'fixed_joints')
+
+    def _check_couplings(self, where: str) -> None:
+        """Refuse a finger joint that also moves another finger (directly or by a mimic).
+
+        Such a joint (a spread joint driving several fingers, the opposition joint of a
+        palm segment carrying fingers) cannot be placed one finger at a time; held in
+        fixed_joints, it is supported.
+        """
+        tips = {f.tip_link: f.name for f in self.fingers}
+        for f in self.fingers:
+            for j in f.joints:
+                driven = [j] + [m for m, mim in self.mimic.items() if mim.joint == j]
+                for d in driven:
+                    for tip in self.urdf.descendants({self.urdf.joint_child[d]}) & set(tips):
+                        if tips[tip] == f.name:
+                            continue
+                        how = '' if d == j else f' through its mimic joint {d!r}'
+                        raise PlannerInputError(where, f'joint {j!r} of finger {f.name!r} '
+                                                f'also moves finger {tips[tip]!r}{how}; a joint '
+                                                'that moves several fingers is not supported '
+                                                'as a finger joint: put it in fixed_joints')
 
     def _configuration(self, values: dict[str, float], label: str) -> np.ndarray:
         q = np.clip(np.zeros(self.model.nq), self.lower, self.upper)
-        for name, value in {**values, **self.desc.fixed_joints}.items():
+        for name, value in {**values, **self.fixed_joints}.items():
             q[self._joint(name, f'{self.desc.path}: {label}')] = value
         self.apply_mimic(q)
         if np.any(q < self.lower - 1e-9) or np.any(q > self.upper + 1e-9):
@@ -171,6 +235,19 @@ class HandModel:
             raise PlannerInputError(str(self.desc.path), f'{label} configuration is outside the '
                                     f'URDF limits for {bad}')
         return q
+
+    def source_files(self) -> list[Path]:
+        """The files the model is built from: URDF, description and collision meshes."""
+        return [self.urdf_path, self.desc.path] + self.urdf.mesh_files()
+
+    def fingerprint(self) -> str:
+        """SHA-256 of what the files alone do not say: the expanded URDF and the tip models."""
+        digest = hashlib.sha256(self.urdf.text.encode())
+        for f in self.fingers:
+            assert f.tip is not None
+            digest.update(repr((f.name, f.tip.centre.tolist(), f.tip.radius, f.tip.cap_deg,
+                                f.closing.tolist())).encode())
+        return digest.hexdigest()
 
     # -- configurations ---------------------------------------------------------
     def apply_mimic(self, q: np.ndarray) -> None:

@@ -1,21 +1,27 @@
 """The hand description: a small YAML file a user writes for a new hand.
 
-It names, in the URDF it points to, the root (palm) link, each finger (its
-actuated joints, abduction joint, fingertip link whose origin is the fingertip
-sphere centre, fingertip radius in metres), which finger is the thumb, the rest
-and open configurations and the joints held fixed during planning. Angles are
-in radians unless ``angle_unit: degree``. See the README, "Adding a hand".
+It names the URDF (or xacro file, with ``urdf_args``), the root (palm) link, each
+finger (its actuated joints, abduction joint, fingertip link, and optionally the
+fingertip sphere: ``tip_radius`` in metres, ``tip_centre`` in the tip link frame;
+otherwise it is taken from the tip link's collision geometry, see fingertip.py),
+which finger is the thumb, the rest and open configurations, the joints held fixed
+during planning, and optionally each flexion joint's closing sign (``closing``:
+joint -> 1 or -1; inferred from the kinematics when absent). Angles of revolute
+joints are in radians unless ``angle_unit: degree``; prismatic joints are always in
+metres. See docs/bring_your_hand.md.
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+import os
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from .errors import PlannerInputError
+from .urdf_source import resolve_uri
 
 
 @dataclass(frozen=True)
@@ -26,7 +32,8 @@ class FingerDescription:
     joints: tuple[str, ...]
     abduction_joint: str | None
     tip_link: str
-    tip_radius: float
+    tip_radius: float | None = None
+    tip_centre: tuple[float, float, float] | None = None
 
 
 @dataclass(frozen=True)
@@ -42,6 +49,9 @@ class HandDescription:
     rest: dict[str, float]
     open: dict[str, float]
     fixed_joints: dict[str, float]
+    urdf_args: dict[str, str] = field(default_factory=dict)
+    closing: dict[str, int] = field(default_factory=dict)
+    angle_scale: float = 1.0
 
 
 def _need(data: dict, key: str, kind: type | tuple, where: str) -> Any:
@@ -96,15 +106,27 @@ def load_hand_description(path: str | Path) -> HandDescription:
         joints = tuple(str(j) for j in _need(item, 'joints', list, fwhere))
         if not joints:
             raise PlannerInputError(fwhere, 'a finger needs at least one actuated joint')
-        radius = float(_need(item, 'tip_radius', (int, float), fwhere))
-        if not math.isfinite(radius) or radius <= 0:
-            raise PlannerInputError(fwhere, f'tip_radius must be positive, got {radius}')
+        radius = None
+        if 'tip_radius' in item:
+            radius = float(_need(item, 'tip_radius', (int, float), fwhere))
+            if not math.isfinite(radius) or radius <= 0:
+                raise PlannerInputError(fwhere, f'tip_radius must be positive, got {radius}')
+        centre = item.get('tip_centre')
+        if centre is not None:
+            if not isinstance(centre, list) or len(centre) != 3 or not all(
+                    isinstance(v, (int, float)) and not isinstance(v, bool)
+                    and math.isfinite(v) and abs(v) < 1.0 for v in centre):
+                raise PlannerInputError(fwhere, 'tip_centre must be three finite numbers '
+                                        f'(m, tip link frame, each under 1 m), got {centre!r}')
+            if radius is None:
+                raise PlannerInputError(fwhere, 'tip_centre needs tip_radius too')
+            centre = tuple(float(v) for v in centre)
         abd = item.get('abduction_joint')
         if abd is not None and abd not in joints:
             raise PlannerInputError(fwhere, f'abduction_joint {abd!r} is not in its joints')
         fingers.append(FingerDescription(str(_need(item, 'name', str, fwhere)), joints,
                                          abd, str(_need(item, 'tip_link', str, fwhere)),
-                                         radius))
+                                         radius, centre))
     names = [f.name for f in fingers]
     if len(set(names)) != len(names):
         raise PlannerInputError(where, f'finger names must be unique, got {names}')
@@ -113,10 +135,20 @@ def load_hand_description(path: str | Path) -> HandDescription:
     thumb = _need(data, 'thumb', str, where)
     if thumb not in names:
         raise PlannerInputError(where, f'thumb {thumb!r} is not one of the fingers {names}')
-    urdf = Path(_need(data, 'urdf', str, where)).expanduser()
-    urdf = (path.parent / urdf).resolve() if not urdf.is_absolute() else urdf
+    urdf = resolve_uri(os.path.expanduser(_need(data, 'urdf', str, where)), path,
+                       'the hand URDF')
+    args = data.get('urdf_args', {}) or {}
+    if not isinstance(args, dict):
+        raise PlannerInputError(where, "'urdf_args' must map xacro argument names to values")
+    closing = data.get('closing', {}) or {}
+    if not isinstance(closing, dict) or any(v not in (1, -1) or isinstance(v, bool)
+                                            for v in closing.values()):
+        raise PlannerInputError(where, "'closing' must map joint names to 1 or -1, got "
+                                f'{closing!r}')
     return HandDescription(path, str(_need(data, 'name', str, where)), urdf,
                            str(_need(data, 'root_link', str, where)), tuple(fingers), thumb,
-                           _angles(data, 'rest', scale, where),
-                           _angles(data, 'open', scale, where),
-                           _angles(data, 'fixed_joints', scale, where))
+                           _angles(data, 'rest', 1.0, where),
+                           _angles(data, 'open', 1.0, where),
+                           _angles(data, 'fixed_joints', 1.0, where),
+                           {str(k): str(v) for k, v in args.items()},
+                           {str(k): int(v) for k, v in closing.items()}, scale)

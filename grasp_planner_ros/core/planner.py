@@ -195,15 +195,13 @@ class Planner:
 
 
 # -- workspace cache -------------------------------------------------------------
-_WORKSPACE_FORMAT = b'spheres+reach-map/2'  # change when the cached arrays change
+_WORKSPACE_FORMAT = 'spheres+reach-map/3'  # change when the cached arrays change
 
 
 def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
-    digest = hashlib.sha256(_WORKSPACE_FORMAT)
-    digest.update(hand.urdf_path.read_bytes())
-    digest.update(hand.desc.path.read_bytes())
-    digest.update(repr(dataclasses.astuple(params)).encode())
-    return digest.hexdigest()[:32]
+    return cache_key(hand.source_files(), {'format': _WORKSPACE_FORMAT,
+                                           'model': hand.fingerprint(),
+                                           'params': dataclasses.astuple(params)})[:32]
 
 
 def load_workspaces(hand: HandModel, params: WorkspaceParams,
@@ -301,8 +299,9 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
 
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
     """Cache key of a computation (all inputs and parameters)."""
-    return cache_key([hand.urdf_path, hand.desc.path, Path(mesh)],
-                     {'scale': float(scale), 'params': dataclasses.asdict(params)})
+    return cache_key(hand.source_files() + [Path(mesh)],
+                     {'scale': float(scale), 'params': dataclasses.asdict(params),
+                      'hand_model': hand.fingerprint()})
 
 
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,

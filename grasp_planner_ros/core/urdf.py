@@ -14,6 +14,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from .errors import PlannerInputError
+from .urdf_source import load_urdf_text, normalised_urdf, resolve_uri
 
 
 @dataclass(frozen=True)
@@ -31,6 +32,7 @@ class CollisionShape:
     origin: np.ndarray
     vertices: np.ndarray | None = None
     faces: np.ndarray | None = None
+    source: Path | None = None
 
 
 @dataclass(frozen=True)
@@ -54,6 +56,34 @@ class UrdfInfo:
     joint_child: dict[str, str] = field(default_factory=dict)
     links: list[str] = field(default_factory=list)
     shapes: dict[str, list[CollisionShape]] = field(default_factory=dict)
+    text: str = ''
+
+    def mesh_files(self) -> list[Path]:
+        """Every mesh file the collision geometry was read from, sorted."""
+        return sorted({s.source for shapes in self.shapes.values() for s in shapes
+                       if s.source is not None})
+
+    def resolved_mimic(self, where: str) -> dict[str, Mimic]:
+        """Each mimic joint as a function of the first joint of its chain that is no mimic.
+
+        Chains (a mimic of a mimic) are composed, in any file order; a cycle or a mimic of
+        an unknown joint is a PlannerInputError naming the joint.
+        """
+        out = {}
+        for name in self.mimic:
+            mult, off, seen, lead = 1.0, 0.0, [name], name
+            while lead in self.mimic:
+                m = self.mimic[lead]
+                mult, off = mult * m.multiplier, off + mult * m.offset
+                lead = m.joint
+                if lead in seen:
+                    raise PlannerInputError(where, f'mimic joints form a cycle: {seen}')
+                seen.append(lead)
+            if lead not in self.joint_type:
+                raise PlannerInputError(where, f'mimic joint {name!r} follows {lead!r}, which '
+                                        'is not a joint of the URDF')
+            out[name] = Mimic(lead, mult, off)
+        return out
 
     def descendants(self, links: set[str]) -> set[str]:
         """Return the given links and every link below them in the tree."""
@@ -100,12 +130,7 @@ def _shape(path: Path, link: str, geom: ET.Element, origin: np.ndarray) -> Colli
         return CollisionShape('sphere', (float(child.get('radius')),), origin)
     if child.tag == 'mesh':
         import trimesh
-        filename = child.get('filename', '')
-        if filename.startswith('package://'):
-            filename = filename.split('/', 3)[-1]
-        if filename.startswith('file://'):
-            filename = filename[len('file://'):]
-        mesh_path = (path.parent / filename).resolve()
+        mesh_path = resolve_uri(child.get('filename', ''), path, f'mesh of link {link!r}')
         scale = [float(v) for v in child.get('scale', '1 1 1').split()]
         try:
             mesh = trimesh.load(mesh_path, force='mesh')
@@ -113,21 +138,28 @@ def _shape(path: Path, link: str, geom: ET.Element, origin: np.ndarray) -> Colli
             raise PlannerInputError(str(mesh_path), f'cannot read collision mesh of link '
                                     f'{link!r}: {exc}') from None
         vertices = np.asarray(mesh.vertices, dtype=float) * np.asarray(scale)
-        return CollisionShape('mesh', (), origin, vertices, np.asarray(mesh.faces))
+        return CollisionShape('mesh', (), origin, vertices, np.asarray(mesh.faces), mesh_path)
     raise PlannerInputError(str(path), f'link {link!r} has unsupported geometry <{child.tag}>')
 
 
-def read_urdf(path: Path) -> UrdfInfo:
-    """Parse ``path``; raise PlannerInputError naming the file on any problem."""
-    try:
-        root = ET.parse(path).getroot()
-    except OSError as exc:
-        raise PlannerInputError(str(path), f'cannot read URDF: {exc.strerror}') from None
-    except ET.ParseError as exc:
-        raise PlannerInputError(str(path), f'malformed URDF XML: {exc}') from None
-    if root.tag != 'robot':
-        raise PlannerInputError(str(path), 'not a URDF: the root element is not <robot>')
-    info = UrdfInfo(name=root.get('name', path.stem))
+def read_urdf(path: Path, args: dict[str, str] | None = None,
+              root_link: str | None = None, root_where: str | None = None) -> UrdfInfo:
+    """Load ``path`` (URDF or xacro with ``args``) and parse it (see parse_urdf).
+
+    With ``root_link``, the tree is cut there (urdf_source.normalised_urdf; errors about
+    it name ``root_where``).
+    """
+    return parse_urdf(normalised_urdf(load_urdf_text(path, args), str(path), root_link,
+                                      root_where), path)
+
+
+def parse_urdf(text: str, path: Path) -> UrdfInfo:
+    """Parse normalised URDF ``text`` (urdf_source); ``path``: its file, for mesh names.
+
+    Raises PlannerInputError naming the file on any problem.
+    """
+    root = ET.fromstring(text)
+    info = UrdfInfo(name=root.get('name', path.stem), text=text)
     try:
         for link in root.findall('link'):
             name = link.get('name')

@@ -209,7 +209,7 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
     configs = values[chosen]
     jacobians = batch.tip_jacobians(configs)
     return ReachMap(origin, h, grid, points[chosen], configs,
-                    force_axes(jacobians, finger.flex), jacobians)
+                    force_axes(jacobians, finger), jacobians)
 
 
 def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams

@@ -16,7 +16,7 @@ def test_positions_and_jacobians_match_pinocchio(name):
         values = finger.lower + rng.random((40, len(finger.cols))) * (finger.upper - finger.lower)
         tips = batch.tip_positions(values)
         jacs = batch.tip_jacobians(values)
-        axes = force_axes(jacs, finger.flex)
+        axes = force_axes(jacs, finger)
         for v, tip, jac, axis in zip(values, tips, jacs, axes):
             q = hand.with_finger(hand.rest_q, finger, v)
             np.testing.assert_allclose(tip, hand.tip_position(q, finger), atol=1e-12)
