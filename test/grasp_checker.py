@@ -1,13 +1,17 @@
 """An independent checker of grasp lists: geometry and physics, not the planner's code.
 
-It parses the URDF itself, computes forward kinematics with numpy, measures
-penetration with analytic signed distances of the link primitives against dense
-surface samples of the object, and decides force closure with a convex hull
-(Qhull) of the contact wrenches, where the planner solves a linear program.
+It parses the URDF itself (xacro files expanded with the xacro package, package://
+meshes found by its own upward search and the pip prefixes), computes forward
+kinematics with numpy, measures penetration with analytic signed distances of the
+link primitives, and trimesh's signed distance for mesh shapes, against dense
+surface samples of the object, checks that each contact lies on the real collision
+geometry of its finger, and decides force closure with a convex hull (Qhull) of the
+contact wrenches, where the planner solves a linear program.
 """
 from __future__ import annotations
 
 import math
+import sys
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
@@ -56,9 +60,34 @@ class Robot:
     root: str
 
 
-def read_robot(path: Path) -> Robot:
-    """Parse a URDF with the standard XML parser."""
-    root = ET.parse(path).getroot()
+def _mesh_file(uri: str, urdf: Path) -> Path:
+    """A mesh filename of a URDF as a path (package://: the folder above named so)."""
+    if uri.startswith('file://'):
+        return Path(uri[7:])
+    if not uri.startswith('package://'):
+        return urdf.parent / uri
+    package, _, rest = uri[10:].partition('/')
+    for folder in urdf.resolve().parents:
+        manifest = folder / 'package.xml'
+        if folder.name == package or (manifest.is_file() and
+                                      f'<name>{package}</name>' in manifest.read_text()):
+            return folder / rest
+    for site in map(Path, sys.path):
+        if (site / 'cmeel.prefix' / 'share' / package).is_dir():
+            return site / 'cmeel.prefix' / 'share' / package / rest
+    raise FileNotFoundError(uri)
+
+
+def read_robot(path: Path, args: dict | None = None, root_link: str | None = None) -> Robot:
+    """Parse a URDF (or xacro file, with ``args``) with the standard XML parser.
+
+    Mesh shapes carry their trimesh mesh (scaled) in the attributes under 'mesh'.
+    """
+    if path.suffix == '.xacro':
+        import xacro
+        root = ET.fromstring(xacro.process_file(str(path), mappings=args or {}).toxml())
+    else:
+        root = ET.parse(path).getroot()
     joints, shapes, children = {}, {}, set()
     for j in root.findall('joint'):
         lim, mim = j.find('limit'), j.find('mimic')
@@ -76,16 +105,23 @@ def read_robot(path: Path) -> Robot:
         shapes[link.get('name')] = []
         for col in link.findall('collision'):
             g = next(iter(col.find('geometry')))
-            shapes[link.get('name')].append((g.tag, dict(g.attrib), _origin(col.find('origin'))))
+            attrib = dict(g.attrib)
+            if g.tag == 'mesh':
+                mesh = trimesh.load(_mesh_file(attrib['filename'], path), force='mesh')
+                mesh.apply_scale([float(v) for v in attrib.get('scale', '1 1 1').split()])
+                attrib['mesh'] = mesh
+            shapes[link.get('name')].append((g.tag, attrib, _origin(col.find('origin'))))
     roots = [n for n in shapes if n not in children]
-    return Robot(joints, shapes, roots[0])
+    return Robot(joints, shapes, root_link or roots[0])
 
 
 def link_poses(robot: Robot, values: dict[str, float], base: np.ndarray) -> dict:
     """World pose of every link for joint values (rad) and root pose ``base``."""
     poses = {robot.root: base}
     pending = dict(robot.joints)
-    while pending:
+    grew = True
+    while grew:  # joints above the root (fixed ones) stay pending: their links are not posed
+        grew = False
         for name, j in list(pending.items()):
             if j['parent'] in poses:
                 m = poses[j['parent']] @ j['origin']
@@ -93,13 +129,20 @@ def link_poses(robot: Robot, values: dict[str, float], base: np.ndarray) -> dict
                     r = np.eye(4)
                     r[:3, :3] = _axis_angle(j['axis'], values[name])
                     m = m @ r
+                elif j['type'] == 'prismatic':
+                    t = np.eye(4)
+                    t[:3, 3] = j['axis'] / np.linalg.norm(j['axis']) * values[name]
+                    m = m @ t
                 poses[j['child']] = m
                 del pending[name]
+                grew = True
     return poses
 
 
 def primitive_sdf(kind: str, attrib: dict, pts: np.ndarray) -> np.ndarray:
-    """Signed distance (m, negative inside) of local points to a URDF primitive."""
+    """Signed distance (m, negative inside) of local points to a URDF shape."""
+    if kind == 'mesh':
+        return -trimesh.proximity.signed_distance(attrib['mesh'], pts)
     if kind == 'sphere':
         return np.linalg.norm(pts, axis=1) - float(attrib['radius'])
     if kind == 'box':
@@ -114,7 +157,9 @@ def primitive_sdf(kind: str, attrib: dict, pts: np.ndarray) -> np.ndarray:
 
 
 def primitive_reach(kind: str, attrib: dict) -> float:
-    """Radius (m) of a ball about the primitive's origin that holds it."""
+    """Radius (m) of a ball about the shape's origin that holds it."""
+    if kind == 'mesh':
+        return float(np.linalg.norm(attrib['mesh'].vertices, axis=1).max())
     if kind == 'sphere':
         return float(attrib['radius'])
     if kind == 'box':
@@ -164,13 +209,16 @@ class GraspChecker:
 
     def __init__(self, doc, mesh: trimesh.Trimesh, surface_samples: int = 30000):
         self.doc = doc
-        self.robot = read_robot(Path(doc.hand['urdf']))
+        self.robot = read_robot(Path(doc.hand['urdf']), doc.hand.get('urdf_args'),
+                                doc.hand.get('root_link'))
         self.mesh = mesh
         pts, _ = trimesh.sample.sample_surface(mesh, surface_samples, seed=7)
         self.surface = np.vstack([pts, mesh.vertices])
         self.surface_tree = cKDTree(self.surface)
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
+        self.tip_centre = {f['name']: np.append(f.get('tip_centre', [0.0, 0.0, 0.0]), 1.0)
+                           for f in doc.hand['fingers']}
         watertight = mesh.is_watertight
         self.centre = mesh.center_mass if watertight else np.average(
             mesh.triangles_center, axis=0, weights=mesh.area_faces)
@@ -198,17 +246,21 @@ class GraspChecker:
         _, dist, _ = trimesh.proximity.closest_point(self.mesh,
                                                      [c.position for c in grasp.contacts])
         for c, d in zip(grasp.contacts, dist):
-            centre = poses[self.tip[c.finger]][:3, 3]
+            centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]
             gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
             if abs(gap) > 1.5e-3:
                 out.append(f'{c.finger} tip is {gap * 1000:.2f} mm off its contact')
             if d > 1e-3:
                 out.append(f'{c.finger} contact is {d * 1000:.2f} mm off the mesh')
+            skin = self.finger_surface_distance(poses, c.position)
+            if skin > 1.5e-3:
+                out.append(f'{c.finger} contact is {skin * 1000:.2f} mm off the finger\'s '
+                           'collision geometry')
         free = []  # shapes no surface sample is inside of: inside the object, or outside
         for link, shapes in self.robot.shapes.items():
+            if link not in poses:
+                continue
             for kind, attrib, origin in shapes:
-                if kind == 'mesh':
-                    continue
                 m = poses[link] @ origin
                 # Only samples within the shape's bounding ball can be inside it.
                 near = self.surface_tree.query_ball_point(m[:3, 3],
@@ -232,6 +284,18 @@ class GraspChecker:
         if abs(grasp.quality - scores[len(scores) - 3]) > 1e-9:
             out.append('quality is not the worst score of the best three contacts')
         return out
+
+    def finger_surface_distance(self, poses: dict, point) -> float:
+        """Distance (m) from a point to the nearest collision shape surface of the hand."""
+        best = math.inf
+        for link, shapes in self.robot.shapes.items():
+            if link not in poses:
+                continue
+            for kind, attrib, origin in shapes:
+                m = poses[link] @ origin
+                local = (np.asarray(point, float) - m[:3, 3]) @ m[:3, :3]
+                best = min(best, abs(float(primitive_sdf(kind, attrib, local[None])[0])))
+        return best
 
     def order_problems(self) -> list[str]:
         """Violations of the list order (documented key and the paper's rule)."""

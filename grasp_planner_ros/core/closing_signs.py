@@ -22,6 +22,7 @@ from .errors import PlannerInputError
 
 if TYPE_CHECKING:
     from .hand import Finger, HandModel
+    from .urdf import CollisionShape
 
 _DOMINANCE = 2.0  # one side of the range must reach this many times further
 _MIN_REACH = {'revolute': 0.2, 'prismatic': 0.005}  # rad, m
@@ -91,16 +92,16 @@ def infer(hand: HandModel, where: str) -> None:
         f.closing[i] = 1.0 if cos > 0 else -1.0
 
 
-def tip_axes(hand: HandModel, finger: Finger) -> tuple[np.ndarray, np.ndarray]:
+def tip_axes(hand: HandModel, finger: Finger, shapes: list[CollisionShape]
+             ) -> tuple[np.ndarray, np.ndarray]:
     """(pad axis, distal axis) of a finger's tip, unit vectors in the tip link frame.
 
-    The pad axis is the motion of the tip geometry's centre when the flexion joints
-    close together (at mid-range); the distal axis points from the finger's last
-    actuated joint to that centre.
+    ``shapes``: the tip geometry in the tip link frame. The pad axis is the motion of
+    its centre when the flexion joints close together (at mid-range); the distal axis
+    points from the finger's last actuated joint to that centre.
     """
     data = hand.model.createData()
     mid = mid_configuration(hand)
-    shapes = hand.urdf.shapes.get(finger.tip_link, [])
     local = np.mean([s.origin[:3, 3] if s.kind != 'mesh' else
                      s.origin[:3, :3] @ s.vertices.mean(axis=0) + s.origin[:3, 3]
                      for s in shapes], axis=0) if shapes else np.zeros(3)

@@ -85,7 +85,7 @@ class HandCollider:
     def __init__(self, hand: HandModel, obj: fcl.CollisionObject,
                  contact_tolerance: float = 1e-3) -> None:
         self.hand, self.obj = hand, obj
-        tips = {f.tip_link for f in hand.fingers}
+        tips = {f.pad_link for f in hand.fingers}
         shaped = [n for n in hand.urdf.links if hand.urdf.shapes.get(n)]
         self.centres = np.zeros((sum(len(hand.urdf.shapes[n]) for n in shaped), 3))
         self.bodies: dict[str, LinkBody] = {}

@@ -28,7 +28,7 @@ import numpy as np
 import trimesh
 
 from .errors import PlannerInputError
-from .urdf import CollisionShape
+from .urdf import CollisionShape, shape_mesh
 
 TIP_TOLERANCE = 1e-3  # m: largest gap between the sphere model and the real tip surface
 _FIT_MARGIN = 0.8  # the fit keeps its deviation within 80 % of the tolerance
@@ -59,21 +59,6 @@ class TipModel:
     def contact_ok(self, direction: np.ndarray) -> bool:
         """Whether a unit contact direction (tip link frame, centre to contact) is in the cap."""
         return self.cap_deg >= 180.0 or float(direction @ self.axis) >= self.cos_cap
-
-
-def shape_mesh(shape: CollisionShape) -> trimesh.Trimesh:
-    """A collision shape as a triangle mesh in its link frame (m)."""
-    if shape.kind == 'box':
-        mesh = trimesh.creation.box(shape.params)
-    elif shape.kind == 'cylinder':
-        mesh = trimesh.creation.cylinder(radius=shape.params[0], height=shape.params[1],
-                                         sections=48)
-    elif shape.kind == 'sphere':
-        mesh = trimesh.creation.icosphere(subdivisions=4, radius=shape.params[0])
-    else:
-        mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=True)
-    mesh.apply_transform(shape.origin)
-    return mesh
 
 
 def _directions(axis: np.ndarray, angles_deg: np.ndarray, azimuths: int = 16) -> np.ndarray:
@@ -112,7 +97,7 @@ def fit_tip(shapes: list[CollisionShape], axis: np.ndarray, distal: np.ndarray,
     Both axes are unit vectors in the tip link frame: ``axis`` the closing motion of the
     tip, ``distal`` from the finger's last joint towards the tip.
     """
-    mesh = trimesh.util.concatenate([shape_mesh(s) for s in shapes])
+    mesh = trimesh.util.concatenate([shape_mesh(s, s.origin, 48, 4) for s in shapes])
     samples, _ = trimesh.sample.sample_surface_even(mesh, 4000, seed=3)
     along = samples @ distal
     core = samples[along >= np.quantile(along, 0.7)].mean(axis=0)

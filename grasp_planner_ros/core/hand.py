@@ -10,6 +10,7 @@ of its fingertip sphere (fingertip.py). All positions are in metres in the root
 """
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,7 +23,7 @@ from .errors import PlannerInputError
 from .fingertip import TipModel, tip_model
 from .hand_description import HandDescription, load_hand_description
 from .resources import SHIPPED_HANDS, resolve_shipped
-from .urdf import UrdfInfo, read_urdf
+from .urdf import CollisionShape, UrdfInfo, read_urdf
 
 
 IK_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2): steps stay finite at singularities
@@ -56,7 +57,10 @@ class Finger:
     but the abduction joint; ``closing``: per actuated joint, +1 or -1, the sign of
     the motion that closes the finger (0 for the abduction joint);
     ``lower``/``upper``: actuated joint limits (rad). ``tip``: the fingertip sphere
-    (fingertip.py); ``tip_frame``: the pinocchio frame at its centre.
+    (fingertip.py) in the ``tip_link`` frame; ``tip_frame``: the pinocchio frame at its
+    centre; ``pad_link``: the link whose collision geometry the tip model stands for
+    (the tip link, or the first link above it over fixed joints that has geometry: a
+    tip frame placed on the pad or at the end of the finger has none of its own).
     """
 
     name: str
@@ -72,6 +76,7 @@ class Finger:
     link_frames: tuple[int, ...]
     tip: TipModel | None = None
     tip_frame: int = -1
+    pad_link: str = ''
 
     @property
     def tip_radius(self) -> float:
@@ -171,15 +176,32 @@ class HandModel:
 
     def _add_tip(self, finger: Finger, fd, where: str) -> None:
         """Derive the finger's tip model and add a pinocchio frame at its centre."""
-        axis, distal = closing_signs.tip_axes(self, finger)
-        finger.tip = tip_model(self.urdf.shapes.get(finger.tip_link, []), axis, distal,
-                               fd.tip_radius, fd.tip_centre, where)
+        finger.pad_link, shapes = self._pad_geometry(finger.tip_link)
+        axis, distal = closing_signs.tip_axes(self, finger, shapes)
+        finger.tip = tip_model(shapes, axis, distal, fd.tip_radius, fd.tip_centre, where)
         link = self.model.getFrameId(finger.tip_link)
         frame = self.model.frames[link]
         placement = frame.placement * pin.SE3(np.eye(3), finger.tip.centre)
         finger.tip_frame = self.model.addFrame(pin.Frame(
             f'{finger.name}_tip_centre', frame.parentJoint, link, placement,
             pin.FrameType.OP_FRAME))
+
+    def _pad_geometry(self, tip: str) -> tuple[str, list[CollisionShape]]:
+        """(pad link, its collision shapes in the ``tip`` link frame); see Finger."""
+        link = tip
+        while not self.urdf.shapes.get(link):
+            joint = self.urdf.parent_joint_of(link)
+            if joint is None or self.urdf.joint_type[joint] != 'fixed':
+                return tip, []
+            link = self.urdf.joint_parent[joint]
+        if link == tip:
+            return tip, list(self.urdf.shapes[tip])
+        pin.framesForwardKinematics(self.model, self.data, self.rest_q)
+        oMf = self.data.oMf
+        to_tip = (oMf[self.model.getFrameId(tip)].inverse()
+                  * oMf[self.model.getFrameId(link)]).homogeneous
+        return link, [dataclasses.replace(s, origin=to_tip @ s.origin)
+                      for s in self.urdf.shapes[link]]
 
     def _chain_links(self, tip: str, joints: set[str], where: str) -> tuple[str, ...]:
         """Links moved by the finger's joints: from its first actuated joint down to any leaf."""

@@ -188,8 +188,11 @@ class Planner:
                                 ranking.quality(c.scores)))
         hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
                     'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
+                    'urdf_args': dict(hand.desc.urdf_args),
                     'fingers': [{'name': f.name, 'tip_link': f.tip_link,
-                                 'tip_radius': f.tip_radius} for f in hand.fingers]}
+                                 'tip_radius': f.tip_radius,
+                                 'tip_centre': f.tip.centre.tolist(),
+                                 'tip_source': f.tip.source} for f in hand.fingers]}
         obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
         return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
 

@@ -16,7 +16,7 @@ from scipy.spatial.transform import Rotation
 
 from .grasp_list import Grasp, GraspList
 from .hand import HandModel
-from .urdf import CollisionShape
+from .urdf import CollisionShape, shape_mesh
 
 CONE_HEIGHT = 0.025    # m, drawn length of a friction cone
 CONTACT_RADIUS = 0.004  # m, drawn radius of a contact dot
@@ -50,21 +50,6 @@ def grasp_shapes(hand: HandModel, grasp: Grasp) -> list[PlacedShape]:
     """Place the hand's collision shapes at a grasp of a list (object frame)."""
     q = hand.configuration(grasp.joint_names, grasp.joint_positions)
     return placed_shapes(hand, q, grasp_palm_pose(grasp))
-
-
-def shape_mesh(shape: CollisionShape, pose: np.ndarray, sections: int = 16) -> trimesh.Trimesh:
-    """Triangle mesh of a collision shape placed at ``pose``."""
-    if shape.kind == 'box':
-        mesh = trimesh.creation.box(extents=shape.params)
-    elif shape.kind == 'cylinder':
-        mesh = trimesh.creation.cylinder(radius=shape.params[0], height=shape.params[1],
-                                         sections=sections)
-    elif shape.kind == 'sphere':
-        mesh = trimesh.creation.icosphere(subdivisions=2, radius=shape.params[0])
-    else:
-        mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=False)
-    mesh.apply_transform(pose)
-    return mesh
 
 
 def friction_cone(point: np.ndarray, normal: np.ndarray, friction: float,

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import trimesh
 from scipy.spatial.transform import Rotation
 
 from .errors import PlannerInputError
@@ -105,6 +106,25 @@ class UrdfInfo:
         return None
 
 
+def shape_mesh(shape: CollisionShape, pose: np.ndarray, sections: int = 16,
+               subdivisions: int = 2) -> trimesh.Trimesh:
+    """Triangle mesh of a collision shape placed at ``pose`` (4x4, m).
+
+    Cylinders get ``sections`` sides, spheres ``subdivisions`` icosphere levels.
+    """
+    if shape.kind == 'box':
+        mesh = trimesh.creation.box(extents=shape.params)
+    elif shape.kind == 'cylinder':
+        mesh = trimesh.creation.cylinder(radius=shape.params[0], height=shape.params[1],
+                                         sections=sections)
+    elif shape.kind == 'sphere':
+        mesh = trimesh.creation.icosphere(subdivisions=subdivisions, radius=shape.params[0])
+    else:
+        mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=False)
+    mesh.apply_transform(pose)
+    return mesh
+
+
 def _origin(elem: ET.Element | None) -> np.ndarray:
     m = np.eye(4)
     if elem is None:
@@ -129,7 +149,6 @@ def _shape(path: Path, link: str, geom: ET.Element, origin: np.ndarray) -> Colli
     if child.tag == 'sphere':
         return CollisionShape('sphere', (float(child.get('radius')),), origin)
     if child.tag == 'mesh':
-        import trimesh
         mesh_path = resolve_uri(child.get('filename', ''), path, f'mesh of link {link!r}')
         scale = [float(v) for v in child.get('scale', '1 1 1').split()]
         try:
