@@ -1,6 +1,7 @@
 """``grasp-planner``: the command line over the planner API.
 
-Commands: plan, show, select, render, render-curvature, render-workspace, export, replay.
+Commands: plan, show, select, render, render-curvature, render-workspace, hand, export,
+replay.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -112,6 +113,11 @@ def _parser() -> argparse.ArgumentParser:
                      metavar=('W', 'H'))
     wsp.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
     wsp.add_argument('--output', '-o', required=True, help='PNG file to write')
+    hnd = sub.add_parser('hand', help='what was understood of a hand: fingers, joints, '
+                         'closing signs, couplings, tip models (and a PNG)')
+    hnd.add_argument('hand', help="hand description YAML or shipped hand ('allegro_right')")
+    hnd.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
+    hnd.add_argument('--output', '-o', help='PNG of the hand, tip models and workspaces')
     exp = sub.add_parser('export', help='glTF binary (GLB) of a grasp: object and posed hand')
     exp.add_argument('list', help='grasp list JSON')
     exp.add_argument('--grasp', type=_non_negative_int, default=0, help='rank (default 0)')
@@ -248,6 +254,24 @@ def _cmd_render_workspace(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_hand(args: argparse.Namespace) -> int:
+    from .core.hand import load_hand
+    from .core.hand_report import describe
+
+    out = _output(args.output, '.png') if args.output else None
+    hand = load_hand(args.hand)
+    print(describe(hand))
+    if out is not None:
+        from .core.planner import load_workspaces
+        from .core.render import render_workspaces
+        from .core.workspace import WorkspaceParams
+
+        workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
+        render_workspaces(hand, workspaces, out, tips=True)
+        print(f'wrote {out}')
+    return 0
+
+
 def _cmd_export(args: argparse.Namespace) -> int:
     from .core.grasp_list import atomic_write_bytes
     from .core.scene import export_glb, grasp_scene
@@ -324,7 +348,7 @@ def main(argv: list[str] | None = None) -> int:
         commands = {'plan': _cmd_plan, 'show': _cmd_show, 'select': _cmd_select,
                     'render': _cmd_render, 'render-curvature': _cmd_render_curvature,
                     'render-workspace': _cmd_render_workspace, 'export': _cmd_export,
-                    'replay': _cmd_replay}
+                    'replay': _cmd_replay, 'hand': _cmd_hand}
         return commands[args.command](args)
     except PlannerInputError as exc:
         print(f'grasp-planner: error: {exc}', file=sys.stderr)

@@ -232,7 +232,7 @@ class GraspChecker:
             if j['type'] == 'fixed':
                 continue
             v = values[name]
-            lo, hi = j['limits']
+            lo, hi = j['limits'] if j['type'] != 'continuous' else (-math.inf, math.inf)
             if not lo - 1e-6 <= v <= hi + 1e-6:
                 out.append(f'joint {name} = {v} outside [{lo}, {hi}]')
             if j['mimic']:

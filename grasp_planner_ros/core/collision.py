@@ -21,7 +21,7 @@ from .urdf import CollisionShape
 
 
 def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry:
-    """The fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
+    """Return the fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
     if shape.kind == 'box':
         return fcl.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
     if shape.kind == 'cylinder':

@@ -10,8 +10,9 @@ Where the sphere comes from (``TipModel.source``):
 - ``pad fit``: any other geometry (meshes, boxes, cylinders, several shapes). The
   pad point is where a ray from the distal part of the geometry along the pad axis
   (the direction the tip moves when the finger closes) leaves it; spheres tangent
-  there, of radii from 3 mm up to half the geometry's thickness, are compared by the
-  *cap*: the directions about the pad axis in which the sphere's surface stays within
+  there (centre on the inward surface normal), of radii from 3 mm up to half the
+  geometry's thickness, are compared by the *cap*: the directions about that normal
+  (the model's ``axis``) in which the sphere's surface stays within
   ``tolerance`` of the real surface. The largest radius whose cap is at least 80 % of
   the best cap is taken (a rounded pad gets its own radius, a flat one a small sphere
   with a wide cap). A described ``tip_radius`` fixes the radius.
@@ -62,7 +63,7 @@ class TipModel:
 
 
 def _directions(axis: np.ndarray, angles_deg: np.ndarray, azimuths: int = 16) -> np.ndarray:
-    """Unit directions (A, azimuths, 3) at each angle from ``axis``."""
+    """Return unit directions (A, azimuths, 3) at each angle from ``axis``."""
     t1 = np.cross(axis, [0.3, 0.5, 0.8])
     if np.linalg.norm(t1) < 1e-6:
         t1 = np.cross(axis, [1.0, 0.0, 0.0])
@@ -101,19 +102,24 @@ def fit_tip(shapes: list[CollisionShape], axis: np.ndarray, distal: np.ndarray,
     samples, _ = trimesh.sample.sample_surface_even(mesh, 4000, seed=3)
     along = samples @ distal
     core = samples[along >= np.quantile(along, 0.7)].mean(axis=0)
-    hits, _, _ = mesh.ray.intersects_location([core], [axis], multiple_hits=True)
+    hits, _, tris = mesh.ray.intersects_location([core], [axis], multiple_hits=True)
     if len(hits):
-        pad = hits[np.argmax((hits - core) @ axis)]
+        last = int(np.argmax((hits - core) @ axis))
+        pad, normal = hits[last], mesh.face_normals[tris[last]]
     else:
-        pad = samples[np.argmax(samples @ axis)]
-    back, _, _ = mesh.ray.intersects_location([pad - 1e-6 * axis], [-axis], multiple_hits=True)
-    thickness = float(np.max((pad - back) @ axis)) if len(back) else 2 * _MIN_RADIUS
+        nearest = int(np.argmax(samples @ axis))
+        pad = samples[nearest]
+        normal = mesh.face_normals[mesh.nearest.on_surface([pad])[2][0]]
+    normal = normal if normal @ axis >= 0 else -normal  # the pad faces the closing motion
+    back, _, _ = mesh.ray.intersects_location([pad - 1e-6 * normal], [-normal],
+                                              multiple_hits=True)
+    thickness = float(np.max((pad - back) @ normal)) if len(back) else 2 * _MIN_RADIUS
     limit = tolerance * _FIT_MARGIN
     if radius is not None:
         radii = np.array([radius])
     else:
         radii = np.geomspace(_MIN_RADIUS, max(_MIN_RADIUS, min(0.5 * thickness, 0.03)), 12)
-    caps = [cap_of(mesh, pad - r * axis, r, axis, limit) for r in radii]
+    caps = [cap_of(mesh, pad - r * normal, r, normal, limit) for r in radii]
     best = max(c for c, _ in caps)
     if best <= 0.0:
         raise PlannerInputError(where, 'no fingertip sphere agrees with the tip geometry '
@@ -121,13 +127,13 @@ def fit_tip(shapes: list[CollisionShape], axis: np.ndarray, distal: np.ndarray,
                                 'tip_radius in the description')
     pick = max(i for i, (c, _) in enumerate(caps) if c >= 0.8 * best)
     r = float(radii[pick])
-    return TipModel(pad - r * axis, r, axis, caps[pick][0], caps[pick][1], 'pad fit')
+    return TipModel(pad - r * normal, r, normal, caps[pick][0], caps[pick][1], 'pad fit')
 
 
 def tip_model(shapes: list[CollisionShape], axis: np.ndarray, distal: np.ndarray,
               radius: float | None, centre: tuple[float, float, float] | None,
               where: str) -> TipModel:
-    """The tip model of a finger by the rules of the module doc."""
+    """Derive the tip model of a finger by the rules of the module doc."""
     if centre is not None:
         assert radius is not None  # the description requires both together
         return TipModel(np.asarray(centre, float), radius, axis, 180.0, 0.0, 'description')

@@ -85,7 +85,7 @@ class Finger:
         return self.tip.radius
 
     def tip_centre(self, tip_pose: np.ndarray) -> np.ndarray:
-        """The sphere centre (3,) for a 4x4 pose of the tip link (same frame, m)."""
+        """Return the sphere centre (3,) for a 4x4 pose of the tip link (same frame, m)."""
         assert self.tip is not None
         return tip_pose[:3, :3] @ self.tip.centre + tip_pose[:3, 3]
 
@@ -147,7 +147,7 @@ class HandModel:
         return self._index[name]
 
     def _angles(self, values: dict[str, float], label: str) -> dict[str, float]:
-        """Description values in the URDF's units: the angle unit applies to revolute joints."""
+        """Convert description values to URDF units: the angle unit applies to revolute joints."""
         where = f'{self.desc.path}: {label}'
         return {name: value * (self.desc.angle_scale if self.urdf.joint_type.get(name) ==
                                'revolute' else 1.0)
@@ -196,8 +196,9 @@ class HandModel:
             link = self.urdf.joint_parent[joint]
         if link == tip:
             return tip, list(self.urdf.shapes[tip])
-        pin.framesForwardKinematics(self.model, self.data, self.rest_q)
-        oMf = self.data.oMf
+        data = self.model.createData()  # frames are being added: self.data is too small
+        pin.framesForwardKinematics(self.model, data, self.rest_q)
+        oMf = data.oMf
         to_tip = (oMf[self.model.getFrameId(tip)].inverse()
                   * oMf[self.model.getFrameId(link)]).homogeneous
         return link, [dataclasses.replace(s, origin=to_tip @ s.origin)
@@ -259,7 +260,7 @@ class HandModel:
         return q
 
     def source_files(self) -> list[Path]:
-        """The files the model is built from: URDF, description and collision meshes."""
+        """List the files the model is built from: URDF, description and collision meshes."""
         return [self.urdf_path, self.desc.path] + self.urdf.mesh_files()
 
     def fingerprint(self) -> str:

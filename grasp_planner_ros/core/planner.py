@@ -7,7 +7,6 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
 import io
 import logging
 import math

@@ -144,13 +144,23 @@ def render_curvature(mesh: trimesh.Trimesh, vertex_curvature: np.ndarray, path: 
 
 
 def render_workspaces(hand: HandModel, workspaces: list[FingerWorkspace], path: str | Path,
-                      size: tuple[int, int] = (1000, 800), max_spheres: int = 120) -> None:
-    """PNG of the hand at rest and each finger's workspace spheres (root frame)."""
+                      size: tuple[int, int] = (1000, 800), max_spheres: int = 120,
+                      tips: bool = False) -> None:
+    """PNG of the hand at rest and each finger's workspace spheres (root frame).
+
+    ``tips``: also draw each fingertip model (the planner's contact sphere) in red.
+    """
     cmap = matplotlib.colormaps['tab10']
     fig = _figure(size)
     parts = _Parts()
     for s in placed_shapes(hand, hand.rest_q, np.eye(4)):
         parts.add(shape_mesh(s.shape, s.pose), (0.55, 0.55, 0.6))
+    if tips:
+        poses = hand.link_poses(hand.rest_q)
+        for f in hand.fingers:
+            ball = trimesh.creation.icosphere(subdivisions=2, radius=f.tip_radius)
+            ball.apply_translation(f.tip_centre(poses[f.tip_link]))
+            parts.add(ball, (0.85, 0.1, 0.1))
     for i, (finger, ws) in enumerate(zip(hand.fingers, workspaces)):
         for centre, radius in zip(ws.centres[:max_spheres], ws.radii[:max_spheres]):
             ball = trimesh.creation.icosphere(subdivisions=1, radius=float(radius))

@@ -28,7 +28,7 @@ _PACKAGE_NAME = re.compile(r'<name>\s*([^<\s]+)\s*</name>')
 
 
 def load_urdf_text(path: Path, args: dict[str, str] | None = None) -> str:
-    """The URDF XML of ``path``; xacro files are expanded with ``args`` (name -> value)."""
+    """Return the URDF XML of ``path``; xacro files are expanded with ``args`` (name -> value)."""
     if path.suffix != '.xacro':
         if args:
             raise PlannerInputError(str(path), 'urdf_args are given but the file is not xacro')
@@ -81,7 +81,7 @@ def _search_path(package: str, roots: tuple[str, ...], depth: int = 3) -> Path |
 
 
 def package_folder(package: str, urdf: Path) -> tuple[Path | None, list[str]]:
-    """The folder of ``package`` (module doc order), and the places looked in."""
+    """Find the folder of ``package`` (module doc order); also return the places looked in."""
     looked = []
     prefixes = list(filter(None, os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep)))
     prefixes += [sys.prefix] + [str(Path(p) / 'cmeel.prefix') for p in site.getsitepackages()]
@@ -106,7 +106,7 @@ def package_folder(package: str, urdf: Path) -> tuple[Path | None, list[str]]:
 
 
 def resolve_uri(uri: str, urdf: Path, what: str) -> Path:
-    """The file a ``filename`` names (``urdf``: the file it is written in, for relative names).
+    """Return the file a ``filename`` names (``urdf``: the file it is in, for relative names).
 
     ``what`` says what the file is for, in error messages (e.g. "mesh of link 'tip'").
     """
