@@ -133,3 +133,28 @@ def test_render_export_and_figures(tmp_path):
     assert bad_suffix.returncode == 2 and 'must end in .glb' in bad_suffix.stderr
     assert 'Traceback' not in bad_rank.stderr + bad_suffix.stderr
     assert not (tmp_path / 'b.png').exists()
+
+
+def test_hand_report_and_picture(tmp_path):
+    png = tmp_path / 'allegro.png'
+    r = run('hand', 'allegro_right', '--cache-dir', str(tmp_path / 'cache'), '-o', str(png))
+    assert r.returncode == 0, r.stderr
+    assert 'hand allegro_right: 4 fingers, 16 movable joints' in r.stdout
+    assert r.stdout.count('tip model: sphere r = 12.00 mm') == 4
+    assert 'joint joint_13.0' in r.stdout and 'closes +' in r.stdout
+    plain = tmp_path / 'plain.png'  # the same view without the tip models
+    assert run('render-workspace', 'allegro_right', '--cache-dir', str(tmp_path / 'cache'),
+               '-o', str(plain)).returncode == 0
+
+    def red(path):
+        return sum(1 for p in Image.open(path).convert('RGB').getdata()
+                   if p[0] > 150 and p[1] < 80 and p[2] < 80)
+    assert Image.open(png).size == (1000, 800)
+    assert red(png) > red(plain) + 200  # the tip spheres are drawn in red
+    bad = tmp_path / 'bad.yaml'
+    bad.write_text((Path(__file__).parents[1] / 'grasp_planner_ros/resources/hands/sah_right/'
+                    'sah_right.yaml').read_text().replace('urdf: sah_right.urdf',
+                                                          'urdf: package://no_such_pkg/h.urdf'))
+    r = run('hand', str(bad))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "package 'no_such_pkg'" in r.stderr and 'Traceback' not in r.stderr
