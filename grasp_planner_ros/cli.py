@@ -1,7 +1,7 @@
 """``grasp-planner``: the command line over the planner API.
 
-Commands: plan, show, select, render, render-curvature, render-workspace, hand, export,
-replay.
+Commands: plan, validate, show, select, render, render-curvature, render-workspace, hand,
+export, replay.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -18,6 +18,7 @@ from .core.contacts import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .core.planner import PlannerParams, plan
+from .core.resources import resolve_object
 
 DEFAULT_CACHE = Path(os.environ.get('XDG_CACHE_HOME', Path.home() / '.cache')) / \
     'grasp_planner_ros'
@@ -70,6 +71,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--contact-model', choices=CONTACT_MODELS, default='reach',
                    help="finger workspace model of the contact search: 'reach' (default) or "
                         "the paper's sphere sets ('spheres')")
+    p.add_argument('--validate', type=_non_negative_int, default=0, metavar='N',
+                   help='replay the best N grasps in MuJoCo (see validate) before writing')
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
     p.add_argument('--no-cache', action='store_true', help='neither read nor write the cache')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
@@ -113,6 +116,13 @@ def _parser() -> argparse.ArgumentParser:
                      metavar=('W', 'H'))
     wsp.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
     wsp.add_argument('--output', '-o', required=True, help='PNG file to write')
+    val = sub.add_parser('validate', help='replay the best grasps of a list in MuJoCo '
+                         '(DexGraspBench protocol) and store each result in the list')
+    val.add_argument('list', help='grasp list JSON (updated in place unless -o)')
+    val.add_argument('--top', type=_positive_int, default=30, help='grasps to replay (30)')
+    val.add_argument('--cache-dir', default=str(DEFAULT_CACHE),
+                     help='cache folder (convex decompositions)')
+    val.add_argument('--output', '-o', help='write the validated list here instead')
     hnd = sub.add_parser('hand', help='what was understood of a hand: fingers, joints, '
                          'closing signs, couplings, tip models (and a PNG)')
     hnd.add_argument('hand', help="hand description YAML or shipped hand ('allegro_right')")
@@ -146,7 +156,7 @@ def _summary(result: GraspList) -> str:
 def _cmd_plan(args: argparse.Namespace) -> int:
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
-                           contact_model=args.contact_model)
+                           contact_model=args.contact_model, physics_top=args.validate)
     bar = None
 
     def show_progress(done: int, total: int, found: int) -> None:
@@ -160,7 +170,8 @@ def _cmd_plan(args: argparse.Namespace) -> int:
 
     progress = None if args.no_progress else show_progress
     try:
-        result = plan(args.hand, args.object, args.scale, params, workers=args.workers,
+        result = plan(args.hand, resolve_object(args.object), args.scale, params,
+                      workers=args.workers,
                       cache_dir=None if args.no_cache else args.cache_dir, progress=progress)
     finally:
         if bar is not None:
@@ -250,6 +261,28 @@ def _cmd_render_workspace(args: argparse.Namespace) -> int:
     hand = load_hand(args.hand)
     workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
     render_workspaces(hand, workspaces, out, tuple(args.size))
+    print(f'wrote {out}')
+    return 0
+
+
+def _cmd_validate(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from .core.validation import validate_list
+
+    out = args.output or args.list
+    grasp_list = read_grasp_list(args.list)
+    count = min(args.top, len(grasp_list.grasps))
+    with tqdm(total=count, unit='grasp', file=sys.stderr, leave=False) as bar:
+        def show(done: int, total: int, held: int) -> None:
+            bar.n = done
+            bar.set_postfix(held=held, refresh=False)
+            bar.refresh()
+        summary = validate_list(grasp_list, count, Path(args.cache_dir), show)
+    write_grasp_list(grasp_list, out)
+    print(f"physics: {summary['held']} of {summary['validated']} grasps hold "
+          f"({summary['success_rate']:.0%}); {summary['grasps_per_second']} grasps/s, "
+          f"{summary['seconds']} s with {summary['setup_seconds']} s of set-up")
     print(f'wrote {out}')
     return 0
 
@@ -348,7 +381,8 @@ def main(argv: list[str] | None = None) -> int:
         commands = {'plan': _cmd_plan, 'show': _cmd_show, 'select': _cmd_select,
                     'render': _cmd_render, 'render-curvature': _cmd_render_curvature,
                     'render-workspace': _cmd_render_workspace, 'export': _cmd_export,
-                    'replay': _cmd_replay, 'hand': _cmd_hand}
+                    'replay': _cmd_replay, 'hand': _cmd_hand,
+                    'validate': _cmd_validate}
         return commands[args.command](args)
     except PlannerInputError as exc:
         print(f'grasp-planner: error: {exc}', file=sys.stderr)

@@ -158,3 +158,20 @@ def test_hand_report_and_picture(tmp_path):
     r = run('hand', str(bad))
     assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
     assert "package 'no_such_pkg'" in r.stderr and 'Traceback' not in r.stderr
+
+
+def test_validate_replays_grasps_and_stores_results(tmp_path):
+    listed = tmp_path / 'list.json'
+    r = run('plan', '--hand', 'allegro_right', '--object', 'mug', '--positions', '15',
+            '--orientations', '72', '--cache-dir', str(tmp_path / 'cache'), '-o', str(listed))
+    assert r.returncode == 0, r.stderr  # a shipped object by its bare name
+    out = tmp_path / 'validated.json'
+    r = run('validate', str(listed), '--top', '3', '--cache-dir', str(tmp_path / 'cache'),
+            '-o', str(out))
+    assert r.returncode == 0, r.stderr
+    assert 'grasps hold' in r.stdout and 'grasps/s' in r.stdout
+    doc = json.loads(out.read_text())
+    validated = [g.get('physics') is not None for g in doc['grasps'][:4]]
+    assert validated == [True, True, True, False]
+    assert doc['stats']['physics']['validated'] == 3
+    assert 'physics' not in json.loads(listed.read_text())['stats']  # -o leaves the input

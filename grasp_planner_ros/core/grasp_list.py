@@ -44,6 +44,7 @@ class Grasp:
     joint_positions: list[float]
     contacts: list[Contact]
     quality: float
+    physics: dict[str, Any] | None = None  # physics validation result (physics.py), if run
 
 
 @dataclass
@@ -88,9 +89,12 @@ def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
             contacts = [Contact(str(c['finger']), _finite_list(c['position'], 3, gw),
                                 _finite_list(c['normal'], 3, gw), float(c['curvature_score']))
                         for c in g['contacts']]
+            physics = g.get('physics')
+            if physics is not None and not isinstance(physics, dict):
+                raise PlannerInputError(gw, 'physics must be a mapping')
             grasps.append(Grasp(int(g['rank']), {k: list(map(float, v)) for k, v in pose.items()},
                                 names, [float(v) for v in g['joint_positions']], contacts,
-                                float(g['quality'])))
+                                float(g['quality']), physics))
         return GraspList(dict(doc['hand']), dict(doc['object']),
                          float(doc['friction_coefficient']), grasps, dict(doc.get('stats', {})))
     except (KeyError, TypeError, ValueError, AttributeError) as exc:

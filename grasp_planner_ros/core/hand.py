@@ -10,6 +10,7 @@ of its fingertip sphere (fingertip.py). All positions are in metres in the root
 """
 from __future__ import annotations
 
+import copy
 import dataclasses
 import hashlib
 from dataclasses import dataclass
@@ -259,6 +260,20 @@ class HandModel:
                                     f'URDF limits for {bad}')
         return q
 
+    def with_joint_margin(self, margin: float) -> HandModel:
+        """Return a copy whose fingers plan within ranges cut by ``margin`` x range at each end.
+
+        The kinematic model is shared; only the fingers' ``lower``/``upper`` (used by the
+        IK and the reach map) change. ``margin`` 0 returns this model itself.
+        """
+        if margin <= 0:
+            return self
+        out = copy.copy(self)
+        out.fingers = [dataclasses.replace(f, lower=f.lower + margin * (f.upper - f.lower),
+                                           upper=f.upper - margin * (f.upper - f.lower))
+                       for f in self.fingers]
+        return out
+
     def source_files(self) -> list[Path]:
         """List the files the model is built from: URDF, description and collision meshes."""
         return [self.urdf_path, self.desc.path] + self.urdf.mesh_files()
@@ -269,7 +284,8 @@ class HandModel:
         for f in self.fingers:
             assert f.tip is not None
             digest.update(repr((f.name, f.tip.centre.tolist(), f.tip.radius, f.tip.cap_deg,
-                                f.closing.tolist())).encode())
+                                f.closing.tolist(), f.lower.tolist(), f.upper.tolist())
+                               ).encode())
         return digest.hexdigest()
 
     # -- configurations ---------------------------------------------------------

@@ -31,6 +31,7 @@ from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import ObjectModel, load_mesh
 from .stability import is_force_closure
+from .validation import validate_list
 from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
                         hand_workspaces)
 
@@ -51,7 +52,13 @@ class PlannerParams:
     ``sample_step`` and ``sharp_edge_distance`` default (None) to 0.3 x and 1 x the
     smallest fingertip radius; ``max_grasps`` (None: all) cuts the final list;
     ``contact_model`` is the finger workspace model of the contact search ('reach' or
-    the paper's 'spheres', see contacts.py).
+    the paper's 'spheres', see contacts.py). ``joint_margin``: the fraction of each
+    finger joint's range kept free at both ends (the paper reduces the ranges so that
+    no finger ends stretched or fully curled; a joint at a limit can neither open for
+    the pre-grasp nor press further for the squeeze): the reach map and the IK use
+    the reduced ranges. 0 plans over the full URDF ranges. ``physics_top``: how many of
+    the best grasps to replay in MuJoCo (validation.py) before the list is returned and
+    cached (0: none).
     """
 
     positions: int = 100
@@ -66,6 +73,8 @@ class PlannerParams:
     contact_tolerance: float = 1e-3
     max_grasps: int | None = None
     contact_model: str = 'reach'
+    joint_margin: float = 0.0
+    physics_top: int = 0
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -74,6 +83,10 @@ class PlannerParams:
             value = getattr(self, name)
             if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
                 raise PlannerInputError(name, f'must be a positive integer, got {value!r}')
+        if not isinstance(self.physics_top, int) or isinstance(self.physics_top, bool) \
+                or self.physics_top < 0:
+            raise PlannerInputError('physics_top', f'must be an integer >= 0, got '
+                                    f'{self.physics_top!r}')
         if self.max_grasps is not None and (not isinstance(self.max_grasps, int)
                                             or self.max_grasps <= 0):
             raise PlannerInputError('max_grasps', f'must be a positive integer, got '
@@ -85,6 +98,10 @@ class PlannerParams:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+        if not (isinstance(self.joint_margin, (int, float)) and math.isfinite(self.joint_margin)
+                and 0 <= self.joint_margin < 0.5):
+            raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
+                                    f'{self.joint_margin!r}')
         if self.contact_model not in CONTACT_MODELS:
             raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
                                     f', got {self.contact_model!r}')
@@ -283,7 +300,8 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
                   params: PlannerParams, cache_dir: Path | None = None) -> Planner:
     """Load hand and object and build every model for ``params``."""
     params.validate()
-    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
+    hand_model = (hand if isinstance(hand, HandModel) else load_hand(hand)
+                  ).with_joint_margin(params.joint_margin)
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
     workspaces = load_workspaces(hand_model, params.workspace, cache_dir)
@@ -356,6 +374,8 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
              'cache_key': key, 'cached': False}
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
+    if params.physics_top:
+        validate_list(result, params.physics_top, Path(cache_dir) if cache_dir else None)
     if cache is not None:
         cache.store(key, result)
     return result

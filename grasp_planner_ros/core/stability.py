@@ -95,3 +95,39 @@ def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre:
     if not possible:
         return False
     return bool(bound > tol or _lp_margin(w) > tol)
+
+
+LOADS = np.vstack([np.eye(3), -np.eye(3)])  # unit forces at the centre: +-x, +-y, +-z
+
+
+def peak_contact_force(points: np.ndarray, normals: np.ndarray, mu: float,
+                       centre: np.ndarray, length: float, edges: int = 8) -> float:
+    """Smallest peak normal contact force (N) that resists each 1 N load of LOADS.
+
+    For each unit force at ``centre`` (the object frame's +-x, +-y, +-z) the contact
+    forces (inside the linearised cones) must cancel it; one LP minimises the largest
+    normal force any contact needs over the six. The physics check pushes along the same
+    six directions, so this is the grasp's robustness in the terms the simulator tests:
+    a grasp needing 1.5 N per newton of load holds with modest squeezing, one needing
+    50 N does not. inf when some load cannot be resisted.
+    """
+    w = primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre, length, edges)
+    n, k = w.shape[1], len(LOADS)
+    contacts = len(points)
+    normal_of_edge = 1.0 / np.sqrt(1.0 + mu * mu)  # normal component of a unit edge force
+    # Variables: lambda (k blocks of n edge magnitudes), then s; minimise s.
+    c = np.zeros(k * n + 1)
+    c[-1] = 1.0
+    a_eq = np.zeros((6 * k, k * n + 1))
+    b_eq = np.zeros(6 * k)
+    for i, load in enumerate(LOADS):
+        a_eq[6 * i:6 * i + 6, i * n:(i + 1) * n] = w
+        b_eq[6 * i:6 * i + 3] = -load
+    a_ub = np.zeros((k * contacts, k * n + 1))
+    for i in range(k):
+        for j in range(contacts):
+            a_ub[i * contacts + j, i * n + j * edges:i * n + (j + 1) * edges] = normal_of_edge
+    a_ub[:, -1] = -1.0
+    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(k * contacts), A_eq=a_eq, b_eq=b_eq,
+                  bounds=[(0, None)] * (k * n + 1), method='highs')
+    return float(res.fun) if res.status == 0 else float('inf')

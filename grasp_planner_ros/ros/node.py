@@ -43,7 +43,7 @@ from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel, load_hand
 from ..core.object_model import MAX_FACES, MAX_MESH_BYTES, load_mesh
-from ..core.resources import SHIPPED_OBJECTS
+from ..core.resources import resolve_object
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
 from ..core.arm import ArmModel, ring_bases
@@ -214,10 +214,7 @@ class GraspPlannerNode(Node):
             mesh = self._get(f'objects.{object_id}.mesh')
             if mesh is None:
                 raise ConfigError(f'parameter objects.{object_id}.mesh: not set')
-            path = Path(mesh).expanduser()
-            shipped = SHIPPED_OBJECTS / path
-            if not path.is_absolute() and not path.is_file() and shipped.is_file():
-                path = shipped
+            path = resolve_object(mesh)
             scale = float(self._get(f'objects.{object_id}.scale'))
             try:
                 load_mesh(path, scale, int(self._get('max_mesh_faces')),
