@@ -45,6 +45,7 @@ bench: setup
 	$(PY) benchmarks/bench_node.py
 	$(PY) benchmarks/bench_selection.py
 	$(PY) benchmarks/bench_load.py
+	$(PY) benchmarks/bench_physics.py
 
 lint: setup
 	$(PY) -m pytest -q test/test_lint.py

@@ -49,6 +49,8 @@ from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, l
 from ..core.arm import ArmModel, ring_bases
 from ..core.selection import GraspSelector
 from . import conversions
+from .markers import markers
+from .packed import PackedList, pack_list, packed_msg
 from .recording import McapRecorder
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -104,7 +106,7 @@ class GraspPlannerNode(Node):
         # changes, and converting 1000 grasps per call would dominate the latency.
         self._msgs: dict[tuple[str, str], list] = {}
         self._topic_msgs: dict[tuple[str, str, int], tuple] = {}
-        self._packed: dict[tuple[str, str], conversions.PackedList] = {}
+        self._packed: dict[tuple[str, str], PackedList] = {}
         self._last_served: tuple[str, str, int] | None = None  # what the topics hold
         self._busy: set[str] = set()
         self._lock = threading.Lock()
@@ -323,8 +325,8 @@ class GraspPlannerNode(Node):
         """PoseArray, JointState and MarkerArray of grasp messages (in ``frame``)."""
         return (conversions.pose_array(grasps, frame, stamp),
                 conversions.joint_states(grasps, frame, stamp),
-                conversions.markers(grasps, frame, stamp, self.marker_count, self.hand,
-                                    self.params.friction))
+                markers(grasps, frame, stamp, self.marker_count, self.hand,
+                        self.params.friction))
 
     def _publish_topics(self, messages: tuple) -> None:
         """Publish (and record) the messages of ``_topic_messages`` on the latched topics."""
@@ -351,12 +353,12 @@ class GraspPlannerNode(Node):
         with self._lock:
             packed = self._packed.get(key)
         if packed is None:
-            packed = conversions.pack_list(grasp_list)
+            packed = pack_list(grasp_list)
             with self._lock:
                 self._packed[key] = packed
-        return conversions.packed_msg(packed, count, self.catalogue[object_id].frame_id,
-                                      self.get_clock().now().to_msg(),
-                                      conversions.grasp_id_prefix(object_id, key[1]))
+        return packed_msg(packed, count, self.catalogue[object_id].frame_id,
+                          self.get_clock().now().to_msg(),
+                          conversions.grasp_id_prefix(object_id, key[1]))
 
     @property
     def _budget(self) -> str:

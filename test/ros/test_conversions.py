@@ -10,6 +10,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from grasp_planner_ros.core.errors import PlannerInputError
 from grasp_planner_ros.core.grasp_list import Contact, Grasp, GraspList
 from grasp_planner_ros.ros import conversions
+from grasp_planner_ros.ros.markers import markers
+from grasp_planner_ros.ros.packed import pack_list, packed_msg, unpack_grasps
 
 NAMES = ['j0', 'j1', 'j2']
 
@@ -30,24 +32,24 @@ def _list() -> GraspList:
 def test_packed_round_trip_equals_grasp_messages():
     grasps = _list()
     stamp = Time(sec=3, nanosec=4)
-    packed = conversions.packed_msg(conversions.pack_list(grasps), 4, 'obj', stamp,
-                                    conversions.grasp_id_prefix('cup', 'abcdef' * 4))
+    packed = packed_msg(pack_list(grasps), 4, 'obj', stamp,
+                        conversions.grasp_id_prefix('cup', 'abcdef' * 4))
     wire = deserialize_message(serialize_message(packed), PackedGrasps)
-    got = conversions.unpack_grasps(wire)
+    got = unpack_grasps(wire)
     want = conversions.grasp_msgs(grasps, 'cup', 'obj', stamp, 'abcdef' * 4, 4)
     assert len(got) == 4 and got == want
     assert len(wire.contact_starts) == 5 and wire.contact_starts[-1] == 3 + 2 + 3 + 2
 
 
 def test_inconsistent_packed_message_is_refused():
-    packed = conversions.packed_msg(conversions.pack_list(_list()), 5, 'obj', Time(), 'x/')
+    packed = packed_msg(pack_list(_list()), 5, 'obj', Time(), 'x/')
     packed.contact_fingers[0] = 7  # no such finger
     with pytest.raises(PlannerInputError, match='packed_grasps'):
-        conversions.unpack_grasps(packed)
-    short = conversions.packed_msg(conversions.pack_list(_list()), 5, 'obj', Time(), 'x/')
+        unpack_grasps(packed)
+    short = packed_msg(pack_list(_list()), 5, 'obj', Time(), 'x/')
     short.palm_poses = short.palm_poses[:-1]
     with pytest.raises(PlannerInputError, match='packed_grasps'):
-        conversions.unpack_grasps(short)
+        unpack_grasps(short)
 
 
 def test_markers_show_the_posed_hand_and_cones():
@@ -62,7 +64,7 @@ def test_markers_show_the_posed_hand_and_cones():
     grasps = plan(hand, SHIPPED_OBJECTS / 'box.stl', 1.0,
                   PlannerParams(positions=20, orientations=30))
     msgs = conversions.grasp_msgs(grasps, 'box', 'box_frame', Time(), 'k' * 12, 3)
-    array = conversions.markers(msgs, 'box_frame', Time(), 2, hand, 0.5)
+    array = markers(msgs, 'box_frame', Time(), 2, hand, 0.5)
     shapes = sum(len(v) for v in hand.urdf.shapes.values())
     for rank in (0, 1):
         hand_markers = [m for m in array.markers if m.ns == f'hand_{rank}']

@@ -19,7 +19,8 @@ from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from visualization_msgs.msg import MarkerArray
 
-from grasp_planner_ros.ros.conversions import split_joint_states, unpack_grasps
+from grasp_planner_ros.ros.conversions import split_joint_states
+from grasp_planner_ros.ros.packed import unpack_grasps
 from grasp_planner_ros.ros.node import LATCHED
 
 from .conftest import (BIN, NodeProcess, call, goal_result, spin_until, start_goal,
