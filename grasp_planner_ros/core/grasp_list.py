@@ -1,9 +1,11 @@
 """The grasp list file: the contract other tools read (docs/grasp_list_format.md).
 
-JSON, ``format: grasp_planner_ros/grasp_list``, ``version: 1``. Units: metres;
-positions and vectors in the object mesh frame after scaling; ``palm_pose`` is the
-hand root link pose in that frame; quaternions (x, y, z, w); joint values in
-radians for every non-fixed URDF joint, mimic joints included. Best grasp first.
+JSON, ``format: grasp_planner_ros/grasp_list``, ``version: 2`` (version 1, without the
+executable postures, is still read). Units: metres; positions and vectors in the object
+mesh frame after scaling; ``palm_pose`` is the hand root link pose in that frame;
+quaternions (x, y, z, w); joint values in radians for every non-fixed URDF joint, mimic
+joints included, in ``joint_names`` order (the pre-grasp and squeeze postures too).
+Best grasp first.
 """
 from __future__ import annotations
 
@@ -18,7 +20,8 @@ from typing import Any
 from .errors import PlannerInputError
 
 FORMAT = 'grasp_planner_ros/grasp_list'
-VERSION = 1
+VERSION = 2
+READ_VERSIONS = (1, 2)
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)  # read once, at import, while nothing else runs
 _FILE_MODE = 0o666 & ~_UMASK
@@ -45,6 +48,10 @@ class Grasp:
     contacts: list[Contact]
     quality: float
     physics: dict[str, Any] | None = None  # physics validation result (physics.py), if run
+    pre_grasp_positions: list[float] | None = None  # fingers opened (postures.py)
+    squeeze_positions: list[float] | None = None    # targets past contact (postures.py)
+    approach: dict[str, Any] | None = None  # direction (unit, object frame), distance,
+    #                                         min_distance (m): the palm's straight approach
 
 
 @dataclass
@@ -74,9 +81,9 @@ def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
     """Validate a parsed document and build a GraspList (PlannerInputError if invalid)."""
     if not isinstance(doc, dict) or doc.get('format') != FORMAT:
         raise PlannerInputError(where, f'not a grasp list (format is not {FORMAT!r})')
-    if doc.get('version') != VERSION:
+    if doc.get('version') not in READ_VERSIONS:
         raise PlannerInputError(where, f'unsupported grasp list version {doc.get("version")!r}'
-                                f' (this reader supports {VERSION})')
+                                f' (this reader supports {READ_VERSIONS})')
     try:
         grasps = []
         for i, g in enumerate(doc['grasps']):
@@ -92,9 +99,18 @@ def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
             physics = g.get('physics')
             if physics is not None and not isinstance(physics, dict):
                 raise PlannerInputError(gw, 'physics must be a mapping')
+            postures = [None if g.get(k) is None else
+                        _finite_list(g[k], len(names), f'{gw}.{k}')
+                        for k in ('pre_grasp_positions', 'squeeze_positions')]
+            approach = g.get('approach')
+            if approach is not None:
+                approach = {'direction': _finite_list(approach['direction'], 3,
+                                                      gw + '.approach.direction'),
+                            'distance': float(approach['distance']),
+                            'min_distance': float(approach['min_distance'])}
             grasps.append(Grasp(int(g['rank']), {k: list(map(float, v)) for k, v in pose.items()},
                                 names, [float(v) for v in g['joint_positions']], contacts,
-                                float(g['quality']), physics))
+                                float(g['quality']), physics, *postures, approach))
         return GraspList(dict(doc['hand']), dict(doc['object']),
                          float(doc['friction_coefficient']), grasps, dict(doc.get('stats', {})))
     except (KeyError, TypeError, ValueError, AttributeError) as exc:

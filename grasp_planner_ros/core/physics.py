@@ -2,10 +2,10 @@
 
 shared/SIM_PROTOCOL.md: per grasp and per load direction (-x, +x, -y, +y, -z, +z, in
 that order, stopping at the first failure): reset to the pre-grasp (hand at the palm
-pose, fingers opened, postures.py), drive the position actuators to the grasp posture
-in 10 increments of 10 steps, then to the squeeze posture the same way (a stated force
-per contact, postures.py), then push the
-object with 10 x its mass in newtons along the direction for 10 x 50 steps. The grasp
+pose, fingers opened: the list's pre-grasp posture, postures.py), drive the position
+actuators to the grasp posture in 10 increments of 10 steps, then to the list's squeeze
+posture the same way (a stated force per contact), then push the object with 10 x its
+mass in newtons along the direction for 10 x 50 steps. The grasp
 holds in that direction when the object's centre of mass moved less than 5 cm and it
 turned less than 15 degrees. A grasp succeeds when it holds in all six. A grasp whose
 hand penetrates the object by more than 1 cm at the grasp posture fails outright.
@@ -150,9 +150,13 @@ class PhysicsValidator:
         palm = np.eye(4)
         palm[:3, :3] = Rotation.from_quat(grasp.palm_pose['orientation']).as_matrix()
         palm[:3, 3] = grasp.palm_pose['position']
-        tight, pre = squeeze_and_pre_grasp(hand, q, palm[:3, :3],
-                                           [(c.finger, -np.asarray(c.normal))
-                                            for c in grasp.contacts])
+        if grasp.pre_grasp_positions is not None and grasp.squeeze_positions is not None:
+            pre = hand.configuration(grasp.joint_names, grasp.pre_grasp_positions)
+            tight = hand.configuration(grasp.joint_names, grasp.squeeze_positions)
+        else:  # a version 1 list: the postures as the planner makes them
+            tight, pre = squeeze_and_pre_grasp(hand, q, palm[:3, :3],
+                                               [(c.finger, -np.asarray(c.normal))
+                                                for c in grasp.contacts])
         self._reset(q, palm)
         depth = self._penetration()
         if depth > MAX_PENETRATION:

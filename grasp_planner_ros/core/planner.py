@@ -30,6 +30,7 @@ from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import ObjectModel, load_mesh
+from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from .stability import is_force_closure
 from .validation import validate_list
 from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
@@ -193,15 +194,23 @@ class Planner:
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = []
+        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
         for rank, c in enumerate(ordered):
-            quat = Rotation.from_matrix(c.palm_pose[:3, :3]).as_quat()
+            rot = c.palm_pose[:3, :3]
+            quat = Rotation.from_matrix(rot).as_quat()
             contacts = [Contact(hand.fingers[fi].name, s.points[si].tolist(),
                                 s.normals[si].tolist(), float(s.curvature_score[si]))
                         for fi, si in c.contacts]
+            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, [(hand.fingers[fi].name,
+                                                                 -s.normals[si])
+                                                                for fi, si in c.contacts])
             grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
                                        'orientation': quat.tolist()},
                                 list(hand.joint_names), c.q.tolist(), contacts,
-                                ranking.quality(c.scores)))
+                                ranking.quality(c.scores), None, pre.tolist(), tight.tolist(),
+                                {'direction': (rot @ axis).tolist(),
+                                 'distance': APPROACH_DISTANCE,
+                                 'min_distance': APPROACH_MIN_DISTANCE}))
         hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
                     'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
                     'urdf_args': dict(hand.desc.urdf_args),

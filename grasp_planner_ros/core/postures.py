@@ -22,6 +22,8 @@ from .hand import HandModel
 
 SQUEEZE_FORCE = 5.0  # N per contact
 SERVO_GAIN = 5.0     # N m / rad: the validation's position gain (DexGraspBench)
+APPROACH_DISTANCE = 0.10     # m: the palm's straight approach, as the online selection checks
+APPROACH_MIN_DISTANCE = 0.05  # m
 
 
 def squeeze_and_pre_grasp(hand: HandModel, q: np.ndarray, palm_rotation: np.ndarray,

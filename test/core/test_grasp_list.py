@@ -19,12 +19,43 @@ def sample_list() -> GraspList:
                      {'name': 'o', 'mesh': '/o.stl', 'scale': 1.0}, 0.5, [g], {'frames': 1})
 
 
+def executable_list() -> GraspList:
+    """sample_list with version 2's postures, approach and a physics result."""
+    doc = sample_list()
+    doc.grasps[0].pre_grasp_positions = [0.0, -0.1]
+    doc.grasps[0].squeeze_positions = [0.2, -0.3]
+    doc.grasps[0].approach = {'direction': [0.0, 0.0, 1.0], 'distance': 0.1,
+                              'min_distance': 0.05}
+    doc.grasps[0].physics = {'success': True, 'directions_held': 6}
+    return doc
+
+
 def test_round_trip(tmp_path):
     path = tmp_path / 'list.json'
-    write_grasp_list(sample_list(), path)
+    write_grasp_list(executable_list(), path)
     doc = json.loads(path.read_text())
-    assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 1
+    assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 2
+    assert doc['grasps'][0]['squeeze_positions'] == [0.2, -0.3]
+    assert read_grasp_list(path) == executable_list()
+
+
+def test_version_1_lists_are_still_read(tmp_path):
+    doc = sample_list().to_dict()
+    doc['version'] = 1
+    for key in ('pre_grasp_positions', 'squeeze_positions', 'approach', 'physics'):
+        del doc['grasps'][0][key]
+    path = tmp_path / 'v1.json'
+    path.write_text(json.dumps(doc))
     assert read_grasp_list(path) == sample_list()
+
+
+def test_postures_must_name_every_joint(tmp_path):
+    doc = executable_list().to_dict()
+    doc['grasps'][0]['pre_grasp_positions'] = [0.0]
+    path = tmp_path / 'short.json'
+    path.write_text(json.dumps(doc))
+    with pytest.raises(PlannerInputError, match='pre_grasp_positions'):
+        read_grasp_list(path)
 
 
 @pytest.mark.parametrize('mutate,message', [
