@@ -18,6 +18,7 @@ from .core.contacts import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .core.planner import PlannerParams, plan
+from .core.ranking import RANKINGS
 from .core.resources import resolve_object
 
 DEFAULT_CACHE = Path(os.environ.get('XDG_CACHE_HOME', Path.home() / '.cache')) / \
@@ -71,6 +72,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument('--contact-model', choices=CONTACT_MODELS, default='reach',
                    help="finger workspace model of the contact search: 'reach' (default) or "
                         "the paper's sphere sets ('spheres')")
+    p.add_argument('--ranking', choices=RANKINGS, default='robust',
+                   help="'robust' (default: curvature weighted by the force a 1 N load needs) "
+                        "or the paper's curvature ranking ('paper')")
     p.add_argument('--validate', type=_non_negative_int, default=0, metavar='N',
                    help='replay the best N grasps in MuJoCo (see validate) before writing')
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
@@ -156,7 +160,8 @@ def _summary(result: GraspList) -> str:
 def _cmd_plan(args: argparse.Namespace) -> int:
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
-                           contact_model=args.contact_model, physics_top=args.validate)
+                           contact_model=args.contact_model, physics_top=args.validate,
+                           ranking=args.ranking)
     bar = None
 
     def show_progress(done: int, total: int, found: int) -> None:

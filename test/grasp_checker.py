@@ -197,6 +197,31 @@ def force_closure_hull(points, normals, mu, centre, length) -> bool:
     return bool(np.all(hull.equations[:, -1] < -1e-9))
 
 
+def peak_force(points, normals, mu, centre, length) -> float:
+    """Smallest peak normal force resisting 1 N at ``centre`` along each of +-x, +-y, +-z.
+
+    One LP per direction over the 16-edge cones of ``wrenches`` (which circumscribe the
+    cone of ``mu``; each edge has a unit normal component).
+    """
+    from scipy.optimize import linprog
+    w = wrenches(points, normals, mu, centre, length).T  # 6 x (n * 16)
+    n, edges = len(points), w.shape[1] // len(points)
+    worst = 0.0
+    for load in np.vstack([np.eye(3), -np.eye(3)]):
+        cols = w.shape[1]
+        a_ub = np.zeros((n, cols + 1))
+        for j in range(n):
+            a_ub[j, j * edges:(j + 1) * edges] = 1.0
+        a_ub[:, -1] = -1.0
+        res = linprog(np.r_[np.zeros(cols), 1.0], A_ub=a_ub, b_ub=np.zeros(n),
+                      A_eq=np.c_[w, np.zeros(6)], b_eq=np.r_[-load, np.zeros(3)],
+                      bounds=[(0, None)] * (cols + 1), method='highs')
+        if res.status != 0:
+            return math.inf
+        worst = max(worst, float(res.fun))
+    return worst
+
+
 def paper_better(a: list[float], b: list[float]) -> bool:
     """The paper's rule: whether grasp a (scores) is strictly better than b."""
     if len(a) <= len(b):
@@ -281,8 +306,21 @@ class GraspChecker:
                                   self.length):
             out.append('contacts are not force closure')
         scores = sorted(c.curvature_score for c in grasp.contacts)
-        if abs(grasp.quality - scores[len(scores) - 3]) > 1e-9:
-            out.append('quality is not the worst score of the best three contacts')
+        expected = scores[len(scores) - 3]
+        if self.doc.stats.get('ranking', 'paper') == 'robust':
+            # The planner's 8-edge cones lie between the circumscribed 16-edge cone of mu
+            # and a 16-edge cone inscribed in the circle of mu cos(pi/8) that they hold.
+            mu = self.doc.friction_coefficient
+            low = peak_force(pts, nrm, mu, self.centre, self.length)
+            high = peak_force(pts, nrm, mu * math.cos(math.pi / 8) * math.cos(math.pi / 16),
+                              self.centre, self.length)
+            listed = grasp.peak_force
+            if listed is None or not low * (1 - 1e-6) <= listed <= high * (1 + 1e-6):
+                out.append(f'peak force {listed} outside [{low:.4f}, {high:.4f}]')
+            else:
+                expected *= min(1.0, 2.0 / listed)
+        if abs(grasp.quality - expected) > 1e-9:
+            out.append('quality is not the ranking quality of its contacts')
         return out
 
     def finger_surface_distance(self, poses: dict, point) -> float:
@@ -304,6 +342,8 @@ class GraspChecker:
         for i, (a, b) in enumerate(zip(gs, gs[1:])):
             if a.quality < b.quality - 1e-12:
                 out.append(f'grasp {i} has lower quality than grasp {i + 1}')
+        if self.doc.stats.get('ranking', 'paper') != 'paper':
+            return out
         for i, a in enumerate(gs):
             sa = [c.curvature_score for c in a.contacts]
             for b in gs[i + 1:]:

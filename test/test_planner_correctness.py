@@ -1,4 +1,5 @@
 """Planner output checked by the independent checker, several objects, both hands."""
+import dataclasses
 from pathlib import Path
 
 import numpy as np
@@ -71,3 +72,20 @@ def test_checker_catches_broken_grasps(tmp_path):
     one_side = type(g)(**{**g.__dict__, 'contacts': [
         type(c)(**{**c.__dict__, 'normal': [0.0, 0.0, 1.0]}) for c in g.contacts]})
     assert 'contacts are not force closure' in checker.problems(one_side)
+
+
+def test_paper_ranking_is_still_selectable():
+    mesh_path = SHIPPED_OBJECTS / 'mug.obj'
+    params = PlannerParams(positions=30, orientations=40)
+    robust = plan('sah_right', mesh_path, 1.0, params)
+    paper = plan('sah_right', mesh_path, 1.0, dataclasses.replace(params, ranking='paper'))
+    assert robust.stats['ranking'] == 'robust' and paper.stats['ranking'] == 'paper'
+    checker = GraspChecker(paper, load_mesh(mesh_path, 1.0))
+    assert {g.rank: p for g in paper.grasps if (p := checker.problems(g))} == {}
+    assert checker.order_problems() == []  # includes the paper's pairwise rule
+    # Same grasps, other order: the robust ranking demotes grasps that need force.
+    key = (lambda g: tuple(round(v, 9) for v in g.palm_pose['position']))
+    assert sorted(map(key, robust.grasps)) == sorted(map(key, paper.grasps))
+    assert [key(g) for g in robust.grasps] != [key(g) for g in paper.grasps]
+    weak = [g for g in robust.grasps if g.peak_force > 2.0]
+    assert weak and all(g.quality < max(c.curvature_score for c in g.contacts) for g in weak)

@@ -52,6 +52,7 @@ class Grasp:
     squeeze_positions: list[float] | None = None    # targets past contact (postures.py)
     approach: dict[str, Any] | None = None  # direction (unit, object frame), distance,
     #                                         min_distance (m): the palm's straight approach
+    peak_force: float | None = None  # N per N of load (stability.peak_contact_force)
 
 
 @dataclass
@@ -108,9 +109,11 @@ def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
                                                       gw + '.approach.direction'),
                             'distance': float(approach['distance']),
                             'min_distance': float(approach['min_distance'])}
+            peak = g.get('peak_force')
             grasps.append(Grasp(int(g['rank']), {k: list(map(float, v)) for k, v in pose.items()},
                                 names, [float(v) for v in g['joint_positions']], contacts,
-                                float(g['quality']), physics, *postures, approach))
+                                float(g['quality']), physics, *postures, approach,
+                                None if peak is None else float(peak)))
         return GraspList(dict(doc['hand']), dict(doc['object']),
                          float(doc['friction_coefficient']), grasps, dict(doc.get('stats', {})))
     except (KeyError, TypeError, ValueError, AttributeError) as exc:

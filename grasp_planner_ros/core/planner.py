@@ -21,6 +21,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import ranking
+from .ranking import RANKINGS
 from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
@@ -31,7 +32,7 @@ from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import ObjectModel, load_mesh
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
-from .stability import is_force_closure
+from .stability import is_force_closure, peak_contact_force
 from .validation import validate_list
 from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
                         hand_workspaces)
@@ -59,7 +60,8 @@ class PlannerParams:
     the pre-grasp nor press further for the squeeze): the reach map and the IK use
     the reduced ranges. 0 plans over the full URDF ranges. ``physics_top``: how many of
     the best grasps to replay in MuJoCo (validation.py) before the list is returned and
-    cached (0: none).
+    cached (0: none). ``ranking``: 'robust' (default: the paper's curvature quality
+    weighted by the force needed to resist a 1 N load, ranking.py) or 'paper'.
     """
 
     positions: int = 100
@@ -76,6 +78,7 @@ class PlannerParams:
     contact_model: str = 'reach'
     joint_margin: float = 0.0
     physics_top: int = 0
+    ranking: str = 'robust'
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -103,6 +106,9 @@ class PlannerParams:
                 and 0 <= self.joint_margin < 0.5):
             raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
                                     f'{self.joint_margin!r}')
+        if self.ranking not in RANKINGS:
+            raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
+                                    f'{self.ranking!r}')
         if self.contact_model not in CONTACT_MODELS:
             raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
                                     f', got {self.contact_model!r}')
@@ -121,6 +127,13 @@ class Candidate:
     q: np.ndarray
     contacts: list[tuple[int, int]]
     scores: list[float]
+    peak_force: float = float('inf')
+
+    def quality(self, ranking_name: str) -> float:
+        """The ranking quality of this candidate (ranking.py) for 'robust' or 'paper'."""
+        if ranking_name == 'paper':
+            return ranking.quality(self.scores)
+        return ranking.robust_quality(self.scores, self.peak_force)
 
 
 class Planner:
@@ -162,8 +175,13 @@ class Planner:
                                 self.obj.centre, self.obj.char_length, self.params.cone_edges):
             return None
         stages['force_closure'] += 1
+        peak = float('inf')
+        if self.params.ranking == 'robust':
+            peak = peak_contact_force(s.points[idx], s.normals[idx], self.params.friction,
+                                      self.obj.centre, self.obj.char_length,
+                                      self.params.cone_edges)
         return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
-                         [float(s.curvature_score[i]) for i in idx])
+                         [float(s.curvature_score[i]) for i in idx], peak)
 
     def run(self, frames: range, progress: Progress | None = None,
             should_stop: StopCheck | None = None) -> list[Candidate]:
@@ -190,7 +208,9 @@ class Planner:
     def to_grasp_list(self, candidates: list[Candidate], stats: dict) -> GraspList:
         """Sort by the ranking key and convert to the file format."""
         s, hand = self.obj.samples, self.hand
-        ordered = sorted(candidates, key=lambda c: ranking.sort_key(c.scores, c.frame))
+        name = self.params.ranking
+        ordered = sorted(candidates, key=lambda c: ranking.sort_key(c.scores, c.frame,
+                                                                    c.quality(name)))
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = []
@@ -207,10 +227,11 @@ class Planner:
             grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
                                        'orientation': quat.tolist()},
                                 list(hand.joint_names), c.q.tolist(), contacts,
-                                ranking.quality(c.scores), None, pre.tolist(), tight.tolist(),
+                                c.quality(name), None, pre.tolist(), tight.tolist(),
                                 {'direction': (rot @ axis).tolist(),
                                  'distance': APPROACH_DISTANCE,
-                                 'min_distance': APPROACH_MIN_DISTANCE}))
+                                 'min_distance': APPROACH_MIN_DISTANCE},
+                                None if math.isinf(c.peak_force) else c.peak_force))
         hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
                     'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
                     'urdf_args': dict(hand.desc.urdf_args),
@@ -380,7 +401,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
              'orientations': len(planner.frames.quaternions), 'stages': counts,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
-             'cache_key': key, 'cached': False}
+             'ranking': params.ranking, 'cache_key': key, 'cached': False}
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:

@@ -9,6 +9,14 @@ it with a key: a grasp's quality is its (n - 2)-th smallest score, the worst sco
 among its best three contacts (three is the least a force-closure grasp needs).
 This is exactly the paper's rule whenever one of the two grasps has three
 contacts. Ties: higher minimum score, then more contacts, then lower frame index.
+
+The robust ranking (the default) weights that quality by how little force the
+grasp needs: ``quality * min(1, ROBUST_FORCE / peak)``, with ``peak`` the smallest
+peak normal contact force (N) that resists a 1 N load at the object's centre in each
+of +-x, +-y, +-z (stability.peak_contact_force). Grasps that need at most
+ROBUST_FORCE newtons per newton of load keep the paper's order; weaker ones fall in
+proportion. Measured in MuJoCo (benchmarks/bench_physics.py, best 30 holding): Allegro
+on the horse 21 -> 30, on the teapot 8 -> 24; the SAH on the mug 21 -> 19.
 """
 from __future__ import annotations
 
@@ -21,9 +29,22 @@ def quality(scores: Sequence[float]) -> float:
     return float(ordered[len(ordered) - 3]) if len(ordered) >= 3 else float(ordered[0])
 
 
-def sort_key(scores: Sequence[float], frame: int) -> tuple[float, float, int, int]:
-    """Key whose ascending order is best grasp first."""
-    return (-quality(scores), -min(scores), -len(scores), frame)
+RANKINGS = ('robust', 'paper')
+ROBUST_FORCE = 2.0  # N of peak contact force per N of load that costs nothing
+
+
+def robust_quality(scores: Sequence[float], peak_force: float) -> float:
+    """Curvature quality weighted by the force a grasp needs (module doc)."""
+    return quality(scores) * min(1.0, ROBUST_FORCE / peak_force)
+
+
+def sort_key(scores: Sequence[float], frame: int, value: float | None = None
+             ) -> tuple[float, float, int, int]:
+    """Key whose ascending order is best grasp first.
+
+    ``value``: the grasp's ranking quality (robust_quality); the paper's quality if None.
+    """
+    return (-(quality(scores) if value is None else value), -min(scores), -len(scores), frame)
 
 
 def paper_prefers(scores_a: Sequence[float], scores_b: Sequence[float]) -> bool:

@@ -2,6 +2,7 @@
 import itertools
 
 import numpy as np
+import pytest
 
 from grasp_planner_ros.core.ranking import paper_prefers, quality, sort_key
 
@@ -28,3 +29,11 @@ def test_sort_is_total_and_deterministic():
     grasps = [([0.5, 0.6, 0.7], 3), ([0.5, 0.6, 0.7], 1), ([0.4, 0.6, 0.7, 0.8], 2)]
     order = sorted(grasps, key=lambda g: sort_key(*g))
     assert [g[1] for g in order] == [2, 1, 3]
+
+
+def test_robust_quality_weights_by_the_force_needed():
+    from grasp_planner_ros.core.ranking import ROBUST_FORCE, robust_quality
+    scores = [0.9, 0.8, 0.7, 0.2]
+    assert robust_quality(scores, ROBUST_FORCE / 2) == quality(scores)  # no bonus
+    assert robust_quality(scores, 4 * ROBUST_FORCE) == pytest.approx(quality(scores) / 4)
+    assert robust_quality(scores, float('inf')) == 0.0
