@@ -9,7 +9,7 @@ find_package(Python3 REQUIRED COMPONENTS Interpreter Development)
 # machine they were built on (/opt/python/...). Replace them with this Python's headers.
 # On a regular ROS install no such entries exist and this loop changes nothing.
 set(_dep_packages builtin_interfaces std_msgs geometry_msgs sensor_msgs shape_msgs
-  service_msgs action_msgs unique_identifier_msgs)
+  trajectory_msgs service_msgs action_msgs unique_identifier_msgs)
 foreach(_pkg ${_dep_packages})
   find_package(${_pkg} REQUIRED)
   set(_target ${_pkg}::${_pkg}__rosidl_generator_py)
@@ -26,11 +26,13 @@ endforeach()
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Contact.msg"
   "msg/Grasp.msg"
+  "msg/GripperTranslation.msg"
   "msg/PackedGrasps.msg"
+  "msg/PhysicsResult.msg"
   "srv/GetGrasps.srv"
   "srv/SelectGrasps.srv"
   "action/ComputeGrasps.action"
-  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs shape_msgs
+  DEPENDENCIES builtin_interfaces std_msgs geometry_msgs sensor_msgs shape_msgs trajectory_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

@@ -6,9 +6,12 @@ one sensor_msgs/JointState: blocks of len(joint names) entries, one block per gr
 in the order of the PoseArray (best first); the block size is the number of distinct
 names, so a reader splits it unambiguously (``split_joint_states``).
 
-A list can also travel packed (packed.py); RViz markers are built in markers.py.
+A list can also travel packed (packed.py); RViz markers are built in markers.py; the
+postures, approach and physics fields in executable.py.
 """
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import trimesh
@@ -24,6 +27,8 @@ from ..core.environment import Environment, Obstacle, pose_matrix
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import Grasp as CoreGrasp
 from ..core.grasp_list import GraspList
+from ..core.scene import grasp_palm_pose
+from .executable import approach_msg, physics_msg, set_postures
 
 
 def _pose(g: CoreGrasp) -> Pose:
@@ -50,6 +55,13 @@ def grasp_msgs(grasps: GraspList, object_id: str, frame_id: str, stamp: Time,
                                 normal=Vector3(x=c.normal[0], y=c.normal[1], z=c.normal[2]),
                                 curvature_score=c.curvature_score) for c in g.contacts]
         msg.quality = g.quality
+        msg.peak_force = g.peak_force or 0.0
+        set_postures(msg, header, g.joint_names, g.joint_positions, g.pre_grasp_positions,
+                     g.squeeze_positions)
+        a = g.approach or {}
+        msg.pre_grasp_approach = approach_msg(header, a.get('direction'), a.get('distance', 0.0),
+                                              a.get('min_distance', 0.0))
+        msg.physics = physics_msg(g.physics)
         out.append(msg)
     return out
 
@@ -141,11 +153,25 @@ def environment_from_request(request):
 
 def selected_msgs(selection, object_id: str, frame_id: str, stamp: Time, key: str
                   ) -> list[Grasp]:
-    """Grasp messages of a selection: palm poses in the request frame (``frame_id``)."""
+    """Grasp messages of a selection, every position and vector in the request frame.
+
+    The palm pose, the contacts (points and normals) and the approach direction are
+    turned from the object frame into ``frame_id`` by the object's pose there (the
+    selected palm pose times the inverse of the listed one).
+    """
     header = Header(stamp=stamp, frame_id=frame_id)
     out = []
     for s in selection.grasps:
-        msg = grasp_msgs(GraspList({}, {}, 0.0, [s.grasp]), object_id, frame_id, stamp,
+        g = s.grasp
+        obj = s.palm_pose @ np.linalg.inv(grasp_palm_pose(g))
+        rot, shift = obj[:3, :3], obj[:3, 3]
+        moved = dataclasses.replace(
+            g, contacts=[dataclasses.replace(c, position=(rot @ c.position + shift).tolist(),
+                                             normal=(rot @ c.normal).tolist())
+                         for c in g.contacts],
+            approach=None if g.approach is None else {
+                **g.approach, 'direction': (rot @ g.approach['direction']).tolist()})
+        msg = grasp_msgs(GraspList({}, {}, 0.0, [moved]), object_id, frame_id, stamp,
                          key, 1)[0]
         msg.palm_pose = PoseStamped(header=header, pose=matrix_to_pose(s.palm_pose))
         out.append(msg)

@@ -19,6 +19,10 @@ from std_msgs.msg import Header
 
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
+from .executable import approach_msg, physics_msg, set_postures
+
+
+_PHYSICS = ('directions_held', 'max_shift', 'max_turn_deg', 'penetration', 'tips_touching')
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,14 @@ class PackedList:
     contact_positions: np.ndarray  # (C, 3) object frame (m)
     contact_normals: np.ndarray    # (C, 3) outward unit normals
     curvature_scores: np.ndarray   # (C,)
+    peak_forces: np.ndarray        # (N,) N per N of load, 0: not computed
+    pre_grasp: np.ndarray          # (N, J) rad, or (0, J) when the list has no postures
+    squeeze: np.ndarray            # (N, J) rad, or (0, J)
+    approach_directions: np.ndarray  # (N, 3) object frame, or (0, 3)
+    approach_distances: np.ndarray   # (N, 2) desired, min (m), or (0, 2)
+    physics_success: np.ndarray    # (N,) int8: -1 not validated, 0 failed, 1 held
+    physics: np.ndarray            # (N, 5): directions held, max shift (m), max turn (deg),
+    #                                penetration (m), tips touching; zeros if not validated
 
 
 def pack_list(grasps: GraspList) -> PackedList:
@@ -50,6 +62,9 @@ def pack_list(grasps: GraspList) -> PackedList:
     if unknown or len(fingers) > 255:
         raise PlannerInputError('grasp list', f'contacts of fingers not in the hand: {unknown}')
     starts = np.concatenate([[0], np.cumsum([len(g.contacts) for g in gs])])
+    executable = bool(gs) and all(g.pre_grasp_positions is not None and
+                                  g.squeeze_positions is not None and g.approach for g in gs)
+    rows = gs if executable else []
     return PackedList(
         ranks=np.array([g.rank for g in gs], dtype=np.uint32),
         qualities=np.array([g.quality for g in gs], dtype=float),
@@ -63,11 +78,25 @@ def pack_list(grasps: GraspList) -> PackedList:
         contact_fingers=np.array([fingers.index(c.finger) for c in contacts], dtype=np.uint8),
         contact_positions=np.array([c.position for c in contacts], dtype=float).reshape(-1, 3),
         contact_normals=np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3),
-        curvature_scores=np.array([c.curvature_score for c in contacts], dtype=float))
+        curvature_scores=np.array([c.curvature_score for c in contacts], dtype=float),
+        peak_forces=np.array([g.peak_force or 0.0 for g in gs], dtype=float),
+        pre_grasp=np.array([g.pre_grasp_positions for g in rows],
+                           dtype=float).reshape(len(rows), len(names)),
+        squeeze=np.array([g.squeeze_positions for g in rows],
+                         dtype=float).reshape(len(rows), len(names)),
+        approach_directions=np.array([g.approach['direction'] for g in rows],
+                                     dtype=float).reshape(-1, 3),
+        approach_distances=np.array([[g.approach['distance'], g.approach['min_distance']]
+                                     for g in rows], dtype=float).reshape(-1, 2),
+        physics_success=np.array([-1 if g.physics is None else int(bool(g.physics['success']))
+                                  for g in gs], dtype=np.int8),
+        physics=np.array([[0.0] * 5 if g.physics is None else
+                          [g.physics[k] for k in _PHYSICS] for g in gs],
+                         dtype=float).reshape(len(gs), 5))
 
 
 def _flat(values: np.ndarray, code: str) -> array.array:
-    dtype = {'d': np.float64, 'I': np.uint32, 'B': np.uint8}[code]
+    dtype = {'d': np.float64, 'I': np.uint32, 'B': np.uint8, 'b': np.int8}[code]
     return array.array(code, np.ascontiguousarray(values, dtype=dtype).tobytes())
 
 
@@ -86,7 +115,18 @@ def packed_msg(packed: PackedList, count: int, frame_id: str, stamp: Time,
         contact_fingers=_flat(packed.contact_fingers[:c], 'B'),
         contact_positions=_flat(packed.contact_positions[:c], 'd'),
         contact_normals=_flat(packed.contact_normals[:c], 'd'),
-        curvature_scores=_flat(packed.curvature_scores[:c], 'd'))
+        curvature_scores=_flat(packed.curvature_scores[:c], 'd'),
+        peak_forces=_flat(packed.peak_forces[:n], 'd'),
+        pre_grasp_positions=_flat(packed.pre_grasp[:n], 'd'),
+        squeeze_positions=_flat(packed.squeeze[:n], 'd'),
+        approach_directions=_flat(packed.approach_directions[:n], 'd'),
+        approach_distances=_flat(packed.approach_distances[:n], 'd'),
+        physics_success=_flat(packed.physics_success[:n], 'b'),
+        physics_directions_held=_flat(packed.physics[:n, 0], 'B'),
+        physics_max_shift=_flat(packed.physics[:n, 1], 'd'),
+        physics_max_turn_deg=_flat(packed.physics[:n, 2], 'd'),
+        physics_penetration=_flat(packed.physics[:n, 3], 'd'),
+        physics_tips_touching=_flat(packed.physics[:n, 4], 'B'))
 
 
 def unpack_grasps(msg: PackedGrasps) -> list[Grasp]:
@@ -98,6 +138,12 @@ def unpack_grasps(msg: PackedGrasps) -> list[Grasp]:
             or len(msg.joint_positions) != j * n or len(starts) != n + 1
             or len(msg.contact_fingers) != c or len(msg.contact_positions) != 3 * c
             or len(msg.contact_normals) != 3 * c or len(msg.curvature_scores) != c
+            or len(msg.peak_forces) != n or len(msg.physics_success) != n
+            or any(len(getattr(msg, f'physics_{k}')) != n for k in _PHYSICS)
+            or len(msg.pre_grasp_positions) not in (0, j * n)
+            or len(msg.squeeze_positions) != len(msg.pre_grasp_positions)
+            or len(msg.approach_directions) != 3 * n * bool(msg.pre_grasp_positions)
+            or len(msg.approach_distances) != 2 * n * bool(msg.pre_grasp_positions)
             or any(b < a for a, b in zip(starts, starts[1:]))
             or any(f >= len(msg.finger_names) for f in msg.contact_fingers)):
         raise PlannerInputError('packed_grasps', 'array lengths do not match the layout')
@@ -115,10 +161,24 @@ def unpack_grasps(msg: PackedGrasps) -> list[Grasp]:
                                            z=msg.contact_normals[3 * k + 2]),
                             curvature_score=msg.curvature_scores[k])
                     for k in range(starts[i], starts[i + 1])]
-        out.append(Grasp(id=f'{msg.id_prefix}{msg.ranks[i]}', rank=msg.ranks[i],
-                         palm_pose=PoseStamped(header=msg.header, pose=pose),
-                         joint_state=JointState(header=msg.header, name=list(msg.joint_names),
-                                                position=list(msg.joint_positions[j * i:
-                                                                                  j * i + j])),
-                         contacts=contacts, quality=msg.qualities[i]))
+        positions = list(msg.joint_positions[j * i:j * i + j])
+        grasp = Grasp(id=f'{msg.id_prefix}{msg.ranks[i]}', rank=msg.ranks[i],
+                      palm_pose=PoseStamped(header=msg.header, pose=pose),
+                      joint_state=JointState(header=msg.header, name=list(msg.joint_names),
+                                             position=positions),
+                      contacts=contacts, quality=msg.qualities[i],
+                      peak_force=msg.peak_forces[i])
+        if msg.pre_grasp_positions:
+            set_postures(grasp, msg.header, list(msg.joint_names), positions,
+                         list(msg.pre_grasp_positions[j * i:j * i + j]),
+                         list(msg.squeeze_positions[j * i:j * i + j]))
+            grasp.pre_grasp_approach = approach_msg(
+                msg.header, list(msg.approach_directions[3 * i:3 * i + 3]),
+                *msg.approach_distances[2 * i:2 * i + 2])
+        else:
+            grasp.pre_grasp_approach = approach_msg(msg.header, None)
+        success = msg.physics_success[i]
+        grasp.physics = physics_msg(None if success < 0 else {
+            'success': success, **{k: getattr(msg, f'physics_{k}')[i] for k in _PHYSICS}})
+        out.append(grasp)
     return out

@@ -7,7 +7,7 @@
 std_msgs/Header header            # frame_id: the object frame every pose and vector is in
 string id_prefix                  # grasp i's id is id_prefix + str(ranks[i])
 uint32[] ranks                    # 0 = best
-float64[] qualities               # worst curvature score among the best three contacts
+float64[] qualities               # ranking quality (as Grasp.quality)
 float64[] palm_poses              # 7 per grasp: x y z (m), qx qy qz qw; hand root link pose
 string[] joint_names              # every non-fixed hand joint, mimic joints included, once
 float64[] joint_positions         # len(joint_names) per grasp (rad), in joint_names order
@@ -17,3 +17,14 @@ uint8[] contact_fingers           # per contact: index into finger_names
 float64[] contact_positions       # 3 per contact: point on the object surface (m)
 float64[] contact_normals         # 3 per contact: outward unit surface normal
 float64[] curvature_scores        # per contact: 1 - normalised mean curvature, in [0, 1]
+float64[] peak_forces             # per grasp: N per N of load (0: not computed)
+float64[] pre_grasp_positions     # len(joint_names) per grasp (empty: the list has none)
+float64[] squeeze_positions       # len(joint_names) per grasp (empty: the list has none)
+float64[] approach_directions     # 3 per grasp: unit vector in the header frame (or empty)
+float64[] approach_distances      # 2 per grasp: desired, min (m) (or empty)
+int8[] physics_success            # per grasp: -1 not validated, 0 failed, 1 held
+uint8[] physics_directions_held   # per grasp: 0..6 (PhysicsResult's fields, per grasp)
+float64[] physics_max_shift       # per grasp: m
+float64[] physics_max_turn_deg    # per grasp: degrees
+float64[] physics_penetration     # per grasp: m
+uint8[] physics_tips_touching     # per grasp

@@ -16,15 +16,28 @@ from grasp_planner_ros.ros.packed import pack_list, packed_msg, unpack_grasps
 NAMES = ['j0', 'j1', 'j2']
 
 
-def _list() -> GraspList:
+def _list(executable: bool = True) -> GraspList:
+    """Five grasps; ``executable``: with version 2's postures and approach, and physics."""
     grasps = []
     for rank in range(5):
         contacts = [Contact(finger, [0.01 * rank, 0.02 * k, -0.03], [0.0, 0.6, 0.8],
                             0.9 - 0.1 * k)
                     for k, finger in enumerate(['thumb', 'first', 'middle'][:3 - rank % 2])]
-        grasps.append(Grasp(rank, {'position': [0.1, 0.2 * rank, 0.3],
-                                   'orientation': [0.0, 0.0, 0.6, 0.8]},
-                            NAMES, [0.1 * rank, -0.2, 0.3], contacts, 0.9 - 0.1 * rank))
+        grasp = Grasp(rank, {'position': [0.1, 0.2 * rank, 0.3],
+                             'orientation': [0.0, 0.0, 0.6, 0.8]},
+                      NAMES, [0.1 * rank, -0.2, 0.3], contacts, 0.9 - 0.1 * rank,
+                      peak_force=1.5 + rank)
+        if executable:
+            grasp.pre_grasp_positions = [0.1 * rank - 0.05, -0.25, 0.2]
+            grasp.squeeze_positions = [0.1 * rank + 0.05, -0.15, 0.4]
+            grasp.approach = {'direction': [0.0, 0.6, 0.8], 'distance': 0.1,
+                              'min_distance': 0.05}
+            if rank < 3:
+                grasp.physics = {'success': rank != 1, 'directions_held': 6 - 5 * (rank == 1),
+                                 'max_shift': 0.01 * rank, 'max_turn_deg': 2.0 + rank,
+                                 'penetration': 0.001, 'tips_touching': 3 - rank % 2,
+                                 'contacts': 3 - rank % 2}
+        grasps.append(grasp)
     hand = {'fingers': [{'name': n} for n in ('thumb', 'first', 'middle')]}
     return GraspList(hand, {}, 0.5, grasps)
 
@@ -39,6 +52,26 @@ def test_packed_round_trip_equals_grasp_messages():
     want = conversions.grasp_msgs(grasps, 'cup', 'obj', stamp, 'abcdef' * 4, 4)
     assert len(got) == 4 and got == want
     assert len(wire.contact_starts) == 5 and wire.contact_starts[-1] == 3 + 2 + 3 + 2
+    g = got[1]
+    points = [list(p.positions) for p in g.grasp_posture.points]
+    assert np.allclose(points, [[0.1, -0.2, 0.3], [0.15, -0.15, 0.4]])
+    assert list(g.pre_grasp_posture.points[0].positions) == pytest.approx([0.05, -0.25, 0.2])
+    assert g.grasp_posture.points[1].time_from_start.sec == 1
+    assert g.pre_grasp_approach.desired_distance == pytest.approx(0.1)
+    assert g.pre_grasp_approach.direction.header.frame_id == 'obj'
+    assert g.physics.validated and not g.physics.success and g.physics.directions_held == 1
+    assert not got[3].physics.validated and got[0].peak_force == 1.5
+
+
+def test_version_1_lists_travel_without_postures():
+    grasps = _list(executable=False)
+    wire = deserialize_message(serialize_message(
+        packed_msg(pack_list(grasps), 5, 'obj', Time(), conversions.grasp_id_prefix('x', 'k'))),
+        PackedGrasps)
+    assert not wire.pre_grasp_positions and not wire.approach_directions
+    got = unpack_grasps(wire)
+    assert got == conversions.grasp_msgs(grasps, 'x', 'obj', Time(), 'k', 5)
+    assert not got[0].grasp_posture.points and not got[0].physics.validated
 
 
 def test_inconsistent_packed_message_is_refused():

@@ -107,3 +107,40 @@ def test_arm_reachability_and_out_of_reach(node):
     assert none.success and not none.grasps
     assert 'arm_unreachable' in none.message
     assert proc.proc.poll() is None
+
+
+def test_every_position_comes_back_in_the_request_frame(node):
+    """An object moved and turned: palm, contacts, normals and approach all follow it."""
+    import numpy as np
+    from scipy.spatial.transform import Rotation
+
+    _, client_node, get, select = node
+    listed = {g.rank: g for g in call(client_node, get, GetGrasps.Request(
+        object_id='box', max_count=1000)).grasps}
+    turn = Rotation.from_euler('xyz', [0.3, -0.5, 1.1])
+    shift = np.array([0.4, -0.25, 0.9])
+    req = request(table=False, count=5)
+    req.object_pose.pose.position.x, req.object_pose.pose.position.y, \
+        req.object_pose.pose.position.z = shift
+    q = turn.as_quat()
+    o = req.object_pose.pose.orientation
+    o.x, o.y, o.z, o.w = q
+    res = call(client_node, select, req)
+    assert res.success and res.grasps
+
+    def vec(v):
+        return np.array([v.x, v.y, v.z])
+
+    for g in res.grasps:
+        local = listed[g.rank]
+        assert np.allclose(vec(g.palm_pose.pose.position),
+                           turn.apply(vec(local.palm_pose.pose.position)) + shift, atol=1e-9)
+        for c, lc in zip(g.contacts, local.contacts):
+            assert np.allclose(vec(c.position), turn.apply(vec(lc.position)) + shift,
+                               atol=1e-9)
+            assert np.allclose(vec(c.normal), turn.apply(vec(lc.normal)), atol=1e-9)
+        a, la = g.pre_grasp_approach, local.pre_grasp_approach
+        assert a.direction.header.frame_id == 'world'
+        assert np.allclose(vec(a.direction.vector), turn.apply(vec(la.direction.vector)),
+                           atol=1e-9)
+        assert len(g.grasp_posture.points) == 2 and g.grasp_posture.joint_names
