@@ -115,12 +115,19 @@ def wait_for_service(client_node, srv_type, name: str, timeout: float = 120.0):
     return client
 
 
-def call(client_node, client, request, timeout: float = 120.0):
-    """Call a service and wait for the answer (resent after 10 s without one)."""
+def call(client_node, client, request, timeout: float = 120.0, resend: bool = True):
+    """Call a service and wait for the answer.
+
+    ``resend``: send the request again after 10 s without an answer (Fast DDS rarely loses
+    one). A test that asserts what the *first* request answers (a time budget running
+    out) must not resend: on a loaded machine the second request can answer first,
+    with "still computing".
+    """
     executor = SingleThreadedExecutor()
     executor.add_node(client_node)
     try:
-        answer, _ = call_service(executor, client, request, timeout, retry_after=10.0)
+        answer, _ = call_service(executor, client, request, timeout,
+                                 retry_after=10.0 if resend else None)
     finally:
         executor.remove_node(client_node)
         executor.shutdown()

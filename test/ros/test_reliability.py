@@ -55,7 +55,8 @@ def limited(ros, node_dir):
 
 def test_limits_refuse_with_messages_naming_them(limited):
     proc, client_node, client, action, cache = limited
-    slow = call(client_node, client, GetGrasps.Request(object_id='box', max_count=5))
+    slow = call(client_node, client, GetGrasps.Request(object_id='box', max_count=5),
+                resend=False)
     assert not slow.success and 'time budget' in slow.message
     assert 'max_compute_seconds' in slow.message
     assert not list(cache.glob('*.json')), 'a stopped computation stored a list'
