@@ -12,6 +12,8 @@ grasp_planner:
     orientations: 60
     friction: 0.5
     contact_model: reach               # or spheres: the paper's workspace model only
+    ranking: robust                    # or paper: the paper's curvature ranking alone
+    physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

@@ -6,9 +6,10 @@ Parameters (``config/default.yaml``): ``hand_description``, ``object_ids`` and, 
 ``record_path``, ``marker_count``, and the resource limits ``max_frames``,
 ``max_grasps_per_response``, ``max_concurrent_computations``, ``max_action_seconds``,
 ``max_mesh_faces``, ``max_mesh_bytes`` (a request over one fails with a message naming
-it). Interfaces: service ``~/get_grasps``
-(grasp_planner_interfaces/GetGrasps), service ``~/select_grasps`` (SelectGrasps: the
-valid grasps where the object is, paper 3.7), action ``~/compute_grasps`` (ComputeGrasps), and
+it), ``ranking`` and ``physics_top``; parameters.py has them all. Interfaces: service
+``~/get_grasps`` (grasp_planner_interfaces/GetGrasps), service ``~/select_grasps``
+(SelectGrasps: the valid grasps where the object is, paper 3.7), action
+``~/compute_grasps`` (ComputeGrasps), and
 latched topics ``~/grasp_poses`` (PoseArray), ``~/grasp_joint_states`` (one JointState,
 one block per grasp, see conversions) and ``~/grasp_markers`` (MarkerArray) holding the
 last served list. With ``record_path`` set, everything published and every service and
@@ -32,7 +33,6 @@ from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rcl_interfaces.msg import ParameterDescriptor
 from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
@@ -42,7 +42,7 @@ from visualization_msgs.msg import MarkerArray
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel, load_hand
-from ..core.object_model import MAX_FACES, MAX_MESH_BYTES, load_mesh
+from ..core.object_model import load_mesh
 from ..core.resources import resolve_object
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
@@ -51,6 +51,7 @@ from ..core.selection import GraspSelector
 from . import conversions
 from .markers import markers
 from .packed import PackedList, pack_list, packed_msg
+from .parameters import PARAMETERS, descriptor
 from .recording import McapRecorder
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -79,10 +80,6 @@ class CatalogueEntry:
     mesh: Path
     scale: float
     frame_id: str
-
-
-def _descriptor(text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text)
 
 
 class GraspPlannerNode(Node):
@@ -140,42 +137,17 @@ class GraspPlannerNode(Node):
 
     # -- parameters ---------------------------------------------------------------------
     def _declare(self) -> None:
-        defaults = [
-            ('hand_description', 'sah_right', 'hand description YAML or shipped hand name'),
-            ('object_ids', ['mug'], 'ids of the catalogued objects'),
-            ('positions', 60, 'grasp-frame positions per object'),
-            ('orientations', 60, 'grasp-frame orientations per object'),
-            ('friction', 0.5, 'friction coefficient of the force-closure test (<= 0.5)'),
-            ('contact_model', 'reach', "finger workspace model of the contact search: 'reach' "
-             "(the reach map) or the paper's sphere sets ('spheres')"),
-            ('workers', 1, 'processes per computation'),
-            ('cache_dir', '~/.cache/grasp_planner_ros', 'grasp list cache folder'),
-            ('precompute_at_start', True, 'load or compute every list at start'),
-            ('max_compute_seconds', 30.0, 'longest computation a service call may run; '
-             '0: the service only serves cached lists'),
-            ('record_path', '', 'MCAP file to record to; empty: no recording'),
-            ('marker_count', 5, 'grasps shown on ~/grasp_markers'),
-            ('arm_description', 'arm6', 'arm YAML or shipped arm for select_grasps use_arm'),
-            ('max_frames', 200_000, 'limit: grasp frames (positions x orientations) of one '
-             'computation'),
-            ('max_grasps_per_response', 10_000, 'limit: max_count of a request'),
-            ('max_concurrent_computations', 1, 'limit: computations running at once; more '
-             'are refused'),
-            ('max_action_seconds', 1800.0, 'limit: longest compute_grasps goal; 0: none'),
-            ('max_mesh_faces', MAX_FACES, 'limit: triangles of a catalogued mesh'),
-            ('max_mesh_bytes', MAX_MESH_BYTES, 'limit: size of a catalogued mesh file'),
-        ]
-        for name, value, text in defaults:
-            self.declare_parameter(name, value, _descriptor(text))
+        for name, value, text in PARAMETERS:
+            self.declare_parameter(name, value, descriptor(text))
         ids = self._get('object_ids')
         for object_id in ids:
             self.declare_parameter(f'objects.{object_id}.mesh', Parameter.Type.STRING,
-                                   _descriptor('mesh file (relative: also looked up '
-                                               'among the shipped objects)'))
+                                   descriptor('mesh file (relative: also looked up '
+                                              'among the shipped objects)'))
             self.declare_parameter(f'objects.{object_id}.scale', 1.0,
-                                   _descriptor('factor from mesh units to metres'))
+                                   descriptor('factor from mesh units to metres'))
             self.declare_parameter(f'objects.{object_id}.frame_id', object_id,
-                                   _descriptor('frame id of the object (poses are in it)'))
+                                   descriptor('frame id of the object (poses are in it)'))
 
     def _get(self, name: str):
         return self.get_parameter(name).value
@@ -198,7 +170,9 @@ class GraspPlannerNode(Node):
         params = PlannerParams(positions=int(self._get('positions')),
                                orientations=int(self._get('orientations')),
                                friction=float(self._get('friction')),
-                               contact_model=str(self._get('contact_model')))
+                               contact_model=str(self._get('contact_model')),
+                               ranking=str(self._get('ranking')),
+                               physics_top=int(self._get('physics_top')))
         try:
             params.validate()
             self._check_frames(params)

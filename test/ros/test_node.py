@@ -185,6 +185,8 @@ def test_action_cancel_and_unknown_object(node):
     ({'positions': 0}, 'positions'),
     ({'friction': 0.9}, 'friction'),
     ({'contact_model': 'voxels'}, 'contact_model'),
+    ({'ranking': 'best'}, 'ranking'),
+    ({'physics_top': -1}, 'physics_top'),
 ])
 def test_bad_parameters_stop_the_node_with_a_message(tmp_path, override, message):
     params = write_params(tmp_path / 'p.yaml', cache_dir=str(tmp_path / 'c'), **override)
@@ -269,12 +271,13 @@ def test_random_select_requests_are_all_answered(node, select_client, object_id,
 
 
 def test_contact_model_parameter_reaches_the_planner(ros, tmp_path, spawned):
-    """A node set to the paper's sphere model serves the list plan() gives for it."""
+    """A node set to the paper's sphere model and ranking serves the list plan() gives."""
     from grasp_planner_ros.core.planner import PlannerParams, plan
 
     from ..conftest import SHIPPED_OBJECTS
     params = write_params(tmp_path / 'p.yaml', node_name='/**', object_ids="['box']",
-                          contact_model='spheres', cache_dir=str(tmp_path / 'c'))
+                          contact_model='spheres', ranking='paper',
+                          cache_dir=str(tmp_path / 'c'))
     proc = NodeProcess(params, tmp_path / 'node.log', name='spheres_planner')
     spawned.append(proc)
     client_node = rclpy.create_node('spheres_client')
@@ -285,10 +288,13 @@ def test_contact_model_parameter_reaches_the_planner(ros, tmp_path, spawned):
     finally:
         client_node.destroy_node()
         assert proc.stop() == 0, (tmp_path / 'node.log').read_text()
-    lists = {model: plan('sah_right', SHIPPED_OBJECTS / 'box.stl', 1.0,
-                         PlannerParams(positions=25, orientations=30, contact_model=model))
-             for model in ('spheres', 'reach')}
+    lists = {(model, ranking): plan('sah_right', SHIPPED_OBJECTS / 'box.stl', 1.0,
+                                    PlannerParams(positions=25, orientations=30,
+                                                  contact_model=model, ranking=ranking))
+             for model, ranking in (('spheres', 'paper'), ('reach', 'paper'),
+                                    ('spheres', 'robust'))}
     served = [(round(g.quality, 9), round(g.palm_pose.pose.position.x, 9)) for g in resp.grasps]
     expected = {model: [(round(g.quality, 9), round(g.palm_pose['position'][0], 9))
                         for g in result.grasps] for model, result in lists.items()}
-    assert served == expected['spheres'] and served != expected['reach']
+    assert served == expected['spheres', 'paper'] and served != expected['reach', 'paper']
+    assert served != expected['spheres', 'robust']  # the ranking parameter reached it too
