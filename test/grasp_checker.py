@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 
@@ -203,7 +204,6 @@ def peak_force(points, normals, mu, centre, length) -> float:
     One LP per direction over the 16-edge cones of ``wrenches`` (which circumscribe the
     cone of ``mu``; each edge has a unit normal component).
     """
-    from scipy.optimize import linprog
     w = wrenches(points, normals, mu, centre, length).T  # 6 x (n * 16)
     n, edges = len(points), w.shape[1] // len(points)
     worst = 0.0

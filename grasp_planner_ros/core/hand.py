@@ -149,10 +149,12 @@ class HandModel:
 
     def _angles(self, values: dict[str, float], label: str) -> dict[str, float]:
         """Convert description values to URDF units: the angle unit applies to revolute joints."""
-        where = f'{self.desc.path}: {label}'
-        return {name: value * (self.desc.angle_scale if self.urdf.joint_type.get(name) ==
-                               'revolute' else 1.0)
-                for name, value in values.items() if self._joint(name, where) >= 0}
+        out = {}
+        for name, value in values.items():
+            self._joint(name, f'{self.desc.path}: {label}')  # a movable joint, or an error
+            revolute = self.urdf.joint_type[name] == 'revolute'
+            out[name] = value * (self.desc.angle_scale if revolute else 1.0)
+        return out
 
     def _finger(self, fd) -> Finger:
         where = f'{self.desc.path}: finger {fd.name!r}'

@@ -26,7 +26,7 @@ from scipy.spatial.transform import Rotation
 
 from .grasp_list import Grasp
 from .hand import HandModel
-from .mjcf import OBJECT_MASS, hand_and_object
+from .mjcf import OBJECT_MASS, SimModel, hand_and_object
 from .postures import squeeze_and_pre_grasp
 
 DIRECTIONS = ((-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1))
@@ -66,7 +66,7 @@ class PhysicsValidator:
                  mass: float = OBJECT_MASS) -> None:
         self.hand, self.mass = hand, mass
         sim = hand_and_object(hand, parts, mass)
-        self._load(sim.xml, len(parts), sim)
+        self._load(sim, len(parts))
         far = np.eye(4)
         far[:3, 3] = (1e3, 0.0, 0.0)  # the object out of the way
         touching: set[tuple[str, str]] = set()
@@ -75,11 +75,12 @@ class PhysicsValidator:
             touching |= self._hand_pairs()
         if touching:
             sim = hand_and_object(hand, parts, mass, touching)
-            self._load(sim.xml, len(parts), sim)
+            self._load(sim, len(parts))
 
-    def _load(self, xml: str, n_parts: int, sim) -> None:
+    def _load(self, sim: SimModel, n_parts: int) -> None:
+        """Compile ``sim`` and index its joints, bodies and geoms."""
         hand = self.hand
-        self.model = mujoco.MjModel.from_xml_string(xml)
+        self.model = mujoco.MjModel.from_xml_string(sim.xml)
         self.data = mujoco.MjData(self.model)
         m = self.model
         self._qadr = np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names])

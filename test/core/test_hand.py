@@ -105,3 +105,21 @@ def test_missing_urdf(tmp_path):
     path = _write(tmp_path, GOOD, urdf=tmp_path / 'none.urdf')
     with pytest.raises(PlannerInputError, match='cannot read URDF'):
         load_hand(path)
+
+
+def test_degree_unit_leaves_prismatic_joints_in_metres(tmp_path):
+    """angle_unit: degree converts revolute values only; a prismatic value stays metres."""
+    src = resolve_hand_path('tri_finger').parent
+    urdf = (src / 'tri_finger.urdf').read_text().replace('</robot>', (
+        '<link name="slider"/><joint name="palm_slide" type="prismatic"><parent link="palm"/>'
+        '<child link="slider"/><axis xyz="0 0 1"/>'
+        '<limit lower="0" upper="0.05" effort="1" velocity="1"/></joint></robot>'))
+    (tmp_path / 'hand.urdf').write_text(urdf)
+    text = (src / 'tri_finger.yaml').read_text().replace('urdf: tri_finger.urdf',
+                                                         f'urdf: {tmp_path / "hand.urdf"}')
+    assert 'angle_unit: degree' in text and 'fixed_joints' not in text
+    text += 'fixed_joints: {palm_slide: 0.01}\n'
+    desc = tmp_path / 'hand.yaml'
+    desc.write_text(text)
+    hand = load_hand(desc)
+    assert hand.rest_q[hand.joint_names.index('palm_slide')] == pytest.approx(0.01)
