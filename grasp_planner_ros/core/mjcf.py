@@ -28,6 +28,7 @@ HAND_SOLREF = (0.005, 1.0)
 HAND_SOLIMP = (0.5, 0.99, 0.0001)
 HAND_KP = 5.0              # N m / rad (or N / m) of the position actuators
 JOINT_DAMPING = 0.1        # N m s / rad: keeps the position servos from ringing
+ARMATURE = 0.001           # kg m^2: rotor inertia per joint, as MuJoCo hand models carry
 OBJECT_MASS = 0.1          # kg
 
 
@@ -90,8 +91,8 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     for j in urdf.findall('joint'):
         joints_of.setdefault(j.find('parent').get('link'), []).append(j)
     root = ET.Element('mujoco', model=f'{hand.name}_validation')
-    ET.SubElement(root, 'compiler', angle='radian', autolimits='true', boundmass='0.001',
-                  boundinertia='1e-8')
+    ET.SubElement(root, 'compiler', angle='radian', autolimits='true', boundmass='0.005',
+                  boundinertia='1e-7')
     ET.SubElement(root, 'option', timestep=str(TIMESTEP), integrator='implicitfast',
                   gravity='0 0 0', cone='elliptic', noslip_iterations='2', impratio='10')
     ET.SubElement(root, 'default').append(ET.Element(
@@ -119,7 +120,8 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
                 ET.SubElement(body, 'joint', name=joint.get('name'),
                               type='hinge' if kind == 'revolute' else 'slide',
                               axis=axis.get('xyz', '1 0 0') if axis is not None else '1 0 0',
-                              range=_vec((lo, hi)), damping=str(JOINT_DAMPING))
+                              range=_vec((lo, hi)), damping=str(JOINT_DAMPING),
+                              armature=str(ARMATURE))
             add_link(body, child)
 
     palm = ET.SubElement(world, 'body', name=hand.desc.root_link)
