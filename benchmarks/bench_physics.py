@@ -3,8 +3,9 @@
 
 For each hand and object (horse 70 x 72 frames, the others 60 x 60; shared/objects and
 the shipped objects), the list is planned (cached hand models) with the paper's curvature
-ranking and with the robust ranking (ranking.py), and the best 30 of each are replayed
-with the DexGraspBench protocol (core/physics.py). Prints a markdown table (success
+ranking over the full joint ranges, and with the defaults (robust ranking, ranking.py,
+and a 10 % joint-range margin), and the best 30 of each are replayed with the
+DexGraspBench protocol (core/physics.py). Prints a markdown table (success
 rates, validation seconds and grasps per second of the robust list); writes
 out/bench_physics.json.
 """
@@ -41,23 +42,26 @@ def main() -> None:
     args = parser.parse_args()
     cache = Path(args.cache_dir)
     rows = []
-    print('| hand | object | grasps | best 30 hold (paper ranking) | best 30 hold (robust) '
-          '| validation s | grasps/s |')
+    print('| hand | object | grasps (paper, full ranges / defaults) | best 30 hold (paper, '
+          'full ranges) | best 30 hold (defaults) | validation s | grasps/s |')
     print('|---|---|---|---|---|---|---|')
     for hand_name in args.hands:
         hand = load_hand(hand_name)
         for name, path, scale, positions, orientations in OBJECTS:
             validator = PhysicsValidator(hand, convex_parts(load_mesh(path, scale), cache))
-            held, seconds, count = {}, 0.0, 0
-            for ranking in ('paper', 'robust'):
+            held, sizes, seconds, count = {}, {}, 0.0, 0
+            for ranking, margin in (('paper', 0.0), ('robust', PlannerParams.joint_margin)):
                 result = plan(hand_name, path, scale,
                               PlannerParams(positions=positions, orientations=orientations,
-                                            ranking=ranking), cache_dir=cache)
+                                            ranking=ranking, joint_margin=margin),
+                              cache_dir=cache)
+                sizes[ranking] = len(result.grasps)
                 start = time.perf_counter()
                 held[ranking] = sum(validator.validate(g).success
                                     for g in result.grasps[:args.top])
                 seconds, count = time.perf_counter() - start, min(args.top, len(result.grasps))
-            row = {'hand': hand_name, 'object': name, 'grasps': len(result.grasps),
+            row = {'hand': hand_name, 'object': name,
+                   'grasps': f"{sizes['paper']} / {sizes['robust']}",
                    'validated': count, 'held_paper': held['paper'], 'held_robust': held['robust'],
                    'seconds': round(seconds, 2),
                    'grasps_per_second': round(count / seconds, 2) if count else 0.0}

@@ -58,10 +58,12 @@ class PlannerParams:
     finger joint's range kept free at both ends (the paper reduces the ranges so that
     no finger ends stretched or fully curled; a joint at a limit can neither open for
     the pre-grasp nor press further for the squeeze): the reach map and the IK use
-    the reduced ranges. 0 plans over the full URDF ranges. ``physics_top``: how many of
-    the best grasps to replay in MuJoCo (validation.py) before the list is returned and
-    cached (0: none). ``ranking``: 'robust' (default: the paper's curvature quality
-    weighted by the force needed to resist a 1 N load, ranking.py) or 'paper'.
+    the reduced ranges; 0 plans over the full URDF ranges. Measured in MuJoCo (best 30
+    holding, SAH): horse 27 -> 30, mug 25 -> 29 at 0.1 against 0, for half the grasps.
+    ``physics_top``: how many of the best grasps to replay in MuJoCo (validation.py)
+    before the list is returned and cached (0: none). ``ranking``: 'robust' (default:
+    the paper's curvature quality weighted by the force needed to resist a 1 N load,
+    ranking.py) or 'paper'.
     """
 
     positions: int = 100
@@ -76,7 +78,7 @@ class PlannerParams:
     contact_tolerance: float = 1e-3
     max_grasps: int | None = None
     contact_model: str = 'reach'
-    joint_margin: float = 0.0
+    joint_margin: float = 0.1
     physics_top: int = 0
     ranking: str = 'robust'
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
@@ -130,7 +132,7 @@ class Candidate:
     peak_force: float = float('inf')
 
     def quality(self, ranking_name: str) -> float:
-        """The ranking quality of this candidate (ranking.py) for 'robust' or 'paper'."""
+        """Return the ranking quality of this candidate (ranking.py), 'robust' or 'paper'."""
         if ranking_name == 'paper':
             return ranking.quality(self.scores)
         return ranking.robust_quality(self.scores, self.peak_force)

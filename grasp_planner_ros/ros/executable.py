@@ -33,7 +33,7 @@ def set_postures(msg: Grasp, header: Header, names: list[str], grasp: list[float
 
 def approach_msg(header: Header, direction: list[float] | None, distance: float = 0.0,
                  min_distance: float = 0.0) -> GripperTranslation:
-    """The palm's approach (``direction`` unit, in ``header``'s frame; None: no approach)."""
+    """Build the palm's approach (``direction`` unit, ``header``'s frame; None: none)."""
     if direction is None:
         return GripperTranslation(direction=Vector3Stamped(header=header))
     x, y, z = (float(v) for v in direction)
@@ -43,7 +43,7 @@ def approach_msg(header: Header, direction: list[float] | None, distance: float 
 
 
 def physics_msg(result: dict | None) -> PhysicsResult:
-    """A grasp list's ``physics`` entry (physics.py) as a message (not validated: None)."""
+    """Convert a grasp list's ``physics`` entry (physics.py) to a message (None: not run)."""
     if result is None:
         return PhysicsResult()
     return PhysicsResult(validated=True, success=bool(result['success']),

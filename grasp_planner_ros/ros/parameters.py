@@ -40,5 +40,5 @@ PARAMETERS: list[tuple[str, object, str]] = [
 
 
 def descriptor(text: str) -> ParameterDescriptor:
-    """A parameter descriptor with its description."""
+    """Return a parameter descriptor with its description."""
     return ParameterDescriptor(description=text)
