@@ -4,7 +4,8 @@
 For each hand and object (horse 70 x 72 frames, the others 60 x 60; shared/objects and
 the shipped objects), the list is planned (cached hand models) with the paper's curvature
 ranking over the full joint ranges, and with the defaults (robust ranking, ranking.py,
-and a 10 % joint-range margin), and the best 30 of each are replayed with the
+and the hand's joint-range margin: 10 % for the SAH and Allegro), and the best 30 of
+each are replayed with the
 DexGraspBench protocol (core/physics.py). Prints a markdown table (success
 rates, validation seconds and grasps per second of the robust list); writes
 out/bench_physics.json.
@@ -49,8 +50,8 @@ def main() -> None:
         hand = load_hand(hand_name)
         for name, path, scale, positions, orientations in OBJECTS:
             validator = PhysicsValidator(hand, convex_parts(load_mesh(path, scale), cache))
-            held, sizes, seconds, count = {}, {}, 0.0, 0
-            for ranking, margin in (('paper', 0.0), ('robust', PlannerParams.joint_margin)):
+            held, sizes, counts, seconds = {}, {}, {}, 0.0
+            for ranking, margin in (('paper', 0.0), ('robust', None)):
                 result = plan(hand_name, path, scale,
                               PlannerParams(positions=positions, orientations=orientations,
                                             ranking=ranking, joint_margin=margin),
@@ -59,17 +60,18 @@ def main() -> None:
                 start = time.perf_counter()
                 held[ranking] = sum(validator.validate(g).success
                                     for g in result.grasps[:args.top])
-                seconds, count = time.perf_counter() - start, min(args.top, len(result.grasps))
+                seconds = time.perf_counter() - start
+                counts[ranking] = min(args.top, len(result.grasps))
             row = {'hand': hand_name, 'object': name,
                    'grasps': f"{sizes['paper']} / {sizes['robust']}",
-                   'validated': count, 'held_paper': held['paper'], 'held_robust': held['robust'],
-                   'seconds': round(seconds, 2),
-                   'grasps_per_second': round(count / seconds, 2) if count else 0.0}
+                   'validated': counts, 'held_paper': held['paper'],
+                   'held_robust': held['robust'], 'seconds': round(seconds, 2),
+                   'grasps_per_second': round(counts['robust'] / seconds, 2) if seconds else 0.0}
             rows.append(row)
-            rate = (lambda k: f'{k}/{count} ({k / count:.0%})' if count else '-')
-            print(f"| {hand_name} | {name} | {row['grasps']} | {rate(held['paper'])} | "
-                  f"{rate(held['robust'])} | {row['seconds']} | {row['grasps_per_second']} |",
-                  flush=True)
+            paper, robust = (f'{held[r]}/{counts[r]} ({held[r] / counts[r]:.0%})'
+                             if counts[r] else '-' for r in ('paper', 'robust'))
+            print(f"| {hand_name} | {name} | {row['grasps']} | {paper} | {robust} | "
+                  f"{row['seconds']} | {row['grasps_per_second']} |", flush=True)
     out = ROOT / 'out' / 'bench_physics.json'
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps(rows, indent=1))

@@ -3,9 +3,8 @@
 ``write_pad_hand(folder)`` writes a ROS package ``pad_hand_description`` (package.xml,
 urdf/pad_hand.urdf.xacro, meshes/fingertip.stl in millimetres with a scale): 16 joints,
 four fingers; closing is a negative joint motion (axes such as ``1 0 0`` with ranges
--1.6..0.2, a little hyperextension as real fingers have); a root link above the palm;
-links with several collision elements; mesh fingertips (capsules) with a fixed tip frame
-on the pad surface; a continuous joint.
+-1.6..0); a root link above the palm; links with several collision elements; mesh
+fingertips (capsules) with a fixed tip frame on the pad surface; a continuous joint.
 
 ``write_coupled_hand(folder)`` writes ``coupled_hand_description`` (a plain URDF): five
 fingers, a thumb opposition joint that also moves a palm segment carrying the ring and
@@ -74,7 +73,7 @@ _PAD_XACRO = '''<?xml version="1.0"?>
     <joint name="${p}${name}_j2" type="revolute">
       <parent link="${p}${name}_proximal"/><child link="${p}${name}_middle"/>
       <origin xyz="0 0 0.045" rpy="0 0 0"/><axis xyz="${pad} 0 0"/>
-      <limit lower="-1.6" upper="0.2" effort="0.8" velocity="1"/>
+      <limit lower="-1.6" upper="0.0" effort="0.8" velocity="1"/>
     </joint>
     <link name="${p}${name}_middle">
       <collision><origin xyz="0 0 0.015"/><geometry><cylinder radius="0.008" length="0.022"/>
@@ -83,7 +82,7 @@ _PAD_XACRO = '''<?xml version="1.0"?>
     <joint name="${p}${name}_j3" type="revolute">
       <parent link="${p}${name}_middle"/><child link="${p}${name}_distal"/>
       <origin xyz="0 0 0.03" rpy="0 0 0"/><axis xyz="${pad} 0 0"/>
-      <limit lower="-1.5" upper="0.2" effort="0.8" velocity="1"/>
+      <limit lower="-1.5" upper="0.0" effort="0.8" velocity="1"/>
     </joint>
     <link name="${p}${name}_distal">
       <collision><origin xyz="0 0 0.016" rpy="0 0 0"/>
@@ -187,8 +186,8 @@ def _coupled_finger(name: str, parent: str, xyz: str, pad: int, spread: tuple | 
                   (-0.25, 0.25))
     out += _link(f'{name}_abd_link')
     base, xyz = f'{name}_abd_link', '0 0 0'
-    lengths = (('prox', 0.045, (-1.5, 0.15)), ('mid', 0.03, (-1.6, 0.2)),
-               ('dist', 0.02, (-1.5, 0.2)))
+    lengths = (('prox', 0.045, (-1.5, 0.15)), ('mid', 0.03, (-1.6, 0.0)),
+               ('dist', 0.02, (-1.5, 0.0)))
     for part, length, limits in lengths:
         out += _joint(f'{name}_{part}', 'revolute', base, f'{name}_{part}_link', xyz,
                       f'{pad} 0 0', limits)
@@ -197,9 +196,9 @@ def _coupled_finger(name: str, parent: str, xyz: str, pad: int, spread: tuple | 
         base, xyz = f'{name}_{part}_link', f'0 0 {length}'
     # The chain: tip2 follows tip1, which follows dist; tip2 comes first in the file.
     out += _joint(f'{name}_tip2', 'revolute', f'{name}_tip1_link', f'{name}_nail', '0 0 0.004',
-                  f'{pad} 0 0', (-1.0, 0.2), (f'{name}_tip1', 0.5, 0.0))
+                  f'{pad} 0 0', (-1.0, 0.0), (f'{name}_tip1', 0.5, 0.0))
     out += _joint(f'{name}_tip1', 'revolute', base, f'{name}_tip1_link', xyz, f'{pad} 0 0',
-                  (-1.0, 0.2), (f'{name}_dist', 0.4, 0.0))
+                  (-1.0, 0.0), (f'{name}_dist', 0.4, 0.0))
     out += _link(f'{name}_tip1_link')
     out += _link(f'{name}_nail', _TIP_MESH, '0 0 0.012')
     return out

@@ -5,8 +5,10 @@ finger (its actuated joints, abduction joint, fingertip link, and optionally the
 fingertip sphere: ``tip_radius`` in metres, ``tip_centre`` in the tip link frame;
 otherwise it is taken from the tip link's collision geometry, see fingertip.py),
 which finger is the thumb, the rest and open configurations, the joints held fixed
-during planning, and optionally each flexion joint's closing sign (``closing``:
-joint -> 1 or -1; inferred from the kinematics when absent). Angles of revolute
+during planning, optionally each flexion joint's closing sign (``closing``:
+joint -> 1 or -1; inferred from the kinematics when absent) and ``joint_margin``, the
+fraction of each finger joint's range the planner keeps free at both ends (0 unless
+given; a planner parameter overrides it). Angles of revolute
 joints are in radians unless ``angle_unit: degree``; prismatic joints are always in
 metres. See docs/bring_your_hand.md.
 """
@@ -52,6 +54,7 @@ class HandDescription:
     urdf_args: dict[str, str] = field(default_factory=dict)
     closing: dict[str, int] = field(default_factory=dict)
     angle_scale: float = 1.0
+    joint_margin: float = 0.0
 
 
 def _need(data: dict, key: str, kind: type | tuple, where: str) -> Any:
@@ -145,10 +148,16 @@ def load_hand_description(path: str | Path) -> HandDescription:
                                             for v in closing.values()):
         raise PlannerInputError(where, "'closing' must map joint names to 1 or -1, got "
                                 f'{closing!r}')
+    margin = data.get('joint_margin', 0.0)
+    if not isinstance(margin, (int, float)) or isinstance(margin, bool) \
+            or not 0 <= margin < 0.5:
+        raise PlannerInputError(where, f"'joint_margin' must be a number in [0, 0.5), got "
+                                f'{margin!r}')
     return HandDescription(path, str(_need(data, 'name', str, where)), urdf,
                            str(_need(data, 'root_link', str, where)), tuple(fingers), thumb,
                            _angles(data, 'rest', 1.0, where),
                            _angles(data, 'open', 1.0, where),
                            _angles(data, 'fixed_joints', 1.0, where),
                            {str(k): str(v) for k, v in args.items()},
-                           {str(k): int(v) for k, v in closing.items()}, scale)
+                           {str(k): int(v) for k, v in closing.items()}, scale,
+                           float(margin))

@@ -58,8 +58,10 @@ class PlannerParams:
     finger joint's range kept free at both ends (the paper reduces the ranges so that
     no finger ends stretched or fully curled; a joint at a limit can neither open for
     the pre-grasp nor press further for the squeeze): the reach map and the IK use
-    the reduced ranges; 0 plans over the full URDF ranges. Measured in MuJoCo (best 30
-    holding, SAH): horse 27 -> 30, mug 25 -> 29 at 0.1 against 0, for half the grasps.
+    the reduced ranges; 0 plans over the full URDF ranges; None (default) takes the hand
+    description's ``joint_margin`` (the SAH and Allegro have 0.1; measured in MuJoCo,
+    best 30 holding, SAH: horse 27 -> 30, mug 25 -> 29 at 0.1 against 0, for half the
+    grasps; the tri_finger keeps 0: its grasps need the ends of its ranges).
     ``physics_top``: how many of the best grasps to replay in MuJoCo (validation.py)
     before the list is returned and cached (0: none). ``ranking``: 'robust' (default:
     the paper's curvature quality weighted by the force needed to resist a 1 N load,
@@ -78,7 +80,7 @@ class PlannerParams:
     contact_tolerance: float = 1e-3
     max_grasps: int | None = None
     contact_model: str = 'reach'
-    joint_margin: float = 0.1
+    joint_margin: float | None = None
     physics_top: int = 0
     ranking: str = 'robust'
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
@@ -104,7 +106,8 @@ class PlannerParams:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
                 raise PlannerInputError(name, f'must be a positive number, got {value!r}')
-        if not (isinstance(self.joint_margin, (int, float)) and math.isfinite(self.joint_margin)
+        if self.joint_margin is not None and not (
+                isinstance(self.joint_margin, (int, float)) and math.isfinite(self.joint_margin)
                 and 0 <= self.joint_margin < 0.5):
             raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
                                     f'{self.joint_margin!r}')
@@ -332,8 +335,10 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
                   params: PlannerParams, cache_dir: Path | None = None) -> Planner:
     """Load hand and object and build every model for ``params``."""
     params.validate()
-    hand_model = (hand if isinstance(hand, HandModel) else load_hand(hand)
-                  ).with_joint_margin(params.joint_margin)
+    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
+    hand_model = hand_model.with_joint_margin(hand_model.desc.joint_margin
+                                              if params.joint_margin is None
+                                              else params.joint_margin)
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
     workspaces = load_workspaces(hand_model, params.workspace, cache_dir)

@@ -92,6 +92,7 @@ GOOD = (resolve_hand_path('sah_right').read_text()
     (lambda t: t.replace('thumb: thumb', 'thumb: pinky'), "thumb 'pinky'"),
     (lambda t: t + '\nfingers: [unclosed\n', 'malformed YAML'),
     (lambda t: t.replace('tip_radius: 0.013}', 'tip_radius: -1}', 1), 'tip_radius must be'),
+    (lambda t: t.replace('joint_margin: 0.1', 'joint_margin: 0.7'), "'joint_margin' must be"),
 ])
 def test_bad_descriptions_name_file_and_problem(tmp_path, edit, message):
     path = _write(tmp_path, edit(GOOD))

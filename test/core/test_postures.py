@@ -41,3 +41,21 @@ def test_postures_open_and_press_each_contact_finger():
         # Towards the contacts: the palm moves along the direction to reach the grasp.
         centroid = np.mean([c.position for c in g.contacts], axis=0)
         assert (centroid - np.asarray(g.palm_pose['position'])) @ a['direction'] > 0
+
+
+def test_joint_margin_from_the_description_keeps_fingers_off_their_limits():
+    """sah_right.yaml asks for a 10 % margin: every listed finger joint stays inside it."""
+    hand = load_hand('sah_right')
+    assert hand.desc.joint_margin == 0.1
+    for margin, inside in ((None, True), (0.0, False)):
+        result = plan('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
+                      PlannerParams(positions=20, orientations=40, joint_margin=margin))
+        worst = 1.0
+        for g in result.grasps:
+            q = hand.configuration(g.joint_names, g.joint_positions)
+            for f in hand.fingers:
+                if f.name in {c.finger for c in g.contacts}:
+                    span = f.upper - f.lower
+                    worst = min(worst, float(np.min(np.minimum(q[f.cols] - f.lower,
+                                                               f.upper - q[f.cols]) / span)))
+        assert (worst >= 0.1 - 1e-9) == inside, (margin, worst)

@@ -158,10 +158,7 @@ MUG = SHIPPED_OBJECTS / 'mug.obj'
 @pytest.mark.parametrize('name,minimum', [('pad', 20), ('coupled', 8), ('allegro_right', 20)])
 def test_published_hands_plan_correct_grasps_on_the_mug(hands, name, minimum):
     hand = hands.get(name, name)
-    # Full joint ranges: the test hands' fingers reach the mug nearly straight, at their
-    # extension limits, which the default 10 % margin cuts away.
-    result = plan(hand, MUG, 1.0, PlannerParams(positions=30, orientations=72,
-                                                joint_margin=0.0))
+    result = plan(hand, MUG, 1.0, PlannerParams(positions=30, orientations=72))
     assert len(result.grasps) >= minimum
     checker = GraspChecker(result, load_mesh(MUG, 1.0))
     problems = {g.rank: checker.problems(g) for g in result.grasps}
@@ -169,8 +166,7 @@ def test_published_hands_plan_correct_grasps_on_the_mug(hands, name, minimum):
 
 
 def test_checker_sees_mesh_fingertips_pushed_into_the_object(hands):
-    result = plan(hands['pad'], MUG, 1.0, PlannerParams(positions=20, orientations=72,
-                                                        joint_margin=0.0))
+    result = plan(hands['pad'], MUG, 1.0, PlannerParams(positions=20, orientations=72))
     checker = GraspChecker(result, load_mesh(MUG, 1.0))
     g = result.grasps[0]
     assert checker.problems(g) == []
@@ -183,8 +179,7 @@ def test_checker_sees_mesh_fingertips_pushed_into_the_object(hands):
 
 
 def test_tip_centre_is_reported_and_used(hands):
-    result = plan(hands['pad'], MUG, 1.0, PlannerParams(positions=10, orientations=72,
-                                                        joint_margin=0.0))
+    result = plan(hands['pad'], MUG, 1.0, PlannerParams(positions=10, orientations=72))
     fingers = {f['name']: f for f in result.hand['fingers']}
     assert fingers['index']['tip_source'] == 'pad fit'
     assert abs(fingers['index']['tip_centre'][1] + TIP_RADIUS) < 1e-3

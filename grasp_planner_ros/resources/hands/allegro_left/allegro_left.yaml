@@ -23,3 +23,6 @@ open: {joint_12.0: 0.8, joint_13.0: 0.2, joint_14.0: 0.0, joint_15.0: 0.0,
        joint_0.0: 0.0, joint_1.0: 0.0, joint_2.0: 0.0, joint_3.0: 0.0,
        joint_4.0: 0.0, joint_5.0: 0.0, joint_6.0: 0.0, joint_7.0: 0.0,
        joint_8.0: 0.0, joint_9.0: 0.0, joint_10.0: 0.0, joint_11.0: 0.0}
+# Plan within the inner 80 % of each finger joint's range (the paper's reduction): a
+# joint at a limit can neither open for the pre-grasp nor press for the squeeze.
+joint_margin: 0.1

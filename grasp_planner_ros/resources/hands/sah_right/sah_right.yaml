@@ -22,3 +22,6 @@ rest: {thumb_j1: -0.3, thumb_j2: 22.63, thumb_j3: 17.56,
        ring_j1: -3.14, ring_j2: 38.17, ring_j3: 49.86}
 open: {thumb_j1: 0, thumb_j2: 0, thumb_j3: 10, fore_j1: 0, fore_j2: 0, fore_j3: 10,
        middle_j1: 0, middle_j2: 0, middle_j3: 10, ring_j1: 0, ring_j2: 0, ring_j3: 10}
+# Plan within the inner 80 % of each finger joint's range (the paper's reduction): a
+# joint at a limit can neither open for the pre-grasp nor press for the squeeze.
+joint_margin: 0.1
