@@ -183,3 +183,19 @@ def test_tip_centre_is_reported_and_used(hands):
     fingers = {f['name']: f for f in result.hand['fingers']}
     assert fingers['index']['tip_source'] == 'pad fit'
     assert abs(fingers['index']['tip_centre'][1] + TIP_RADIUS) < 1e-3
+
+
+def test_editing_a_hand_mesh_computes_a_new_list(tmp_path):
+    """The cache keys cover the hand's collision meshes (issue 14, item 4)."""
+    desc = write_pad_hand(tmp_path / 'hands')
+    cache = tmp_path / 'cache'
+    params = PlannerParams(positions=8, orientations=24)
+    first = plan(desc, MUG, 1.0, params, cache_dir=cache)
+    assert plan(desc, MUG, 1.0, params, cache_dir=cache).stats['cached'] is True
+    import trimesh
+    tip = desc.parents[1] / 'meshes' / 'fingertip.stl'
+    trimesh.creation.capsule(height=12.0, radius=8.5, count=[24, 24]).export(tip)
+    again = plan(desc, MUG, 1.0, params, cache_dir=cache)
+    assert again.stats['cached'] is False
+    assert again.stats['cache_key'] != first.stats['cache_key']
+    assert len(list((cache / 'workspaces').glob('*.npz'))) == 2  # the hand models too
