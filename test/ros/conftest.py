@@ -50,10 +50,13 @@ class NodeProcess:
 
     def __init__(self, params: Path, log: Path, name: str = 'grasp_planner') -> None:
         self.log = log
+        # A crash (a rare SIGSEGV at shutdown under load, issue 20) prints its Python stack
+        # into the log, which the failing assertion shows.
         self.proc = subprocess.Popen(
             [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(params),
              '-r', f'__node:={name}'],
-            stdout=open(log, 'w'), stderr=subprocess.STDOUT)
+            stdout=open(log, 'w'), stderr=subprocess.STDOUT,
+            env={**os.environ, 'PYTHONFAULTHANDLER': '1'})
 
     def stop(self, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
         if self.proc.poll() is None:
