@@ -1,12 +1,7 @@
 """The grasp planner node: serves sorted grasp lists over a service, an action and topics.
 
-Parameters (``config/default.yaml``): ``hand_description``, ``object_ids`` and, per id,
-``objects.<id>.mesh`` / ``.scale`` / ``.frame_id``, sampling counts, ``friction``,
-``workers``, ``cache_dir``, ``precompute_at_start``, ``max_compute_seconds``,
-``record_path``, ``marker_count``, and the resource limits ``max_frames``,
-``max_grasps_per_response``, ``max_concurrent_computations``, ``max_action_seconds``,
-``max_mesh_faces``, ``max_mesh_bytes`` (a request over one fails with a message naming
-it), ``ranking`` and ``physics_top``; parameters.py has them all. Interfaces: service
+Parameters: ros/parameters.py (declared with descriptors and checked at start; a bad
+value stops the node with its name) and ``config/default.yaml``. Interfaces: service
 ``~/get_grasps`` (grasp_planner_interfaces/GetGrasps), service ``~/select_grasps``
 (SelectGrasps: the valid grasps where the object is, paper 3.7), action
 ``~/compute_grasps`` (ComputeGrasps), and
@@ -23,7 +18,6 @@ import os
 import sys
 import threading
 import time
-from dataclasses import dataclass
 from pathlib import Path
 
 import rclpy
@@ -31,7 +25,6 @@ from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from geometry_msgs.msg import PoseArray
 from grasp_planner_interfaces.action import ComputeGrasps
@@ -41,9 +34,6 @@ from visualization_msgs.msg import MarkerArray
 
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
-from ..core.hand import HandModel, load_hand
-from ..core.object_model import load_mesh
-from ..core.resources import resolve_object
 from ..core.planner import (PlannerParams, PlanningStopped, hand_grasp_centre, load_cached,
                             plan, plan_key)
 from ..core.arm import ArmModel, ring_bases
@@ -51,7 +41,7 @@ from ..core.selection import GraspSelector
 from . import conversions
 from .markers import markers
 from .packed import PackedList, pack_list, packed_msg
-from .parameters import PARAMETERS, descriptor
+from .parameters import ConfigError, declare, frames_problem, read_configuration
 from .recording import McapRecorder
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -65,21 +55,8 @@ RESULTS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                      durability=DurabilityPolicy.VOLATILE)
 
 
-class ConfigError(Exception):
-    """A parameter is invalid: the message names it."""
-
-
 class RequestError(Exception):
     """A request cannot be served: the message says why."""
-
-
-@dataclass(frozen=True)
-class CatalogueEntry:
-    """An object the node serves: mesh path, scale to metres, frame id of its poses."""
-
-    mesh: Path
-    scale: float
-    frame_id: str
 
 
 class GraspPlannerNode(Node):
@@ -87,14 +64,14 @@ class GraspPlannerNode(Node):
 
     def __init__(self) -> None:
         super().__init__('grasp_planner')
-        self._declare()
+        declare(self)
         # Limits are read once (validated in _configure): requests check against these.
         self.max_frames = int(self._get('max_frames'))
         self.max_grasps = int(self._get('max_grasps_per_response'))
         self.max_concurrent = int(self._get('max_concurrent_computations'))
         self.max_action = float(self._get('max_action_seconds'))
         self.max_compute = float(self._get('max_compute_seconds'))
-        self.hand, self.catalogue, self.params = self._configure()
+        self.hand, self.catalogue, self.params = read_configuration(self._get)
         self.cache_dir = Path(self._get('cache_dir')).expanduser()
         self.marker_count = int(self._get('marker_count'))
         self.workers = int(self._get('workers'))
@@ -136,78 +113,14 @@ class GraspPlannerNode(Node):
                                f'{self.hand.name}: {", ".join(self.catalogue)}')
 
     # -- parameters ---------------------------------------------------------------------
-    def _declare(self) -> None:
-        for name, value, text in PARAMETERS:
-            self.declare_parameter(name, value, descriptor(text))
-        ids = self._get('object_ids')
-        for object_id in ids:
-            self.declare_parameter(f'objects.{object_id}.mesh', Parameter.Type.STRING,
-                                   descriptor('mesh file (relative: also looked up '
-                                              'among the shipped objects)'))
-            self.declare_parameter(f'objects.{object_id}.scale', 1.0,
-                                   descriptor('factor from mesh units to metres'))
-            self.declare_parameter(f'objects.{object_id}.frame_id', object_id,
-                                   descriptor('frame id of the object (poses are in it)'))
-
     def _get(self, name: str):
         return self.get_parameter(name).value
 
-    def _configure(self) -> tuple[HandModel, dict[str, CatalogueEntry], PlannerParams]:
-        try:
-            hand = load_hand(self._get('hand_description'))
-        except PlannerInputError as exc:
-            raise ConfigError(f'parameter hand_description: {exc}') from None
-        for name in ('positions', 'orientations', 'workers', 'marker_count', 'max_frames',
-                     'max_grasps_per_response', 'max_concurrent_computations',
-                     'max_mesh_faces', 'max_mesh_bytes'):
-            if int(self._get(name)) <= 0:
-                raise ConfigError(f'parameter {name}: must be positive, got {self._get(name)}')
-        for name in ('max_compute_seconds', 'max_action_seconds'):
-            value = float(self._get(name))
-            if not math.isfinite(value) or value < 0:
-                raise ConfigError(f'parameter {name}: must be a finite number >= 0, got '
-                                  f'{value}')
-        params = PlannerParams(positions=int(self._get('positions')),
-                               orientations=int(self._get('orientations')),
-                               friction=float(self._get('friction')),
-                               contact_model=str(self._get('contact_model')),
-                               ranking=str(self._get('ranking')),
-                               physics_top=int(self._get('physics_top')))
-        try:
-            params.validate()
-            self._check_frames(params)
-        except PlannerInputError as exc:
-            raise ConfigError(f'parameter {exc}') from None
-        except RequestError as exc:
-            raise ConfigError(f'parameters positions, orientations: {exc}') from None
-        catalogue = {}
-        ids = self._get('object_ids')
-        if not ids:
-            raise ConfigError('parameter object_ids: the catalogue is empty')
-        for object_id in ids:
-            if not object_id or '/' in object_id or object_id.startswith('.'):
-                raise ConfigError(f'parameter object_ids: invalid id {object_id!r}')
-            mesh = self._get(f'objects.{object_id}.mesh')
-            if mesh is None:
-                raise ConfigError(f'parameter objects.{object_id}.mesh: not set')
-            path = resolve_object(mesh)
-            scale = float(self._get(f'objects.{object_id}.scale'))
-            try:
-                load_mesh(path, scale, int(self._get('max_mesh_faces')),
-                          int(self._get('max_mesh_bytes')))
-            except PlannerInputError as exc:
-                raise ConfigError(f'parameter objects.{object_id}.mesh: {exc}') from None
-            catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
-                                                  self._get(f'objects.{object_id}.frame_id'))
-        return hand, catalogue, params
-
     def _check_frames(self, params: PlannerParams) -> None:
         """Refuse a computation over the max_frames limit (RequestError)."""
-        frames = params.positions * params.orientations
-        if frames > self.max_frames:
-            raise RequestError(f'{params.positions} positions x {params.orientations} '
-                               f'orientations = {frames} frames, over the max_frames limit '
-                               f'({self.max_frames})')
+        problem = frames_problem(params, self.max_frames)
+        if problem:
+            raise RequestError(problem)
 
     # -- lists ------------------------------------------------------------------------
     def _params_for(self, positions: int = 0, orientations: int = 0) -> PlannerParams:
