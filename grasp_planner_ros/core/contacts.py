@@ -184,12 +184,9 @@ class ContactSearch:
 
         ``poses``: the finger's link poses (root frame); ``rot``: the palm rotation.
         """
-        tip = finger.tip
-        assert tip is not None
-        if tip.cap_deg >= 180.0:
-            return True
-        inverted = -(self.obj.samples.normals[sample] @ rot)
-        return float(inverted @ (poses[finger.tip_link][:3, :3] @ tip.axis)) >= tip.cos_cap
+        assert finger.tip is not None
+        inverted = -(self.obj.samples.normals[sample] @ rot)  # root frame
+        return finger.tip.contact_ok(poses[finger.tip_link][:3, :3].T @ inverted)
 
     def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
         """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
