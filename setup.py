@@ -14,6 +14,7 @@ setup(
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),
         (f'share/{PACKAGE}', ['package.xml']),
         (f'share/{PACKAGE}/config', glob('config/*.yaml')),
+        (f'share/{PACKAGE}/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
@@ -25,6 +26,7 @@ setup(
     entry_points={'console_scripts': [
         'grasp-planner = grasp_planner_ros.cli:main',
         'grasp_planner_node = grasp_planner_ros.ros.node:main',
+        'grasp_planner_lifecycle_node = grasp_planner_ros.ros.lifecycle:main',
         'grasp_planner_demo = grasp_planner_ros.ros.demo_client:main',
         'grasp_planner_soak = grasp_planner_ros.ros.soak:main',
     ]},

@@ -1,6 +1,6 @@
 # Default configuration of grasp_planner_node (make run). Paths: absolute, relative to the
 # working directory, or the name of a shipped object (grasp_planner_ros/resources/objects).
-grasp_planner:
+/**:
   ros__parameters:
     hand_description: sah_right
     object_ids: [mug, box, can]
@@ -20,6 +20,7 @@ grasp_planner:
     max_compute_seconds: 30.0
     record_path: ''
     marker_count: 5
+    topic_grasp_count: 100             # grasps on ~/grasp_poses and ~/grasp_joint_states
     # Resource limits: a request over one gets a failed response that names the limit.
     max_frames: 200000                 # positions x orientations of one computation
     max_grasps_per_response: 10000     # max_count of a get_grasps / select_grasps request
@@ -27,3 +28,10 @@ grasp_planner:
     max_action_seconds: 1800.0         # budget of one compute_grasps goal; 0: none
     max_mesh_faces: 2000000            # triangles of a catalogued mesh
     max_mesh_bytes: 536870912          # size of a catalogued mesh file (512 MiB)
+    max_select_seconds: 0.5            # budget of a select_grasps request (no arm)
+    max_select_arm_seconds: 3.0        # budget of a select_grasps request with the arm
+    max_arm_selections: 1              # arm selections at once; more are refused
+    max_request_triangles: 100000      # triangles of the meshes of one select request
+    max_request_vertices: 100000       # vertices of the meshes of one select request
+    max_obstacles: 256                 # primitives + meshes of one select request
+    max_distance: 100.0                # largest coordinate (m) of a request's positions

@@ -1,7 +1,7 @@
 """``grasp-planner``: the command line over the planner API.
 
 Commands: plan, validate, show, select, render, render-curvature, render-workspace, hand,
-export, replay.
+export, replay, recover.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -143,6 +143,10 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument('--rate', type=_positive_float, default=1.0, help='time scale (default 1)')
     r.add_argument('--hold', type=float, default=5.0,
                    help='seconds to stay up after the last message (default 5)')
+    rec = sub.add_parser('recover', help='rewrite a recording cut short (a killed node: no '
+                         'summary, no footer) into a complete MCAP file')
+    rec.add_argument('recording', help='MCAP file written by grasp_planner_node')
+    rec.add_argument('--output', '-o', help='file to write (default: rewrite in place)')
     return parser
 
 
@@ -377,6 +381,20 @@ def _cmd_replay(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_recover(args: argparse.Namespace) -> int:
+    from .ros.recording import recover  # ROS only for this command
+    path = Path(args.recording)
+    if not path.is_file():
+        raise PlannerInputError(str(path), 'recording not found')
+    target = Path(args.output) if args.output else path
+    try:
+        count = recover(path, target)
+    except ValueError as exc:
+        raise PlannerInputError(str(path), f'not a readable MCAP recording: {exc}') from None
+    print(f'recovered {count} messages into {target}')
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``grasp-planner``."""
     logging.basicConfig(level=logging.WARNING, format='grasp-planner: warning: %(message)s')
@@ -386,7 +404,7 @@ def main(argv: list[str] | None = None) -> int:
         commands = {'plan': _cmd_plan, 'show': _cmd_show, 'select': _cmd_select,
                     'render': _cmd_render, 'render-curvature': _cmd_render_curvature,
                     'render-workspace': _cmd_render_workspace, 'export': _cmd_export,
-                    'replay': _cmd_replay, 'hand': _cmd_hand,
+                    'replay': _cmd_replay, 'recover': _cmd_recover, 'hand': _cmd_hand,
                     'validate': _cmd_validate}
         return commands[args.command](args)
     except PlannerInputError as exc:

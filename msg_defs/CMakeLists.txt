@@ -26,9 +26,11 @@ endforeach()
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/Contact.msg"
   "msg/Grasp.msg"
+  "msg/GraspListInfo.msg"
   "msg/GripperTranslation.msg"
   "msg/PackedGrasps.msg"
   "msg/PhysicsResult.msg"
+  "msg/RecordedAnswer.msg"
   "srv/GetGrasps.srv"
   "srv/SelectGrasps.srv"
   "action/ComputeGrasps.action"

@@ -11,6 +11,7 @@ Poses are 4x4 matrices in the world frame, metres.
 from __future__ import annotations
 
 import math
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,10 +115,15 @@ class ArmModel:
                         return True
         return False
 
-    def reach(self, palm_world: np.ndarray, bases: list[np.ndarray], env: Environment
-              ) -> Reach | None:
-        """Return the first base (in order) from which the arm reaches the palm cleanly."""
+    def reach(self, palm_world: np.ndarray, bases: list[np.ndarray], env: Environment,
+              deadline: float | None = None) -> Reach | None:
+        """Return the first base (in order) from which the arm reaches the palm cleanly.
+
+        ``deadline`` (time.monotonic seconds): stop trying bases once it has passed.
+        """
         for base in bases:
+            if deadline is not None and time.monotonic() > deadline:
+                return None
             target = np.linalg.inv(base) @ palm_world @ self.mount_inv
             if np.linalg.norm(target[:3, 3]) > self._max_reach:
                 continue

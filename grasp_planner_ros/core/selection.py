@@ -11,6 +11,7 @@ frame. Deterministic.
 """
 from __future__ import annotations
 
+import time
 from collections import Counter
 from dataclasses import dataclass, field
 
@@ -37,11 +38,16 @@ class SelectedGrasp:
 
 @dataclass
 class Selection:
-    """Selected grasps (best first) and, per reason, how many grasps were rejected."""
+    """Selected grasps (best first) and, per reason, how many grasps were rejected.
+
+    ``stopped_early``: the deadline passed before ``max_count`` valid grasps were found
+    or the list ran out; ``grasps`` holds the valid ones found until then.
+    """
 
     grasps: list[SelectedGrasp] = field(default_factory=list)
     rejected: Counter = field(default_factory=Counter)
     examined: int = 0
+    stopped_early: bool = False
 
 
 class GraspSelector:
@@ -122,13 +128,20 @@ class GraspSelector:
         return False
 
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
-               arm: ArmModel | None = None, bases: list[np.ndarray] | None = None
-               ) -> Selection:
-        """Return the valid grasps in rank order for the object at ``object_pose`` (world)."""
+               arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
+               deadline: float | None = None) -> Selection:
+        """Return the valid grasps in rank order for the object at ``object_pose`` (world).
+
+        ``deadline`` (time.monotonic seconds) bounds the search: once it has passed, the
+        grasps found so far are returned with ``stopped_early`` set.
+        """
         out = Selection()
         certain_hit, certain_free = self._broad_phase(object_pose, env)
         for i, g in enumerate(self.list.grasps):
             if max_count is not None and len(out.grasps) >= max_count:
+                break
+            if deadline is not None and time.monotonic() > deadline:
+                out.stopped_early = True
                 break
             out.examined += 1
             if certain_hit[i]:
@@ -150,7 +163,10 @@ class GraspSelector:
                 continue
             reach = None
             if arm is not None:
-                reach = arm.reach(palm, bases or [np.eye(4)], env)
+                reach = arm.reach(palm, bases or [np.eye(4)], env, deadline)
+                if reach is None and deadline is not None and time.monotonic() > deadline:
+                    out.stopped_early = True
+                    break
                 if reach is None:
                     out.rejected['arm_unreachable'] += 1
                     continue

@@ -1,10 +1,9 @@
 """Grasp list (core format) <-> ROS messages.
 
 Frames: every pose is stamped with the object's frame id (the object mesh frame after
-scaling), metres, quaternions (x, y, z, w). The joint states of all grasps travel in
-one sensor_msgs/JointState: blocks of len(joint names) entries, one block per grasp,
-in the order of the PoseArray (best first); the block size is the number of distinct
-names, so a reader splits it unambiguously (``split_joint_states``).
+scaling), metres, quaternions (x, y, z, w); a select answer's in its request frame. On
+the latched topics, grasp i is pose i of the PoseArray and the i-th JointState (one per
+grasp, every hand joint once), all with one stamp.
 
 A list can also travel packed (packed.py); RViz markers are built in markers.py; the
 postures, approach and physics fields in executable.py.
@@ -12,6 +11,7 @@ postures, approach and physics fields in executable.py.
 from __future__ import annotations
 
 import dataclasses
+from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -77,28 +77,42 @@ def pose_array(grasps: list[Grasp], frame_id: str, stamp: Time) -> PoseArray:
                      poses=[g.palm_pose.pose for g in grasps])
 
 
-def joint_states(grasps: list[Grasp], frame_id: str, stamp: Time) -> JointState:
-    """All grasps' joint states in one message, one block per grasp (module doc)."""
-    msg = JointState(header=Header(stamp=stamp, frame_id=frame_id))
+def joint_states(grasps: list[Grasp], frame_id: str, stamp: Time) -> list[JointState]:
+    """One JointState per grasp (every hand joint once, rad), in the PoseArray's order."""
+    header = Header(stamp=stamp, frame_id=frame_id)
+    return [JointState(header=header, name=list(g.joint_state.name),
+                       position=list(g.joint_state.position)) for g in grasps]
+
+
+def restamp(grasps: list[Grasp], stamp: Time) -> None:
+    """Set ``stamp`` on every header of the grasp messages (their frames unchanged)."""
     for g in grasps:
-        msg.name.extend(g.joint_state.name)
-        msg.position.extend(g.joint_state.position)
-    return msg
+        for header in (g.palm_pose.header, g.joint_state.header, g.pre_grasp_posture.header,
+                       g.grasp_posture.header, g.pre_grasp_approach.direction.header):
+            header.stamp = stamp
 
 
-def split_joint_states(msg: JointState) -> list[dict[str, float]]:
-    """Inverse of ``joint_states``: one {joint: value} per grasp, in order."""
-    size = len(set(msg.name))
-    if size == 0:
-        return []
-    return [dict(zip(msg.name[i:i + size], msg.position[i:i + size]))
-            for i in range(0, len(msg.name), size)]
+@dataclass(frozen=True)
+class RequestLimits:
+    """Bounds on a request's geometry: coordinates (m), obstacles, mesh size."""
+
+    max_distance: float = 100.0
+    max_obstacles: int = 256
+    max_triangles: int = 100_000
+    max_vertices: int = 100_000
 
 
-def pose_to_matrix(pose: Pose, where: str):
-    """4x4 matrix of a geometry_msgs/Pose (PlannerInputError naming ``where`` if invalid)."""
+def pose_to_matrix(pose: Pose, where: str, max_distance: float | None = None):
+    """4x4 matrix of a geometry_msgs/Pose (PlannerInputError naming ``where`` if invalid).
+
+    ``max_distance`` (m): refuse a position with a coordinate beyond it.
+    """
     p, q = pose.position, pose.orientation
-    return pose_matrix([p.x, p.y, p.z], [q.x, q.y, q.z, q.w], where)
+    m = pose_matrix([p.x, p.y, p.z], [q.x, q.y, q.z, q.w], where)
+    if max_distance is not None and np.abs(m[:3, 3]).max() > max_distance:
+        raise PlannerInputError(f'{where}.position', f'coordinates beyond the max_distance '
+                                f'limit ({max_distance:g} m): {m[:3, 3].tolist()}')
+    return m
 
 
 def matrix_to_pose(m) -> Pose:
@@ -109,11 +123,25 @@ def matrix_to_pose(m) -> Pose:
                                        w=float(q[3])))
 
 
-def environment_from_request(request):
+def environment_from_request(request, limits: RequestLimits = RequestLimits()):
     """Environment of a SelectGrasps request (shape_msgs, poses in the request frame).
 
-    Raises PlannerInputError naming the bad field (non-unit quaternion, NaN, bad size).
+    Raises PlannerInputError naming the bad field (non-unit quaternion, NaN, bad size,
+    a value over one of ``limits``), before any geometry is built.
     """
+    bound = limits.max_distance
+    count = len(request.primitives) + len(request.meshes)
+    if count > limits.max_obstacles:
+        raise PlannerInputError('primitives, meshes', f'{count} obstacles, over the '
+                                f'max_obstacles limit ({limits.max_obstacles})')
+    triangles = sum(len(m.triangles) for m in request.meshes)
+    vertices = sum(len(m.vertices) for m in request.meshes)
+    if triangles > limits.max_triangles:
+        raise PlannerInputError('meshes', f'{triangles} triangles, over the '
+                                f'max_request_triangles limit ({limits.max_triangles})')
+    if vertices > limits.max_vertices:
+        raise PlannerInputError('meshes', f'{vertices} vertices, over the '
+                                f'max_request_vertices limit ({limits.max_vertices})')
     if len(request.primitives) != len(request.primitive_poses):
         raise PlannerInputError('primitive_poses', 'needs one pose per primitive')
     if len(request.meshes) != len(request.mesh_poses):
@@ -128,18 +156,24 @@ def environment_from_request(request):
                                     'CYLINDER)')
         kind, n = kinds[prim.type]
         dims = [float(v) for v in prim.dimensions]
-        if len(dims) < n or not all(np.isfinite(dims[:n])) or min(dims[:n]) <= 0:
-            raise PlannerInputError(where, f'needs {n} positive dimensions, got {dims}')
+        if len(dims) < n or not all(np.isfinite(dims[:n])) or min(dims[:n]) <= 0 or \
+                max(dims[:n]) > 2 * bound:
+            raise PlannerInputError(where, f'needs {n} positive dimensions up to twice the '
+                                    f'max_distance limit ({bound:g} m), got {dims}')
         params = tuple(dims[:3]) if kind == 'box' else (
             (dims[0],) if kind == 'sphere' else (dims[1], dims[0]))  # cylinder: r, height
-        obstacles.append(Obstacle(kind, params, pose_to_matrix(pose, f'primitive_poses[{i}]')))
+        obstacles.append(Obstacle(kind, params,
+                                  pose_to_matrix(pose, f'primitive_poses[{i}]', bound)))
     for i, (mesh, pose) in enumerate(zip(request.meshes, request.mesh_poses)):
         vertices = np.array([[v.x, v.y, v.z] for v in mesh.vertices], dtype=float)
         faces = np.array([t.vertex_indices for t in mesh.triangles], dtype=np.int64)
         if len(faces) == 0 or not np.all(np.isfinite(vertices)) or \
                 faces.max(initial=0) >= len(vertices):
             raise PlannerInputError(f'meshes[{i}]', 'needs triangles indexing finite vertices')
-        obstacles.append(Obstacle('mesh', (), pose_to_matrix(pose, f'mesh_poses[{i}]'),
+        if np.abs(vertices).max() > bound:
+            raise PlannerInputError(f'meshes[{i}].vertices', f'coordinates beyond the '
+                                    f'max_distance limit ({bound:g} m)')
+        obstacles.append(Obstacle('mesh', (), pose_to_matrix(pose, f'mesh_poses[{i}]', bound),
                                   trimesh.Trimesh(vertices, faces, process=False)))
     if request.use_support_plane:
         a, b, c, d = (float(v) for v in request.support_plane.coef)
@@ -147,6 +181,9 @@ def environment_from_request(request):
         if not np.isfinite([a, b, c, d]).all() or norm == 0:
             raise PlannerInputError('support_plane', 'coefficients must be finite, normal '
                                     'not zero')
+        if abs(d) / norm > bound:
+            raise PlannerInputError('support_plane', f'the plane is beyond the max_distance '
+                                    f'limit ({bound:g} m) from the origin')
         obstacles.append(Obstacle('plane', (a / norm, b / norm, c / norm, -d / norm)))
     return Environment(obstacles)
 

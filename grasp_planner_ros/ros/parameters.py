@@ -1,19 +1,24 @@
 """The node's parameters: declared with descriptors, validated, turned into a catalogue.
 
-``PARAMETERS`` holds name, default and description of each; per catalogued object,
-``objects.<id>.mesh`` / ``.scale`` / ``.frame_id`` are declared once ``object_ids`` is
-known. ``read_configuration`` checks them with the planner's own rules and loads the
-hand and every mesh, so that a bad value stops the node at start with its name.
+``PARAMETERS`` holds each parameter's name, default, description, range and whether it
+may change at run time. Ranges go into the descriptors (rclpy refuses a value outside
+them, at start and in set_parameters); per catalogued object, ``objects.<id>.mesh`` /
+``.scale`` / ``.frame_id`` are declared read-only once ``object_ids`` is known.
+``read_configuration`` checks every value with the planner's own rules and loads the
+hand and every mesh, so that a bad value stops the node at start with its name;
+``check_change`` applies the same rules to a set_parameters request.
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import (InvalidParameterValueException,
+                              ParameterUninitializedException)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
@@ -23,39 +28,99 @@ from ..core.object_model import MAX_FACES, MAX_MESH_BYTES, load_mesh
 from ..core.planner import PlannerParams
 from ..core.resources import resolve_object
 
-PARAMETERS: list[tuple[str, object, str]] = [
-    ('hand_description', 'sah_right', 'hand description YAML or shipped hand name'),
-    ('object_ids', ['mug'], 'ids of the catalogued objects'),
-    ('positions', 60, 'grasp-frame positions per object'),
-    ('orientations', 60, 'grasp-frame orientations per object'),
-    ('friction', 0.5, 'friction coefficient of the force-closure test (<= 0.5)'),
-    ('contact_model', 'reach', "finger workspace model of the contact search: 'reach' "
-     "(the reach map) or the paper's sphere sets ('spheres')"),
-    ('workers', 1, 'processes per computation'),
-    ('cache_dir', '~/.cache/grasp_planner_ros', 'grasp list cache folder'),
-    ('precompute_at_start', True, 'load or compute every list at start'),
-    ('max_compute_seconds', 30.0, 'longest computation a service call may run; '
-     '0: the service only serves cached lists'),
-    ('record_path', '', 'MCAP file to record to; empty: no recording'),
-    ('marker_count', 5, 'grasps shown on ~/grasp_markers'),
-    ('arm_description', 'arm6', 'arm YAML or shipped arm for select_grasps use_arm'),
-    ('max_frames', 200_000, 'limit: grasp frames (positions x orientations) of one '
-     'computation'),
-    ('max_grasps_per_response', 10_000, 'limit: max_count of a request'),
-    ('max_concurrent_computations', 1, 'limit: computations running at once; more '
-     'are refused'),
-    ('max_action_seconds', 1800.0, 'limit: longest compute_grasps goal; 0: none'),
-    ('max_mesh_faces', MAX_FACES, 'limit: triangles of a catalogued mesh'),
-    ('max_mesh_bytes', MAX_MESH_BYTES, 'limit: size of a catalogued mesh file'),
-    ('ranking', 'robust', "grasp ranking: 'robust' (curvature weighted by the force a 1 N "
-     "load needs) or the paper's curvature ranking ('paper')"),
-    ('physics_top', 0, 'best grasps of each computed list to replay in MuJoCo (0: none)'),
-]
+
+@dataclass(frozen=True)
+class Spec:
+    """One parameter: default, description, range (ints and floats), read-only."""
+
+    default: object
+    text: str
+    low: float | None = None
+    high: float | None = None
+    read_only: bool = False
 
 
-def descriptor(text: str) -> ParameterDescriptor:
-    """Return a parameter descriptor with its description."""
-    return ParameterDescriptor(description=text)
+RO = {'read_only': True}
+PARAMETERS: dict[str, Spec] = {
+    'hand_description': Spec('sah_right', 'hand description YAML or shipped hand name', **RO),
+    'object_ids': Spec(['mug'], 'ids of the catalogued objects', **RO),
+    'positions': Spec(60, 'grasp-frame positions per object', 1, 1_000_000),
+    'orientations': Spec(60, 'grasp-frame orientations per object', 1, 1_000_000),
+    'friction': Spec(0.5, 'friction coefficient of the force-closure test, in (0, 0.5]',
+                     0.0, 0.5),
+    'contact_model': Spec('reach', "finger workspace model of the contact search: 'reach' "
+                          "(the reach map) or the paper's sphere sets ('spheres')"),
+    'ranking': Spec('robust', "grasp ranking: 'robust' (curvature weighted by the force a "
+                    "1 N load needs) or the paper's curvature ranking ('paper')"),
+    'physics_top': Spec(0, 'best grasps of each computed list to replay in MuJoCo (0: none)',
+                        0, 100_000),
+    'workers': Spec(1, 'processes per computation', 1, 256),
+    'cache_dir': Spec('~/.cache/grasp_planner_ros', 'grasp list cache folder', **RO),
+    'precompute_at_start': Spec(True, 'load or compute every list at start (in the '
+                                'background: requests meanwhile get "computing, N % done")',
+                                **RO),
+    'max_compute_seconds': Spec(30.0, 'longest computation a service call may run; 0: the '
+                                'services only serve cached lists', 0.0, 86_400.0),
+    'max_action_seconds': Spec(1800.0, 'limit: longest compute_grasps goal; 0: none',
+                               0.0, 604_800.0),
+    'max_select_seconds': Spec(0.5, 'time budget of a select_grasps request without the '
+                               'arm (s); when it runs out the answer holds the grasps found '
+                               'so far', 0.01, 600.0),
+    'max_select_arm_seconds': Spec(3.0, 'time budget of a select_grasps request with the '
+                                   'arm (s)', 0.01, 600.0),
+    'max_arm_selections': Spec(1, 'limit: select_grasps requests with the arm running at '
+                               'once; more are refused at once (no queue)', 1, 64),
+    'record_path': Spec('', 'MCAP file to record to (an existing file is kept: the next '
+                        'free <stem>_<n>.mcap is used); empty: no recording', **RO),
+    'marker_count': Spec(5, 'grasps shown on ~/grasp_markers', 0, 1000),
+    'topic_grasp_count': Spec(100, 'best grasps carried by ~/grasp_poses and '
+                              '~/grasp_joint_states (one JointState each; the depth of '
+                              'that topic)', 1, 10_000, read_only=True),
+    'arm_description': Spec('arm6', 'arm YAML or shipped arm for select_grasps use_arm', **RO),
+    'max_frames': Spec(200_000, 'limit: grasp frames (positions x orientations) of one '
+                       'computation', 1, 100_000_000),
+    'max_grasps_per_response': Spec(10_000, 'limit: max_count of a request', 1, 1_000_000),
+    'max_concurrent_computations': Spec(1, 'limit: computations running at once; more are '
+                                        'refused', 1, 64),
+    'max_mesh_faces': Spec(MAX_FACES, 'limit: triangles of a catalogued mesh', 1,
+                           100_000_000, read_only=True),
+    'max_mesh_bytes': Spec(MAX_MESH_BYTES, 'limit: size of a catalogued mesh file', 1,
+                           2 ** 40, read_only=True),
+    'max_request_triangles': Spec(100_000, 'limit: triangles of all meshes of one '
+                                  'select_grasps request', 0, 10_000_000),
+    'max_request_vertices': Spec(100_000, 'limit: vertices of all meshes of one '
+                                 'select_grasps request', 0, 10_000_000),
+    'max_obstacles': Spec(256, 'limit: primitives plus meshes of one select_grasps request',
+                          0, 100_000),
+    'max_distance': Spec(100.0, 'limit: largest coordinate (m) of any position, ring radius '
+                         'or approach distance in a request', 0.01, 1.0e6),
+}
+# Planner parameters that a set_parameters request may change: the lists are then
+# looked up (or computed in the background) under their new cache keys.
+PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'ranking',
+                  'physics_top')
+ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
+
+
+def short(text: str, limit: int = ID_LIMIT) -> str:
+    """``text`` cut to ``limit`` characters (a note of the full length when cut)."""
+    if len(text) <= limit:
+        return text
+    return f'{text[:limit]}... ({len(text)} characters)'
+
+
+def descriptor(text: str, spec: Spec | None = None) -> ParameterDescriptor:
+    """Return a parameter descriptor: description, range, read-only flag."""
+    d = ParameterDescriptor(description=text, read_only=bool(spec and spec.read_only))
+    if spec is not None and spec.low is not None:
+        if isinstance(spec.default, float):
+            d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                         to_value=float(spec.high),
+                                                         step=0.0)]
+        else:
+            d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high),
+                                            step=1)]
+    return d
 
 
 class ConfigError(Exception):
@@ -72,18 +137,38 @@ class CatalogueEntry:
 
 
 def declare(node: Node) -> None:
-    """Declare every parameter on ``node``, with the per-object ones for its object_ids."""
-    for name, value, text in PARAMETERS:
-        node.declare_parameter(name, value, descriptor(text))
-    ids = node.get_parameter('object_ids').value
-    for object_id in ids:
-        node.declare_parameter(f'objects.{object_id}.mesh', Parameter.Type.STRING,
-                               descriptor('mesh file (relative: also looked up '
-                                          'among the shipped objects)'))
-        node.declare_parameter(f'objects.{object_id}.scale', 1.0,
-                               descriptor('factor from mesh units to metres'))
-        node.declare_parameter(f'objects.{object_id}.frame_id', object_id,
-                               descriptor('frame id of the object (poses are in it)'))
+    """Declare every parameter on ``node``, with the per-object ones for its object_ids.
+
+    Raises ConfigError naming a value outside its range or of the wrong type.
+    """
+    try:
+        for name, spec in PARAMETERS.items():
+            node.declare_parameter(name, spec.default, descriptor(spec.text, spec))
+        for object_id in node.get_parameter('object_ids').value:
+            ro = Spec(None, '', read_only=True)
+            node.declare_parameter(f'objects.{object_id}.mesh', Parameter.Type.STRING,
+                                   descriptor('mesh file (relative: also looked up among '
+                                              'the shipped objects)', ro))
+            node.declare_parameter(f'objects.{object_id}.scale', 1.0,
+                                   descriptor('factor from mesh units to metres', ro))
+            node.declare_parameter(f'objects.{object_id}.frame_id', object_id,
+                                   descriptor('frame id of the object (poses are in it)', ro))
+    except InvalidParameterValueException as exc:
+        raise ConfigError(f'parameter: {exc}') from None
+    except Exception as exc:  # wrong type in the params file, e.g. a string for an int
+        if type(exc).__name__ == 'InvalidParameterTypeException':
+            raise ConfigError(f'parameter {exc}') from None
+        raise
+
+
+def getter(node: Node) -> Callable[[str], Any]:
+    """name -> value of ``node``'s parameters; an unset one reads as None."""
+    def get(name: str) -> Any:
+        try:
+            return node.get_parameter(name).value
+        except ParameterUninitializedException:
+            return None
+    return get
 
 
 def frames_problem(params: PlannerParams, max_frames: int) -> str:
@@ -95,26 +180,8 @@ def frames_problem(params: PlannerParams, max_frames: int) -> str:
             f'frames, over the max_frames limit ({max_frames})')
 
 
-def read_configuration(get: Callable[[str], Any]
-                       ) -> tuple[HandModel, dict[str, CatalogueEntry], PlannerParams]:
-    """Validate the parameters (``get``: name -> value) and load the hand and catalogue.
-
-    Raises ConfigError naming the first bad parameter (the node exits 2 with it).
-    """
-    try:
-        hand = load_hand(get('hand_description'))
-    except PlannerInputError as exc:
-        raise ConfigError(f'parameter hand_description: {exc}') from None
-    for name in ('positions', 'orientations', 'workers', 'marker_count', 'max_frames',
-                 'max_grasps_per_response', 'max_concurrent_computations',
-                 'max_mesh_faces', 'max_mesh_bytes'):
-        if int(get(name)) <= 0:
-            raise ConfigError(f'parameter {name}: must be positive, got {get(name)}')
-    for name in ('max_compute_seconds', 'max_action_seconds'):
-        value = float(get(name))
-        if not math.isfinite(value) or value < 0:
-            raise ConfigError(f'parameter {name}: must be a finite number >= 0, got '
-                              f'{value}')
+def planner_params(get: Callable[[str], Any]) -> PlannerParams:
+    """PlannerParams of the parameters, validated (ConfigError naming the bad one)."""
     params = PlannerParams(positions=int(get('positions')),
                            orientations=int(get('orientations')),
                            friction=float(get('friction')),
@@ -128,23 +195,63 @@ def read_configuration(get: Callable[[str], Any]
     problem = frames_problem(params, int(get('max_frames')))
     if problem:
         raise ConfigError(f'parameters positions, orientations: {problem}')
+    return params
+
+
+def check_change(get: Callable[[str], Any], changes: dict[str, Any]) -> PlannerParams:
+    """Validate a set_parameters request against the current values (``get``).
+
+    Returns the planner parameters the change gives; raises ConfigError with the reason
+    (read-only or unknown names, values the start-up checks would refuse).
+    """
+    for name in changes:
+        spec = PARAMETERS.get(name)
+        if spec is None or spec.read_only:
+            raise ConfigError(f'parameter {name}: read-only (set it in the params file and '
+                              'restart the node)')
+    merged = {**{name: get(name) for name in PARAMETERS}, **changes}
+    for name, value in changes.items():
+        if isinstance(PARAMETERS[name].default, float) and not math.isfinite(float(value)):
+            raise ConfigError(f'parameter {name}: must be finite, got {value}')
+    return planner_params(merged.__getitem__)
+
+
+def read_configuration(get: Callable[[str], Any]
+                       ) -> tuple[HandModel, dict[str, CatalogueEntry], PlannerParams]:
+    """Validate the parameters (``get``: name -> value) and load the hand and catalogue.
+
+    Raises ConfigError naming the first bad parameter (the node exits 2 with it).
+    """
+    try:
+        hand = load_hand(get('hand_description'))
+    except PlannerInputError as exc:
+        raise ConfigError(f'parameter hand_description: {exc}') from None
+    params = planner_params(get)
     catalogue = {}
     ids = get('object_ids')
     if not ids:
         raise ConfigError('parameter object_ids: the catalogue is empty')
     for object_id in ids:
-        if not object_id or '/' in object_id or object_id.startswith('.'):
-            raise ConfigError(f'parameter object_ids: invalid id {object_id!r}')
+        if not object_id or '/' in object_id or object_id.startswith('.') or \
+                len(object_id) > ID_LIMIT:
+            raise ConfigError(f'parameter object_ids: invalid id {short(object_id, 40)!r}')
         mesh = get(f'objects.{object_id}.mesh')
         if mesh is None:
-            raise ConfigError(f'parameter objects.{object_id}.mesh: not set')
+            raise ConfigError(f'parameter objects.{object_id}.mesh: not set (is the params '
+                              "file keyed '/**:' or by this node's full name?)")
         path = resolve_object(mesh)
         scale = float(get(f'objects.{object_id}.scale'))
         try:
-            load_mesh(path, scale, int(get('max_mesh_faces')),
-                      int(get('max_mesh_bytes')))
+            load_mesh(path, scale, int(get('max_mesh_faces')), int(get('max_mesh_bytes')))
         except PlannerInputError as exc:
             raise ConfigError(f'parameter objects.{object_id}.mesh: {exc}') from None
         catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
                                               get(f'objects.{object_id}.frame_id'))
     return hand, catalogue, params
+
+
+def with_planner(params: PlannerParams, positions: int = 0, orientations: int = 0
+                 ) -> PlannerParams:
+    """``params`` with other sampling counts (0: keep)."""
+    return replace(params, positions=positions or params.positions,
+                   orientations=orientations or params.orientations)

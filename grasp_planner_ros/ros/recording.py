@@ -1,13 +1,14 @@
-"""MCAP recording as rosbag2 writes it, and reading it back.
+"""MCAP recording as rosbag2 writes it, reading it back, and recovering a cut file.
 
-Profile ``ros2``; one schema per message type, encoding ``ros2msg``, whose data is the
-full definition text (the type's .msg text, then for each dependency a line of 80 '='
-and ``MSG: pkg/msg/Type`` with its text, from ``<prefix>/share/<pkg>/``); channels in
-``cdr`` with ``offered_qos_profiles`` metadata so latched topics replay as latched.
-Service and action result types (``pkg/srv/X_Response``, ``pkg/action/X_Result``) take
-their section of the .srv / .action file. Each message is flushed into the file as it
-comes, in chunks of about 1 KiB, so a writer killed mid-run loses at most its last
-chunk; ``close()`` writes the summary (a normal shutdown).
+Profile ``ros2``; one schema per message type, named ``pkg/msg/Type``, encoding
+``ros2msg``, whose data is the full definition text (the type's .msg text, then for each
+dependency a line of 80 '=' and ``MSG: pkg/msg/Type`` with its text, from
+``<prefix>/share/<pkg>/``); channels in ``cdr`` with ``offered_qos_profiles`` metadata
+so latched topics replay as latched; message data exactly the CDR content (cdr.py).
+A recorder never overwrites: a start with an existing ``record_path`` writes the next
+free ``<stem>_<n>.mcap``. Each message is flushed into the file as it comes, in chunks
+of about 1 KiB, so a writer killed mid-run loses at most its last chunk; ``close()``
+writes the summary (a normal shutdown) and ``recover`` rewrites a file that lacks it.
 """
 from __future__ import annotations
 
@@ -25,7 +26,9 @@ from mcap.exceptions import InvalidMagic, McapError
 from mcap.reader import NonSeekingReader, make_reader
 from mcap.writer import CompressionType, Writer
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from rclpy.serialization import deserialize_message, serialize_message
+from rclpy.serialization import deserialize_message
+
+from .cdr import serialize
 
 PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16',
               'uint16', 'int32', 'uint32', 'int64', 'uint64', 'string', 'wstring'}
@@ -90,7 +93,7 @@ def definition_text(type_name: str) -> str:
         stack += _dependencies(dep.split('/')[0], _interface_text(dep))
     parts = [top]
     for dep in seen:
-        parts.append(f'{_SEPARATOR}\nMSG: {dep.replace("/msg/", "/")}\n{_interface_text(dep)}')
+        parts.append(f'{_SEPARATOR}\nMSG: {dep}\n{_interface_text(dep)}')
     return '\n'.join(parts)
 
 
@@ -138,13 +141,23 @@ def qos_from_yaml(text: str) -> QoSProfile:
     return qos
 
 
+def _open_free(path: Path):
+    """Create and open the first of ``path``, ``<stem>_1<suffix>``, ... that is free."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    for n in range(100_000):
+        candidate = path if n == 0 else path.with_name(f'{path.stem}_{n}{path.suffix}')
+        try:
+            return candidate, open(candidate, 'xb')
+        except FileExistsError:
+            continue
+    raise FileExistsError(f'{path}: no free recording name left')
+
+
 class McapRecorder:
-    """Thread-safe writer of ROS messages into one MCAP file."""
+    """Thread-safe writer of ROS messages into a new MCAP file (``path`` or the next free)."""
 
     def __init__(self, path: str | Path) -> None:
-        self.path = Path(path)
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file = open(self.path, 'wb')
+        self.path, self._file = _open_free(Path(path))
         self._writer = Writer(self._file, compression=CompressionType.ZSTD, chunk_size=1024)
         self._writer.start(profile='ros2', library='grasp_planner_ros')
         self._schemas: dict[str, int] = {}
@@ -157,14 +170,14 @@ class McapRecorder:
               ) -> None:
         """Append ``msg`` on ``topic`` (CDR), registering schema and channel on first use."""
         type_name = type_name_of(msg)
-        data = serialize_message(msg)
+        data = serialize(msg)
         now = stamp_ns if stamp_ns is not None else time.time_ns()
         with self._lock:
             if self._closed:
                 return
             if type_name not in self._schemas:
                 self._schemas[type_name] = self._writer.register_schema(
-                    name=type_name.replace('/msg/', '/'), encoding='ros2msg',
+                    name=type_name, encoding='ros2msg',
                     data=definition_text(type_name).encode())
             if topic not in self._channels:
                 self._channels[topic] = self._writer.register_channel(
@@ -193,6 +206,64 @@ def _decode(schema, channel, message) -> tuple[str, str, Any, int, str]:
             channel.metadata.get('offered_qos_profiles', ''))
 
 
+def _records(path: str | Path) -> Iterator[tuple[Any, Any, Any]]:
+    """(schema, channel, message) records, indexed or streamed (see read_messages)."""
+    with open(path, 'rb') as handle:
+        try:
+            records = list(make_reader(handle).iter_messages())
+        except McapError:
+            records = None
+        if records is not None:
+            yield from records
+            return
+        handle.seek(0)
+        stream = NonSeekingReader(handle)
+        try:
+            # In file order: a time-ordered read collects everything first and so
+            # would lose every message at the damage.
+            yield from stream.iter_messages(log_time_order=False)
+        except InvalidMagic as exc:
+            raise ValueError(f'not an MCAP file ({exc})') from None
+        except (McapError, EOFError, struct.error):
+            return  # truncated: everything before the damage has been read
+
+
+def recover(source: str | Path, target: str | Path) -> int:
+    """Rewrite a recording cut short (no summary) into a complete file; return messages.
+
+    Everything up to the damage is kept with its schemas, channels and times;
+    ``target`` is written atomically (it may be ``source``).
+    """
+    source, target = Path(source), Path(target)
+    tmp = target.with_name(f'.{target.name}.{os.getpid()}.tmp')
+    count = 0
+    try:
+        with open(tmp, 'wb') as out:
+            writer = Writer(out, compression=CompressionType.ZSTD)
+            writer.start(profile='ros2', library='grasp_planner_ros')
+            schemas: dict[int, int] = {}
+            channels: dict[int, int] = {}
+            for schema, channel, message in _records(source):
+                if schema.id not in schemas:
+                    schemas[schema.id] = writer.register_schema(
+                        name=schema.name, encoding=schema.encoding, data=schema.data)
+                if channel.id not in channels:
+                    channels[channel.id] = writer.register_channel(
+                        topic=channel.topic, message_encoding=channel.message_encoding,
+                        schema_id=schemas[schema.id], metadata=dict(channel.metadata))
+                writer.add_message(channels[channel.id], log_time=message.log_time,
+                                   data=message.data, publish_time=message.publish_time,
+                                   sequence=message.sequence)
+                count += 1
+            writer.finish()
+            out.flush()
+            os.fsync(out.fileno())
+        os.replace(tmp, target)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return count
+
+
 def read_messages(path: str | Path) -> Iterator[tuple[str, str, Any, int, str]]:
     """(topic, type name, message, log time ns, offered QoS text) of every record.
 
@@ -200,23 +271,5 @@ def read_messages(path: str | Path) -> Iterator[tuple[str, str, Any, int, str]]:
     mid-write) is streamed up to its last complete record. A file that is no MCAP at
     all raises ValueError.
     """
-    with open(path, 'rb') as handle:
-        try:
-            records = list(make_reader(handle).iter_messages())
-        except McapError:
-            records = None
-        if records is not None:
-            for schema, channel, message in records:
-                yield _decode(schema, channel, message)
-            return
-        handle.seek(0)
-        stream = NonSeekingReader(handle)
-        try:
-            # In file order: a time-ordered read collects everything first and so
-            # would lose every message at the damage.
-            for schema, channel, message in stream.iter_messages(log_time_order=False):
-                yield _decode(schema, channel, message)
-        except InvalidMagic as exc:
-            raise ValueError(f'not an MCAP file ({exc})') from None
-        except (McapError, EOFError, struct.error):
-            return  # truncated: everything before the damage has been read
+    for schema, channel, message in _records(path):
+        yield _decode(schema, channel, message)

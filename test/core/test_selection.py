@@ -3,7 +3,9 @@
 The table check is independent of the selector: the checker's own FK and the lowest
 point of every link primitive, computed analytically.
 """
+import time
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -12,6 +14,7 @@ from grasp_planner_ros.core.environment import Environment, Obstacle, pose_matri
 from grasp_planner_ros.core.errors import PlannerInputError
 from grasp_planner_ros.core.hand import load_hand
 from grasp_planner_ros.core.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core import selection
 from grasp_planner_ros.core.selection import GraspSelector
 
 from ..conftest import SHIPPED_OBJECTS
@@ -86,6 +89,19 @@ def test_max_count_stops_early(mug_list):
     _, _, selector = mug_list
     result = selector.select(np.eye(4), Environment([]), max_count=2)
     assert [s.rank for s in result.grasps] == [0, 1] and result.examined == 2
+
+
+def test_deadline_stops_the_search_with_what_was_found(mug_list, monkeypatch):
+    _, grasps, selector = mug_list
+    full = selector.select(np.eye(4), Environment([]))
+    assert not full.stopped_early and full.examined == len(grasps.grasps)
+    passed = selector.select(np.eye(4), Environment([]), deadline=time.monotonic() - 1.0)
+    assert passed.stopped_early and passed.examined == 0 and not passed.grasps
+    ticks = iter(range(10 ** 6))  # the selector's clock passes the deadline after 5 grasps
+    monkeypatch.setattr(selection, 'time', SimpleNamespace(monotonic=lambda: next(ticks)))
+    part = selector.select(np.eye(4), Environment([]), deadline=4.5)
+    assert part.stopped_early and 0 < part.examined < len(grasps.grasps)
+    assert [s.rank for s in part.grasps] == [s.rank for s in full.grasps][:len(part.grasps)]
 
 
 def test_object_pose_moves_the_grasps(mug_list):

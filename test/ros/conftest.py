@@ -58,12 +58,22 @@ class NodeProcess:
             stdout=open(log, 'w'), stderr=subprocess.STDOUT,
             env={**os.environ, 'PYTHONFAULTHANDLER': '1'})
 
+    def wait_ready(self, timeout: float = 300.0) -> None:
+        """Wait for the end of the cold start: the log's "serving N objects" line."""
+        deadline = time.monotonic() + timeout
+        while 'serving ' not in self.log.read_text():
+            assert self.proc.poll() is None, self.log.read_text()
+            assert time.monotonic() < deadline, f'cold start not over: {self.log.read_text()}'
+            time.sleep(0.2)
+
     def stop(self, sig: int = signal.SIGINT, timeout: float = 30.0) -> int:
         if self.proc.poll() is None:
             self.proc.send_signal(sig)
             try:
                 self.proc.wait(timeout)
             except subprocess.TimeoutExpired:
+                self.proc.send_signal(signal.SIGUSR1)  # the node dumps its stacks to the log
+                time.sleep(1.0)
                 self.proc.kill()
                 self.proc.wait()
         return self.proc.returncode
@@ -87,6 +97,7 @@ def default_node(ros, node_dir, list_cache):
     """The node with the default test parameters (lists computed once per session)."""
     params = write_params(node_dir / 'default.yaml', cache_dir=str(list_cache))
     proc = NodeProcess(params, node_dir / 'default.log')
+    proc.wait_ready()
     yield proc
     assert proc.stop() == 0, (node_dir / 'default.log').read_text()
 
@@ -118,24 +129,33 @@ def wait_for_service(client_node, srv_type, name: str, timeout: float = 120.0):
     return client
 
 
-def call(client_node, client, request, timeout: float = 120.0, resend: bool = True):
+def call(client_node, client, request, timeout: float = 120.0, resend: bool = True,
+         wait_computing: bool = True):
     """Call a service and wait for the answer.
 
     ``resend``: send the request again after 10 s without an answer (Fast DDS rarely loses
     one). A test that asserts what the *first* request answers (a time budget running
     out) must not resend: on a loaded machine the second request can answer first,
-    with "still computing".
+    with "still computing". ``wait_computing``: while the answer says the list is
+    computing (the node's cold start runs in the background), ask again every 0.5 s.
     """
-    executor = SingleThreadedExecutor()
-    executor.add_node(client_node)
-    try:
-        answer, _ = call_service(executor, client, request, timeout,
-                                 retry_after=10.0 if resend else None)
-    finally:
-        executor.remove_node(client_node)
-        executor.shutdown()
-    assert answer is not None, 'no answer in time'
-    return answer
+    deadline = time.monotonic() + timeout
+    while True:
+        executor = SingleThreadedExecutor()
+        executor.add_node(client_node)
+        try:
+            answer, _ = call_service(executor, client, request,
+                                     max(deadline - time.monotonic(), 1.0),
+                                     retry_after=10.0 if resend else None)
+        finally:
+            executor.remove_node(client_node)
+            executor.shutdown()
+        assert answer is not None, 'no answer in time'
+        if not (wait_computing and not getattr(answer, 'success', True)
+                and 'is computing' in answer.message
+                and time.monotonic() < deadline):
+            return answer
+        time.sleep(0.5)
 
 
 def start_goal(client_node, action: ActionClient, goal, feedback: list | None = None):

@@ -15,13 +15,11 @@ from grasp_planner_interfaces.action import ComputeGrasps
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
-from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from visualization_msgs.msg import MarkerArray
 
-from grasp_planner_ros.ros.conversions import split_joint_states
 from grasp_planner_ros.ros.packed import unpack_grasps
-from grasp_planner_ros.ros.node import LATCHED
+from grasp_planner_ros.ros.topics import LATCHED
 
 from .conftest import (BIN, NodeProcess, call, goal_result, spin_until, start_goal,
                        wait_for_service, write_params)
@@ -70,12 +68,9 @@ def test_service_returns_sorted_list_and_topics_match(node):
     assert abs(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 - 1) < 1e-9
     poses = latest(client_node, PoseArray, '/grasp_planner/grasp_poses')
     assert poses.header.frame_id == 'box_frame'
-    assert [(p.position.x, p.orientation.w) for p in poses.poses] == \
+    assert len(poses.poses) == min(100, resp.total_count)  # topic_grasp_count
+    assert [(p.position.x, p.orientation.w) for p in poses.poses[:len(resp.grasps)]] == \
         [(g.palm_pose.pose.position.x, g.palm_pose.pose.orientation.w) for g in resp.grasps]
-    joints = split_joint_states(latest(client_node, JointState,
-                                       '/grasp_planner/grasp_joint_states'))
-    assert joints == [dict(zip(g.joint_state.name, g.joint_state.position))
-                      for g in resp.grasps]
     markers = latest(client_node, MarkerArray, '/grasp_planner/grasp_markers')
     hand = [m for m in markers.markers if m.ns == 'hand_0']
     assert len(hand) > 10 and all(m.header.frame_id == 'box_frame' for m in hand)
@@ -203,12 +198,6 @@ def test_missing_mesh_parameter(tmp_path):
                         str(params)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2
     assert 'objects.box.mesh' in r.stderr and 'not found' in r.stderr
-
-
-def test_joint_state_blocks_split_back():
-    msg = JointState(name=['a', 'b'] * 3, position=list(np.arange(6.0)))
-    assert split_joint_states(msg) == [{'a': 0.0, 'b': 1.0}, {'a': 2.0, 'b': 3.0},
-                                       {'a': 4.0, 'b': 5.0}]
 
 
 TEXT = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),

@@ -120,9 +120,9 @@ def test_sigkill_mid_computation_then_sigterm_and_restart(ros, tmp_path, spawned
     assert cache_entries_valid(cache) == 1
     records = list(read_messages(rec))
     topics = [r[0] for r in records]
-    assert f'/{FAULT}/get_grasps/responses' in topics
+    assert f'/{FAULT}/get_grasps/answers' in topics
     assert f'/{FAULT}/grasp_poses' in topics
-    refused_rec = [r[2] for r in records if r[0] == f'/{FAULT}/get_grasps/responses']
+    refused_rec = [r[2] for r in records if r[0] == f'/{FAULT}/get_grasps/answers']
     assert refused_rec[0].message == refused.message
 
     # A restarted node serves the finished list from the cache; SIGTERM closes the file.

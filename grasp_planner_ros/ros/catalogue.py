@@ -1,0 +1,156 @@
+"""The node's grasp lists: looked up in memory and in the cache, or computed, one per object.
+
+A list is known by its cache key (hand, mesh, scale, planner parameters), so a change of
+the planner parameters simply makes the next look-up load or compute another list. While
+an object is computing, other requests for it are answered at once with the progress
+("computing, 42 % done") instead of waiting. Messages of a list are converted once per
+(object, key): a served list never changes.
+"""
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+from ..core.grasp_list import GraspList
+from ..core.hand import HandModel
+from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
+from . import conversions
+from .packed import PackedList, pack_list
+from .parameters import CatalogueEntry, frames_problem, short
+
+
+class RequestError(Exception):
+    """A request cannot be served: the message says why."""
+
+
+class ListStore:
+    """Grasp lists of a catalogue for one hand; thread-safe."""
+
+    def __init__(self, hand: HandModel, catalogue: dict[str, CatalogueEntry],
+                 cache_dir: Path, workers: int, stop: threading.Event) -> None:
+        self.hand, self.catalogue, self.cache_dir = hand, catalogue, cache_dir
+        self.workers = workers
+        self.max_concurrent = 1
+        self.max_frames = 200_000
+        self._stop = stop  # set at shutdown: every computation ends at its next check
+        self._lists: dict[str, GraspList] = {}
+        self._progress: dict[str, tuple[int, int]] = {}  # object -> (frames done, total)
+        self.queued: set[str] = set()  # objects the background precompute will do next
+        self._msgs: dict[tuple[str, str], list] = {}
+        self._packed: dict[tuple[str, str], PackedList] = {}
+        self._lock = threading.Lock()
+
+    def entry(self, object_id: str) -> CatalogueEntry:
+        """The catalogue entry of an object (RequestError naming the known ids)."""
+        if object_id not in self.catalogue:
+            raise RequestError(f'unknown object id {short(object_id, 64)!r}; catalogue: '
+                               f'{", ".join(sorted(self.catalogue))}')
+        return self.catalogue[object_id]
+
+    def _computing(self, object_id: str) -> RequestError:
+        done, total = self._progress.get(object_id, (0, 0))
+        share = f', {100 * done // total} % done' if total else ', queued'
+        return RequestError(f'object {object_id!r} is computing{share}; try again later or '
+                            'follow the compute_grasps action')
+
+    def cached(self, object_id: str, params: PlannerParams) -> GraspList | None:
+        """The list of an object from memory or the disk cache, or None."""
+        entry = self.entry(object_id)
+        key = plan_key(self.hand, entry.mesh, entry.scale, params)
+        with self._lock:
+            known = self._lists.get(object_id)
+            if known is not None and known.stats.get('cache_key') == key:
+                return known
+            if object_id in self._progress or object_id in self.queued:
+                raise self._computing(object_id)
+        found = load_cached(self.hand, entry.mesh, entry.scale, params, self.cache_dir)
+        if found is not None:
+            with self._lock:
+                self._lists[object_id] = found
+        return found
+
+    def get(self, object_id: str, params: PlannerParams, compute: bool,
+            deadline: float | None, budget: str = '',
+            progress: Callable[[int, int, int], None] | None = None,
+            should_stop: Callable[[], bool] | None = None) -> tuple[GraspList, bool]:
+        """Return the list of an object and whether it came from a cache (memory or disk).
+
+        ``deadline`` (time.monotonic) bounds a computation; ``budget`` names that limit in
+        the message of a computation stopped by it.
+        """
+        found = self.cached(object_id, params)
+        if found is not None:
+            return found, True
+        if not compute:
+            raise RequestError(f'no cached list for {object_id!r} and computing is disabled '
+                               '(max_compute_seconds = 0); use the compute_grasps action')
+        problem = frames_problem(params, self.max_frames)
+        if problem:
+            raise RequestError(problem)
+        entry = self.entry(object_id)
+        with self._lock:
+            if object_id in self._progress:
+                raise self._computing(object_id)
+            if len(self._progress) >= self.max_concurrent:
+                raise RequestError(f'{len(self._progress)} computation(s) already running '
+                                   f'(max_concurrent_computations = {self.max_concurrent}); '
+                                   'try again later')
+            self._progress[object_id] = (0, params.positions * params.orientations)
+
+        def report(done: int, total: int, grasps: int) -> None:
+            self._progress[object_id] = (done, total)
+            if progress is not None:
+                progress(done, total, grasps)
+
+        def stop() -> bool:
+            return self._stop.is_set() or \
+                (deadline is not None and time.monotonic() > deadline) or \
+                bool(should_stop and should_stop())
+        try:
+            result = plan(self.hand, entry.mesh, entry.scale, params, workers=self.workers,
+                          cache_dir=self.cache_dir, progress=report, should_stop=stop)
+        except PlanningStopped as exc:
+            if self._stop.is_set():
+                raise RequestError('the node is shutting down') from None
+            if deadline is not None and time.monotonic() > deadline:
+                raise RequestError(f'computing {object_id!r} exceeded its time budget '
+                                   f'({budget}, {exc}); nothing was stored') from None
+            raise
+        finally:
+            with self._lock:
+                self._progress.pop(object_id, None)
+        with self._lock:
+            self._lists[object_id] = result
+        return result, False
+
+    def messages(self, object_id: str, grasp_list: GraspList, count: int, stamp) -> list:
+        """Grasp messages of the first ``count`` grasps, stamped ``stamp``.
+
+        Converted once per list; each answer sets its own stamp on the headers (a served
+        list's content never changes, its stamp is the time of the answer).
+        """
+        key = (object_id, grasp_list.stats.get('cache_key', ''))
+        with self._lock:
+            msgs = self._msgs.get(key)
+        if msgs is None:
+            entry = self.catalogue[object_id]
+            msgs = conversions.grasp_msgs(grasp_list, object_id, entry.frame_id, stamp,
+                                          key[1], len(grasp_list.grasps))
+            with self._lock:
+                self._msgs[key] = msgs
+        out = msgs[:count]
+        conversions.restamp(out, stamp)
+        return out
+
+    def packed(self, object_id: str, grasp_list: GraspList) -> PackedList:
+        """The packed arrays of a list (made once per list)."""
+        key = (object_id, grasp_list.stats.get('cache_key', ''))
+        with self._lock:
+            packed = self._packed.get(key)
+        if packed is None:
+            packed = pack_list(grasp_list)
+            with self._lock:
+                self._packed[key] = packed
+        return packed

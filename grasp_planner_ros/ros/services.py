@@ -1,0 +1,144 @@
+"""The node's services: ``~/get_grasps`` (a sorted list) and ``~/select_grasps`` (paper 3.7).
+
+Every numeric request field is checked before use (counts, distances, poses within
+``max_distance``, obstacle and mesh sizes), so bad input gets ``success: false`` with
+the field's name, never an internal error. A selection runs under a time budget
+(``max_select_seconds``, with the arm ``max_select_arm_seconds``) and answers with the
+grasps found so far and ``stopped_early`` when it runs out; at most
+``max_arm_selections`` arm selections run at once, others are refused at once, so they
+never hold the executor threads that cheap requests need.
+"""
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
+from sensor_msgs.msg import JointState
+
+from ..core.arm import ArmModel, ring_bases
+from ..core.planner import hand_grasp_centre
+from ..core.selection import GraspSelector
+from . import conversions
+from .catalogue import RequestError
+from .packed import packed_msg
+
+if TYPE_CHECKING:
+    from .server import GraspServer
+
+
+def check_count(server: GraspServer, count: int) -> None:
+    """Refuse a max_count of 0 or over the max_grasps_per_response limit."""
+    if count <= 0:
+        raise RequestError('max_count must be positive')
+    if count > server.limits['max_grasps_per_response']:
+        raise RequestError(f'max_count {count} is over the max_grasps_per_response limit '
+                           f'({server.limits["max_grasps_per_response"]})')
+
+
+def get_grasps(server: GraspServer, request: GetGrasps.Request,
+               response: GetGrasps.Response) -> None:
+    """Fill a GetGrasps response: the first max_count grasps of the object's list."""
+    check_count(server, request.max_count)
+    grasp_list, from_cache = server.list_for(request.object_id)
+    store, stamp = server.store, server.now()
+    entry = store.entry(request.object_id)
+    key = grasp_list.stats.get('cache_key', '')
+    if request.packed:
+        response.packed_grasps = packed_msg(
+            store.packed(request.object_id, grasp_list), request.max_count, entry.frame_id,
+            stamp, conversions.grasp_id_prefix(request.object_id, key))
+        served = len(response.packed_grasps.ranks)
+    else:
+        response.grasps = store.messages(request.object_id, grasp_list, request.max_count,
+                                         stamp)
+        served = len(response.grasps)
+    response.success = True
+    response.total_count = len(grasp_list.grasps)
+    response.from_cache = from_cache
+    origin = 'cached' if from_cache else 'computed'
+    response.message = (f'{served} of {len(grasp_list.grasps)} grasps for '
+                        f'{request.object_id!r} ({origin})')
+    server.topics.publish(store.messages(request.object_id, grasp_list, server.topics.count,
+                                         stamp),
+                          entry.frame_id, request.object_id, 'get_grasps', key,
+                          len(grasp_list.grasps), same_as_last=True)
+
+
+def _distance(value: float, name: str, bound: float, low: float = 0.0) -> float:
+    """A request distance (m), finite and in [low, bound] (RequestError naming it)."""
+    if not (math.isfinite(value) and low <= value <= bound):
+        raise RequestError(f'{name} must be in [{low:g}, {bound:g}] m (max_distance), got '
+                           f'{value}')
+    return value
+
+
+def _bases(server: GraspServer, request: SelectGrasps.Request, object_pose) -> list:
+    """The arm base poses a request asks for (checked before any is built)."""
+    bound = server.limits['max_distance']
+    if request.use_base_pose:
+        return [conversions.pose_to_matrix(request.base_pose, 'base_pose', bound)]
+    r_min = _distance(request.base_ring_min, 'base_ring_min', bound)
+    r_max = _distance(request.base_ring_max, 'base_ring_max', bound)
+    if r_min == 0 and r_max == 0:
+        r_min, r_max = 0.3, 0.9
+    if r_min > r_max:
+        raise RequestError(f'base_ring_min ({r_min}) must not exceed base_ring_max ({r_max})')
+    count = request.base_samples or 30
+    if count > 1000:
+        raise RequestError(f'base_samples must be at most 1000, got {count}')
+    return ring_bases(object_pose[:3, 3], r_min, r_max, count)
+
+
+def select_grasps(server: GraspServer, request: SelectGrasps.Request,
+                  response: SelectGrasps.Response) -> None:
+    """Fill a SelectGrasps response: the valid grasps where the object is, best first."""
+    check_count(server, request.max_count)
+    frame = request.object_pose.header.frame_id
+    if not frame:
+        raise RequestError('object_pose.header.frame_id is empty')
+    bound = server.limits['max_distance']
+    distance = request.approach_distance or 0.1
+    if not (math.isfinite(distance) and 0 < distance <= min(2.0, bound)):
+        raise RequestError(f'approach_distance must be in (0, 2] m, got {distance}')
+    pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose.pose', bound)
+    env = conversions.environment_from_request(request, server.request_limits())
+    bases = _bases(server, request, pose) if request.use_arm else None
+    budget = server.limits['max_select_arm_seconds' if request.use_arm
+                           else 'max_select_seconds']
+    with server.arm_slot(request.use_arm):
+        grasp_list, _ = server.list_for(request.object_id)
+        key = grasp_list.stats.get('cache_key', '')
+        selector = server.selector(request.object_id, key, grasp_list, distance)
+        arm = server.arm() if request.use_arm else None
+        # The budget is the search's: models made once per list (selector, arm) are not in it.
+        deadline = time.monotonic() + budget
+        result = selector.select(pose, env, request.max_count, arm, bases, deadline)
+    if arm is not None:
+        response.arm_states = [JointState(header=request.object_pose.header,
+                                          name=list(arm.model.names)[1:],
+                                          position=s.arm.q.tolist()) for s in result.grasps]
+        response.base_poses = [conversions.matrix_to_pose(s.arm.base) for s in result.grasps]
+    stamp = server.now()
+    grasps = conversions.selected_msgs(result, request.object_id, frame, stamp, key)
+    response.success, response.grasps = True, grasps
+    response.examined, response.stopped_early = result.examined, result.stopped_early
+    early = (f'; stopped early: the {budget:g} s budget ran out'
+             if result.stopped_early else '')
+    response.message = (f'{len(grasps)} valid grasps among the first {result.examined} of '
+                        f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}'
+                        f'{early}')
+    server.topics.publish(grasps, frame, request.object_id, 'select_grasps', key,
+                          len(grasps))
+
+
+def new_selector(server: GraspServer, grasp_list, distance: float) -> GraspSelector:
+    """A selector of one list with the hand's approach axis."""
+    return GraspSelector(server.hand, grasp_list,
+                         hand_grasp_centre(server.hand, server.store.cache_dir), distance)
+
+
+def load_arm(description: str) -> ArmModel:
+    """The arm model of the arm_description parameter."""
+    return ArmModel(description)
