@@ -5,7 +5,10 @@
 index; this builds the package with the venv's colcon into a temporary install prefix
 and runs that executable from there, importing the installed copy, not the source tree.
 """
+import ast
 import os
+import random
+import signal
 import subprocess
 import sys
 from pathlib import Path
@@ -27,7 +30,9 @@ def test_colcon_install_is_complete_and_runs(tmp_path):
     assert (prefix / 'share/ament_index/resource_index/packages/grasp_planner_ros').is_file()
     assert (prefix / 'share/grasp_planner_ros/package.xml').is_file()
     assert (prefix / 'share/grasp_planner_ros/config/default.yaml').is_file()
-    for exe in ('grasp_planner_node', 'grasp-planner', 'grasp_planner_demo'):
+    assert (prefix / 'share/grasp_planner_ros/launch/grasp_planner.launch.py').is_file()
+    for exe in ('grasp_planner_node', 'grasp_planner_lifecycle_node', 'grasp-planner',
+                'grasp_planner_demo'):
         assert os.access(prefix / 'lib/grasp_planner_ros' / exe, os.X_OK), exe
     site = prefix / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / \
         'site-packages'
@@ -46,8 +51,44 @@ def test_colcon_install_is_complete_and_runs(tmp_path):
         cwd=tmp_path, env=run_env, capture_output=True, text=True, timeout=120)
     assert probe.returncode == 0, probe.stderr
     assert probe.stdout.splitlines()[0].startswith(str(site)), probe.stdout
+    launch = prefix / 'share/grasp_planner_ros/launch/grasp_planner.launch.py'
+    tree = ast.parse(launch.read_text())  # `launch` is not on PyPI: read, not run, here
+    called = {n.func.id for n in ast.walk(tree)
+              if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
+    assert {'Node', 'LifecycleNode', 'DeclareLaunchArgument'} <= called
+    names = {k.value.value for n in ast.walk(tree) if isinstance(n, ast.Call)
+             for k in n.keywords if k.arg == 'executable'}
+    assert names and all(os.access(prefix / 'lib/grasp_planner_ros' / e, os.X_OK)
+                         for e in names), names
+    arguments = {n.args[0].value for n in ast.walk(tree) if isinstance(n, ast.Call)
+                 and getattr(n.func, 'id', '') == 'DeclareLaunchArgument'}
+    assert arguments == {'params_file', 'namespace', 'lifecycle'}
+
+    # The node from the install, with the installed config, answers a client.
+    config = prefix / 'share/grasp_planner_ros/config/default.yaml'
+    domain = str(random.randint(100, 160))
+    node_env = dict(run_env, ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    node = subprocess.Popen(
+        [str(prefix / 'lib/grasp_planner_ros/grasp_planner_node'), '--ros-args',
+         '--params-file', str(config), '-r', '__ns:=/installed', '-p', 'positions:=10',
+         '-p', 'orientations:=12', '-p', "object_ids:=['box']",
+         '-p', f'cache_dir:={tmp_path / "cache"}'],
+        cwd=tmp_path, env=node_env, stdout=open(tmp_path / 'node.log', 'w'),
+        stderr=subprocess.STDOUT)
+    try:
+        demo = subprocess.run([str(prefix / 'lib/grasp_planner_ros/grasp_planner_demo'),
+                               '--object', 'box', '--count', '3', '--service',
+                               '/installed/grasp_planner/get_grasps', '--timeout', '120'],
+                              cwd=tmp_path, env=node_env, capture_output=True, text=True,
+                              timeout=180)
+    finally:
+        node.send_signal(signal.SIGINT)
+        assert node.wait(30) == 0, (tmp_path / 'node.log').read_text()
+    assert demo.returncode == 0, demo.stderr + (tmp_path / 'node.log').read_text()
+    assert "grasps for 'box'" in demo.stdout and len(demo.stdout.splitlines()) >= 5
+
     params = tmp_path / 'bad.yaml'
-    params.write_text('grasp_planner:\n  ros__parameters:\n    positions: 0\n')
+    params.write_text('/**:\n  ros__parameters:\n    positions: 0\n')
     node = subprocess.run([str(prefix / 'lib/grasp_planner_ros/grasp_planner_node'),
                            '--ros-args', '--params-file', str(params)],
                           cwd=tmp_path, env=run_env, capture_output=True, text=True,

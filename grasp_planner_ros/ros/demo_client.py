@@ -1,12 +1,14 @@
 """``grasp_planner_demo``: call the node's service and print the sorted grasp list.
 
 A manipulation stack does the same: call ``/grasp_planner/get_grasps`` for an object
-id, then parse the list best to worst.
+id, then parse the list best to worst. While the node's cold start is still computing
+the list, the answer says so ("computing, N % done"): the demo prints it and asks again.
 """
 from __future__ import annotations
 
 import argparse
 import sys
+import time
 
 import rclpy
 from grasp_planner_interfaces.srv import GetGrasps
@@ -27,10 +29,18 @@ def main(argv: list[str] | None = None) -> int:
         if not client.wait_for_service(timeout_sec=args.timeout):
             print(f'grasp_planner_demo: error: no service {args.service}', file=sys.stderr)
             return 1
-        future = client.call_async(GetGrasps.Request(object_id=args.object,
-                                                     max_count=args.count))
-        rclpy.spin_until_future_complete(node, future, timeout_sec=args.timeout)
-        resp = future.result()
+        deadline = time.monotonic() + args.timeout
+        while True:  # while the node's cold start computes the list, show its progress
+            future = client.call_async(GetGrasps.Request(object_id=args.object,
+                                                         max_count=args.count))
+            rclpy.spin_until_future_complete(node, future,
+                                             timeout_sec=max(deadline - time.monotonic(), 0.1))
+            resp = future.result()
+            if resp is None or resp.success or 'is computing' not in resp.message or \
+                    time.monotonic() > deadline:
+                break
+            print(f'waiting: {resp.message.split(";")[0]}', flush=True)
+            time.sleep(1.0)
         if resp is None or not resp.success:
             reason = resp.message if resp is not None else 'no answer in time'
             print(f'grasp_planner_demo: error: {reason}', file=sys.stderr)

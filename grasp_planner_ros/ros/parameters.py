@@ -17,7 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.exceptions import (InvalidParameterValueException,
+from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterValueException,
                               ParameterUninitializedException)
 from rclpy.node import Node
 from rclpy.parameter import Parameter
@@ -153,12 +153,10 @@ def declare(node: Node) -> None:
                                    descriptor('factor from mesh units to metres', ro))
             node.declare_parameter(f'objects.{object_id}.frame_id', object_id,
                                    descriptor('frame id of the object (poses are in it)', ro))
-    except InvalidParameterValueException as exc:
-        raise ConfigError(f'parameter: {exc}') from None
-    except Exception as exc:  # wrong type in the params file, e.g. a string for an int
-        if type(exc).__name__ == 'InvalidParameterTypeException':
-            raise ConfigError(f'parameter {exc}') from None
-        raise
+    except (InvalidParameterValueException, InvalidParameterTypeException) as exc:
+        # rclpy's text is '<what>: <name>'; say it the other way round, as elsewhere.
+        what, _, name = str(exc).rpartition(': ')
+        raise ConfigError(f'parameter {name}: {what}') from None
 
 
 def getter(node: Node) -> Callable[[str], Any]:

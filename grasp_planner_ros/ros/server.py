@@ -81,6 +81,7 @@ class GraspServer:
         self._arm_running = 0
         self._lock = threading.Lock()
         self._apply_limits()
+        self._wake = node.create_guard_condition(lambda: None)
         self._precompute: threading.Thread | None = None
         self._pending_precompute = False
         node.add_on_set_parameters_callback(self._on_set_parameters)
@@ -120,6 +121,8 @@ class GraspServer:
         if self.topics is not None:
             self.topics.destroy()
             self.topics = None
+        # Entities in the executor's wait set are destroyed when the wait returns: wake it.
+        self._wake.trigger()
 
     def start_precompute(self) -> None:
         """Load or compute every catalogued list in a background thread."""
@@ -144,6 +147,10 @@ class GraspServer:
                 if not self._pending_precompute or self.stopping.is_set():
                     break
                 self._pending_precompute = False
+        try:
+            self.arm()
+        except PlannerInputError as exc:
+            log.warning(f'arm_description: {exc} (select_grasps with use_arm will fail)')
         log.info(f'serving {len(self.store.catalogue)} objects for hand {self.hand.name}: '
                  f'{", ".join(self.store.catalogue)}')
 
@@ -167,6 +174,8 @@ class GraspServer:
                          f'{time.monotonic() - start:.1f} s')
             else:
                 log.info(f'{object_id}: {len(found.grasps)} grasps loaded from the cache')
+            # Models a select needs, made now so that its time budget is the search's alone.
+            self.selector(object_id, found.stats.get('cache_key', ''), found, 0.1)
         except (RequestError, PlannerInputError) as exc:
             if not self.stopping.is_set():
                 log.warning(f'{object_id}: not precomputed: {exc}')

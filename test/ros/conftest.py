@@ -48,12 +48,14 @@ def write_params(path: Path, node_name: str = 'grasp_planner', **overrides) -> P
 class NodeProcess:
     """grasp_planner_node started from its console script."""
 
+    EXECUTABLE = 'grasp_planner_node'
+
     def __init__(self, params: Path, log: Path, name: str = 'grasp_planner') -> None:
         self.log = log
         # A crash (a rare SIGSEGV at shutdown under load, issue 20) prints its Python stack
         # into the log, which the failing assertion shows.
         self.proc = subprocess.Popen(
-            [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(params),
+            [str(BIN / self.EXECUTABLE), '--ros-args', '--params-file', str(params),
              '-r', f'__node:={name}'],
             stdout=open(log, 'w'), stderr=subprocess.STDOUT,
             env={**os.environ, 'PYTHONFAULTHANDLER': '1'})
@@ -152,7 +154,7 @@ def call(client_node, client, request, timeout: float = 120.0, resend: bool = Tr
             executor.shutdown()
         assert answer is not None, 'no answer in time'
         if not (wait_computing and not getattr(answer, 'success', True)
-                and 'is computing' in answer.message
+                and 'is computing' in getattr(answer, 'message', '')
                 and time.monotonic() < deadline):
             return answer
         time.sleep(0.5)

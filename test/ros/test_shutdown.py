@@ -26,6 +26,7 @@ from shape_msgs.msg import SolidPrimitive
 from .conftest import NodeProcess, call, spin_until, start_goal, wait_for_service, write_params
 
 NODE = '/grasp_planner'
+CYCLE = '/cycle_planner'  # the nodes started and stopped, beside the module's node
 
 
 @pytest.fixture(scope='module')
@@ -74,29 +75,30 @@ def test_hopeless_arm_request_stops_at_its_budget_and_others_keep_their_latency(
     slow_answer = answers['slow']
     assert slow_answer.success and slow_answer.stopped_early, slow_answer.message
     assert 'stopped early' in slow_answer.message and not slow_answer.grasps
-    assert answers['slow_seconds'] < 3.0 + 3.0  # max_select_arm_seconds plus set-up
+    assert answers['slow_seconds'] < 3.0 + 1.5  # max_select_arm_seconds and the transport
     assert not second.success and 'max_arm_selections' in second.message
     assert len(latencies) >= 3 and max(latencies) < 1.0, latencies
 
 
 def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
     rec = tmp_path / f'cycle{i}.mcap'
-    params = write_params(tmp_path / f'p{i}.yaml', cache_dir=str(tmp_path / 'cache'),
-                          record_path=str(rec), object_ids="['box']",
-                          precompute_at_start='false', positions=10, orientations=12)
-    proc = NodeProcess(params, tmp_path / f'cycle{i}.log')
+    params = write_params(tmp_path / f'p{i}.yaml', node_name='/**',
+                          cache_dir=str(tmp_path / 'cache'), record_path=str(rec),
+                          object_ids="['box']", precompute_at_start='false', positions=10,
+                          orientations=12)
+    proc = NodeProcess(params, tmp_path / f'cycle{i}.log', name=CYCLE[1:])
     try:
-        get = wait_for_service(node, GetGrasps, f'{NODE}/get_grasps', 60)
+        get = wait_for_service(node, GetGrasps, f'{CYCLE}/get_grasps', 60)
         assert call(node, get, GetGrasps.Request(object_id='box', max_count=3)).success
         if state == 'computing':
-            action = ActionClient(node, ComputeGrasps, f'{NODE}/compute_grasps')
+            action = ActionClient(node, ComputeGrasps, f'{CYCLE}/compute_grasps')
             assert action.wait_for_server(timeout_sec=30)
             feedback: list = []
             start_goal(node, action, ComputeGrasps.Goal(object_id='box', positions=300,
                                                         orientations=300), feedback)
             spin_until(node, lambda: feedback, 60, 'feedback of the long goal')
         elif state == 'serving':
-            select = wait_for_service(node, SelectGrasps, f'{NODE}/select_grasps', 30)
+            select = wait_for_service(node, SelectGrasps, f'{CYCLE}/select_grasps', 30)
             for _ in range(6):
                 select.call_async(hopeless(1000))
             executor = SingleThreadedExecutor()
