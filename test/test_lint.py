@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SOURCES = ['grasp_planner_ros', 'test', 'tools', 'benchmarks', 'setup.py']
+SOURCES = ['grasp_planner_ros', 'test', 'tools', 'benchmarks', 'launch', 'setup.py']
 
 
 def test_flake8():
@@ -16,7 +16,7 @@ def test_flake8():
 
 def test_pep257():
     r = subprocess.run([sys.executable, '-m', 'pydocstyle', '--convention', 'pep257',
-                        '--add-ignore', 'D105,D107', 'grasp_planner_ros', 'tools'],
+                        '--add-ignore', 'D105,D107', 'grasp_planner_ros', 'tools', 'launch'],
                        cwd=ROOT, capture_output=True, text=True)
     assert r.returncode == 0, r.stdout + r.stderr
 

@@ -43,7 +43,7 @@ class ListStore:
         self._lock = threading.Lock()
 
     def entry(self, object_id: str) -> CatalogueEntry:
-        """The catalogue entry of an object (RequestError naming the known ids)."""
+        """Return the catalogue entry of an object (RequestError naming the known ids)."""
         if object_id not in self.catalogue:
             raise RequestError(f'unknown object id {short(object_id, 64)!r}; catalogue: '
                                f'{", ".join(sorted(self.catalogue))}')
@@ -56,7 +56,7 @@ class ListStore:
                             'follow the compute_grasps action')
 
     def cached(self, object_id: str, params: PlannerParams) -> GraspList | None:
-        """The list of an object from memory or the disk cache, or None."""
+        """Return the list of an object from memory or the disk cache, or None."""
         entry = self.entry(object_id)
         key = plan_key(self.hand, entry.mesh, entry.scale, params)
         with self._lock:
@@ -126,7 +126,7 @@ class ListStore:
         return result, False
 
     def messages(self, object_id: str, grasp_list: GraspList, count: int, stamp) -> list:
-        """Grasp messages of the first ``count`` grasps, stamped ``stamp``.
+        """Return the grasp messages of the first ``count`` grasps, stamped ``stamp``.
 
         Converted once per list; each answer sets its own stamp on the headers (a served
         list's content never changes, its stamp is the time of the answer).
@@ -145,7 +145,7 @@ class ListStore:
         return out
 
     def packed(self, object_id: str, grasp_list: GraspList) -> PackedList:
-        """The packed arrays of a list (made once per list)."""
+        """Return the packed arrays of a list (made once per list)."""
         key = (object_id, grasp_list.stats.get('cache_key', ''))
         with self._lock:
             packed = self._packed.get(key)

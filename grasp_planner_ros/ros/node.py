@@ -12,7 +12,8 @@ Shutdown: the executor spins in a thread while the main thread waits for SIGINT 
 SIGTERM (its own handlers, not rclpy's, so a signal is seen in every state); then
 computations stop at their next check, running callbacks get 5 s, the recording is
 finished and the node destroyed. A watchdog finishes the recording and exits if that
-takes over 10 s.
+takes over 10 s; a background thread still busy at the end (a model being built) does
+not hold the exit.
 """
 from __future__ import annotations
 
@@ -99,6 +100,15 @@ def spin(node: Node, server: Callable[[], GraspServer | None], stop: threading.E
     node.destroy_node()
     rclpy.try_shutdown()
     watchdog.cancel()
+    busy = [t for t in threading.enumerate()
+            if t is not threading.main_thread() and t.is_alive() and t is not watchdog]
+    if busy:
+        # A thread still inside C++ code (a model being built) when the interpreter
+        # finalises can abort the process ("terminate called without an active
+        # exception"): everything is saved, so leave without finalising.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(0)
     return 0
 
 

@@ -160,7 +160,7 @@ def declare(node: Node) -> None:
 
 
 def getter(node: Node) -> Callable[[str], Any]:
-    """name -> value of ``node``'s parameters; an unset one reads as None."""
+    """Return a getter of ``node``'s parameters (name -> value; an unset one: None)."""
     def get(name: str) -> Any:
         try:
             return node.get_parameter(name).value
@@ -179,7 +179,7 @@ def frames_problem(params: PlannerParams, max_frames: int) -> str:
 
 
 def planner_params(get: Callable[[str], Any]) -> PlannerParams:
-    """PlannerParams of the parameters, validated (ConfigError naming the bad one)."""
+    """Return the PlannerParams of the parameters, validated (ConfigError names the bad one)."""
     params = PlannerParams(positions=int(get('positions')),
                            orientations=int(get('orientations')),
                            friction=float(get('friction')),

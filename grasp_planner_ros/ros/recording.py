@@ -207,7 +207,7 @@ def _decode(schema, channel, message) -> tuple[str, str, Any, int, str]:
 
 
 def _records(path: str | Path) -> Iterator[tuple[Any, Any, Any]]:
-    """(schema, channel, message) records, indexed or streamed (see read_messages)."""
+    """Yield (schema, channel, message) records, indexed or streamed (see read_messages)."""
     with open(path, 'rb') as handle:
         try:
             records = list(make_reader(handle).iter_messages())

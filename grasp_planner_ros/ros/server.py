@@ -56,7 +56,7 @@ LIMITS = ('max_compute_seconds', 'max_action_seconds', 'max_select_seconds',
 
 
 def executor_threads(get: Callable[[str], Any]) -> int:
-    """Threads the executor needs so that cheap requests never wait (module doc)."""
+    """Return the threads the executor needs so that cheap requests never wait."""
     return 4 + 1 + int(get('max_concurrent_computations')) + int(get('max_arm_selections'))
 
 
@@ -225,7 +225,7 @@ class GraspServer:
 
     # -- helpers for the handlers -----------------------------------------------------
     def now(self):
-        """The node clock's time as a message stamp."""
+        """Return the node clock's time as a message stamp."""
         return self.node.get_clock().now().to_msg()
 
     def request_limits(self) -> RequestLimits:
@@ -236,7 +236,7 @@ class GraspServer:
                              int(lim['max_request_vertices']))
 
     def list_for(self, object_id: str) -> tuple[GraspList, bool]:
-        """The list of an object for a service request (computed within its budget)."""
+        """Return the list of an object for a service request (computed within its budget)."""
         limit = float(self.limits['max_compute_seconds'])
         return self.store.get(object_id, self.params, compute=limit > 0,
                               deadline=time.monotonic() + limit if limit > 0 else None,
@@ -262,7 +262,7 @@ class GraspServer:
                 self._arm_running -= 1
 
     def selector(self, object_id: str, key: str, grasp_list: GraspList, distance: float):
-        """The selector of a list for an approach distance (made once per list)."""
+        """Return the selector of a list for an approach distance (made once per list)."""
         with self._lock:
             selector = self._selectors.get((object_id, key))
         if selector is None or selector.distance != distance:
@@ -272,7 +272,7 @@ class GraspServer:
         return selector
 
     def arm(self):
-        """The arm model (loaded on first use)."""
+        """Return the arm model (loaded on first use)."""
         with self._lock:
             if self._arm is None:
                 self._arm = services.load_arm(self.get('arm_description'))

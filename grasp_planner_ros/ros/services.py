@@ -67,7 +67,7 @@ def get_grasps(server: GraspServer, request: GetGrasps.Request,
 
 
 def _distance(value: float, name: str, bound: float, low: float = 0.0) -> float:
-    """A request distance (m), finite and in [low, bound] (RequestError naming it)."""
+    """Return a request distance (m) checked finite and in [low, bound] (RequestError)."""
     if not (math.isfinite(value) and low <= value <= bound):
         raise RequestError(f'{name} must be in [{low:g}, {bound:g}] m (max_distance), got '
                            f'{value}')
@@ -75,7 +75,7 @@ def _distance(value: float, name: str, bound: float, low: float = 0.0) -> float:
 
 
 def _bases(server: GraspServer, request: SelectGrasps.Request, object_pose) -> list:
-    """The arm base poses a request asks for (checked before any is built)."""
+    """Return the arm base poses a request asks for (checked before any is built)."""
     bound = server.limits['max_distance']
     if request.use_base_pose:
         return [conversions.pose_to_matrix(request.base_pose, 'base_pose', bound)]
@@ -134,11 +134,11 @@ def select_grasps(server: GraspServer, request: SelectGrasps.Request,
 
 
 def new_selector(server: GraspServer, grasp_list, distance: float) -> GraspSelector:
-    """A selector of one list with the hand's approach axis."""
+    """Make the selector of one list with the hand's approach axis."""
     return GraspSelector(server.hand, grasp_list,
                          hand_grasp_centre(server.hand, server.store.cache_dir), distance)
 
 
 def load_arm(description: str) -> ArmModel:
-    """The arm model of the arm_description parameter."""
+    """Load the arm model of the arm_description parameter."""
     return ArmModel(description)

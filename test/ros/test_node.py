@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import subprocess
 import threading
+import time
 
 import numpy as np
 import pytest
@@ -107,6 +108,23 @@ def test_bad_requests_fail_clearly_and_node_keeps_serving(node):
     good = call(client_node, client, GetGrasps.Request(object_id='mug', max_count=3))
     assert good.success and len(good.grasps) == 3 and good.from_cache
     assert proc.proc.poll() is None
+
+
+def test_every_answer_has_a_fresh_stamp(node):
+    _, client_node, client = node
+    first = call(client_node, client, GetGrasps.Request(object_id='box', max_count=4))
+    time.sleep(0.3)
+    second = call(client_node, client, GetGrasps.Request(object_id='box', max_count=4))
+    assert first.success and second.success and second.from_cache
+
+    def stamps(resp):
+        return {(h.stamp.sec, h.stamp.nanosec) for g in resp.grasps
+                for h in (g.palm_pose.header, g.joint_state.header, g.grasp_posture.header)}
+    assert len(stamps(first)) == len(stamps(second)) == 1  # one stamp per answer
+    (s1, n1), = stamps(first)
+    (s2, n2), = stamps(second)
+    assert (s2 + n2 * 1e-9) - (s1 + n1 * 1e-9) >= 0.25
+    assert abs(time.time() - (s2 + n2 * 1e-9)) < 5.0
 
 
 def test_two_clients_at_once_get_complete_answers(node):

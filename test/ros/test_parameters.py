@@ -91,34 +91,44 @@ def test_an_accepted_change_applies_to_the_next_list(clients):
     assert key(back) == key(before) and back.from_cache
 
 
-def test_shipped_config_serves_under_a_namespace_and_a_new_name(ros, tmp_path, spawned):
+def test_shipped_config_serves_two_hands_in_two_namespaces(ros, tmp_path, spawned):
+    """The shipped config, unchanged but for sizes: a left and a right hand side by side."""
     config = (ROOT / 'config/default.yaml').read_text()
     assert config.splitlines()[2] == '/**:'
     small = tmp_path / 'small.yaml'
     small.write_text(config.replace('positions: 60', 'positions: 12')
                      .replace('orientations: 60', 'orientations: 12')
                      .replace('object_ids: [mug, box, can]', 'object_ids: [box]'))
-    log = tmp_path / 'ns.log'
-    proc = subprocess.Popen(
-        [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(small),
-         '-r', '__ns:=/left_hand', '-r', '__node:=planner', '-p',
-         f'cache_dir:={tmp_path / "cache"}'], stdout=open(log, 'w'), stderr=subprocess.STDOUT)
+    procs = {}
+    for ns, hand, name in (('left_hand', 'allegro_left', 'planner'),
+                           ('right_hand', 'sah_right', 'grasp_planner')):
+        log = tmp_path / f'{ns}.log'
+        procs[ns] = (subprocess.Popen(
+            [str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file', str(small),
+             '-r', f'__ns:=/{ns}', '-r', f'__node:={name}', '-p', f'hand_description:={hand}',
+             '-p', f'cache_dir:={tmp_path / "cache"}'], stdout=open(log, 'w'),
+            stderr=subprocess.STDOUT), log)
     node = rclpy.create_node('ns_client')
     try:
-        client = wait_for_service(node, GetGrasps, '/left_hand/planner/get_grasps')
-        resp = call(node, client, GetGrasps.Request(object_id='box', max_count=2))
-        assert resp.success, resp.message
+        answers = {}
+        for ns, name in (('left_hand', 'planner'), ('right_hand', 'grasp_planner')):
+            client = wait_for_service(node, GetGrasps, f'/{ns}/{name}/get_grasps')
+            answers[ns] = call(node, client, GetGrasps.Request(object_id='box', max_count=2))
+            assert answers[ns].success, answers[ns].message
+        joints = {ns: set(a.grasps[0].joint_state.name) for ns, a in answers.items()}
+        assert joints['left_hand'] != joints['right_hand']  # each its own hand
     finally:
         node.destroy_node()
-        proc.terminate()
-        try:
-            code = proc.wait(20)
-        except subprocess.TimeoutExpired:
-            proc.send_signal(signal.SIGUSR1)  # its stacks into the log
-            time.sleep(1)
-            proc.kill()
-            code = 'hung'
-        assert code == 0, log.read_text()
+        for proc, log in procs.values():
+            proc.terminate()
+            try:
+                code = proc.wait(20)
+            except subprocess.TimeoutExpired:
+                proc.send_signal(signal.SIGUSR1)  # its stacks into the log
+                time.sleep(1)
+                proc.kill()
+                code = 'hung'
+            assert code == 0, log.read_text()
 
 
 @pytest.mark.parametrize('key,override,message', [

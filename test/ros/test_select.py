@@ -5,9 +5,9 @@ import math
 
 import pytest
 import rclpy
-from geometry_msgs.msg import Pose, PoseStamped
+from geometry_msgs.msg import Point, Pose, PoseStamped
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
-from shape_msgs.msg import Plane, SolidPrimitive
+from shape_msgs.msg import Mesh, MeshTriangle, Plane, SolidPrimitive
 
 from .conftest import call, wait_for_service
 
@@ -86,6 +86,22 @@ def test_obstacle_primitives_and_bad_requests(node):
     bad = request()
     bad.object_id = '/etc/passwd'
     assert 'unknown object id' in call(client_node, select, bad).message
+    huge = request()  # a mesh over max_request_triangles is refused before it is built
+    huge.meshes = [Mesh(vertices=[Point(), Point(x=0.1), Point(y=0.1)],
+                        triangles=[MeshTriangle(vertex_indices=[0, 1, 2])] * 100_001)]
+    huge.mesh_poses = [Pose()]
+    huge.mesh_poses[0].orientation.w = 1.0
+    r = call(client_node, select, huge)
+    assert not r.success and 'max_request_triangles' in r.message, r.message
+    far = request()
+    far.object_pose.pose.position.x = 1e300
+    r = call(client_node, select, far)
+    assert not r.success and 'object_pose.pose.position' in r.message and \
+        'max_distance' in r.message
+    long_id = request()
+    long_id.object_id = 'x' * 100_000
+    r = call(client_node, select, long_id)
+    assert not r.success and 'unknown object id' in r.message and len(r.message) < 500
     assert call(client_node, select, request()).success and proc.proc.poll() is None
 
 
