@@ -1,4 +1,7 @@
-"""Errors raised for bad user input (files, parameters, requests)."""
+"""Errors: bad user input (files, parameters, requests), and a computation stopped."""
+from collections.abc import Callable
+
+StopCheck = Callable[[], bool]  # polled during a computation; True stops it
 
 
 class PlannerInputError(ValueError):
@@ -12,3 +15,7 @@ class PlannerInputError(ValueError):
         super().__init__(f'{subject}: {problem}')
         self.subject = subject
         self.problem = problem
+
+
+class PlanningStopped(RuntimeError):
+    """A computation was stopped by its caller (cancel or time budget) before the end."""

@@ -16,7 +16,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-from .errors import PlannerInputError
+from .errors import PlannerInputError, PlanningStopped, StopCheck
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
 MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
@@ -29,7 +29,8 @@ class SurfaceSamples:
 
     Points (N,3) m, outward unit normals (N,3), triangle
     index (N,), barycentric coordinates (N,3), curvature score in [0,1] (N,) and
-    distance (m) to the nearest sharp edge (N,; inf when the mesh has none).
+    distance (m) to the nearest sharp edge (N,; inf when the mesh has none, and beyond
+    the model's ``sharp_reach``).
     """
 
     points: np.ndarray
@@ -143,18 +144,66 @@ def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float) -> np.ndarray:
     return mesh.vertices[edges] if len(edges) else np.zeros((0, 2, 3))
 
 
-def distance_to_segments(points: np.ndarray, segments: np.ndarray) -> np.ndarray:
-    """Distance (m) of each point (N,3) to the nearest segment (E,2,3); inf if none."""
+_BLOCK = 1024  # points per block of the sharp-edge distance
+_PAIRS = 1 << 18  # point-segment pairs per block of its exhaustive pass
+
+
+def _segment_distance(p: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Distance (m) of points p (M,3) to the segments a + t d, t in [0, 1] (M,3 each)."""
+    dd = np.maximum(np.einsum('ij,ij->i', d, d), 1e-300)
+    t = np.clip(np.einsum('ij,ij->i', p - a, d) / dd, 0.0, 1.0)
+    diff = p - a - t[:, None] * d
+    return np.sqrt(np.einsum('ij,ij->i', diff, diff))
+
+
+def _poll(should_stop: StopCheck | None) -> None:
+    if should_stop is not None and should_stop():
+        raise PlanningStopped('stopped while measuring the distance to sharp edges')
+
+
+def distance_to_segments(points: np.ndarray, segments: np.ndarray, reach: float = math.inf,
+                         should_stop: StopCheck | None = None) -> np.ndarray:
+    """Distance (m) of each point (N,3) to the nearest segment (E,2,3).
+
+    Exact up to ``reach`` (m), inf beyond it and where there is no segment. Memory stays
+    bounded whatever E: with a finite reach the segments are cut into pieces no longer
+    than ``reach`` and only the pieces whose midpoints lie within 1.5 reach of a point are
+    measured (a k-d tree); with an infinite reach, blocks of points x segments.
+    ``should_stop`` is polled between blocks (PlanningStopped).
+    """
     best = np.full(len(points), np.inf)
-    if len(segments) == 0:
+    if len(segments) == 0 or len(points) == 0:
+        return best
+    if math.isfinite(reach):
+        a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
+        count = np.maximum(1, np.ceil(np.linalg.norm(d, axis=1) / reach)).astype(np.int64)
+        owner = np.repeat(np.arange(len(segments)), count)
+        k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
+        starts = a[owner] + (k / count[owner])[:, None] * d[owner]
+        steps = d[owner] / count[owner][:, None]
+        tree = cKDTree(starts + 0.5 * steps)
+        for lo in range(0, len(points), _BLOCK):
+            _poll(should_stop)
+            near = tree.query_ball_point(points[lo:lo + _BLOCK], r=1.5 * reach)
+            sizes = np.fromiter((len(n) for n in near), np.int64, len(near))
+            if not sizes.sum():
+                continue
+            pi = np.repeat(np.arange(lo, lo + len(near)), sizes)
+            si = np.fromiter((j for n in near for j in n), np.int64, int(sizes.sum()))
+            dist = _segment_distance(points[pi], starts[si], steps[si])
+            np.minimum.at(best, pi, dist)
+        best[best > reach] = np.inf
         return best
     a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
-    dd = np.maximum(np.einsum('ij,ij->i', d, d), 1e-300)
-    for start in range(0, len(points), 512):
-        p = points[start:start + 512, None, :] - a[None]      # (n,E,3)
-        t = np.clip(np.einsum('nej,ej->ne', p, d) / dd, 0.0, 1.0)
-        diff = p - t[..., None] * d[None]
-        best[start:start + 512] = np.sqrt(np.einsum('nej,nej->ne', diff, diff).min(axis=1))
+    per = max(1, _PAIRS // len(points[:_BLOCK]))
+    for lo in range(0, len(points), _BLOCK):
+        p = points[lo:lo + _BLOCK]
+        for s in range(0, len(segments), per):
+            _poll(should_stop)
+            n, e = len(p), len(a[s:s + per])
+            dist = _segment_distance(np.repeat(p, e, axis=0), np.tile(a[s:s + per], (n, 1)),
+                                     np.tile(d[s:s + per], (n, 1))).reshape(n, e)
+            best[lo:lo + n] = np.minimum(best[lo:lo + n], dist.min(axis=1))
     return best
 
 
@@ -168,7 +217,8 @@ class ObjectModel:
 
     def __init__(self, mesh: trimesh.Trimesh, name: str, path: Path | None, scale: float,
                  sample_step: float, sharp_angle_deg: float, seed: int = 0,
-                 max_samples: int = MAX_SAMPLES) -> None:
+                 max_samples: int = MAX_SAMPLES, sharp_reach: float = math.inf,
+                 should_stop: StopCheck | None = None) -> None:
         if not (sample_step > 0 and math.isfinite(sample_step)):
             raise PlannerInputError('sample_step', f'must be positive, got {sample_step}')
         self.mesh, self.name, self.path, self.scale = mesh, name, path, scale
@@ -191,7 +241,8 @@ class ObjectModel:
         bary = trimesh.triangles.points_to_barycentric(mesh.triangles[faces], points)
         curv = normalised_curvature(vertex_mean_curvature(mesh))
         score = 1.0 - np.einsum('ij,ij->i', curv[mesh.faces[faces]], bary)
-        sharp = distance_to_segments(points, sharp_edges(mesh, sharp_angle_deg))
+        sharp = distance_to_segments(points, sharp_edges(mesh, sharp_angle_deg), sharp_reach,
+                                     should_stop)
         self.vertex_curvature = curv
         self.samples = SurfaceSamples(points, mesh.face_normals[faces], faces, bary,
                                       np.clip(score, 0.0, 1.0), sharp)

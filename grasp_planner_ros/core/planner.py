@@ -7,11 +7,14 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import io
 import logging
 import math
 import multiprocessing
 import time
+import zipfile
+import zlib
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -22,15 +25,15 @@ from scipy.spatial.transform import Rotation
 
 from . import ranking
 from .ranking import RANKINGS
-from .cache import GraspCache, cache_key
+from .cache import GraspCache, cache_key, confined_file
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
-from .errors import PlannerInputError
+from .errors import PlannerInputError, PlanningStopped, StopCheck
 from .filters import force_axis, force_direction_ok, sharp_edge_ok
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
 from .hand import HandModel, load_hand, resolve_hand_path
-from .object_model import ObjectModel, load_mesh
+from .object_model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from .stability import is_force_closure, peak_contact_force
 from .validation import validate_list
@@ -40,11 +43,6 @@ from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, grasps so far)
-StopCheck = Callable[[], bool]  # polled during a computation; True stops it
-
-
-class PlanningStopped(RuntimeError):
-    """A computation was stopped by its caller (cancel or time budget) before the end."""
 
 
 @dataclass(frozen=True)
@@ -249,7 +247,7 @@ class Planner:
 
 
 # -- workspace cache -------------------------------------------------------------
-_WORKSPACE_FORMAT = 'spheres+reach-map/3'  # change when the cached arrays change
+_WORKSPACE_FORMAT = 'spheres+reach-map/4'  # change when the cached arrays change
 
 
 def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
@@ -258,32 +256,67 @@ def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
                                            'params': dataclasses.astuple(params)})[:32]
 
 
+def _arrays_digest(arrays: dict[str, np.ndarray]) -> str:
+    """SHA-256 of named arrays: names, dtypes, shapes and bytes, in name order."""
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f'{name}|{a.dtype.str}|{a.shape}|'.encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def _read_workspaces(path: Path, fingers: int) -> list[FingerWorkspace]:
+    """Read a workspace cache entry; ValueError when it is damaged in any way."""
+    try:
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {name: data[name] for name in data.files}
+    except (OSError, EOFError, KeyError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
+        raise ValueError(f'unreadable ({type(exc).__name__}: {exc})') from None
+    digest = arrays.pop('sha256', None)
+    if digest is None or str(digest) != _arrays_digest(arrays):
+        raise ValueError('checksum mismatch (altered or damaged)')
+    try:
+        return [FingerWorkspace(arrays[f'c{i}'], arrays[f'r{i}'],
+                                ReachMap(arrays[f'o{i}'], float(arrays[f'v{i}']),
+                                         arrays[f'g{i}'], arrays[f'p{i}'], arrays[f'q{i}'],
+                                         arrays[f'a{i}'], arrays[f'j{i}']))
+                for i in range(fingers)]
+    except KeyError as exc:
+        raise ValueError(f'missing array {exc}') from None
+
+
 def load_workspaces(hand: HandModel, params: WorkspaceParams,
                     cache_dir: Path | None) -> list[FingerWorkspace]:
-    """Algorithm 1 for every finger, computed once per hand and cached (npz)."""
+    """Algorithm 1 for every finger, computed once per hand and cached (npz).
+
+    An entry is used only when it is a regular file directly inside
+    ``<cache_dir>/workspaces`` (no symbolic link on the way) and its SHA-256 over the
+    arrays matches; any other entry is reported, recomputed and replaced.
+    """
     path = cache_dir / 'workspaces' / f'{_workspace_key(hand, params)}.npz' if cache_dir else None
-    if path is not None and path.is_symlink():
-        _log.warning('refusing workspace cache %s: a symbolic link', path)
-    elif path is not None and path.is_file():
-        try:
-            with np.load(path, allow_pickle=False) as data:
-                return [FingerWorkspace(data[f'c{i}'], data[f'r{i}'],
-                                        ReachMap(data[f'o{i}'], float(data[f'v{i}']),
-                                                 data[f'g{i}'], data[f'p{i}'], data[f'q{i}'],
-                                                 data[f'a{i}'], data[f'j{i}']))
-                        for i in range(len(hand.fingers))]
-        except (OSError, KeyError, ValueError) as exc:
-            _log.warning('recomputing unreadable workspace cache %s: %s', path, exc)
+    if path is not None and (path.exists() or path.is_symlink()):
+        if path.parent.is_symlink() or not confined_file(path, path.parent):
+            _log.warning('refusing workspace cache %s: not a regular file in the cache '
+                         'folder (a symbolic link?)', path)
+        else:
+            try:
+                return _read_workspaces(path, len(hand.fingers))
+            except ValueError as exc:
+                _log.warning('recomputing workspace cache %s: %s', path, exc)
     workspaces = hand_workspaces(hand, params)
-    if path is not None:
+    if path is not None and not path.parent.is_symlink():
         arrays = {}
         for i, w in enumerate(workspaces):
             m = w.reach
             arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'o{i}': m.origin,
                            f'v{i}': np.array(m.voxel), f'g{i}': m.grid, f'p{i}': m.points,
                            f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians})
+        arrays['sha256'] = np.array(_arrays_digest(arrays))
         buffer = io.BytesIO()
         np.savez(buffer, **arrays)
+        if path.is_symlink():
+            path.unlink()  # replace the link itself, never write through it
         atomic_write_bytes(path, buffer.getvalue())
     return workspaces
 
@@ -332,8 +365,14 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None,
 
 
 def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
-                  params: PlannerParams, cache_dir: Path | None = None) -> Planner:
-    """Load hand and object and build every model for ``params``."""
+                  params: PlannerParams, cache_dir: Path | None = None,
+                  mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
+                  should_stop: StopCheck | None = None) -> Planner:
+    """Load hand and object and build every model for ``params``.
+
+    ``mesh_limits``: (triangles, file bytes) a mesh may have (PlannerInputError beyond);
+    ``should_stop`` is polled while the object model is built (PlanningStopped).
+    """
     params.validate()
     hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
     hand_model = hand_model.with_joint_margin(hand_model.desc.joint_margin
@@ -342,15 +381,16 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
     workspaces = load_workspaces(hand_model, params.workspace, cache_dir)
-    mesh_model = load_mesh(mesh, scale)
+    mesh_model = load_mesh(mesh, scale, *mesh_limits)
     allc = np.vstack([w.centres for w in workspaces])
     hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
     if float(max(mesh_model.extents)) > 20.0 * hand_span:
         _log.warning('%s: object is %.3g m across, far larger than the hand (%.2g m): is the '
                      'mesh in millimetres? Pass a scale (0.001).', mesh,
                      float(max(mesh_model.extents)), hand_span)
+    sharp = params.sharp_edge_distance or min_radius  # the filter's distance (Planner)
     obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
-                      params.sharp_angle_deg)
+                      params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
     return Planner(hand_model, obj, params, workspaces)
 
 
@@ -380,12 +420,14 @@ def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: Planner
 def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
          params: PlannerParams | None = None, *, workers: int = 1,
          cache_dir: str | Path | None = None, progress: Progress | None = None,
-         should_stop: StopCheck | None = None) -> GraspList:
+         should_stop: StopCheck | None = None,
+         mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES)) -> GraspList:
     """Compute (or load from the cache) the sorted grasp list of a hand and an object.
 
     ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
-    trimesh reads; ``scale``: factor to metres. Raises PlannerInputError on bad input
-    and PlanningStopped when ``should_stop`` returns True (and then writes nothing).
+    trimesh reads; ``scale``: factor to metres; ``mesh_limits``: (triangles, file
+    bytes) the mesh may have. Raises PlannerInputError on bad input and PlanningStopped
+    when ``should_stop`` returns True (and then writes nothing).
     """
     params = params or PlannerParams()
     params.validate()
@@ -403,7 +445,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
             return cached
     start = time.perf_counter()
     planner = build_planner(hand_model, mesh, scale, params,
-                            Path(cache_dir) if cache_dir else None)
+                            Path(cache_dir) if cache_dir else None, mesh_limits, should_stop)
     found, counts = run_frames(planner, workers, progress, should_stop)
     stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
              'orientations': len(planner.frames.quaternions), 'stages': counts,

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel
+from ..core.object_model import MAX_FACES, MAX_MESH_BYTES
 from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
 from . import conversions
 from .packed import PackedList, pack_list
@@ -34,6 +35,7 @@ class ListStore:
         self.workers = workers
         self.max_concurrent = 1
         self.max_frames = 200_000
+        self.mesh_limits = (MAX_FACES, MAX_MESH_BYTES)  # bind every computation, not only start
         self._stop = stop  # set at shutdown: every computation ends at its next check
         self._lists: dict[str, GraspList] = {}
         self._progress: dict[str, tuple[int, int]] = {}  # object -> (frames done, total)
@@ -110,7 +112,8 @@ class ListStore:
                 bool(should_stop and should_stop())
         try:
             result = plan(self.hand, entry.mesh, entry.scale, params, workers=self.workers,
-                          cache_dir=self.cache_dir, progress=report, should_stop=stop)
+                          cache_dir=self.cache_dir, progress=report, should_stop=stop,
+                          mesh_limits=self.mesh_limits)
         except PlanningStopped as exc:
             if self._stop.is_set():
                 raise RequestError('the node is shutting down') from None

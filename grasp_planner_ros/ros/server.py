@@ -70,6 +70,7 @@ class GraspServer:
         self.limits: dict[str, Any] = {name: get(name) for name in LIMITS}
         self.store = ListStore(hand, catalogue, Path(get('cache_dir')).expanduser(),
                                int(get('workers')), self.stopping)
+        self.store.mesh_limits = (int(get('max_mesh_faces')), int(get('max_mesh_bytes')))
         record = get('record_path')
         self.recorder = McapRecorder(Path(record).expanduser()) if record else None
         if self.recorder is not None:

@@ -74,3 +74,66 @@ def test_symlinked_entry_is_refused_and_replaced_by_a_real_file(tmp_path, caplog
     cache.store('k', sample_list())  # the rename replaces the link, not its target
     assert not real.is_symlink() and cache.load('k') == sample_list()
     assert target.read_text() == planted_text
+
+
+@pytest.fixture(scope='module')
+def workspace_entry(tmp_path_factory):
+    """A workspace cache entry of the tri_finger hand and its good bytes."""
+    from grasp_planner_ros.core.hand import load_hand
+    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace import WorkspaceParams
+    cache = tmp_path_factory.mktemp('ws')
+    hand = load_hand('tri_finger')
+    good = load_workspaces(hand, WorkspaceParams(), cache)
+    (entry,) = (cache / 'workspaces').glob('*.npz')
+    return hand, cache, entry, entry.read_bytes(), good
+
+
+@pytest.mark.parametrize('damage', ['truncate', 'flip', 'garbage', 'empty', 'foreign'])
+def test_damaged_workspace_entries_are_recomputed_never_used(workspace_entry, caplog, damage):
+    """Item 1 of the audit: a damaged npz raised BadZipFile and planning crashed."""
+    import io
+
+    import numpy as np
+
+    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace import WorkspaceParams
+    hand, cache, entry, data, good = workspace_entry
+    if damage == 'truncate':
+        entry.write_bytes(data[:len(data) // 2])
+    elif damage == 'flip':  # one bit inside the array data: only the checksum sees it
+        with np.load(io.BytesIO(data)) as arrays:
+            names = {n: arrays[n] for n in arrays.files}
+        names['c0'] = names['c0'].copy()
+        names['c0'].flat[0] += 1e-3
+        buffer = io.BytesIO()
+        np.savez(buffer, **names)
+        entry.write_bytes(buffer.getvalue())
+    elif damage == 'garbage':
+        entry.write_bytes(b'PK\x03\x04' + bytes(range(256)) * 4)
+    elif damage == 'empty':
+        entry.write_bytes(b'')
+    else:  # a valid npz of other arrays (no checksum)
+        buffer = io.BytesIO()
+        np.savez(buffer, c0=np.zeros(3))
+        entry.write_bytes(buffer.getvalue())
+    with caplog.at_level('WARNING'):
+        again = load_workspaces(hand, WorkspaceParams(), cache)
+    assert 'recomputing workspace cache' in caplog.text
+    for a, b in zip(again, good):
+        assert np.array_equal(a.centres, b.centres) and np.array_equal(a.radii, b.radii)
+    assert entry.read_bytes() != b'' and load_workspaces(hand, WorkspaceParams(), cache)
+
+
+def test_symlinked_workspace_entry_is_refused_and_replaced(workspace_entry, tmp_path, caplog):
+    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace import WorkspaceParams
+    hand, cache, entry, data, _ = workspace_entry
+    outside = tmp_path / 'planted.npz'
+    outside.write_bytes(data)
+    entry.unlink()
+    entry.symlink_to(outside)
+    with caplog.at_level('WARNING'):
+        load_workspaces(hand, WorkspaceParams(), cache)
+    assert 'refusing workspace cache' in caplog.text
+    assert not entry.is_symlink() and entry.is_file() and outside.read_bytes() == data

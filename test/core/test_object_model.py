@@ -117,3 +117,57 @@ def test_mesh_size_limits_name_the_file(tmp_path):
         load_mesh(path, max_bytes=1000)
     assert str(path) in str(err.value)
     assert len(load_mesh(path, max_faces=1280).faces) == 1280
+
+
+def test_mesh_limits_bind_every_computation_not_only_the_node_start(tmp_path):
+    """Audit item 2: plan() loaded meshes with the module's default limits."""
+    from grasp_planner_ros.core.planner import PlannerParams, plan
+    path = tmp_path / 'sphere.stl'
+    trimesh.creation.icosphere(subdivisions=3, radius=0.04).export(path)
+    with pytest.raises(PlannerInputError, match='over the limit of 1000'):
+        plan('sah_right', path, 1.0, PlannerParams(positions=2, orientations=2),
+             mesh_limits=(1000, 10 ** 9))
+    with pytest.raises(PlannerInputError, match='over the limit of 1000 bytes'):
+        plan('sah_right', path, 1.0, PlannerParams(positions=2, orientations=2),
+             mesh_limits=(10 ** 6, 1000))
+
+
+def test_sharp_edge_distance_is_exact_within_its_reach():
+    from grasp_planner_ros.core.object_model import distance_to_segments
+    rng = np.random.default_rng(3)
+    segments = rng.uniform(-0.05, 0.05, (300, 2, 3))
+    points = rng.uniform(-0.06, 0.06, (2000, 3))
+    a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
+    p = points[:, None, :] - a[None]  # brute force, independent of the blocks and the tree
+    t = np.clip(np.einsum('nej,ej->ne', p, d) / np.einsum('ej,ej->e', d, d), 0, 1)
+    exact = np.linalg.norm(p - t[..., None] * d[None], axis=2).min(axis=1)
+    everywhere = distance_to_segments(points, segments)
+    assert np.allclose(everywhere, exact, atol=1e-12)
+    reach = 0.004
+    near = distance_to_segments(points, segments, reach)
+    inside = exact <= reach
+    assert inside.sum() > 100 and np.allclose(near[inside], exact[inside], atol=1e-12)
+    assert np.all(np.isinf(near[~inside]))
+
+
+def test_sharp_edge_distance_memory_is_bounded_and_it_can_be_stopped():
+    """Audit item 3: 50 000 sharp edges took (512, E, 3) float64 temporaries (600 MB)."""
+    import tracemalloc
+
+    from grasp_planner_ros.core.errors import PlanningStopped
+    from grasp_planner_ros.core.object_model import distance_to_segments
+    rng = np.random.default_rng(4)
+    starts = rng.uniform(-0.05, 0.05, (50_000, 3))
+    segments = np.stack([starts, starts + rng.normal(0, 0.002, (50_000, 3))], axis=1)
+    points = rng.uniform(-0.05, 0.05, (20_000, 3))
+    tracemalloc.start()
+    try:
+        distance_to_segments(points, segments, reach=0.01)
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    assert peak < 200e6, f'{peak / 1e6:.0f} MB'
+    calls = []
+    with pytest.raises(PlanningStopped):
+        distance_to_segments(points, segments, 0.01, lambda: calls.append(1) or len(calls) > 3)
+    assert len(calls) == 4  # polled between blocks, stopped at the first True
