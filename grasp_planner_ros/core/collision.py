@@ -3,8 +3,9 @@
 Each link's URDF collision shapes become fcl objects. The shapes of a fingertip link
 (spheres, boxes, cylinders; meshes by moving each vertex inward along its normal) are
 tested shrunk by ``contact_tolerance`` (m) so that the tip touching the surface at its
-contact is not a collision while a deeper penetration is. Link pairs that touch in
-the rest or open configuration (adjacent links) are never tested against each other.
+contact is not a collision while a deeper penetration is. Link pairs joined by a joint,
+or touching in the rest or open configuration, are never tested against each other;
+every other pair is, the links of one finger among themselves included.
 Poses are 4x4 matrices in metres: hand links in the root frame, the hand in the
 object frame.
 """
@@ -102,7 +103,12 @@ class HandCollider:
         self.palm_links = [n for n in self.bodies if n not in finger_links]
         self.finger_links = [[n for n in f.links if n in self.bodies] for f in hand.fingers]
         self._request = fcl.CollisionRequest()
-        self.ignored = self._touching_pairs()
+        urdf = hand.urdf
+        # Links joined by a joint are never tested against each other (MoveIt's
+        # "adjacent" rule): their shapes meet at the joint by design.
+        self.adjacent = {frozenset((urdf.joint_parent[j], urdf.joint_child[j]))
+                         for j in urdf.joint_child}
+        self.ignored = self._touching_pairs() | self.adjacent
         self._plans: dict[tuple[int, tuple[int, ...]], list[_PairPlan]] = {}
 
     def _touching_pairs(self) -> set[frozenset[str]]:
@@ -143,18 +149,21 @@ class HandCollider:
 
         Each entry: the link, the other shapes' indices into ``centres``, the squared
         sums of bounding radii with each of its shapes, and each other shape's link.
-        Others are the palm links and the links of the ``placed`` fingers, less the
-        ignored pairs.
+        Others are the palm links, the links of the ``placed`` fingers and the finger's
+        own later links (a long finger curling onto itself), less the ignored pairs
+        (adjacent, or touching at rest or open).
         """
         key = (finger, placed)
         if key not in self._plans:
             others = list(self.palm_links)
             for p in placed:
                 others += self.finger_links[p]
+            own = self.finger_links[finger]
             plan = []
-            for name in self.finger_links[finger]:
+            for i, name in enumerate(own):
                 body = self.bodies[name]
-                partners = [o for o in others if frozenset((name, o)) not in self.ignored]
+                partners = [o for o in others + own[i + 1:]
+                            if frozenset((name, o)) not in self.ignored]
                 index = np.concatenate([np.arange(self._slices[o].start, self._slices[o].stop)
                                         for o in partners]) if partners else np.zeros(0, int)
                 owners = [self.bodies[o] for o in partners for _ in self.bodies[o].objects]
@@ -168,8 +177,8 @@ class HandCollider:
         """Tell whether a finger collides.
 
         Finger ``finger`` (its links at ``poses``, root frame) is tested against the
-        object first (the usual hit), then the palm links and the links of the
-        ``placed`` fingers (bounding spheres, then fcl).
+        object first (the usual hit), then the palm links, the links of the ``placed``
+        fingers and its own non-adjacent links (bounding spheres, then fcl).
         """
         plan = self._pair_plan(finger, tuple(placed))
         for body, _, _, _ in plan:

@@ -1,4 +1,6 @@
 """Hand model: FK against the SAH closed form, mimic joints, IK, bad descriptions."""
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 import pytest
@@ -124,3 +126,42 @@ def test_degree_unit_leaves_prismatic_joints_in_metres(tmp_path):
     desc.write_text(text)
     hand = load_hand(desc)
     assert hand.rest_q[hand.joint_names.index('palm_slide')] == pytest.approx(0.01)
+
+
+def test_a_finger_folded_onto_itself_collides(tmp_path):
+    """Audit item 5: links of one finger were never tested against each other."""
+    import fcl
+    import trimesh
+
+    from grasp_planner_ros.core.collision import HandCollider
+    source = Path(__file__).parents[2] / 'grasp_planner_ros/resources/hands/tri_finger'
+    urdf = (source / 'tri_finger.urdf').read_text()
+    j3 = '<joint name="finger_a_j3"'
+    head, tail = urdf.split(j3)
+    tail = tail.replace('upper="1.745329252"', 'upper="3.000000000"', 1)  # folds back
+    (tmp_path / 'long.urdf').write_text(head + j3 + tail)
+    (tmp_path / 'long.yaml').write_text((source / 'tri_finger.yaml').read_text().replace(
+        'urdf: tri_finger.urdf', f'urdf: {tmp_path / "long.urdf"}'))
+    hand = load_hand(tmp_path / 'long.yaml')
+    far = trimesh.creation.icosphere(radius=0.01)
+    far.apply_translation([10.0, 10.0, 10.0])  # the object is nowhere near
+    bvh = fcl.BVHModel()
+    bvh.beginModel(len(far.vertices), len(far.faces))
+    bvh.addSubModel(far.vertices, far.faces)
+    bvh.endModel()
+    collider = HandCollider(hand, fcl.CollisionObject(bvh, fcl.Transform()))
+    finger = [f.name for f in hand.fingers].index('finger_a')
+    names = list(hand.joint_names)
+    q = np.array(hand.rest_q, dtype=float)
+    straight = hand.link_poses(q)
+    q[names.index('finger_a_j3')] = 2.9
+    folded = hand.link_poses(q)
+    # Independent geometry: folded, the tip sphere (r 10 mm) reaches within the proximal
+    # cylinder's radius (8 mm) of its axis, far from the palm.
+    tip = folded['finger_a_tip'][:3, 3]
+    prox = folded['finger_a_proximal']
+    axis, origin = prox[:3, 1], prox[:3, 3]
+    along = float(np.clip((tip - origin) @ axis, 0.0, 0.06))
+    assert np.linalg.norm(tip - origin - along * axis) < 0.010 + 0.008
+    assert not collider.finger_collides(np.eye(4), straight, finger, [])
+    assert collider.finger_collides(np.eye(4), folded, finger, [])
