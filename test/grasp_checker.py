@@ -242,6 +242,11 @@ class GraspChecker:
         self.surface_tree = cKDTree(self.surface)
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
+        self.min_radius = min(self.radius.values())
+        # Sharp edges as the paper defines them (dihedral angle over 80 degrees), from
+        # trimesh's adjacency, not from the planner's object model.
+        sharp = mesh.face_adjacency_edges[np.degrees(mesh.face_adjacency_angles) > 80.0]
+        self.sharp = mesh.vertices[sharp] if len(sharp) else np.zeros((0, 2, 3))
         self.tip_centre = {f['name']: np.append(f.get('tip_centre', [0.0, 0.0, 0.0]), 1.0)
                            for f in doc.hand['fingers']}
         watertight = mesh.is_watertight
@@ -268,8 +273,19 @@ class GraspChecker:
         base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
         base[:3, 3] = grasp.palm_pose['position']
         poses = link_poses(self.robot, values, base)
-        _, dist, _ = trimesh.proximity.closest_point(self.mesh,
-                                                     [c.position for c in grasp.contacts])
+        _, dist, tri = trimesh.proximity.closest_point(self.mesh,
+                                                       [c.position for c in grasp.contacts])
+        mesh_normals = []  # the mesh's own normals, oriented as the list's (open meshes)
+        for c, t in zip(grasp.contacts, tri):
+            n = self.mesh.face_normals[t]
+            n = n if n @ np.asarray(c.normal) >= 0 else -n
+            mesh_normals.append(n)
+            angle = math.degrees(math.acos(min(1.0, abs(float(n @ np.asarray(c.normal))))))
+            if angle > 20.0:
+                out.append(f'{c.finger} normal is {angle:.0f} deg off the mesh normal')
+            edge = self.sharp_distance(c.position)
+            if edge < 0.999 * self.min_radius:
+                out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
         for c, d in zip(grasp.contacts, dist):
             centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]
             gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
@@ -302,9 +318,9 @@ class GraspChecker:
                     for (link, _), hit in zip(free, inside) if hit]
         pts = [c.position for c in grasp.contacts]
         nrm = [c.normal for c in grasp.contacts]
-        if not force_closure_hull(pts, nrm, self.doc.friction_coefficient, self.centre,
-                                  self.length):
-            out.append('contacts are not force closure')
+        if not force_closure_hull(pts, mesh_normals, self.doc.friction_coefficient,
+                                  self.centre, self.length):
+            out.append('contacts are not force closure (with the mesh normals)')
         scores = sorted(c.curvature_score for c in grasp.contacts)
         expected = scores[len(scores) - 3]
         if self.doc.stats.get('ranking', 'paper') == 'robust':
@@ -322,6 +338,15 @@ class GraspChecker:
         if abs(grasp.quality - expected) > 1e-9:
             out.append('quality is not the ranking quality of its contacts')
         return out
+
+    def sharp_distance(self, point) -> float:
+        """Distance (m) from a point to the nearest sharp edge of the mesh (brute force)."""
+        if not len(self.sharp):
+            return math.inf
+        a, d = self.sharp[:, 0], self.sharp[:, 1] - self.sharp[:, 0]
+        p = np.asarray(point, float) - a
+        t = np.clip(np.einsum('ij,ij->i', p, d) / np.einsum('ij,ij->i', d, d), 0.0, 1.0)
+        return float(np.linalg.norm(p - t[:, None] * d, axis=1).min())
 
     def finger_surface_distance(self, poses: dict, point) -> float:
         """Distance (m) from a point to the nearest collision shape surface of the hand."""

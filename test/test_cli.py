@@ -87,7 +87,7 @@ def test_bad_input_one_line_no_traceback_no_cache(tmp_path, case):
     args = [x for kv in base.items() for x in kv]
     cache = tmp_path / 'cache'
     r = run('plan', *args, '--cache-dir', str(cache), '-o', str(tmp_path / 'o.json'))
-    assert r.returncode != 0
+    assert r.returncode == 2  # the promised status of a user error
     assert 'Traceback' not in r.stderr
     errors = [line for line in r.stderr.splitlines() if 'error' in line]
     assert len(errors) == 1 and message in errors[0], r.stderr

@@ -56,7 +56,7 @@ def test_every_grasp_is_correct(tmp_path, hand, obj, scale, positions, orientati
 
 
 def test_checker_catches_broken_grasps(tmp_path):
-    """The checker is not vacuous: it flags a moved palm, a bad joint and lost closure."""
+    """The checker is not vacuous: moved palm, bad joint, normals off the mesh, no closure."""
     mesh_path = SHARED_OBJECTS / 'horse.off'
     result = plan('sah_right', mesh_path, 1.0, PlannerParams(positions=40, orientations=40))
     checker = GraspChecker(result, load_mesh(mesh_path, 1.0))
@@ -71,7 +71,13 @@ def test_checker_catches_broken_grasps(tmp_path):
     assert any('outside' in p for p in checker.problems(bad_joint))
     one_side = type(g)(**{**g.__dict__, 'contacts': [
         type(c)(**{**c.__dict__, 'normal': [0.0, 0.0, 1.0]}) for c in g.contacts]})
-    assert 'contacts are not force closure' in checker.problems(one_side)
+    assert any('off the mesh normal' in p for p in checker.problems(one_side))
+    c0 = g.contacts[0]
+    one_point = type(g)(**{**g.__dict__, 'contacts': [
+        type(c)(**{**c.__dict__, 'position': c0.position, 'normal': c0.normal})
+        for c in g.contacts]})
+    assert 'contacts are not force closure (with the mesh normals)' in \
+        checker.problems(one_point)
 
 
 def test_paper_ranking_is_still_selectable():

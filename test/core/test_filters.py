@@ -15,7 +15,13 @@ def test_axis_is_largest_singular_direction_along_closing_motion():
     cos = axis @ closing / np.linalg.norm(closing)
     assert cos > np.cos(np.radians(30))
     jac = hand.tip_jacobian(q, f)[:, f.flex]
-    assert np.linalg.norm(jac.T @ axis) >= np.linalg.norm(jac.T @ np.cross(axis, [1, 0, 0]))
+    assert abs(np.linalg.norm(axis) - 1) < 1e-9
+    # Largest force-ellipsoid direction: no unit direction does better (2000 of them).
+    dirs = np.random.default_rng(0).normal(size=(2000, 3))
+    dirs /= np.linalg.norm(dirs, axis=1, keepdims=True)
+    best = np.linalg.norm(jac.T @ axis)
+    assert np.all(np.linalg.norm(dirs @ jac, axis=1) <= best + 1e-12)
+    assert best > 1.01 * np.linalg.norm(jac.T @ np.linalg.svd(jac)[0][:, 1])  # strictly
 
 
 def test_force_direction_threshold():
