@@ -17,6 +17,7 @@ from pathlib import Path
 from .core.contacts import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
+from .core.object_model import mesh_summary
 from .core.planner import PlannerParams, plan
 from .core.ranking import RANKINGS
 from .core.resources import resolve_object
@@ -154,7 +155,8 @@ def _summary(result: GraspList) -> str:
     st = result.stats
     stages = st.get('stages', {})
     cached = ' (loaded from cache)' if st.get('cached') else ''
-    return (f"frames tried: {st.get('frames')}  with >= 3 contacts: "
+    mesh = f"object: {mesh_summary(st['object'])}\n" if 'object' in st else ''
+    return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 contacts: "
             f"{stages.get('contacts_found', 0)}  after force direction: "
             f"{stages.get('force_direction', 0)}  after sharp edges: "
             f"{stages.get('sharp_edges', 0)}  force closure: {stages.get('force_closure', 0)}"

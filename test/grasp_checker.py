@@ -243,6 +243,10 @@ class GraspChecker:
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
         self.min_radius = min(self.radius.values())
+        # The paper's sharp-edge rule on the mesh's own edges holds for one watertight
+        # body; several shells meet along edges that are no creases of the part (their
+        # tests check the part's creases themselves).
+        self.one_body = bool(mesh.is_watertight and mesh.body_count == 1)
         # Sharp edges as the paper defines them (dihedral angle over 80 degrees), from
         # trimesh's adjacency, not from the planner's object model.
         sharp = mesh.face_adjacency_edges[np.degrees(mesh.face_adjacency_angles) > 80.0]
@@ -284,7 +288,7 @@ class GraspChecker:
             if angle > 20.0:
                 out.append(f'{c.finger} normal is {angle:.0f} deg off the mesh normal')
             edge = self.sharp_distance(c.position)
-            if edge < 0.999 * self.min_radius:
+            if self.one_body and edge < 0.999 * self.min_radius:
                 out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
         for c, d in zip(grasp.contacts, dist):
             centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]

@@ -26,6 +26,7 @@ def test_plan_show_and_cache(tmp_path):
     first = run(*args)
     assert first.returncode == 0, first.stderr
     assert 'frames tried:' in first.stdout and 'force closure:' in first.stdout
+    assert 'object: 1 shell(s), watertight, ' in first.stdout  # the mesh report
     assert 'frame/s' in first.stderr or '%' in first.stderr  # progress bar
     doc = json.loads(out.read_text())
     assert doc['grasps'] and doc['stats']['cached'] is False

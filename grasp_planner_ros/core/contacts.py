@@ -74,7 +74,8 @@ class ContactSearch:
         self.model = model
         self.max_candidates = max_candidates
         self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
-        self.smooth = obj.samples.sharp_distance >= min_sharp_distance
+        # Candidates: outer-surface samples clear of sharp edges.
+        self.smooth = (obj.samples.sharp_distance >= min_sharp_distance) & obj.samples.outer
         self.radius_of = [f.tip_radius for f in hand.fingers]
         self.trees = {r: obj.tree(r) for r in set(self.radius_of)}
         # Ball about ``centre`` (root frame; the frames' grasp centre) holding every

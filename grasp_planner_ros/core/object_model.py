@@ -16,6 +16,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
+from . import outer_surface
 from .errors import PlannerInputError, PlanningStopped, StopCheck
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
@@ -30,7 +31,8 @@ class SurfaceSamples:
     Points (N,3) m, outward unit normals (N,3), triangle
     index (N,), barycentric coordinates (N,3), curvature score in [0,1] (N,) and
     distance (m) to the nearest sharp edge (N,; inf when the mesh has none, and beyond
-    the model's ``sharp_reach``).
+    the model's ``sharp_reach``), and whether each lies on the outer surface (N, bool;
+    outer_surface.py: only those are contact candidates).
     """
 
     points: np.ndarray
@@ -39,6 +41,7 @@ class SurfaceSamples:
     barycentric: np.ndarray
     curvature_score: np.ndarray
     sharp_distance: np.ndarray
+    outer: np.ndarray  # (N,) bool: on the outer surface, a contact candidate (outer_surface)
 
 
 def load_mesh(path: str | Path, scale: float = 1.0, max_faces: int = MAX_FACES,
@@ -207,6 +210,21 @@ def distance_to_segments(points: np.ndarray, segments: np.ndarray, reach: float 
     return best
 
 
+def mesh_summary(report: dict) -> str:
+    """One line on a mesh (ObjectModel.report): shells, watertightness, what was excluded."""
+    r = report
+    closed = 'watertight' if r['watertight'] else (
+        f"not watertight ({r['open_edges']} open edges, {r.get('shared_edges', 0)} edges "
+        'shared by more than two faces)')
+    text = f"{r['shells']} shell(s), {closed}, {r['sharp_edges']} sharp edges"
+    if not r['outer_estimate']:
+        return text + f", {r['samples']} surface samples"
+    return (text + f"; outer surface estimated: {r['outer_sharp_edges']} sharp edges kept "
+            f"(the others are shell borders or inside), {r['outer_samples']} of "
+            f"{r['samples']} samples outer, {r['samples'] - r['outer_samples']} excluded as "
+            'inner (cavities, faces inside other shells)')
+
+
 class ObjectModel:
     """A mesh ready for planning: samples, trees of fingertip centres, BVH, mass data.
 
@@ -241,11 +259,12 @@ class ObjectModel:
         bary = trimesh.triangles.points_to_barycentric(mesh.triangles[faces], points)
         curv = normalised_curvature(vertex_mean_curvature(mesh))
         score = 1.0 - np.einsum('ij,ij->i', curv[mesh.faces[faces]], bary)
-        sharp = distance_to_segments(points, sharp_edges(mesh, sharp_angle_deg), sharp_reach,
-                                     should_stop)
+        normals = mesh.face_normals[faces]
+        edges, outer = self._outer_surface(mesh, points, normals, faces, sharp_angle_deg)
+        sharp = distance_to_segments(points, edges, sharp_reach, should_stop)
         self.vertex_curvature = curv
-        self.samples = SurfaceSamples(points, mesh.face_normals[faces], faces, bary,
-                                      np.clip(score, 0.0, 1.0), sharp)
+        self.samples = SurfaceSamples(points, normals, faces, bary, np.clip(score, 0.0, 1.0),
+                                      sharp, outer)
         self._trees: dict[float, cKDTree] = {}
         self.centre = (np.asarray(mesh.center_mass) if mesh.is_watertight and mesh.volume > 0
                        else np.average(mesh.triangles_center, axis=0, weights=mesh.area_faces))
@@ -255,6 +274,32 @@ class ObjectModel:
         bvh.addSubModel(mesh.vertices, mesh.faces)
         bvh.endModel()
         self.collision_object = fcl.CollisionObject(bvh, fcl.Transform())
+
+    def _outer_surface(self, mesh: trimesh.Trimesh, points: np.ndarray, normals: np.ndarray,
+                       faces: np.ndarray, angle_deg: float) -> tuple[np.ndarray, np.ndarray]:
+        """Sharp edges of the part and the outer-surface mask of the samples; the report.
+
+        One watertight body: every sample, every sharp edge. Otherwise the estimate of
+        outer_surface.py. ``self.report`` says what was found and what was excluded.
+        """
+        every = sharp_edges(mesh, angle_deg)
+        report = {'shells': int(mesh.body_count), 'watertight': bool(mesh.is_watertight),
+                  'open_edges': int(len(trimesh.grouping.group_rows(mesh.edges_sorted,
+                                                                    require_count=1))),
+                  'shared_edges': sum(len(g) > 2 for g in
+                                      trimesh.grouping.group_rows(mesh.edges_sorted)),
+                  'sharp_edges': len(every), 'samples': len(points)}
+        if not outer_surface.needs_estimate(mesh):
+            self.report = {**report, 'outer_estimate': False, 'outer_samples': len(points),
+                           'outer_sharp_edges': len(every)}
+            return every, np.ones(len(points), dtype=bool)
+        occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
+        seen = outer_surface.visibility(occupancy, points, normals)
+        outer = seen >= outer_surface.OUTER_VISIBILITY
+        edges = outer_surface.part_sharp_edges(mesh, occupancy, angle_deg)
+        self.report = {**report, 'outer_estimate': True, 'outer_samples': int(outer.sum()),
+                       'outer_sharp_edges': len(edges)}
+        return edges, outer
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""

@@ -450,7 +450,8 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
              'orientations': len(planner.frames.quaternions), 'stages': counts,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
-             'ranking': params.ranking, 'cache_key': key, 'cached': False}
+             'ranking': params.ranking, 'cache_key': key, 'cached': False,
+             'object': planner.obj.report}
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:
