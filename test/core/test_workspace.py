@@ -30,7 +30,10 @@ def test_sah_sphere_set_matches_lab_figures():
     hand.tip_position(hand.rest_q, f)
     base = hand.data.oMi[hand.model.parents[jid]] * hand.model.jointPlacements[jid]
     local = base.actInv(middle.centres[0])
-    np.testing.assert_allclose(np.abs(local), [0.0014, 0.0809, 0.0672], atol=0.01)
+    # Signed, per axis: measured (0.0014, 0.0807, -0.0742) against the lab's
+    # (0.0014, 0.0809, -0.0672); the lab's sampling of the ranges is not known exactly.
+    lab = np.array([0.0014, 0.0809, -0.0672])
+    assert np.all(np.abs(local - lab) <= [0.002, 0.002, 0.008]), local
 
 
 def test_voxel_lookup_finds_the_biggest_containing_sphere(sah):

@@ -274,6 +274,11 @@ def test_random_select_requests_are_all_answered(node, select_client, object_id,
         assert not resp.success, resp.message
     if object_id == 'nope' or count == 0 or count > 10000:
         assert not resp.success
+    if resp.success:  # a valid request: its answer is consistent with it
+        assert len(resp.grasps) <= count and resp.examined >= len(resp.grasps)
+        assert all(g.palm_pose.header.frame_id == frame for g in resp.grasps)
+        assert [g.rank for g in resp.grasps] == sorted(g.rank for g in resp.grasps)
+    assert 'internal error' not in resp.message
     assert proc.proc.poll() is None
 
 
