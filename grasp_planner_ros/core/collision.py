@@ -12,6 +12,7 @@ object frame.
 from __future__ import annotations
 
 import itertools
+from collections.abc import Callable
 
 import fcl
 import numpy as np
@@ -81,11 +82,17 @@ _PairPlan = tuple[LinkBody, np.ndarray, np.ndarray, list[LinkBody]]
 
 
 class HandCollider:
-    """Collision queries of one hand against one object (an fcl CollisionObject)."""
+    """Collision queries of one hand against one object (an fcl CollisionObject).
+
+    fcl reports surfaces that cross; a link wholly inside the object crosses none. With
+    ``enclosed`` (points (N,3), object frame -> (N,) bool: inside a closed part), a link
+    clear of the surface whose shape centre is enclosed is a hit too.
+    """
 
     def __init__(self, hand: HandModel, obj: fcl.CollisionObject,
-                 contact_tolerance: float = 1e-3) -> None:
-        self.hand, self.obj = hand, obj
+                 contact_tolerance: float = 1e-3,
+                 enclosed: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+        self.hand, self.obj, self.enclosed = hand, obj, enclosed
         tips = {f.pad_link for f in hand.fingers}
         shaped = [n for n in hand.urdf.links if hand.urdf.shapes.get(n)]
         self.centres = np.zeros((sum(len(hand.urdf.shapes[n]) for n in shaped), 3))
@@ -134,7 +141,7 @@ class HandCollider:
         for o in body.objects:
             if fcl.collide(o, self.obj, self._request, fcl.CollisionResult()):
                 return True
-        return False
+        return self.enclosed is not None and bool(self.enclosed(body.centres).any())
 
     def palm_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray]) -> bool:
         """Whether a link that no finger moves hits the object (hand at ``palm_pose``)."""

@@ -289,17 +289,35 @@ class ObjectModel:
                   'shared_edges': sum(len(g) > 2 for g in
                                       trimesh.grouping.group_rows(mesh.edges_sorted)),
                   'sharp_edges': len(every), 'samples': len(points)}
+        occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
+        self._occupancy = occupancy
+        self._interior = occupancy.enclosed(outer_surface.seal_size(mesh))
         if not outer_surface.needs_estimate(mesh):
             self.report = {**report, 'outer_estimate': False, 'outer_samples': len(points),
                            'outer_sharp_edges': len(every)}
             return every, np.ones(len(points), dtype=bool)
-        occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
         seen = outer_surface.visibility(occupancy, points, normals)
         outer = seen >= outer_surface.OUTER_VISIBILITY
         edges = outer_surface.part_sharp_edges(mesh, occupancy, angle_deg)
         self.report = {**report, 'outer_estimate': True, 'outer_samples': int(outer.sum()),
                        'outer_sharp_edges': len(edges)}
         return edges, outer
+
+    def enclosed(self, points: np.ndarray) -> np.ndarray:
+        """Tell which points (N,3, m) lie inside a closed part of the object.
+
+        From the surface occupancy grid: a voxel no path of empty voxels joins to the
+        grid's border is enclosed. A link clear of the surface (fcl finds no crossing)
+        whose shape centre is enclosed lies wholly inside, watertight mesh or not.
+        """
+        p = np.atleast_2d(points)
+        occ = self._occupancy
+        cell = np.floor((p - occ.origin) / occ.voxel).astype(int)
+        inside = np.all((cell >= 0) & (cell < np.array(occ.shape)), axis=1)
+        out = np.zeros(len(p), dtype=bool)
+        c = cell[inside]
+        out[inside] = self._interior[c[:, 0], c[:, 1], c[:, 2]]
+        return out
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""

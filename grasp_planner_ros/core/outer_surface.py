@@ -22,11 +22,11 @@ concave crease is not seen.
 """
 from __future__ import annotations
 
-import logging
 import math
 
 import numpy as np
 import trimesh
+from scipy import ndimage
 
 OUTER_VISIBILITY = 0.5  # share of the outward hemisphere that must see out of the part
 RAYS = 48  # directions on the sphere; about half of them lie in a sample's hemisphere
@@ -36,6 +36,11 @@ _CHUNK = 8192  # rays marched at once
 def needs_estimate(mesh: trimesh.Trimesh) -> bool:
     """Tell whether a mesh needs the estimate: not one watertight body."""
     return not mesh.is_watertight or mesh.body_count > 1
+
+
+def seal_size(mesh: trimesh.Trimesh) -> float:
+    """Half-width (m) of the surface holes closed before finding the enclosed space."""
+    return float(max(0.003, max(mesh.extents) / 80.0))
 
 
 def voxel_size(mesh: trimesh.Trimesh) -> float:
@@ -59,17 +64,25 @@ class Occupancy:
         self.voxel = voxel
         self.origin = mesh.bounds[0] - 2 * voxel
         self.shape = tuple(np.ceil((mesh.extents + 4 * voxel) / voxel).astype(int) + 1)
-        count = int(min(4_000_000, max(1000, mesh.area / (0.4 * voxel) ** 2)))
-        log = logging.getLogger('trimesh')
-        level = log.level
-        log.setLevel(logging.ERROR)
-        try:
-            points, _ = trimesh.sample.sample_surface(mesh, count, seed=0)
-        finally:
-            log.setLevel(level)
+        # Every triangle cut into pieces with edges under half a voxel: their vertices mark
+        # a surface without gaps (26-connected), which a 6-connected flood cannot cross.
+        points, _ = trimesh.remesh.subdivide_to_size(
+            mesh.vertices, mesh.faces, max_edge=0.5 * voxel, max_iter=20)
         self.grid = np.zeros(self.shape, dtype=bool)
-        idx = self.index(np.vstack([points, mesh.vertices]))
+        idx = self.index(points)
         self.grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+
+    def enclosed(self, seal: float) -> np.ndarray:
+        """Voxels (bool grid) inside the part: empty, and cut off from the grid's border.
+
+        Holes in the surface up to about 2 ``seal`` (m) wide (a scan's missing patches)
+        are closed first: the surface is grown by ``seal``, the enclosed space of the
+        grown surface found, then grown back by ``seal`` within the original space.
+        """
+        k = max(1, int(math.ceil(seal / self.voxel)))
+        grown = ndimage.binary_dilation(self.grid, iterations=k)
+        core = ndimage.binary_fill_holes(grown) & ~grown
+        return ndimage.binary_dilation(core, iterations=k, mask=~self.grid) & ~self.grid
 
     def index(self, points: np.ndarray) -> np.ndarray:
         """Voxel indices (N,3) of points (N,3) inside the grid."""

@@ -117,3 +117,33 @@ def test_one_watertight_body_is_all_outer(name):
     from ..conftest import SHIPPED_OBJECTS
     obj = load_object(SHIPPED_OBJECTS / name, sample_step=0.004)
     assert not obj.report['outer_estimate'] and obj.samples.outer.all()
+
+
+def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
+    """Audit item 5b: fcl sees crossing surfaces only; a hand inside a holed scan hit nothing."""
+    import trimesh
+
+    from grasp_planner_ros.core.collision import HandCollider
+    from grasp_planner_ros.core.hand import load_hand
+    sphere = trimesh.creation.icosphere(subdivisions=5, radius=0.2)
+    keep = np.random.default_rng(1).random(len(sphere.faces)) >= 0.02  # 2 % missing
+    scan = trimesh.Trimesh(sphere.vertices, sphere.faces[keep], process=False)
+    assert not scan.is_watertight
+    path = tmp_path / 'big_scan.stl'
+    scan.export(path)
+    obj = load_object(path, sample_step=0.02)
+    rng = np.random.default_rng(2)
+    probe = rng.uniform(-0.2, 0.2, (2000, 3))
+    radius = np.linalg.norm(probe, axis=1)
+    enclosed = obj.enclosed(probe)
+    assert not np.any(enclosed & (radius > 0.2)) and enclosed[radius < 0.17].all()
+    hand = load_hand('sah_right')
+    poses = hand.link_poses(hand.rest_q)
+    centre = np.eye(4)  # the hand at the scan's centre: every link 10 cm or more inside
+    with_fill = HandCollider(hand, obj.collision_object, enclosed=obj.enclosed)
+    fcl_only = HandCollider(hand, obj.collision_object)
+    assert not fcl_only.palm_collides(centre, poses)  # what the planner saw before
+    assert with_fill.palm_collides(centre, poses)
+    outside = np.eye(4)
+    outside[:3, 3] = [0.5, 0.0, 0.0]
+    assert not with_fill.palm_collides(outside, poses)
