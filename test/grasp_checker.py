@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
+import yaml
 from scipy.optimize import linprog
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
@@ -232,7 +233,8 @@ def paper_better(a: list[float], b: list[float]) -> bool:
 class GraspChecker:
     """Checks every grasp of a list document against its hand and object."""
 
-    def __init__(self, doc, mesh: trimesh.Trimesh, surface_samples: int = 30000):
+    def __init__(self, doc, mesh: trimesh.Trimesh, surface_samples: int = 30000,
+                 force_angle_deg: float | None = 60.0):
         self.doc = doc
         self.robot = read_robot(Path(doc.hand['urdf']), doc.hand.get('urdf_args'),
                                 doc.hand.get('root_link'))
@@ -243,6 +245,9 @@ class GraspChecker:
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
         self.min_radius = min(self.radius.values())
+        description = yaml.safe_load(Path(doc.hand['description']).read_text())
+        self.description = {f['name']: f for f in description['fingers']}
+        self.force_angle_deg = force_angle_deg
         # The paper's sharp-edge rule on the mesh's own edges holds for one watertight
         # body; several shells meet along edges that are no creases of the part (their
         # tests check the part's creases themselves).
@@ -290,6 +295,12 @@ class GraspChecker:
             edge = self.sharp_distance(c.position)
             if self.one_body and edge < 0.999 * self.min_radius:
                 out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
+        if self.force_angle_deg is not None:  # the force-direction filter, sign free
+            for c, n in zip(grasp.contacts, mesh_normals):
+                axis = self.force_axis(values, base, c.finger)
+                angle = math.degrees(math.acos(min(1.0, abs(float(axis @ n)))))
+                if angle > self.force_angle_deg + 0.5:
+                    out.append(f'{c.finger} force axis is {angle:.0f} deg off the normal')
         for c, d in zip(grasp.contacts, dist):
             centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]
             gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
@@ -342,6 +353,30 @@ class GraspChecker:
         if abs(grasp.quality - expected) > 1e-9:
             out.append('quality is not the ranking quality of its contacts')
         return out
+
+    def force_axis(self, values: dict, base: np.ndarray, finger: str) -> np.ndarray:
+        """Unit axis u_1 of the finger's tip Jacobian over its flexion joints (sign free).
+
+        Finite differences of this module's FK: each flexion joint of the hand
+        description (its joints less the abduction joint) moved by 1e-6 rad, with the
+        mimic joints that follow it.
+        """
+        desc = self.description[finger]
+        flex = [j for j in desc['joints'] if j != desc.get('abduction_joint')]
+
+        def tip(vals: dict) -> np.ndarray:
+            return (link_poses(self.robot, vals, base)[self.tip[finger]]
+                    @ self.tip_centre[finger])[:3]
+        here = tip(values)
+        cols = []
+        for j in flex:
+            moved = dict(values)
+            moved[j] += 1e-6
+            for name, joint in self.robot.joints.items():
+                if joint['mimic'] and joint['mimic'][0] == j:
+                    moved[name] = joint['mimic'][1] * moved[j] + joint['mimic'][2]
+            cols.append((tip(moved) - here) / 1e-6)
+        return np.linalg.svd(np.array(cols).T)[0][:, 0]
 
     def sharp_distance(self, point) -> float:
         """Distance (m) from a point to the nearest sharp edge of the mesh (brute force)."""

@@ -78,6 +78,9 @@ def test_checker_catches_broken_grasps(tmp_path):
         for c in g.contacts]})
     assert 'contacts are not force closure (with the mesh normals)' in \
         checker.problems(one_point)
+    # The force-direction check is live: at a 1 degree threshold real grasps fail it.
+    strict = GraspChecker(result, load_mesh(mesh_path, 1.0), force_angle_deg=1.0)
+    assert any('force axis is' in p for g in result.grasps[:5] for p in strict.problems(g))
 
 
 def test_paper_ranking_is_still_selectable():
