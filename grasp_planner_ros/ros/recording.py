@@ -211,8 +211,8 @@ def _records(path: str | Path) -> Iterator[tuple[Any, Any, Any]]:
     with open(path, 'rb') as handle:
         try:
             records = list(make_reader(handle).iter_messages())
-        except McapError:
-            records = None
+        except (McapError, EOFError, struct.error, ValueError):
+            records = None  # no usable index (a cut file): stream it below
         if records is not None:
             yield from records
             return

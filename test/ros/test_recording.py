@@ -227,7 +227,9 @@ def test_unfinished_and_truncated_files_read_up_to_the_damage(tmp_path):
     got = [m.header.frame_id for _, _, m, _, _ in read_messages(path)]
     assert 30 < len(got) <= 40 and got == sent[:len(got)]
     data = path.read_bytes()
-    for cut in (len(data) // 2, len(data) - 7):
+    # Every cut through the summary and footer (where the index is looked for first)
+    # as well as one through the messages: read up to the damage, never an error.
+    for cut in [len(data) // 2] + list(range(len(data) - 300, len(data))):
         short = tmp_path / f'cut{cut}.mcap'
         short.write_bytes(data[:cut])
         part = [m.header.frame_id for _, _, m, _, _ in read_messages(short)]
