@@ -118,6 +118,12 @@ class HandCollider:
         self.ignored = self._touching_pairs() | self.adjacent
         self._plans: dict[tuple[int, tuple[int, ...]], list[_PairPlan]] = {}
 
+        def shape_index(links: list[str]) -> np.ndarray:
+            return np.concatenate([np.arange(self._slices[n].start, self._slices[n].stop)
+                                   for n in links]) if links else np.zeros(0, int)
+        self._palm_index = shape_index(self.palm_links)
+        self._finger_index = [shape_index(links) for links in self.finger_links]
+
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
         ignored = set()
@@ -141,7 +147,11 @@ class HandCollider:
         for o in body.objects:
             if fcl.collide(o, self.obj, self._request, fcl.CollisionResult()):
                 return True
-        return self.enclosed is not None and bool(self.enclosed(body.centres).any())
+        return False
+
+    def _inside(self, index: np.ndarray) -> bool:
+        """Whether a shape centre (``index`` into ``centres``) lies in the enclosed space."""
+        return self.enclosed is not None and bool(self.enclosed(self.centres[index]).any())
 
     def palm_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray]) -> bool:
         """Whether a link that no finger moves hits the object (hand at ``palm_pose``)."""
@@ -149,7 +159,7 @@ class HandCollider:
             self.bodies[name].place(palm_pose @ poses[name])
             if self._hits_object(self.bodies[name]):
                 return True
-        return False
+        return self._inside(self._palm_index)
 
     def _pair_plan(self, finger: int, placed: tuple[int, ...]) -> list[_PairPlan]:
         """List, per link of ``finger``, the shapes it may hit; cached per (finger, placed).
@@ -192,6 +202,8 @@ class HandCollider:
             body.place(palm_pose @ poses[body.name])
             if self._hits_object(body):
                 return True
+        if self._inside(self._finger_index[finger]):
+            return True
         for body, index, reach, owners in plan:
             if not len(index):
                 continue

@@ -291,7 +291,7 @@ class ObjectModel:
                   'sharp_edges': len(every), 'samples': len(points)}
         occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
         self._occupancy = occupancy
-        self._interior = occupancy.enclosed(outer_surface.seal_size(mesh))
+        self._interior_flat = occupancy.enclosed(outer_surface.seal_size(mesh)).ravel()
         if not outer_surface.needs_estimate(mesh):
             self.report = {**report, 'outer_estimate': False, 'outer_samples': len(points),
                            'outer_sharp_edges': len(every)}
@@ -310,14 +310,11 @@ class ObjectModel:
         grid's border is enclosed. A link clear of the surface (fcl finds no crossing)
         whose shape centre is enclosed lies wholly inside, watertight mesh or not.
         """
-        p = np.atleast_2d(points)
         occ = self._occupancy
-        cell = np.floor((p - occ.origin) / occ.voxel).astype(int)
-        inside = np.all((cell >= 0) & (cell < np.array(occ.shape)), axis=1)
-        out = np.zeros(len(p), dtype=bool)
-        c = cell[inside]
-        out[inside] = self._interior[c[:, 0], c[:, 1], c[:, 2]]
-        return out
+        cell = ((np.atleast_2d(points) - occ.origin) * (1.0 / occ.voxel)).astype(np.intp)
+        # The grid's border voxels are never enclosed, so clipping outside points to the
+        # border answers False for them.
+        return self._interior_flat[np.ravel_multi_index(cell.T, occ.shape, mode='clip')]
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""
