@@ -28,7 +28,8 @@ import trimesh
 
 from grasp_planner_ros.core.filters import force_axis, force_direction_ok, sharp_edge_ok
 from grasp_planner_ros.core.hand import load_hand
-from grasp_planner_ros.core.planner import PlannerParams, build_planner, load_workspaces, plan
+from grasp_planner_ros.core.planner import PlannerParams, build_planner, plan
+from grasp_planner_ros.core.workspace_cache import load_workspaces
 from grasp_planner_ros.core.stability import is_force_closure
 
 from baselines import BruteForce, CloseUntilContact, planner_contacts

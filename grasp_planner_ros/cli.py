@@ -264,7 +264,7 @@ def _cmd_render_curvature(args: argparse.Namespace) -> int:
 
 def _cmd_render_workspace(args: argparse.Namespace) -> int:
     from .core.hand import load_hand
-    from .core.planner import load_workspaces
+    from .core.workspace_cache import load_workspaces
     from .core.render import render_workspaces
     from .core.workspace import WorkspaceParams
 
@@ -306,7 +306,7 @@ def _cmd_hand(args: argparse.Namespace) -> int:
     hand = load_hand(args.hand)
     print(describe(hand))
     if out is not None:
-        from .core.planner import load_workspaces
+        from .core.workspace_cache import load_workspaces
         from .core.render import render_workspaces
         from .core.workspace import WorkspaceParams
 

@@ -7,14 +7,10 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import io
 import logging
 import math
 import multiprocessing
 import time
-import zipfile
-import zlib
 from collections import Counter
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -25,20 +21,20 @@ from scipy.spatial.transform import Rotation
 
 from . import ranking
 from .ranking import RANKINGS
-from .cache import GraspCache, cache_key, confined_file
+from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
 from .filters import force_axis, force_direction_ok, sharp_edge_ok
 from .frames import GraspFrames
-from .grasp_list import Contact, Grasp, GraspList, atomic_write_bytes
+from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from .stability import is_force_closure, peak_contact_force
 from .validation import validate_list
-from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
-                        hand_workspaces)
+from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
+from .workspace_cache import load_workspaces
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
@@ -245,81 +241,6 @@ class Planner:
                                  'tip_source': f.tip.source} for f in hand.fingers]}
         obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
         return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
-
-
-# -- workspace cache -------------------------------------------------------------
-_WORKSPACE_FORMAT = 'spheres+reach-map/4'  # change when the cached arrays change
-
-
-def _workspace_key(hand: HandModel, params: WorkspaceParams) -> str:
-    return cache_key(hand.source_files(), {'format': _WORKSPACE_FORMAT,
-                                           'model': hand.fingerprint(),
-                                           'params': dataclasses.astuple(params)})[:32]
-
-
-def _arrays_digest(arrays: dict[str, np.ndarray]) -> str:
-    """SHA-256 of named arrays: names, dtypes, shapes and bytes, in name order."""
-    h = hashlib.sha256()
-    for name in sorted(arrays):
-        a = np.ascontiguousarray(arrays[name])
-        h.update(f'{name}|{a.dtype.str}|{a.shape}|'.encode())
-        h.update(a.tobytes())
-    return h.hexdigest()
-
-
-def _read_workspaces(path: Path, fingers: int) -> list[FingerWorkspace]:
-    """Read a workspace cache entry; ValueError when it is damaged in any way."""
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            arrays = {name: data[name] for name in data.files}
-    except (OSError, EOFError, KeyError, ValueError, zipfile.BadZipFile, zlib.error) as exc:
-        raise ValueError(f'unreadable ({type(exc).__name__}: {exc})') from None
-    digest = arrays.pop('sha256', None)
-    if digest is None or str(digest) != _arrays_digest(arrays):
-        raise ValueError('checksum mismatch (altered or damaged)')
-    try:
-        return [FingerWorkspace(arrays[f'c{i}'], arrays[f'r{i}'],
-                                ReachMap(arrays[f'o{i}'], float(arrays[f'v{i}']),
-                                         arrays[f'g{i}'], arrays[f'p{i}'], arrays[f'q{i}'],
-                                         arrays[f'a{i}'], arrays[f'j{i}']))
-                for i in range(fingers)]
-    except KeyError as exc:
-        raise ValueError(f'missing array {exc}') from None
-
-
-def load_workspaces(hand: HandModel, params: WorkspaceParams,
-                    cache_dir: Path | None) -> list[FingerWorkspace]:
-    """Algorithm 1 for every finger, computed once per hand and cached (npz).
-
-    An entry is used only when it is a regular file directly inside
-    ``<cache_dir>/workspaces`` (no symbolic link on the way) and its SHA-256 over the
-    arrays matches; any other entry is reported, recomputed and replaced.
-    """
-    path = cache_dir / 'workspaces' / f'{_workspace_key(hand, params)}.npz' if cache_dir else None
-    if path is not None and (path.exists() or path.is_symlink()):
-        if path.parent.is_symlink() or not confined_file(path, path.parent):
-            _log.warning('refusing workspace cache %s: not a regular file in the cache '
-                         'folder (a symbolic link?)', path)
-        else:
-            try:
-                return _read_workspaces(path, len(hand.fingers))
-            except ValueError as exc:
-                _log.warning('recomputing workspace cache %s: %s', path, exc)
-    workspaces = hand_workspaces(hand, params)
-    if path is not None and not path.parent.is_symlink():
-        arrays = {}
-        for i, w in enumerate(workspaces):
-            m = w.reach
-            arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'o{i}': m.origin,
-                           f'v{i}': np.array(m.voxel), f'g{i}': m.grid, f'p{i}': m.points,
-                           f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians})
-        arrays['sha256'] = np.array(_arrays_digest(arrays))
-        buffer = io.BytesIO()
-        np.savez(buffer, **arrays)
-        if path.is_symlink():
-            path.unlink()  # replace the link itself, never write through it
-        atomic_write_bytes(path, buffer.getvalue())
-    return workspaces
 
 
 # -- parallel execution ----------------------------------------------------------

@@ -80,7 +80,7 @@ def test_symlinked_entry_is_refused_and_replaced_by_a_real_file(tmp_path, caplog
 def workspace_entry(tmp_path_factory):
     """A workspace cache entry of the tri_finger hand and its good bytes."""
     from grasp_planner_ros.core.hand import load_hand
-    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace_cache import load_workspaces
     from grasp_planner_ros.core.workspace import WorkspaceParams
     cache = tmp_path_factory.mktemp('ws')
     hand = load_hand('tri_finger')
@@ -96,7 +96,7 @@ def test_damaged_workspace_entries_are_recomputed_never_used(workspace_entry, ca
 
     import numpy as np
 
-    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace_cache import load_workspaces
     from grasp_planner_ros.core.workspace import WorkspaceParams
     hand, cache, entry, data, good = workspace_entry
     if damage == 'truncate':
@@ -126,7 +126,7 @@ def test_damaged_workspace_entries_are_recomputed_never_used(workspace_entry, ca
 
 
 def test_symlinked_workspace_entry_is_refused_and_replaced(workspace_entry, tmp_path, caplog):
-    from grasp_planner_ros.core.planner import load_workspaces
+    from grasp_planner_ros.core.workspace_cache import load_workspaces
     from grasp_planner_ros.core.workspace import WorkspaceParams
     hand, cache, entry, data, _ = workspace_entry
     outside = tmp_path / 'planted.npz'

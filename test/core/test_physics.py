@@ -42,6 +42,11 @@ def test_convex_parts_are_cached_and_cover_the_object(cache):
     assert len(entries) == 1 and len(first) >= 2
     again = convex_parts(mesh, cache)
     assert [p.vertices.tolist() for p in again] == [p.vertices.tolist() for p in first]
+    data = entries[0].read_bytes()
+    entries[0].write_bytes(data[:len(data) // 2])  # a damaged entry: recomputed, not a crash
+    mended = convex_parts(mesh, cache)
+    assert [p.vertices.tolist() for p in mended] == [p.vertices.tolist() for p in first]
+    assert entries[0].read_bytes() != data[:len(data) // 2]
     # Every surface sample of the mug lies within 3 mm of some part (the parts are a cover).
     samples = mesh.sample(2000, seed=4)
     outside = np.min([np.maximum(-p.nearest.signed_distance(samples), 0.0) for p in first],

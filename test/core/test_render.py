@@ -6,7 +6,8 @@ from PIL import Image
 from grasp_planner_ros.core.hand import load_hand
 from grasp_planner_ros.core.object_model import (load_mesh, normalised_curvature,
                                                  vertex_mean_curvature)
-from grasp_planner_ros.core.planner import PlannerParams, load_workspaces, plan
+from grasp_planner_ros.core.planner import PlannerParams, plan
+from grasp_planner_ros.core.workspace_cache import load_workspaces
 from grasp_planner_ros.core.render import (render_curvature, render_grasps,
                                            render_workspaces)
 from grasp_planner_ros.core.workspace import WorkspaceParams
