@@ -118,11 +118,13 @@ class HandCollider:
         self.ignored = self._touching_pairs() | self.adjacent
         self._plans: dict[tuple[int, tuple[int, ...]], list[_PairPlan]] = {}
 
-        def shape_index(links: list[str]) -> np.ndarray:
-            return np.concatenate([np.arange(self._slices[n].start, self._slices[n].stop)
-                                   for n in links]) if links else np.zeros(0, int)
-        self._palm_index = shape_index(self.palm_links)
-        self._finger_index = [shape_index(links) for links in self.finger_links]
+        self._palm_index = self._shape_index(self.palm_links)
+        self._finger_index = [self._shape_index(links) for links in self.finger_links]
+
+    def _shape_index(self, links: list[str]) -> np.ndarray:
+        """Return the indices into ``centres`` of the shapes of ``links``."""
+        return np.concatenate([np.arange(self._slices[n].start, self._slices[n].stop)
+                               for n in links]) if links else np.zeros(0, int)
 
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
@@ -181,8 +183,7 @@ class HandCollider:
                 body = self.bodies[name]
                 partners = [o for o in others + own[i + 1:]
                             if frozenset((name, o)) not in self.ignored]
-                index = np.concatenate([np.arange(self._slices[o].start, self._slices[o].stop)
-                                        for o in partners]) if partners else np.zeros(0, int)
+                index = self._shape_index(partners)
                 owners = [self.bodies[o] for o in partners for _ in self.bodies[o].objects]
                 reach = (body.radii[:, None] + self.radii[index][None]) ** 2
                 plan.append((body, index, reach, owners))

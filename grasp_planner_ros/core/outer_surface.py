@@ -89,10 +89,6 @@ class Occupancy:
         return np.clip(np.floor((points - self.origin) / self.voxel).astype(int), 0,
                        np.array(self.shape) - 1)
 
-    def escapes(self, starts: np.ndarray, directions: np.ndarray) -> np.ndarray:
-        """Tell which rays (N,) leave the grid without meeting an occupied voxel."""
-        return self.march(starts, directions)[0]
-
     def march(self, starts: np.ndarray, directions: np.ndarray
               ) -> tuple[np.ndarray, np.ndarray]:
         """March rays: whether each escapes (N,) and how far (m) it went before a hit (N,).

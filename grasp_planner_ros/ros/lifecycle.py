@@ -11,10 +11,9 @@ from __future__ import annotations
 
 import sys
 
-import rclpy
 from rclpy.lifecycle import LifecycleNode, State, TransitionCallbackReturn
 
-from .node import init, spin
+from .node import run
 from .parameters import ConfigError, declare, getter, read_configuration
 from .server import GraspServer
 
@@ -73,14 +72,7 @@ class GraspPlannerLifecycleNode(LifecycleNode):
 
 def main(args: list[str] | None = None) -> int:
     """Entry point of ``grasp_planner_lifecycle_node`` (unconfigured at start)."""
-    stop = init(args)
-    try:
-        node = GraspPlannerLifecycleNode()
-    except ConfigError as exc:
-        print(f'grasp_planner_lifecycle_node: error: {exc}', file=sys.stderr)
-        rclpy.try_shutdown()
-        return 2
-    return spin(node, lambda: node.server, stop)
+    return run(GraspPlannerLifecycleNode, 'grasp_planner_lifecycle_node', args)
 
 
 if __name__ == '__main__':

@@ -112,16 +112,24 @@ def spin(node: Node, server: Callable[[], GraspServer | None], stop: threading.E
     return 0
 
 
-def main(args: list[str] | None = None) -> int:
-    """Entry point of ``grasp_planner_node`` (standard --ros-args are accepted)."""
+def run(make_node: Callable[[], Node], program: str, args: list[str] | None) -> int:
+    """Run a node (plain or lifecycle) until a signal; a bad parameter is exit status 2.
+
+    ``make_node`` builds the node after rclpy is set up; it has a ``server`` attribute.
+    """
     stop = init(args)
     try:
-        node = GraspPlannerNode()
+        node = make_node()
     except ConfigError as exc:
-        print(f'grasp_planner_node: error: {exc}', file=sys.stderr)
+        print(f'{program}: error: {exc}', file=sys.stderr)
         rclpy.try_shutdown()
         return 2
     return spin(node, lambda: node.server, stop)
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``grasp_planner_node`` (standard --ros-args are accepted)."""
+    return run(GraspPlannerNode, 'grasp_planner_node', args)
 
 
 if __name__ == '__main__':

@@ -33,6 +33,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
 
+from ..core.arm import ArmModel
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel
@@ -276,7 +277,7 @@ class GraspServer:
         """Return the arm model (loaded on first use)."""
         with self._lock:
             if self._arm is None:
-                self._arm = services.load_arm(self.get('arm_description'))
+                self._arm = ArmModel(self.get('arm_description'))
             return self._arm
 
     # -- answers ----------------------------------------------------------------------

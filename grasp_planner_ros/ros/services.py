@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from sensor_msgs.msg import JointState
 
-from ..core.arm import ArmModel, ring_bases
+from ..core.arm import ring_bases
 from ..core.planner import hand_grasp_centre
 from ..core.selection import GraspSelector
 from . import conversions
@@ -137,8 +137,3 @@ def new_selector(server: GraspServer, grasp_list, distance: float) -> GraspSelec
     """Make the selector of one list with the hand's approach axis."""
     return GraspSelector(server.hand, grasp_list,
                          hand_grasp_centre(server.hand, server.store.cache_dir), distance)
-
-
-def load_arm(description: str) -> ArmModel:
-    """Load the arm model of the arm_description parameter."""
-    return ArmModel(description)

@@ -47,11 +47,10 @@ class GraspTopics:
                  recorder: McapRecorder | None) -> None:
         self.node, self.hand, self.count, self.recorder = node, hand, count, recorder
         self.joint_qos = latched(count)
-        make = node.create_publisher
-        self.poses = make(PoseArray, '~/grasp_poses', LATCHED)
-        self.joints = make(JointState, '~/grasp_joint_states', self.joint_qos)
-        self.markers = make(MarkerArray, '~/grasp_markers', LATCHED)
-        self.info = make(GraspListInfo, '~/grasp_list_info', LATCHED)
+        self.poses = node.create_publisher(PoseArray, '~/grasp_poses', LATCHED)
+        self.joints = node.create_publisher(JointState, '~/grasp_joint_states', self.joint_qos)
+        self.markers = node.create_publisher(MarkerArray, '~/grasp_markers', LATCHED)
+        self.info = node.create_publisher(GraspListInfo, '~/grasp_list_info', LATCHED)
         self.marker_count = 5
         self.friction = 0.5
         self._last: tuple | None = None  # (object, key, request, frame) on the topics now
