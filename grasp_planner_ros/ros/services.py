@@ -45,14 +45,16 @@ def get_grasps(server: GraspServer, request: GetGrasps.Request,
     store, stamp = server.store, server.now()
     entry = store.entry(request.object_id)
     key = grasp_list.stats.get('cache_key', '')
+    # One conversion (and one restamp) serves the answer and the topics.
+    msgs = store.messages(request.object_id, grasp_list,
+                          max(request.max_count, server.topics.count), stamp)
     if request.packed:
         response.packed_grasps = packed_msg(
             store.packed(request.object_id, grasp_list), request.max_count, entry.frame_id,
             stamp, conversions.grasp_id_prefix(request.object_id, key))
         served = len(response.packed_grasps.ranks)
     else:
-        response.grasps = store.messages(request.object_id, grasp_list, request.max_count,
-                                         stamp)
+        response.grasps = msgs[:request.max_count]
         served = len(response.grasps)
     response.success = True
     response.total_count = len(grasp_list.grasps)
@@ -60,9 +62,7 @@ def get_grasps(server: GraspServer, request: GetGrasps.Request,
     origin = 'cached' if from_cache else 'computed'
     response.message = (f'{served} of {len(grasp_list.grasps)} grasps for '
                         f'{request.object_id!r} ({origin})')
-    server.topics.publish(store.messages(request.object_id, grasp_list, server.topics.count,
-                                         stamp),
-                          entry.frame_id, request.object_id, 'get_grasps', key,
+    server.topics.publish(msgs, entry.frame_id, request.object_id, 'get_grasps', key,
                           len(grasp_list.grasps), same_as_last=True)
 
 
