@@ -211,8 +211,10 @@ def _records(path: str | Path) -> Iterator[tuple[Any, Any, Any]]:
     with open(path, 'rb') as handle:
         try:
             records = list(make_reader(handle).iter_messages())
-        except (McapError, EOFError, struct.error, ValueError):
-            records = None  # no usable index (a cut file): stream it below
+        except Exception:  # any failure of the index: stream the file below
+            # A cut file may end in bytes that look like a footer pointing anywhere:
+            # mcap then raises McapError, EOFError, struct.error, ValueError or OSError.
+            records = None
         if records is not None:
             yield from records
             return

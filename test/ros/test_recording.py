@@ -87,6 +87,8 @@ def test_record_read_back_and_replay(ros, tmp_path, spawned):
     spin_until(client_node, received(live, 3), 30, 'select list on every topic')
     assert proc.stop(signal.SIGINT) == 0, (tmp_path / 'node.log').read_text()
     assert len(live['poses']) == 3 and len(live['info']) == 3
+    # The live subscriptions stay and also receive the replay below: keep what they got.
+    live = {k: list(v) for k, v in live.items()}
 
     # The file as rosbag2 and Foxglove read it: the indexed mcap reader.
     with open(rec, 'rb') as handle:
@@ -236,3 +238,9 @@ def test_unfinished_and_truncated_files_read_up_to_the_damage(tmp_path):
         assert 0 < len(part) <= len(got) and part == sent[:len(part)]
     recorder.close()
     assert [m.header.frame_id for _, _, m, _, _ in read_messages(path)] == sent
+    closed = path.read_bytes()  # and every cut through a real summary and footer
+    for cut in range(len(closed) - 300, len(closed)):
+        short = tmp_path / f'closed{cut}.mcap'
+        short.write_bytes(closed[:cut])
+        part = [m.header.frame_id for _, _, m, _, _ in read_messages(short)]
+        assert part == sent[:len(part)] and len(part) >= len(got)
