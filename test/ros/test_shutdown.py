@@ -81,24 +81,35 @@ def test_hopeless_arm_request_stops_at_its_budget_and_others_keep_their_latency(
 
 
 def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
+    """Start a node, bring it to ``state``, stop it with ``sig``; check exit and recording.
+
+    Each start has its own node name: a client of the previous start's name could be
+    matched by that node's endpoints while DDS still lists them, and send its first
+    request to a node that is gone. Any failure shows the node's log.
+    """
     rec = tmp_path / f'cycle{i}.mcap'
+    name = f'{CYCLE}_{i}'
     params = write_params(tmp_path / f'p{i}.yaml', node_name='/**',
                           cache_dir=str(tmp_path / 'cache'), record_path=str(rec),
                           object_ids="['box']", precompute_at_start='false', positions=10,
                           orientations=12)
-    proc = NodeProcess(params, tmp_path / f'cycle{i}.log', name=CYCLE[1:])
+    proc = NodeProcess(params, tmp_path / f'cycle{i}.log', name=name[1:])
+    made: list = []
     try:
-        get = wait_for_service(node, GetGrasps, f'{CYCLE}/get_grasps', 60)
+        get = wait_for_service(node, GetGrasps, f'{name}/get_grasps', 60)
+        made.append(get)
         assert call(node, get, GetGrasps.Request(object_id='box', max_count=3)).success
         if state == 'computing':
-            action = ActionClient(node, ComputeGrasps, f'{CYCLE}/compute_grasps')
+            action = ActionClient(node, ComputeGrasps, f'{name}/compute_grasps')
+            made.append(action)
             assert action.wait_for_server(timeout_sec=30)
             feedback: list = []
             start_goal(node, action, ComputeGrasps.Goal(object_id='box', positions=300,
                                                         orientations=300), feedback)
             spin_until(node, lambda: feedback, 60, 'feedback of the long goal')
         elif state == 'serving':
-            select = wait_for_service(node, SelectGrasps, f'{CYCLE}/select_grasps', 30)
+            select = wait_for_service(node, SelectGrasps, f'{name}/select_grasps', 30)
+            made.append(select)
             for _ in range(6):
                 select.call_async(hopeless(1000))
             executor = SingleThreadedExecutor()
@@ -109,11 +120,21 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
         start = time.monotonic()
         code = proc.stop(sig, timeout=15.0)
         took = time.monotonic() - start
-        assert code == 0, f'{state}: exit {code}\n{proc.log.read_text()}'
-        assert took < 12.0, f'{state}: {took:.1f} s to stop'
+        assert code == 0, f'exit {code}'
+        assert took < 12.0, f'{took:.1f} s to stop'
+    except (AssertionError, TimeoutError) as exc:
+        alive = proc.proc.poll() is None
+        raise AssertionError(f'cycle {i} ({state}, signal {sig}): {exc}; node '
+                             f'{"running" if alive else f"exited {proc.proc.returncode}"}'
+                             f', its log:\n{proc.log.read_text()}') from exc
     finally:
         if proc.proc.poll() is None:
             proc.proc.kill()
+        for client in made:
+            if isinstance(client, ActionClient):
+                client.destroy()
+            else:
+                node.destroy_client(client)
     from rosbags.highlevel import AnyReader
     with AnyReader([rec]) as reader:  # complete: summary and footer written
         assert sum(1 for _ in reader.messages()) > 0
