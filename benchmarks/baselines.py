@@ -59,7 +59,7 @@ class BruteForce:
         p, hand, col = self.p, self.p.hand, self.p.collider
         pose = p.frames.palm_pose(frame)
         rot, trans = pose[:3, :3], pose[:3, 3]
-        if col.palm_collides(pose, p.search.rest_poses):
+        if col.palm_collides(pose, hand.rest_q):
             return None
         q = hand.rest_q.copy()
         contacts, placed, thumb_push = [], [], p.search.fingers_push
@@ -81,14 +81,14 @@ class BruteForce:
             solved.sort(key=lambda item: item[0])
             chosen = None
             for _, s, trial in solved:
-                if not col.finger_collides(pose, hand.finger_link_poses(trial, f), fi, placed):
+                if not col.finger_collides(pose, trial, fi, placed):
                     chosen = (s, trial)
                     break
             if chosen is None:
                 if fi == 0:
                     return None
                 trial = hand.with_finger(q, f, hand.rest_q[f.cols])
-                if col.finger_collides(pose, hand.finger_link_poses(trial, f), fi, placed):
+                if col.finger_collides(pose, trial, fi, placed):
                     return None
                 q = trial
             else:
@@ -109,17 +109,20 @@ class CloseUntilContact:
         mesh = planner.obj.mesh
         self.edges = sharp_edges(mesh, planner.params.sharp_angle_deg)
         self.proximity = trimesh.proximity.ProximityQuery(mesh)
+        bvh = fcl.BVHModel()
+        bvh.beginModel(len(mesh.vertices), len(mesh.faces))
+        bvh.addSubModel(mesh.vertices, mesh.faces)
+        bvh.endModel()
+        self.object = fcl.CollisionObject(bvh, fcl.Transform())
 
     def _touch(self, pose, q, fi, placed) -> str:
         """'free', 'tip' (only the fingertip touches the object) or 'blocked'."""
         hand, col = self.p.hand, self.p.collider
         f = hand.fingers[fi]
-        poses = hand.finger_link_poses(q, f)
-        tip = col.bodies[f.tip_link]
-        tip.place(pose @ poses[f.tip_link])
-        full = fcl.CollisionObject(fcl.Sphere(f.tip_radius), tip.objects[0].getTransform())
-        touching = fcl.collide(full, col.obj, fcl.CollisionRequest(), fcl.CollisionResult())
-        if col.finger_collides(pose, poses, fi, placed):
+        centre = pose[:3, :3] @ hand.tip_position(q, f) + pose[:3, 3]  # object frame
+        full = fcl.CollisionObject(fcl.Sphere(f.tip_radius), fcl.Transform(centre))
+        touching = fcl.collide(full, self.object, fcl.CollisionRequest(), fcl.CollisionResult())
+        if col.finger_collides(pose, q, fi, placed):
             return 'blocked'
         return 'tip' if touching else 'free'
 
@@ -127,7 +130,7 @@ class CloseUntilContact:
         """Close each finger in turn on one frame: (q, contacts) or None."""
         p, hand, mesh = self.p, self.p.hand, self.p.obj.mesh
         pose = p.frames.palm_pose(frame)
-        if p.collider.palm_collides(pose, p.search.rest_poses):
+        if p.collider.palm_collides(pose, hand.rest_q):
             return None
         q = hand.open_q.copy()
         contacts, placed = [], []

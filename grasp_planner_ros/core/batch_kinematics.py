@@ -149,4 +149,6 @@ class FingerBatch:
         """
         jac_t = jacobians.transpose(0, 2, 1)
         dual = np.linalg.solve(jacobians @ jac_t + IK_DAMPING, (targets - points)[..., None])
-        return np.clip(values + (jac_t @ dual)[..., 0], self.finger.lower, self.finger.upper)
+        stepped = values + (jac_t @ dual)[..., 0]
+        np.maximum(stepped, self.finger.lower, out=stepped)  # np.clip costs 5x more here
+        return np.minimum(stepped, self.finger.upper, out=stepped)

@@ -1,29 +1,43 @@
-"""Collision tests with python-fcl: hand links vs the object, finger vs finger.
+"""Collision tests: the hand against the object and itself (planner), links for the scene.
 
-Each link's URDF collision shapes become fcl objects. The shapes of a fingertip link
-(spheres, boxes, cylinders; meshes by moving each vertex inward along its normal) are
-tested shrunk by ``contact_tolerance`` (m) so that the tip touching the surface at its
-contact is not a collision while a deeper penetration is. Link pairs joined by a joint,
-or touching in the rest or open configuration, are never tested against each other;
-every other pair is, the links of one finger among themselves included.
-Poses are 4x4 matrices in metres: hand links in the root frame, the hand in the
-object frame.
+HandCollider (the planner's test, about 30 000 per object) runs in C++: the hand's
+collision shapes and the object mesh form one pinocchio GeometryModel (coal, the fcl
+fork shipped with the ``pin`` wheel), so a finger placement is one call that computes
+the link placements from the joint vector and tests every pair the finger may hit.
+LinkBody (the online scene of selection.py and arm.py) holds python-fcl objects.
+The shapes of a fingertip link (spheres, boxes, cylinders; meshes by moving each vertex
+inward along its normal) are tested shrunk by ``contact_tolerance`` (m) so that the tip
+touching the surface at its contact is not a collision while a deeper penetration is.
+Link pairs joined by a joint, or touching in the rest or open configuration, are never
+tested against each other; every other pair is, the links of one finger among
+themselves included. Poses are 4x4 matrices in metres: hand links in the root frame,
+the hand (palm) in the object frame.
 """
 from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
 
+import coal
 import fcl
 import numpy as np
+import pinocchio as pin
 import trimesh
 
 from .hand import HandModel
 from .urdf import CollisionShape
 
 
+def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:
+    """Mesh vertices moved inward by ``shrink`` (m) along their normals."""
+    if shrink <= 0:
+        return shape.vertices
+    normals = trimesh.Trimesh(shape.vertices, shape.faces, process=False).vertex_normals
+    return shape.vertices - shrink * normals
+
+
 def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry:
-    """Return the fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
+    """Return the python-fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
     if shape.kind == 'box':
         return fcl.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
     if shape.kind == 'cylinder':
@@ -31,15 +45,34 @@ def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry
                             max(shape.params[1] - 2 * shrink, 1e-5))
     if shape.kind == 'sphere':
         return fcl.Sphere(max(shape.params[0] - shrink, 1e-5))
-    vertices = shape.vertices
-    if shrink > 0:
-        normals = trimesh.Trimesh(shape.vertices, shape.faces, process=False).vertex_normals
-        vertices = shape.vertices - shrink * normals
+    vertices = _shrunk_vertices(shape, shrink)
     bvh = fcl.BVHModel()
     bvh.beginModel(len(vertices), len(shape.faces))
     bvh.addSubModel(vertices, shape.faces)
     bvh.endModel()
     return bvh
+
+
+def coal_mesh(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
+    """Return a coal triangle mesh (vertices (V,3) m, faces (F,3))."""
+    bvh = coal.BVHModelOBBRSS()
+    bvh.beginModel(len(faces), len(vertices))
+    bvh.addVertices(np.asarray(vertices, dtype=float))
+    bvh.addTriangles(np.asarray(faces, dtype=np.int32))
+    bvh.endModel()
+    return bvh
+
+
+def _coal_geometry(shape: CollisionShape, shrink: float) -> coal.CollisionGeometry:
+    """Return the coal geometry of a shape, shrunk by ``shrink`` (m) on every side."""
+    if shape.kind == 'box':
+        return coal.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
+    if shape.kind == 'cylinder':
+        return coal.Cylinder(max(shape.params[0] - shrink, 1e-5),
+                             max(shape.params[1] - 2 * shrink, 1e-5))
+    if shape.kind == 'sphere':
+        return coal.Sphere(max(shape.params[0] - shrink, 1e-5))
+    return coal_mesh(_shrunk_vertices(shape, shrink), shape.faces)
 
 
 def bounding_radius(kind: str, params: tuple, vertices: np.ndarray | None = None) -> float:
@@ -78,142 +111,141 @@ class LinkBody:
             self.centres[i] = m[:3, 3]
 
 
-_PairPlan = tuple[LinkBody, np.ndarray, np.ndarray, list[LinkBody]]
-
-
 class HandCollider:
-    """Collision queries of one hand against one object (an fcl CollisionObject).
+    """Collision queries of one hand against one object mesh (object frame, m).
 
-    fcl reports surfaces that cross; a link wholly inside the object crosses none. With
-    ``enclosed`` (points (N,3), object frame -> (N,) bool: inside a closed part), a link
-    clear of the surface whose shape centre is enclosed is a hit too.
+    Collision pairs: each finger link against the object, the palm links, the links of
+    the fingers placed before it and its own non-adjacent later links; each palm link
+    against the object. A query activates the pairs of its (finger, placed fingers) in
+    a GeometryData of its own (built on first use) and stops at the first hit; the
+    object pairs come first (the usual hit). Surfaces that cross are hits; a link wholly
+    inside the object crosses none, so with ``enclosed`` (points (N,3), object frame ->
+    (N,) bool: inside a closed part) a link clear of the surface whose shape centre is
+    enclosed is a hit too.
     """
 
-    def __init__(self, hand: HandModel, obj: fcl.CollisionObject,
-                 contact_tolerance: float = 1e-3,
+    def __init__(self, hand: HandModel, mesh: trimesh.Trimesh, contact_tolerance: float = 1e-3,
                  enclosed: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
-        self.hand, self.obj, self.enclosed = hand, obj, enclosed
+        self.hand, self.enclosed = hand, enclosed
+        model, urdf = hand.model, hand.urdf
         tips = {f.pad_link for f in hand.fingers}
-        shaped = [n for n in hand.urdf.links if hand.urdf.shapes.get(n)]
-        self.centres = np.zeros((sum(len(hand.urdf.shapes[n]) for n in shaped), 3))
-        self.bodies: dict[str, LinkBody] = {}
-        self._slices: dict[str, slice] = {}
-        start = 0
-        for name in shaped:
-            shapes = hand.urdf.shapes[name]
-            self._slices[name] = slice(start, start + len(shapes))
-            self.bodies[name] = LinkBody(name, shapes, contact_tolerance if name in tips else 0.0,
-                                         self.centres[self._slices[name]])
-            start += len(shapes)
-        self.radii = np.concatenate([b.radii for b in self.bodies.values()])
+        self.geometry = pin.GeometryModel()
+        self.object = self.geometry.addGeometryObject(pin.GeometryObject(
+            'object', 0, 0, pin.SE3.Identity(), coal_mesh(mesh.vertices, mesh.faces)))
+        self.shapes_of: dict[str, list[int]] = {}
+        for name in urdf.links:
+            if not urdf.shapes.get(name):
+                continue
+            frame_id = model.getFrameId(name)
+            frame = model.frames[frame_id]
+            shrink = contact_tolerance if name in tips else 0.0
+            self.shapes_of[name] = [self.geometry.addGeometryObject(pin.GeometryObject(
+                f'{name}/{k}', frame.parentJoint, frame_id,
+                frame.placement * pin.SE3(shape.origin), _coal_geometry(shape, shrink)))
+                for k, shape in enumerate(urdf.shapes[name])]
         finger_links = {link for f in hand.fingers for link in f.links}
-        self.palm_links = [n for n in self.bodies if n not in finger_links]
-        self.finger_links = [[n for n in f.links if n in self.bodies] for f in hand.fingers]
-        self._request = fcl.CollisionRequest()
-        urdf = hand.urdf
+        self.palm_links = [n for n in self.shapes_of if n not in finger_links]
+        self.finger_links = [[n for n in f.links if n in self.shapes_of] for f in hand.fingers]
         # Links joined by a joint are never tested against each other (MoveIt's
         # "adjacent" rule): their shapes meet at the joint by design.
         self.adjacent = {frozenset((urdf.joint_parent[j], urdf.joint_child[j]))
                          for j in urdf.joint_child}
+        self._pair_index: dict[tuple[int, int], int] = {}
+        for name in self.shapes_of:  # object pairs first: computeCollisions goes in order
+            for g in self.shapes_of[name]:
+                self._pair(g, self.object)
+        for a, b in itertools.combinations(self.shapes_of, 2):
+            if frozenset((a, b)) not in self.adjacent:
+                for ga in self.shapes_of[a]:
+                    for gb in self.shapes_of[b]:
+                        self._pair(ga, gb)
+        self.data = model.createData()
         self.ignored = self._touching_pairs() | self.adjacent
-        self._plans: dict[tuple[int, tuple[int, ...]], list[_PairPlan]] = {}
+        self._queries: dict[tuple[int, tuple[int, ...]], tuple[pin.GeometryData, list[int]]] = {}
+        self._palm_query = self._query(self.palm_links, [])
+        self._object_at = b''
 
-        self._palm_index = self._shape_index(self.palm_links)
-        self._finger_index = [self._shape_index(links) for links in self.finger_links]
-
-    def _shape_index(self, links: list[str]) -> np.ndarray:
-        """Return the indices into ``centres`` of the shapes of ``links``."""
-        return np.concatenate([np.arange(self._slices[n].start, self._slices[n].stop)
-                               for n in links]) if links else np.zeros(0, int)
+    def _pair(self, a: int, b: int) -> None:
+        self._pair_index[(a, b)] = len(self.geometry.collisionPairs)
+        self.geometry.addCollisionPair(pin.CollisionPair(a, b))
 
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
         ignored = set()
+        geometry = self.geometry.createData()
+        far = np.eye(4)
+        far[:3, 3] = 1e6  # the object out of the way
+        self.geometry.geometryObjects[self.object].placement = pin.SE3(far)
         for q in (self.hand.rest_q, self.hand.open_q):
-            poses = self.hand.link_poses(q)
-            for name, body in self.bodies.items():
-                body.place(poses[name])
-            for a, b in itertools.combinations(self.bodies, 2):
-                if self._pair_collides(self.bodies[a], self.bodies[b]):
+            pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, geometry, q)
+            for a, b in itertools.combinations(self.shapes_of, 2):
+                pairs = [self._pair_index.get((ga, gb)) for ga in self.shapes_of[a]
+                         for gb in self.shapes_of[b]]
+                if any(i is not None and pin.computeCollision(self.geometry, geometry, i)
+                       for i in pairs):
                     ignored.add(frozenset((a, b)))
         return ignored
 
-    def _pair_collides(self, a: LinkBody, b: LinkBody) -> bool:
-        for oa in a.objects:
-            for ob in b.objects:
-                if fcl.collide(oa, ob, self._request, fcl.CollisionResult()):
-                    return True
-        return False
+    def _query(self, links: list[str], partners: list[str]
+               ) -> tuple[pin.GeometryData, list[int]]:
+        """Geometry data with the pairs of ``links`` against the object and ``partners``.
 
-    def _hits_object(self, body: LinkBody) -> bool:
-        for o in body.objects:
-            if fcl.collide(o, self.obj, self._request, fcl.CollisionResult()):
-                return True
-        return False
-
-    def _inside(self, index: np.ndarray) -> bool:
-        """Whether a shape centre (``index`` into ``centres``) lies in the enclosed space."""
-        return self.enclosed is not None and bool(self.enclosed(self.centres[index]).any())
-
-    def palm_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray]) -> bool:
-        """Whether a link that no finger moves hits the object (hand at ``palm_pose``)."""
-        for name in self.palm_links:
-            self.bodies[name].place(palm_pose @ poses[name])
-            if self._hits_object(self.bodies[name]):
-                return True
-        return self._inside(self._palm_index)
-
-    def _pair_plan(self, finger: int, placed: tuple[int, ...]) -> list[_PairPlan]:
-        """List, per link of ``finger``, the shapes it may hit; cached per (finger, placed).
-
-        Each entry: the link, the other shapes' indices into ``centres``, the squared
-        sums of bounding radii with each of its shapes, and each other shape's link.
-        Others are the palm links, the links of the ``placed`` fingers and the finger's
-        own later links (a long finger curling onto itself), less the ignored pairs
-        (adjacent, or touching at rest or open).
+        Also returns the shapes of ``links`` (for the enclosed-space test). A link's
+        partners exclude the ignored pairs and, within ``links``, each pair is tested once.
         """
-        key = (finger, placed)
-        if key not in self._plans:
-            others = list(self.palm_links)
-            for p in placed:
-                others += self.finger_links[p]
-            own = self.finger_links[finger]
-            plan = []
-            for i, name in enumerate(own):
-                body = self.bodies[name]
-                partners = [o for o in others + own[i + 1:]
-                            if frozenset((name, o)) not in self.ignored]
-                index = self._shape_index(partners)
-                owners = [self.bodies[o] for o in partners for _ in self.bodies[o].objects]
-                reach = (body.radii[:, None] + self.radii[index][None]) ** 2
-                plan.append((body, index, reach, owners))
-            self._plans[key] = plan
-        return self._plans[key]
+        data = self.geometry.createData()
+        data.deactivateAllCollisionPairs()
+        shapes = [g for n in links for g in self.shapes_of[n]]
+        for i, name in enumerate(links):
+            others = [o for o in partners + links[i + 1:]
+                      if frozenset((name, o)) not in self.ignored]
+            for g in self.shapes_of[name]:
+                data.activateCollisionPair(self._pair_index[(g, self.object)])
+                for o in others:
+                    for h in self.shapes_of[o]:
+                        data.activateCollisionPair(self._pair_index[(min(g, h), max(g, h))])
+        return data, shapes
 
-    def finger_collides(self, palm_pose: np.ndarray, poses: dict[str, np.ndarray],
-                        finger: int, placed: list[int]) -> bool:
-        """Tell whether a finger collides.
+    def _place_object(self, palm_pose: np.ndarray) -> None:
+        """Put the object where it is seen from the hand at ``palm_pose`` (root frame)."""
+        pose = np.asarray(palm_pose, dtype=float)
+        key = pose.tobytes()
+        if key != self._object_at:
+            self._object_at = key
+            rot, trans = pose[:3, :3], pose[:3, 3]
+            self.geometry.geometryObjects[self.object].placement = pin.SE3(rot.T, -rot.T @ trans)
 
-        Finger ``finger`` (its links at ``poses``, root frame) is tested against the
-        object first (the usual hit), then the palm links, the links of the ``placed``
-        fingers and its own non-adjacent links (bounding spheres, then fcl).
-        """
-        plan = self._pair_plan(finger, tuple(placed))
-        for body, _, _, _ in plan:
-            body.place(palm_pose @ poses[body.name])
-            if self._hits_object(body):
-                return True
-        if self._inside(self._finger_index[finger]):
+    def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
+                  query: tuple[pin.GeometryData, list[int]]) -> bool:
+        data, shapes = query
+        self._place_object(palm_pose)
+        pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, data, q)
+        if pin.computeCollisions(self.geometry, data, True):
             return True
-        for body, index, reach, owners in plan:
-            if not len(index):
-                continue
-            diff = body.centres[:, None, :] - self.centres[index][None]
-            near = np.einsum('ijk,ijk->ij', diff, diff) <= reach
-            if not near.any():
-                continue
-            for other in {owners[j].name: owners[j] for j in np.flatnonzero(near.any(axis=0))
-                          }.values():
-                if self._pair_collides(body, other):
-                    return True
-        return False
+        if self.enclosed is None:
+            return False
+        centres = np.array([data.oMg[g].translation for g in shapes])
+        return bool(self.enclosed(centres @ palm_pose[:3, :3].T + palm_pose[:3, 3]).any())
+
+    def palm_collides(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:
+        """Whether a link that no finger moves hits the object (hand at ``palm_pose``).
+
+        ``q``: the hand's joint vector (rad; the palm links do not depend on the fingers').
+        """
+        return self._collides(palm_pose, q, self._palm_query)
+
+    def finger_collides(self, palm_pose: np.ndarray, q: np.ndarray, finger: int,
+                        placed: list[int]) -> bool:
+        """Tell whether finger ``finger`` collides at joint vector ``q`` (rad).
+
+        Tested against the object, the palm links, the links of the ``placed`` fingers
+        and its own non-adjacent links, the hand at ``palm_pose`` (object frame).
+        """
+        key = (finger, tuple(placed))
+        query = self._queries.get(key)
+        if query is None:
+            partners = list(self.palm_links)
+            for p in placed:
+                partners += self.finger_links[p]
+            query = self._queries[key] = self._query(self.finger_links[finger], partners)
+        return self._collides(palm_pose, q, query)

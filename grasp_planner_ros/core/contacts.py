@@ -32,9 +32,9 @@ import numpy as np
 
 from .batch_kinematics import FingerBatch
 from .collision import HandCollider
-from .hand import IK_TOLERANCE, Finger, HandModel
+from .hand import IK_TOLERANCE, HandModel
 from .object_model import ObjectModel
-from .workspace import FingerWorkspace
+from .workspace import FingerWorkspace, reach_union, voxel_values
 
 
 @dataclass
@@ -49,6 +49,23 @@ class FrameGrasp:
     palm_pose: np.ndarray
     q: np.ndarray
     contacts: list[tuple[int, int]]
+
+
+@dataclass
+class Pool:
+    """A finger's candidate contacts in one frame, unordered (ContactSearch.eligible).
+
+    Surface sample indices (n,), target tip centres (n,3; root frame, m), reach-map
+    seeds (n,), inverted sample normals (n,3; root frame), cosine of the seed's force
+    axis with them (n,) and, in the sphere model, the sphere of each (n,; else None).
+    """
+
+    samples: np.ndarray
+    targets: np.ndarray
+    seeds: np.ndarray
+    inverted: np.ndarray
+    cos: np.ndarray
+    sphere: np.ndarray | None
 
 
 @dataclass
@@ -86,7 +103,8 @@ class ContactSearch:
         self.reach_radius = float(np.max(np.linalg.norm(reach - self.centre, axis=1)))
         self.reach_radius += max(w.reach.voxel for w in workspaces)
         self._near_at: tuple[np.ndarray, dict[float, tuple[np.ndarray, np.ndarray]]] | None = None
-        self.rest_poses = hand.link_poses(hand.rest_q)
+        # One lookup per frame drops the near samples no finger reaches (reach model).
+        self.union = reach_union([w.reach for w in workspaces]) if model == 'reach' else None
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
@@ -114,21 +132,27 @@ class ContactSearch:
                 near = near[self.smooth[near]]
                 found[r] = (near, tree.data[near])
             self._near_at = (point, found)
-        return {r: (near, (centres - trans) @ rot)
-                for r, (near, centres) in self._near_at[1].items()}
+        out = {}
+        for r, (near, centres) in self._near_at[1].items():
+            local = (centres - trans) @ rot
+            if self.union is not None:
+                keep = np.flatnonzero(voxel_values(*self.union, local))
+                near, local = near[keep], local[keep]
+            out[r] = (near, local)
+        return out
 
-    def candidates(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray,
-                   thumb_push: np.ndarray | None = None
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """List the finger's candidate contacts for a frame (see the module doc).
+    def eligible(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray
+                 ) -> Pool:
+        """Return the finger's candidate contacts for a frame, unordered (module doc).
 
-        ``near``: near_samples' entry for the finger's tip radius. Returns sample
-        indices (n,), target tip centres (n,3; root frame, m) and reach-map seed
-        indices (n,), in the order to try them, at most max_candidates.
+        ``near``: near_samples' entry for the finger's tip radius; ``rot``: the palm
+        rotation. Independent of the other fingers, so a frame is dropped before any IK
+        when fewer than three fingers have one.
         """
         ws = self.ws[finger]
         idx, local = near
         seed = ws.reach.lookup(local)
+        sphere = None
         if self.model == 'spheres':
             sphere = ws.sphere_of(local)
             inside = np.flatnonzero(sphere >= 0)
@@ -142,68 +166,101 @@ class ContactSearch:
         inverted = -(self.obj.samples.normals[idx] @ rot)
         cos = np.einsum('ij,ij->i', ws.reach.axes[seed], inverted)
         keep = np.flatnonzero(cos >= self.min_cos)
-        score = cos[keep] if thumb_push is None else cos[keep] - inverted[keep] @ thumb_push
-        if self.model == 'spheres':
-            order = np.lexsort((sphere[keep], -score))
+        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos[keep],
+                    None if sphere is None else sphere[keep])
+
+    def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Order a pool (see the module doc) and keep at most max_candidates.
+
+        Returns sample indices (n,), target tip centres (n,3; root frame, m) and
+        reach-map seed indices (n,), in the order to try them.
+        """
+        score = pool.cos if thumb_push is None else pool.cos - pool.inverted @ thumb_push
+        if pool.sphere is not None:
+            order = np.lexsort((pool.sphere, -score))
         else:
             order = np.argsort(-score, kind='stable')
-        chosen = keep[order[:self.max_candidates]]
-        return idx[chosen], local[chosen], seed[chosen]
+        chosen = order[:self.max_candidates]
+        return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]
 
-    def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray
-                   ) -> Iterator[tuple[np.ndarray, dict[str, np.ndarray]] | None]:
-        """Yield, per target, the configuration reaching it and the finger's link poses.
+    def candidates(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray,
+                   thumb_push: np.ndarray | None = None
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """List the finger's candidate contacts for a frame, in order: ``ordered(eligible)``."""
+        return self.ordered(self.eligible(finger, near, rot), thumb_push)
 
-        None where the IK fails. One linearised step from every reach-map seed at
-        once; the link poses (needed for the collision test) check it, and a target
-        the step misses gets the iterative IK from there, only when the caller gets
-        that far.
+    def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
+                   samples: np.ndarray, rot: np.ndarray) -> Iterator[np.ndarray | None]:
+        """Yield, per target, the configuration placing the tip there, on its pad.
+
+        None where the IK fails or the contact at ``samples`` (the targets' surface
+        samples; ``rot`` the palm rotation) is outside the tip model's cap (fingertip.py).
+        One linearised step from every reach-map seed at once; the tip's forward
+        kinematics checks it, and a target the step misses gets the iterative IK from
+        there, only when the caller gets that far (most callers stop at the first).
         """
         if not len(targets):
             return
         m, hand = self.ws[finger].reach, self.hand
         f = hand.fingers[finger]
+        tip = f.tip
+        assert tip is not None
         steps = self.batches[finger].step_to(targets, m.configs[seeds], m.points[seeds],
                                              m.jacobians[seeds])
+        inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
         tol2 = IK_TOLERANCE ** 2
-        for values, target in zip(steps, targets):
+        for i, (values, target) in enumerate(zip(steps, targets)):
             trial = hand.with_finger(q, f, values)
-            poses = hand.finger_link_poses(trial, f)
-            miss = f.tip_centre(poses[f.tip_link]) - target
+            pose = hand.tip_link_pose(trial, f)
+            miss = f.tip_centre(pose) - target
             if miss @ miss >= tol2:
                 values = hand.finger_ik(q, f, target, values)
                 if values is None:
                     yield None
                     continue
                 trial = hand.with_finger(q, f, values)
-                poses = hand.finger_link_poses(trial, f)
-            yield trial, poses
+                pose = hand.tip_link_pose(trial, f)
+            yield trial if tip.contact_ok(pose[:3, :3].T @ inverted[i]) else None
 
-    def on_pad(self, finger: Finger, poses: dict[str, np.ndarray], sample: int,
-               rot: np.ndarray) -> bool:
-        """Whether the contact at ``sample`` lies in the tip model's cap (fingertip.py).
-
-        ``poses``: the finger's link poses (root frame); ``rot``: the palm rotation.
-        """
-        assert finger.tip is not None
-        inverted = -(self.obj.samples.normals[sample] @ rot)  # root frame
-        return finger.tip.contact_ok(poses[finger.tip_link][:3, :3].T @ inverted)
+    def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
+        """Whether the finger at rest or open misses the object, the palm and itself."""
+        f = self.hand.fingers[finger]
+        return any(not self.collider.finger_collides(
+            palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [])
+            for fallback in (self.hand.rest_q, self.hand.open_q))
 
     def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
         """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
         hand, col = self.hand, self.collider
         outcomes = self.stats.outcomes
         rot, trans = palm_pose[:3, :3], palm_pose[:3, 3]
-        if col.palm_collides(palm_pose, self.rest_poses):
+        if col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return None
         near = self.near_samples(rot, trans)
+        pools = [self.eligible(0, near[self.radius_of[0]], rot)]
+        if not len(pools[0].samples):
+            outcomes['no_thumb_contact'] += 1
+            return None
+        pools += [self.eligible(fi, near[self.radius_of[fi]], rot)
+                  for fi in range(1, len(hand.fingers))]
+        # Fingers that can still make a contact, from each finger on.
+        possible = np.cumsum([len(p.samples) > 0 for p in pools][::-1])[::-1].tolist()
+        if possible[0] < 3:
+            outcomes['fewer_than_3_contacts'] += 1
+            return None
+        for fi, pool in enumerate(pools):
+            # A finger without candidates must rest or open clear of the object and palm
+            # (the placed fingers can only add hits): else the frame fails, known now.
+            if not len(pool.samples) and not self._can_stay_free(palm_pose, fi):
+                outcomes['free_finger_collides'] += 1
+                return None
         q = hand.rest_q.copy()
         contacts: list[tuple[int, int]] = []
         placed: list[int] = []
-        n_fingers = len(hand.fingers)
         for fi, finger in enumerate(hand.fingers):
-            if len(contacts) + (n_fingers - fi) < 3:
+            if len(contacts) + possible[fi] < 3:
                 outcomes['fewer_than_3_contacts'] += 1
                 return None
             found = False
@@ -211,15 +268,12 @@ class ContactSearch:
             thumb_push = self.fingers_push if fi == 0 else None
             if contacts and contacts[0][0] == 0:
                 thumb_push = -(self.obj.samples.normals[contacts[0][1]] @ rot)
-            samples, targets, seeds = self.candidates(fi, near[self.radius_of[fi]], rot,
-                                                      thumb_push)
-            for s, placement in zip(samples.tolist(), self.placements(fi, q, targets, seeds)):
-                if placement is None:
+            samples, targets, seeds = self.ordered(pools[fi], thumb_push)
+            for s, trial in zip(samples.tolist(),
+                                self.placements(fi, q, targets, seeds, samples, rot)):
+                if trial is None:
                     continue
-                trial, poses = placement
-                if not self.on_pad(finger, poses, s, rot):
-                    continue
-                if not col.finger_collides(palm_pose, poses, fi, placed):
+                if not col.finger_collides(palm_pose, trial, fi, placed):
                     q, found = trial, True
                     contacts.append((fi, s))
                     break
@@ -229,8 +283,7 @@ class ContactSearch:
                     return None
                 for fallback in (hand.rest_q, hand.open_q):
                     trial = hand.with_finger(q, finger, fallback[finger.cols])
-                    if not col.finger_collides(palm_pose, hand.finger_link_poses(trial, finger),
-                                               fi, placed):
+                    if not col.finger_collides(palm_pose, trial, fi, placed):
                         q, found = trial, True
                         break
                 if not found:

@@ -61,7 +61,8 @@ class Finger:
     (fingertip.py) in the ``tip_link`` frame; ``tip_frame``: the pinocchio frame at its
     centre; ``pad_link``: the link whose collision geometry the tip model stands for
     (the tip link, or the first link above it over fixed joints that has geometry: a
-    tip frame placed on the pad or at the end of the finger has none of its own).
+    tip frame placed on the pad or at the end of the finger has none of its own);
+    ``tip_link_frame``: the pinocchio frame of ``tip_link``.
     """
 
     name: str
@@ -78,6 +79,7 @@ class Finger:
     tip: TipModel | None = None
     tip_frame: int = -1
     pad_link: str = ''
+    tip_link_frame: int = -1
 
     @property
     def tip_radius(self) -> float:
@@ -175,7 +177,8 @@ class HandModel:
         links = self._chain_links(fd.tip_link, set(fd.joints), where)
         return Finger(fd.name, fd.joints, cols, select, flex, np.zeros(len(cols)),
                       self.lower[cols], self.upper[cols], fd.tip_link, links,
-                      tuple(self.model.getFrameId(n) for n in links))
+                      tuple(self.model.getFrameId(n) for n in links),
+                      tip_link_frame=self.model.getFrameId(fd.tip_link))
 
     def _add_tip(self, finger: Finger, fd, where: str) -> None:
         """Derive the finger's tip model and add a pinocchio frame at its centre."""
@@ -359,6 +362,11 @@ class HandModel:
         self.apply_mimic(full)
         err = target - self.tip_position(full, finger)
         return values if err @ err < tol * tol else None
+
+    def tip_link_pose(self, q: np.ndarray, finger: Finger) -> np.ndarray:
+        """4x4 pose (root frame, m) of the finger's tip link at configuration ``q``."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.updateFramePlacement(self.model, self.data, finger.tip_link_frame).homogeneous
 
     def finger_link_poses(self, q: np.ndarray, finger: Finger) -> dict[str, np.ndarray]:
         """4x4 pose (root frame, m) of the links the finger moves, at configuration ``q``."""

@@ -11,7 +11,6 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
-import fcl
 import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
@@ -226,7 +225,7 @@ def mesh_summary(report: dict) -> str:
 
 
 class ObjectModel:
-    """A mesh ready for planning: samples, trees of fingertip centres, BVH, mass data.
+    """A mesh ready for planning: samples, trees of fingertip centres, mass data.
 
     ``tree(r)`` indexes the fingertip-centre candidates ``points + r * normals``: a
     fingertip sphere of radius r centred there touches the surface at the sample
@@ -269,11 +268,6 @@ class ObjectModel:
         self.centre = (np.asarray(mesh.center_mass) if mesh.is_watertight and mesh.volume > 0
                        else np.average(mesh.triangles_center, axis=0, weights=mesh.area_faces))
         self.char_length = float(np.max(np.linalg.norm(mesh.vertices - self.centre, axis=1)))
-        bvh = fcl.BVHModel()
-        bvh.beginModel(len(mesh.vertices), len(mesh.faces))
-        bvh.addSubModel(mesh.vertices, mesh.faces)
-        bvh.endModel()
-        self.collision_object = fcl.CollisionObject(bvh, fcl.Transform())
 
     def _outer_surface(self, mesh: trimesh.Trimesh, points: np.ndarray, normals: np.ndarray,
                        faces: np.ndarray, angle_deg: float) -> tuple[np.ndarray, np.ndarray]:
@@ -292,6 +286,9 @@ class ObjectModel:
         occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
         self._occupancy = occupancy
         self._interior_flat = occupancy.enclosed(outer_surface.seal_size(mesh)).ravel()
+        shape = np.array(occupancy.shape)
+        self._last_cell = shape - 1
+        self._strides = np.array([shape[1] * shape[2], shape[2], 1], dtype=np.intp)
         if not outer_surface.needs_estimate(mesh):
             self.report = {**report, 'outer_estimate': False, 'outer_samples': len(points),
                            'outer_sharp_edges': len(every)}
@@ -307,14 +304,16 @@ class ObjectModel:
         """Tell which points (N,3, m) lie inside a closed part of the object.
 
         From the surface occupancy grid: a voxel no path of empty voxels joins to the
-        grid's border is enclosed. A link clear of the surface (fcl finds no crossing)
+        grid's border is enclosed. A link clear of the surface (no crossing found)
         whose shape centre is enclosed lies wholly inside, watertight mesh or not.
         """
         occ = self._occupancy
         cell = ((np.atleast_2d(points) - occ.origin) * (1.0 / occ.voxel)).astype(np.intp)
-        # The grid's border voxels are never enclosed, so clipping outside points to the
-        # border answers False for them.
-        return self._interior_flat[np.ravel_multi_index(cell.T, occ.shape, mode='clip')]
+        # The grid's border voxels are never enclosed, so clamping outside points onto
+        # the border (truncation sends cells just below zero there too) answers False.
+        np.maximum(cell, 0, out=cell)
+        np.minimum(cell, self._last_cell, out=cell)
+        return self._interior_flat[cell @ self._strides]
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""

@@ -145,7 +145,7 @@ class Planner:
         lower, upper = obj.mesh.bounds
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.centre)
-        self.collider = HandCollider(hand, obj.collision_object, params.contact_tolerance,
+        self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
                                      obj.enclosed)
         min_radius = min(f.tip_radius for f in hand.fingers)
         self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance

@@ -91,6 +91,30 @@ class ReachMap:
         return self._tree.query(points)[1]
 
 
+def reach_union(maps: list[ReachMap]) -> tuple[np.ndarray, np.ndarray, float]:
+    """Return a grid (bool, root frame) marking each voxel overlapping a reached voxel of a map.
+
+    Returns (grid, origin (3,) m, voxel edge m). A superset of the union of the maps'
+    reached voxels (their grids need not align), so a point it leaves out is in no
+    map: the contact search drops such points before each finger's own lookup.
+    """
+    voxel = min(m.voxel for m in maps)
+    cells = [m.origin + (np.argwhere(m.grid >= 0) + 0.5) * m.voxel for m in maps]
+    slack = 1e-6 * voxel  # round-off at voxel borders stays inside the superset
+    corners = [(c - m.voxel / 2 - slack, c + m.voxel / 2 + slack) for c, m in zip(cells, maps)]
+    origin = np.min([lo.min(axis=0) for lo, _ in corners], axis=0) - voxel
+    top = np.max([hi.max(axis=0) for _, hi in corners], axis=0) + voxel
+    grid = np.zeros(np.ceil((top - origin) / voxel).astype(int) + 1, dtype=bool)
+    for lo, hi in corners:
+        first = np.floor((lo - origin) / voxel).astype(int)
+        last = np.floor((hi - origin) / voxel).astype(int)
+        span = int((last - first).max())
+        for offset in itertools.product(range(span + 1), repeat=3):
+            cell = np.minimum(first + np.array(offset), last)
+            grid[cell[:, 0], cell[:, 1], cell[:, 2]] = True
+    return grid, origin, voxel
+
+
 @dataclass
 class FingerWorkspace:
     """A finger's sphere set (centres (K,3) m, radii (K,), biggest first) and reach map."""

@@ -57,25 +57,29 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
     assert checked > 1000
 
 
-def test_placements_reach_their_targets(planners):
+def test_placements_reach_their_targets_on_the_pad(planners):
     planner = planners['reach']
     hand, search = planner.hand, planner.search
-    reached = 0
+    normals = planner.obj.samples.normals
+    reached = off_pad = 0
     for _, rot, trans in _frames(planner, 11):
         near = search.near_samples(rot, trans)
         for fi, finger in enumerate(hand.fingers):
-            _, targets, seeds = search.candidates(fi, near[finger.tip_radius], rot)
-            for target, placed in zip(targets, search.placements(fi, hand.rest_q, targets,
-                                                                 seeds)):
-                if placed is None:
+            samples, targets, seeds = search.candidates(fi, near[finger.tip_radius], rot)
+            for s, target, q in zip(samples, targets, search.placements(
+                    fi, hand.rest_q, targets, seeds, samples, rot)):
+                # Independent of the batch kinematics: pinocchio's own frame placements.
+                values = hand.finger_ik(hand.rest_q, finger, target, hand.rest_q[finger.cols])
+                if q is None:
+                    off_pad += values is not None
                     continue
-                q, poses = placed
                 reached += 1
                 assert np.linalg.norm(hand.tip_position(q, finger) - target) < IK_TOLERANCE
-                np.testing.assert_allclose(poses[finger.tip_link][:3, 3],
-                                           hand.tip_position(q, finger), atol=1e-12)
+                tip_rot = hand.link_poses(q)[finger.tip_link][:3, :3]
+                direction = tip_rot.T @ -(normals[s] @ rot)
+                assert float(direction @ finger.tip.axis) >= finger.tip.cos_cap - 1e-9
                 assert np.all(q >= hand.lower - 1e-12) and np.all(q <= hand.upper + 1e-12)
-    assert reached > 100
+    assert reached > 100 and off_pad > 0, (reached, off_pad)
 
 
 def test_reach_model_finds_more_grasps_than_the_sphere_model(planners):

@@ -130,7 +130,6 @@ def test_degree_unit_leaves_prismatic_joints_in_metres(tmp_path):
 
 def test_a_finger_folded_onto_itself_collides(tmp_path):
     """Audit item 5: links of one finger were never tested against each other."""
-    import fcl
     import trimesh
 
     from grasp_planner_ros.core.collision import HandCollider
@@ -145,15 +144,11 @@ def test_a_finger_folded_onto_itself_collides(tmp_path):
     hand = load_hand(tmp_path / 'long.yaml')
     far = trimesh.creation.icosphere(radius=0.01)
     far.apply_translation([10.0, 10.0, 10.0])  # the object is nowhere near
-    bvh = fcl.BVHModel()
-    bvh.beginModel(len(far.vertices), len(far.faces))
-    bvh.addSubModel(far.vertices, far.faces)
-    bvh.endModel()
-    collider = HandCollider(hand, fcl.CollisionObject(bvh, fcl.Transform()))
+    collider = HandCollider(hand, far)
     finger = [f.name for f in hand.fingers].index('finger_a')
     names = list(hand.joint_names)
     q = np.array(hand.rest_q, dtype=float)
-    straight = hand.link_poses(q)
+    straight = q.copy()
     q[names.index('finger_a_j3')] = 2.9
     folded = hand.link_poses(q)
     # Independent geometry: folded, the tip sphere (r 10 mm) reaches within the proximal
@@ -164,4 +159,4 @@ def test_a_finger_folded_onto_itself_collides(tmp_path):
     along = float(np.clip((tip - origin) @ axis, 0.0, 0.06))
     assert np.linalg.norm(tip - origin - along * axis) < 0.010 + 0.008
     assert not collider.finger_collides(np.eye(4), straight, finger, [])
-    assert collider.finger_collides(np.eye(4), folded, finger, [])
+    assert collider.finger_collides(np.eye(4), q, finger, [])

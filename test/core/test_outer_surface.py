@@ -138,12 +138,12 @@ def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
     enclosed = obj.enclosed(probe)
     assert not np.any(enclosed & (radius > 0.2)) and enclosed[radius < 0.17].all()
     hand = load_hand('sah_right')
-    poses = hand.link_poses(hand.rest_q)
+    rest = hand.rest_q
     centre = np.eye(4)  # the hand at the scan's centre: every link 10 cm or more inside
-    with_fill = HandCollider(hand, obj.collision_object, enclosed=obj.enclosed)
-    fcl_only = HandCollider(hand, obj.collision_object)
-    assert not fcl_only.palm_collides(centre, poses)  # what the planner saw before
-    assert with_fill.palm_collides(centre, poses)
+    with_fill = HandCollider(hand, obj.mesh, enclosed=obj.enclosed)
+    fcl_only = HandCollider(hand, obj.mesh)
+    assert not fcl_only.palm_collides(centre, rest)  # what the planner saw before
+    assert with_fill.palm_collides(centre, rest)
     outside = np.eye(4)
     outside[:3, 3] = [0.5, 0.0, 0.0]
-    assert not with_fill.palm_collides(outside, poses)
+    assert not with_fill.palm_collides(outside, rest)
