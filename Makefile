@@ -46,6 +46,7 @@ bench: setup
 	$(PY) benchmarks/bench_selection.py
 	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_physics.py
+	$(PY) benchmarks/bench_batch.py
 
 lint: setup
 	$(PY) -m pytest -q test/test_lint.py

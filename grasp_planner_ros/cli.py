@@ -1,7 +1,7 @@
 """``grasp-planner``: the command line over the planner API.
 
-Commands: plan, validate, show, select, render, render-curvature, render-workspace, hand,
-export, replay, recover.
+Commands: plan, batch (batch/command.py), validate, show, select, render, render-curvature,
+render-workspace, hand, export, replay, recover.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written.
@@ -14,6 +14,7 @@ import os
 import sys
 from pathlib import Path
 
+from .batch import command as batch_command
 from .core.contacts import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
@@ -144,6 +145,7 @@ def _parser() -> argparse.ArgumentParser:
     r.add_argument('--rate', type=_positive_float, default=1.0, help='time scale (default 1)')
     r.add_argument('--hold', type=float, default=5.0,
                    help='seconds to stay up after the last message (default 5)')
+    batch_command.add_parser(sub, str(DEFAULT_CACHE), _positive_int)
     rec = sub.add_parser('recover', help='rewrite a recording cut short (a killed node: no '
                          'summary, no footer) into a complete MCAP file')
     rec.add_argument('recording', help='MCAP file written by grasp_planner_node')
@@ -407,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
                     'render': _cmd_render, 'render-curvature': _cmd_render_curvature,
                     'render-workspace': _cmd_render_workspace, 'export': _cmd_export,
                     'replay': _cmd_replay, 'recover': _cmd_recover, 'hand': _cmd_hand,
-                    'validate': _cmd_validate}
+                    'validate': _cmd_validate, 'batch': batch_command.run}
         return commands[args.command](args)
     except PlannerInputError as exc:
         print(f'grasp-planner: error: {exc}', file=sys.stderr)

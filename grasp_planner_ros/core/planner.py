@@ -343,19 +343,22 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
          params: PlannerParams | None = None, *, workers: int = 1,
          cache_dir: str | Path | None = None, progress: Progress | None = None,
          should_stop: StopCheck | None = None,
-         mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES)) -> GraspList:
+         mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
+         cache_lists: bool = True) -> GraspList:
     """Compute (or load from the cache) the sorted grasp list of a hand and an object.
 
     ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
     trimesh reads; ``scale``: factor to metres; ``mesh_limits``: (triangles, file
-    bytes) the mesh may have. Raises PlannerInputError on bad input and PlanningStopped
-    when ``should_stop`` returns True (and then writes nothing).
+    bytes) the mesh may have; ``cache_dir``: the hand models' cache and, unless
+    ``cache_lists`` is False (the batch keeps its lists itself), the lists'. Raises
+    PlannerInputError on bad input and PlanningStopped when ``should_stop`` returns
+    True (and then writes nothing).
     """
     params = params or PlannerParams()
     params.validate()
     if not isinstance(workers, int) or workers <= 0:
         raise PlannerInputError('workers', f'must be a positive integer, got {workers!r}')
-    cache = GraspCache(cache_dir) if cache_dir else None
+    cache = GraspCache(cache_dir) if cache_dir and cache_lists else None
     hand_model = load_hand(resolve_hand_path(hand)) if not isinstance(hand, HandModel) else hand
     if not Path(mesh).is_file():
         raise PlannerInputError(str(mesh), 'mesh file not found')

@@ -34,7 +34,8 @@ def execute(server: GraspServer, goal_handle) -> ComputeGrasps.Result:
             goal_handle.publish_feedback(ComputeGrasps.Feedback(
                 frames_done=done, frames_total=total, grasps_found=found))
     try:
-        params = with_planner(server.params, req.positions, req.orientations)
+        params = with_planner(server.store.params_for(req.object_id, server.params),
+                              req.positions, req.orientations)
         params.validate()
         limit = server.limits['max_action_seconds']
         grasp_list, from_cache = server.store.get(

@@ -13,13 +13,26 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from ..core.grasp_list import GraspList
+from ..core.errors import PlannerInputError
+from ..core.grasp_list import GraspList, read_grasp_list
 from ..core.hand import HandModel
 from ..core.object_model import MAX_FACES, MAX_MESH_BYTES
 from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
 from . import conversions
 from .packed import PackedList, pack_list
 from .parameters import CatalogueEntry, frames_problem, short
+
+
+def _batch_list(path: Path, key: str) -> GraspList | None:
+    """Return a batch folder's list when it was made from the same inputs (cache key)."""
+    try:
+        found = read_grasp_list(path)
+    except PlannerInputError:
+        return None
+    if found.stats.get('cache_key') != key:
+        return None  # the hand, mesh or options changed since the batch: compute anew
+    found.stats['cached'] = True
+    return found
 
 
 class RequestError(Exception):
@@ -51,6 +64,11 @@ class ListStore:
                                f'{", ".join(sorted(self.catalogue))}')
         return self.catalogue[object_id]
 
+    def params_for(self, object_id: str, params: PlannerParams) -> PlannerParams:
+        """Return the planner parameters of an object's list: its batch's, else ``params``."""
+        entry = self.catalogue.get(object_id)
+        return entry.params if entry is not None and entry.params is not None else params
+
     def _computing(self, object_id: str) -> RequestError:
         done, total = self._progress.get(object_id, (0, 0))
         share = f', {100 * done // total} % done' if total else ', queued'
@@ -68,6 +86,8 @@ class ListStore:
             if object_id in self._progress or object_id in self.queued:
                 raise self._computing(object_id)
         found = load_cached(self.hand, entry.mesh, entry.scale, params, self.cache_dir)
+        if found is None and entry.list_file is not None:
+            found = _batch_list(entry.list_file, key)
         if found is not None:
             with self._lock:
                 self._lists[object_id] = found

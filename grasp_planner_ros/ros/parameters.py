@@ -22,6 +22,7 @@ from rclpy.exceptions import (InvalidParameterTypeException, InvalidParameterVal
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
+from ..batch.index import INDEX, is_done, read_index
 from ..core.errors import PlannerInputError
 from ..core.hand import HandModel, load_hand
 from ..core.object_model import MAX_FACES, MAX_MESH_BYTES, load_mesh
@@ -44,6 +45,8 @@ RO = {'read_only': True}
 PARAMETERS: dict[str, Spec] = {
     'hand_description': Spec('sah_right', 'hand description YAML or shipped hand name', **RO),
     'object_ids': Spec(['mug'], 'ids of the catalogued objects', **RO),
+    'catalogue_dir': Spec('', "output folder of 'grasp-planner batch': its lists for this "
+                          'hand are served too, with the options they were made with', **RO),
     'positions': Spec(60, 'grasp-frame positions per object', 1, 1_000_000),
     'orientations': Spec(60, 'grasp-frame orientations per object', 1, 1_000_000),
     'friction': Spec(0.5, 'friction coefficient of the force-closure test, in (0, 0.5]',
@@ -129,11 +132,17 @@ class ConfigError(Exception):
 
 @dataclass(frozen=True)
 class CatalogueEntry:
-    """An object the node serves: mesh path, scale to metres, frame id of its poses."""
+    """An object the node serves: mesh path, scale to metres, frame id of its poses.
+
+    From a batch folder (catalogue_dir): the planner parameters its list was made with
+    (the node's own do not apply to it) and the list file.
+    """
 
     mesh: Path
     scale: float
     frame_id: str
+    params: PlannerParams | None = None
+    list_file: Path | None = None
 
 
 def declare(node: Node) -> None:
@@ -227,7 +236,8 @@ def read_configuration(get: Callable[[str], Any]
     params = planner_params(get)
     catalogue = {}
     ids = get('object_ids')
-    if not ids:
+    folder = get('catalogue_dir')
+    if not ids and not folder:
         raise ConfigError('parameter object_ids: the catalogue is empty')
     for object_id in ids:
         if not object_id or '/' in object_id or object_id.startswith('.') or \
@@ -245,7 +255,40 @@ def read_configuration(get: Callable[[str], Any]
             raise ConfigError(f'parameter objects.{object_id}.mesh: {exc}') from None
         catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
                                               get(f'objects.{object_id}.frame_id'))
+    if folder:
+        catalogue.update(batch_catalogue(Path(folder).expanduser(), hand))
     return hand, catalogue, params
+
+
+def batch_catalogue(folder: Path, hand: HandModel) -> dict[str, CatalogueEntry]:
+    """Return the objects of a batch output folder done for ``hand`` (same hand name).
+
+    Frame id: the object id. Raises ConfigError for a folder without an index, with
+    nothing for this hand, or naming an entry whose mesh or options are unusable.
+    """
+    entries = read_index(folder)
+    if not entries:
+        raise ConfigError(f'parameter catalogue_dir: {folder}: no {INDEX} (the output of '
+                          "'grasp-planner batch')")
+    found = {}
+    for (_, object_id), entry in sorted(entries.items()):
+        if entry.get('hand_name') != hand.name or not is_done(folder, entry):
+            continue
+        where = f'parameter catalogue_dir: {folder}: object {object_id!r}'
+        try:
+            params = PlannerParams(**entry.get('options', {}))
+            params.validate()
+            mesh = Path(entry['mesh'])
+            if not mesh.is_file():
+                raise PlannerInputError(str(mesh), 'mesh file not found')
+        except (TypeError, KeyError, PlannerInputError) as exc:
+            raise ConfigError(f'{where}: {exc}') from None
+        found[object_id] = CatalogueEntry(mesh, float(entry.get('scale', 1.0)), object_id,
+                                          params, folder / entry['list'])
+    if not found:
+        raise ConfigError(f'parameter catalogue_dir: {folder}: no list done for hand '
+                          f'{hand.name!r}')
+    return found
 
 
 def with_planner(params: PlannerParams, positions: int = 0, orientations: int = 0

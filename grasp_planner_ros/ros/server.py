@@ -144,7 +144,7 @@ class GraspServer:
             for object_id in self.store.catalogue:
                 if self.stopping.is_set():
                     return
-                self._precompute_one(object_id, params, log)
+                self._precompute_one(object_id, self.store.params_for(object_id, params), log)
             with self._lock:
                 if not self._pending_precompute or self.stopping.is_set():
                     break
@@ -240,7 +240,8 @@ class GraspServer:
     def list_for(self, object_id: str) -> tuple[GraspList, bool]:
         """Return the list of an object for a service request (computed within its budget)."""
         limit = float(self.limits['max_compute_seconds'])
-        return self.store.get(object_id, self.params, compute=limit > 0,
+        return self.store.get(object_id, self.store.params_for(object_id, self.params),
+                              compute=limit > 0,
                               deadline=time.monotonic() + limit if limit > 0 else None,
                               budget=f'max_compute_seconds = {limit:g} s; use the '
                               'compute_grasps action for longer computations')
