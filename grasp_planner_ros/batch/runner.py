@@ -78,8 +78,14 @@ def _start_ray(workers: int, address: str | None) -> Any:
     import ray
     from .. import __file__ as package_init
     if address:
-        ray.init(address=address, logging_level=logging.WARNING,
-                 runtime_env={'py_modules': [str(Path(package_init).parent)]})
+        try:
+            ray.init(address=address, logging_level=logging.WARNING,
+                     runtime_env={'py_modules': [str(Path(package_init).parent)]})
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise PlannerInputError(f'--address {address}', f'cannot connect to the Ray '
+                                    f'cluster: {exc} (a cluster with token authentication '
+                                    'needs RAY_AUTH_MODE=token and its token here too, see '
+                                    'docs/batch.md)') from None
     else:
         ray.init(num_cpus=workers, include_dashboard=False, logging_level=logging.WARNING,
                  object_store_memory=256 * 2 ** 20)

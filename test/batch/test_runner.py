@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import json
 import os
+import secrets
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -152,3 +154,40 @@ def test_a_worker_killed_mid_pair_is_retried_and_nothing_is_half_written(tmp_pat
     assert sorted(p.relative_to(out).as_posix() for p in out.rglob('*') if p.is_file()) == \
         ['index.jsonl', 'sah_right/horse.json']  # no partial or temporary file
     _same_as_plan(read_grasp_list(out / 'sah_right' / 'horse.json'), horse, 1.0, options)
+
+
+def test_an_existing_cluster_by_address(tmp_path):
+    """ray start --head (token authentication, 2 CPUs), then batch --address: the package
+    is shipped to the cluster's workers (py_modules) and the lists come back."""
+    ray = BIN / 'ray'
+    with socket.socket() as s:
+        s.bind(('127.0.0.1', 0))
+        port = s.getsockname()[1]
+    env = {**os.environ, 'RAY_AUTH_MODE': 'token', 'RAY_AUTH_TOKEN': secrets.token_hex(32)}
+    started = subprocess.run([str(ray), 'start', '--head', '--num-cpus', '2', '--port',
+                              str(port), '--node-ip-address', '127.0.0.1',
+                              '--include-dashboard', 'false', '--disable-usage-stats'],
+                             env=env, capture_output=True, text=True, timeout=120)
+    try:
+        assert started.returncode == 0, started.stdout + started.stderr
+        options = {'positions': 8, 'orientations': 16}
+        catalogue = _catalogue(tmp_path / 'catalogue.yaml',
+                               [('mug', SHIPPED_OBJECTS / 'mug.obj', 1.0)], options)
+        out = tmp_path / 'out'
+        r = subprocess.run([str(BIN / 'grasp-planner'), 'batch', str(catalogue), '--out',
+                            str(out), '--address', f'127.0.0.1:{port}', '--cache-dir',
+                            str(tmp_path / 'cache'), '--no-progress'],
+                           env=env, capture_output=True, text=True, timeout=600)
+        assert r.returncode == 0, r.stdout + r.stderr
+        assert read_index(out)[('sah_right', 'mug')]['status'] == 'done'
+        _same_as_plan(read_grasp_list(out / 'sah_right' / 'mug.json'),
+                      SHIPPED_OBJECTS / 'mug.obj', 1.0, options)
+        wrong = {**env, 'RAY_AUTH_TOKEN': secrets.token_hex(32)}  # not the cluster's token
+        r = subprocess.run([str(BIN / 'grasp-planner'), 'batch', str(catalogue), '--out',
+                            str(tmp_path / 'other'), '--address', f'127.0.0.1:{port}',
+                            '--no-progress'], env=wrong, capture_output=True, text=True,
+                           timeout=300)
+        assert r.returncode == 2 and 'cannot connect to the Ray cluster' in r.stderr, r.stderr
+        assert 'Traceback' not in r.stderr
+    finally:
+        subprocess.run([str(ray), 'stop', '--force'], env=env, capture_output=True, timeout=120)
