@@ -16,6 +16,7 @@ pairs already done.
 from __future__ import annotations
 
 import logging
+import os
 import tempfile
 import time
 from collections.abc import Callable
@@ -124,23 +125,39 @@ def run_batch(catalogue: Catalogue, out: str | Path, workers: int = 2,
 
     tasks = []
     for hand, obj in todo:
-        try:
-            data = obj.mesh.read_bytes()
-        except OSError as exc:
+        problem = _unreadable(obj.mesh)
+        if problem:
             failed += 1
             record(_entry(hand, names[hand], obj, catalogue.options, status='failed',
-                          grasps=0, seconds=0.0, error=f'{obj.mesh}: cannot read the mesh '
-                          f'file: {exc.strerror or exc}'))
-            continue
-        tasks.append((hand, obj, data))
+                          grasps=0, seconds=0.0, error=problem))
+        else:
+            tasks.append((hand, obj))
     done = 0
     if tasks:
         ray = _start_ray(workers, address)
         try:
             remote = ray.remote(max_retries=TASK_RETRIES, num_cpus=1)(plan_pair)
-            pending = {remote.remote(hand, str(obj.mesh), data, obj.scale, catalogue.options,
-                                     cache_dir): (hand, obj) for hand, obj, data in tasks}
-            while pending:
+            # A bounded number of tasks in flight: the meshes' bytes enter the object store
+            # as their tasks start, not all at once (a catalogue of thousands).
+            window = max(4, 2 * int(ray.cluster_resources().get('CPU', 1)))
+            waiting = iter(tasks)
+            pending: dict[Any, tuple[str, CatalogueObject]] = {}
+            while True:
+                for hand, obj in waiting:
+                    try:
+                        data = obj.mesh.read_bytes()
+                    except OSError as exc:
+                        failed += 1
+                        record(_entry(hand, names[hand], obj, catalogue.options,
+                                      status='failed', grasps=0, seconds=0.0,
+                                      error=_unreadable(obj.mesh, exc)))
+                        continue
+                    pending[remote.remote(hand, str(obj.mesh), data, obj.scale,
+                                          catalogue.options, cache_dir)] = (hand, obj)
+                    if len(pending) >= window:
+                        break
+                if not pending:
+                    break
                 ready, _ = ray.wait(list(pending), num_returns=1)
                 for ref in ready:
                     hand, obj = pending.pop(ref)
@@ -156,6 +173,16 @@ def run_batch(catalogue: Catalogue, out: str | Path, workers: int = 2,
             if not address:
                 ray.shutdown()
     return BatchSummary(done, failed, skipped, time.perf_counter() - start)
+
+
+def _unreadable(mesh: Path, error: OSError | None = None) -> str:
+    """Why a mesh file cannot be read ('' when it can)."""
+    if error is None:
+        if mesh.is_file() and os.access(mesh, os.R_OK):
+            return ''
+        error = FileNotFoundError(2, 'No such file or directory') if not mesh.exists() \
+            else PermissionError(13, 'not a readable file')
+    return f'{mesh}: cannot read the mesh file: {error.strerror or error}'
 
 
 def _finish(out: Path, hand: str, hand_name: str, obj: CatalogueObject,

@@ -51,6 +51,11 @@ class FrameGrasp:
     contacts: list[tuple[int, int]]
 
 
+# near_samples' entry per tip radius: sample indices (n,), candidate tip centres (n,3;
+# root frame, m), inverted sample normals (n,3; root frame).
+Near = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
 @dataclass
 class Pool:
     """A finger's candidate contacts in one frame, unordered (ContactSearch.eligible).
@@ -102,7 +107,7 @@ class ContactSearch:
         self.centre = np.zeros(3) if centre is None else np.asarray(centre, dtype=float)
         self.reach_radius = float(np.max(np.linalg.norm(reach - self.centre, axis=1)))
         self.reach_radius += max(w.reach.voxel for w in workspaces)
-        self._near_at: tuple[np.ndarray, dict[float, tuple[np.ndarray, np.ndarray]]] | None = None
+        self._near_at: tuple[np.ndarray, dict[float, Near]] | None = None
         # One lookup per frame drops the near samples no finger reaches (reach model).
         self.union = reach_union([w.reach for w in workspaces]) if model == 'reach' else None
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
@@ -115,13 +120,12 @@ class ContactSearch:
         self.fingers_push = np.mean(axes, axis=0)
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
-    def near_samples(self, rot: np.ndarray, trans: np.ndarray
-                     ) -> dict[float, tuple[np.ndarray, np.ndarray]]:
+    def near_samples(self, rot: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
         """Smooth samples the hand may reach in a frame, per tip radius.
 
-        Each is (sample indices, their candidate tip centres in the root frame, m):
-        the paper's tree query, for all fingers of that radius at once and reused by
-        the next frames at the same position.
+        Each is (sample indices, their candidate tip centres (root frame, m), their
+        inverted normals (root frame)): the paper's tree query, for all fingers of that
+        radius at once and reused by the next frames at the same position.
         """
         point = rot @ self.centre + trans
         last = self._near_at
@@ -130,19 +134,18 @@ class ContactSearch:
             for r, tree in self.trees.items():
                 near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
                 near = near[self.smooth[near]]
-                found[r] = (near, tree.data[near])
+                found[r] = (near, tree.data[near], self.obj.samples.normals[near])
             self._near_at = (point, found)
         out = {}
-        for r, (near, centres) in self._near_at[1].items():
+        for r, (near, centres, normals) in self._near_at[1].items():
             local = (centres - trans) @ rot
             if self.union is not None:
                 keep = np.flatnonzero(voxel_values(*self.union, local))
-                near, local = near[keep], local[keep]
-            out[r] = (near, local)
+                near, local, normals = near[keep], local[keep], normals[keep]
+            out[r] = (near, local, -(normals @ rot))
         return out
 
-    def eligible(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray
-                 ) -> Pool:
+    def eligible(self, finger: int, near: Near, rot: np.ndarray) -> Pool:
         """Return the finger's candidate contacts for a frame, unordered (module doc).
 
         ``near``: near_samples' entry for the finger's tip radius; ``rot``: the palm
@@ -150,24 +153,21 @@ class ContactSearch:
         when fewer than three fingers have one.
         """
         ws = self.ws[finger]
-        idx, local = near
+        idx, local, inverted = near
         seed = ws.reach.lookup(local)
-        sphere = None
         if self.model == 'spheres':
             sphere = ws.sphere_of(local)
             inside = np.flatnonzero(sphere >= 0)
-            idx, local, seed, sphere = idx[inside], local[inside], seed[inside], sphere[inside]
-            hole = np.flatnonzero(seed < 0)
+            hole = inside[seed[inside] < 0]
             if len(hole):
                 seed[hole] = ws.reach.nearest(local[hole])
         else:
             inside = np.flatnonzero(seed >= 0)
-            idx, local, seed = idx[inside], local[inside], seed[inside]
-        inverted = -(self.obj.samples.normals[idx] @ rot)
-        cos = np.einsum('ij,ij->i', ws.reach.axes[seed], inverted)
-        keep = np.flatnonzero(cos >= self.min_cos)
-        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos[keep],
-                    None if sphere is None else sphere[keep])
+        cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
+        good = cos >= self.min_cos
+        keep = inside[good]
+        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos[good],
+                    sphere[keep] if self.model == 'spheres' else None)
 
     def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -184,7 +184,7 @@ class ContactSearch:
         chosen = order[:self.max_candidates]
         return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]
 
-    def candidates(self, finger: int, near: tuple[np.ndarray, np.ndarray], rot: np.ndarray,
+    def candidates(self, finger: int, near: Near, rot: np.ndarray,
                    thumb_push: np.ndarray | None = None
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """List the finger's candidate contacts for a frame, in order: ``ordered(eligible)``."""
@@ -212,16 +212,16 @@ class ContactSearch:
         tol2 = IK_TOLERANCE ** 2
         for i, (values, target) in enumerate(zip(steps, targets)):
             trial = hand.with_finger(q, f, values)
-            pose = hand.tip_link_pose(trial, f)
-            miss = f.tip_centre(pose) - target
+            centre, rotation = hand.tip_pose(trial, f)
+            miss = centre - target
             if miss @ miss >= tol2:
                 values = hand.finger_ik(q, f, target, values)
                 if values is None:
                     yield None
                     continue
                 trial = hand.with_finger(q, f, values)
-                pose = hand.tip_link_pose(trial, f)
-            yield trial if tip.contact_ok(pose[:3, :3].T @ inverted[i]) else None
+                rotation = hand.tip_pose(trial, f)[1]
+            yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
 
     def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
         """Whether the finger at rest or open misses the object, the palm and itself."""

@@ -61,8 +61,7 @@ class Finger:
     (fingertip.py) in the ``tip_link`` frame; ``tip_frame``: the pinocchio frame at its
     centre; ``pad_link``: the link whose collision geometry the tip model stands for
     (the tip link, or the first link above it over fixed joints that has geometry: a
-    tip frame placed on the pad or at the end of the finger has none of its own);
-    ``tip_link_frame``: the pinocchio frame of ``tip_link``.
+    tip frame placed on the pad or at the end of the finger has none of its own).
     """
 
     name: str
@@ -79,7 +78,6 @@ class Finger:
     tip: TipModel | None = None
     tip_frame: int = -1
     pad_link: str = ''
-    tip_link_frame: int = -1
 
     @property
     def tip_radius(self) -> float:
@@ -177,8 +175,7 @@ class HandModel:
         links = self._chain_links(fd.tip_link, set(fd.joints), where)
         return Finger(fd.name, fd.joints, cols, select, flex, np.zeros(len(cols)),
                       self.lower[cols], self.upper[cols], fd.tip_link, links,
-                      tuple(self.model.getFrameId(n) for n in links),
-                      tip_link_frame=self.model.getFrameId(fd.tip_link))
+                      tuple(self.model.getFrameId(n) for n in links))
 
     def _add_tip(self, finger: Finger, fd, where: str) -> None:
         """Derive the finger's tip model and add a pinocchio frame at its centre."""
@@ -363,10 +360,15 @@ class HandModel:
         err = target - self.tip_position(full, finger)
         return values if err @ err < tol * tol else None
 
-    def tip_link_pose(self, q: np.ndarray, finger: Finger) -> np.ndarray:
-        """4x4 pose (root frame, m) of the finger's tip link at configuration ``q``."""
+    def tip_pose(self, q: np.ndarray, finger: Finger) -> tuple[np.ndarray, np.ndarray]:
+        """Fingertip sphere centre (3,; m) and tip-link rotation (3x3), root frame, at ``q``.
+
+        Both from the tip-centre frame: its placement is the tip link's, moved by the
+        centre, so it has the link's rotation.
+        """
         pin.forwardKinematics(self.model, self.data, q)
-        return pin.updateFramePlacement(self.model, self.data, finger.tip_link_frame).homogeneous
+        placement = pin.updateFramePlacement(self.model, self.data, finger.tip_frame)
+        return placement.translation, placement.rotation
 
     def finger_link_poses(self, q: np.ndarray, finger: Finger) -> dict[str, np.ndarray]:
         """4x4 pose (root frame, m) of the links the finger moves, at configuration ``q``."""

@@ -23,6 +23,7 @@ concave crease is not seen.
 from __future__ import annotations
 
 import math
+from collections.abc import Iterator
 
 import numpy as np
 import trimesh
@@ -57,6 +58,28 @@ def _directions(count: int) -> np.ndarray:
     return np.stack([r * np.cos(a), r * np.sin(a), z], axis=1)
 
 
+def surface_lattice(vertices: np.ndarray, faces: np.ndarray, spacing: float,
+                    chunk: int = 1_000_000) -> Iterator[np.ndarray]:
+    """Yield points (n,3) covering every triangle, neighbours at most ``spacing`` (m) apart.
+
+    A triangle whose longest edge is L gets the barycentric lattice of step 1 / k,
+    k = ceil(L / spacing): the lattice's edges are the triangle's edges over k, so none is
+    longer than ``spacing`` (the subdivision's guarantee, without building a mesh).
+    Batches of about ``chunk`` points bound the memory.
+    """
+    tri = np.asarray(vertices, dtype=float)[np.asarray(faces)]
+    longest = np.max(np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2), axis=1)
+    steps = np.maximum(1, np.ceil(longest / spacing)).astype(int)
+    for k in np.unique(steps):
+        i, j = np.meshgrid(np.arange(k + 1), np.arange(k + 1), indexing='ij')
+        keep = i + j <= k
+        weights = np.stack([i[keep], j[keep], k - i[keep] - j[keep]], axis=1) / k  # (m,3)
+        group = tri[steps == k]
+        per = max(1, chunk // len(weights))
+        for lo in range(0, len(group), per):
+            yield np.einsum('mv,tvc->tmc', weights, group[lo:lo + per]).reshape(-1, 3)
+
+
 class Occupancy:
     """Voxels (bool grid) that the mesh surface passes through; origin is the grid corner."""
 
@@ -64,13 +87,12 @@ class Occupancy:
         self.voxel = voxel
         self.origin = mesh.bounds[0] - 2 * voxel
         self.shape = tuple(np.ceil((mesh.extents + 4 * voxel) / voxel).astype(int) + 1)
-        # Every triangle cut into pieces with edges under half a voxel: their vertices mark
-        # a surface without gaps (26-connected), which a 6-connected flood cannot cross.
-        points, _ = trimesh.remesh.subdivide_to_size(
-            mesh.vertices, mesh.faces, max_edge=0.5 * voxel, max_iter=20)
+        # Points on every triangle no further than half a voxel apart mark a surface
+        # without gaps (26-connected), which a 6-connected flood cannot cross.
         self.grid = np.zeros(self.shape, dtype=bool)
-        idx = self.index(points)
-        self.grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
+        for points in surface_lattice(mesh.vertices, mesh.faces, 0.5 * voxel):
+            idx = self.index(points)
+            self.grid[idx[:, 0], idx[:, 1], idx[:, 2]] = True
 
     def enclosed(self, seal: float) -> np.ndarray:
         """Voxels (bool grid) inside the part: empty, and cut off from the grid's border.

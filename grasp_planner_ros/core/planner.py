@@ -32,9 +32,8 @@ from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from .stability import is_force_closure, peak_contact_force
-from .validation import validate_list
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
-from .workspace_cache import load_workspaces
+from .workspace_cache import load_hand_models
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
@@ -139,9 +138,10 @@ class Planner:
     """A hand, an object and the parameters, with every model built once."""
 
     def __init__(self, hand: HandModel, obj: ObjectModel, params: PlannerParams,
-                 workspaces: list[FingerWorkspace]) -> None:
+                 workspaces: list[FingerWorkspace], centre: np.ndarray | None = None) -> None:
+        """Build the models; ``centre``: the hand's grasp centre (m, root frame) if known."""
         self.hand, self.obj, self.params, self.workspaces = hand, obj, params, workspaces
-        self.centre = grasp_centre(workspaces)
+        self.centre = grasp_centre(workspaces) if centre is None else centre
         lower, upper = obj.mesh.bounds
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.centre)
@@ -302,7 +302,7 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
                                               else params.joint_margin)
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
-    workspaces = load_workspaces(hand_model, params.workspace, cache_dir)
+    workspaces, centre = load_hand_models(hand_model, params.workspace, cache_dir)
     mesh_model = load_mesh(mesh, scale, *mesh_limits)
     allc = np.vstack([w.centres for w in workspaces])
     hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
@@ -313,7 +313,7 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     sharp = params.sharp_edge_distance or min_radius  # the filter's distance (Planner)
     obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
                       params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
-    return Planner(hand_model, obj, params, workspaces)
+    return Planner(hand_model, obj, params, workspaces, centre)
 
 
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
@@ -326,8 +326,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
                       params: WorkspaceParams | None = None) -> np.ndarray:
     """Return the hand grasp centre (m, root frame), where grasp frames are centred."""
-    return grasp_centre(load_workspaces(hand, params or WorkspaceParams(),
-                                        Path(cache_dir) if cache_dir else None))
+    return load_hand_models(hand, params or WorkspaceParams(),
+                            Path(cache_dir) if cache_dir else None)[1]
 
 
 def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams,
@@ -380,6 +380,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:
+        from .validation import validate_list  # MuJoCo: imported only when asked for
         validate_list(result, params.physics_top, Path(cache_dir) if cache_dir else None)
     if cache is not None:
         cache.store(key, result)

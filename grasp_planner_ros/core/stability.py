@@ -17,6 +17,9 @@ import numpy as np
 from scipy.optimize import linprog, nnls
 
 _NNLS_RESIDUAL = 1e-7  # relative to |W 1|: far above round-off, far below any real gap
+# These LPs are tiny and dense: HiGHS's presolve costs more than it saves (15 % of the LP
+# time on the horse's grasps, same optima).
+_LP_OPTIONS = {'presolve': False}
 
 
 def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
@@ -76,7 +79,7 @@ def _lp_margin(wrenches: np.ndarray) -> float:
     b_eq[6] = 1.0
     a_ub = np.hstack([-np.eye(n), np.ones((n, 1))])
     res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), A_eq=a_eq, b_eq=b_eq,
-                  bounds=[(0, None)] * n + [(None, None)], method='highs')
+                  bounds=[(0, None)] * n + [(None, None)], method='highs', options=_LP_OPTIONS)
     return float(-res.fun) if res.status == 0 else 0.0
 
 
@@ -129,5 +132,5 @@ def peak_contact_force(points: np.ndarray, normals: np.ndarray, mu: float,
             a_ub[i * contacts + j, i * n + j * edges:i * n + (j + 1) * edges] = normal_of_edge
     a_ub[:, -1] = -1.0
     res = linprog(c, A_ub=a_ub, b_ub=np.zeros(k * contacts), A_eq=a_eq, b_eq=b_eq,
-                  bounds=[(0, None)] * (k * n + 1), method='highs')
+                  bounds=[(0, None)] * (k * n + 1), method='highs', options=_LP_OPTIONS)
     return float(res.fun) if res.status == 0 else float('inf')

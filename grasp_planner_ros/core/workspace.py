@@ -123,11 +123,8 @@ class FingerWorkspace:
     radii: np.ndarray
     reach: ReachMap
 
-    def __post_init__(self) -> None:
-        self._build_voxels()
-
     def _build_voxels(self) -> None:
-        """Build the voxel map of the sphere set.
+        """Build the voxel map of the sphere set (on first use: only the sphere model needs it).
 
         Each voxel holds the index of the biggest sphere containing its centre (-1:
         none), so a point finds its sphere by one lookup.
@@ -155,6 +152,8 @@ class FingerWorkspace:
         Points beyond the grid are clamped onto its border; the exact distance test
         then rejects them.
         """
+        if not hasattr(self, 'voxels'):
+            self._build_voxels()
         out = voxel_values(self.voxels, self.voxel_origin, self.voxel, points)
         hit = np.flatnonzero(out >= 0)
         diff = points[hit] - self.centres[out[hit]]

@@ -1,5 +1,6 @@
 """The finger workspaces of a hand (Algorithm 1 and the reach map), computed once, cached.
 
+With them the hand's grasp centre (workspace.grasp_centre, where frames are centred).
 Entries live in ``<cache>/workspaces/<key>.npz`` (array_cache.py: checked by a SHA-256,
 confined to their folder); the key covers the hand's files, its model fingerprint and
 the workspace parameters.
@@ -15,9 +16,10 @@ import numpy as np
 from .array_cache import load_arrays, store_arrays
 from .cache import cache_key
 from .hand import HandModel
-from .workspace import FingerWorkspace, ReachMap, WorkspaceParams, hand_workspaces
+from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
+                        hand_workspaces)
 
-FORMAT = 'spheres+reach-map/4'  # change when the cached arrays change
+FORMAT = 'spheres+reach-map/5'  # change when the cached arrays change
 _log = logging.getLogger(__name__)
 
 
@@ -37,25 +39,33 @@ def _workspaces(arrays: dict[str, np.ndarray], fingers: int) -> list[FingerWorks
         return None
 
 
-def load_workspaces(hand: HandModel, params: WorkspaceParams,
-                    cache_dir: Path | None) -> list[FingerWorkspace]:
-    """Algorithm 1 for every finger, computed once per hand and cached (npz).
+def load_hand_models(hand: HandModel, params: WorkspaceParams, cache_dir: Path | None
+                     ) -> tuple[list[FingerWorkspace], np.ndarray]:
+    """Algorithm 1 for every finger and the grasp centre (m, root frame), cached (npz).
 
-    A damaged, altered or symlinked entry is reported, recomputed and replaced.
+    Computed once per hand and workspace parameters. A damaged, altered or symlinked
+    entry is reported, recomputed and replaced.
     """
     path = cache_dir / 'workspaces' / f'{_key(hand, params)}.npz' if cache_dir else None
     arrays = load_arrays(path, 'workspace cache')
     if arrays is not None:
         found = _workspaces(arrays, len(hand.fingers))
-        if found is not None:
-            return found
+        if found is not None and 'centre' in arrays:
+            return found, np.asarray(arrays['centre'], dtype=float)
         _log.warning('recomputing workspace cache %s: arrays missing', path)
     workspaces = hand_workspaces(hand, params)
-    arrays = {}
+    centre = grasp_centre(workspaces)
+    arrays = {'centre': centre}
     for i, w in enumerate(workspaces):
         m = w.reach
         arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'o{i}': m.origin,
                        f'v{i}': np.array(m.voxel), f'g{i}': m.grid, f'p{i}': m.points,
                        f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians})
     store_arrays(path, arrays)
-    return workspaces
+    return workspaces, centre
+
+
+def load_workspaces(hand: HandModel, params: WorkspaceParams,
+                    cache_dir: Path | None) -> list[FingerWorkspace]:
+    """Algorithm 1 for every finger, computed once per hand and cached (load_hand_models)."""
+    return load_hand_models(hand, params, cache_dir)[0]

@@ -1,0 +1,136 @@
+#!/usr/bin/env python3
+"""The speed issue's figure: the whole ``grasp-planner plan`` command on the horse.
+
+SAH, ``--positions 70 --orientations 72`` (75 x 72 = 5400 frames), one worker, hand
+models cached (each run gets a fresh cache folder holding only them, so the list is
+computed from scratch), best of ``--runs``. With ``--baseline DIR`` (a checkout of
+another commit, e.g. ``git worktree add /tmp/base <commit>``) the same command runs
+from that tree too, interleaved, so the two are compared in the same minutes. Then a
+stage table: where the time of one in-process run goes (wall seconds per stage, timers
+around the planner's own functions). Prints markdown; writes out/bench_horse.json.
+"""
+from __future__ import annotations
+
+import argparse
+import functools
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from collections import defaultdict
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+HORSE = ROOT.parent / 'shared' / 'objects' / 'horse.off'
+ARGS = ['--hand', 'sah_right', '--object', str(HORSE), '--positions', '70',
+        '--orientations', '72', '--workers', '1', '--no-progress']
+
+
+def command(tree: Path, cache: Path, out: Path) -> tuple[float, str]:
+    """Run ``grasp-planner plan`` from ``tree``; (wall seconds, its summary line)."""
+    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    start = time.perf_counter()
+    r = subprocess.run([sys.executable, '-m', 'grasp_planner_ros.cli', 'plan', *ARGS,
+                        '--cache-dir', str(cache), '-o', str(out)], env=env,
+                       capture_output=True, text=True, cwd=tree)
+    seconds = time.perf_counter() - start
+    if r.returncode != 0:
+        raise SystemExit(f'plan failed in {tree}:\n{r.stdout}{r.stderr}')
+    return seconds, [line for line in r.stdout.splitlines() if 'grasps:' in line][-1]
+
+
+def fresh_cache(tree: Path, root: Path) -> Path:
+    """A cache folder holding only the hand models of ``tree``'s code (made once)."""
+    models = root / f'models_{abs(hash(str(tree)))}'
+    if not models.exists():
+        command(tree, models, root / 'warm.json')  # fills models/ (and a list: removed)
+        for entry in models.glob('*.json'):
+            entry.unlink()
+    folder = Path(tempfile.mkdtemp(dir=root))
+    shutil.copytree(models / 'workspaces', folder / 'workspaces')
+    return folder
+
+
+def stages() -> dict[str, float]:
+    """Wall seconds per stage of one in-process run (hand models cached)."""
+    from grasp_planner_ros.core import collision, contacts, hand, planner
+    totals: dict[str, float] = defaultdict(float)
+
+    def timed(owner, name: str, label: str) -> None:
+        original = getattr(owner, name)
+
+        @functools.wraps(original)
+        def wrapper(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return original(*args, **kwargs)
+            finally:
+                totals[label] += time.perf_counter() - start
+        setattr(owner, name, wrapper)
+    timed(collision.HandCollider, 'finger_collides', 'collision test: fingers')
+    timed(collision.HandCollider, 'palm_collides', 'collision test: palm')
+    timed(contacts.ContactSearch, 'near_samples', 'candidates: tree query, reach')
+    timed(contacts.ContactSearch, 'eligible', 'candidates: tree query, reach')
+    timed(contacts.ContactSearch, 'ordered', 'candidates: order')
+    timed(hand.HandModel, 'finger_ik', 'IK: iterative')
+    timed(planner, 'is_force_closure', 'force closure')
+    timed(planner, 'peak_contact_force', 'peak-force LP (robust ranking)')
+    timed(planner.Planner, 'evaluate', 'filters, force closure, LP')
+    from grasp_planner_ros.core.hand import load_hand
+    models = Path(tempfile.mkdtemp())
+    params = planner.PlannerParams(positions=70, orientations=72)
+    planner.build_planner(load_hand('sah_right'), HORSE, 1.0, params, models)  # models
+    start = time.perf_counter()
+    built = planner.build_planner(load_hand('sah_right'), HORSE, 1.0, params, models)
+    totals['object model, collider, search set-up'] = time.perf_counter() - start
+    start = time.perf_counter()
+    found, _ = planner.run_frames(built, 1, None)
+    totals['frames (all of the search and evaluation)'] = time.perf_counter() - start
+    start = time.perf_counter()
+    built.to_grasp_list(found, {})
+    totals['ranking, postures, list'] = time.perf_counter() - start
+    shutil.rmtree(models, ignore_errors=True)
+    return dict(totals)
+
+
+def main() -> None:
+    """Time the command (and a baseline), then the stages."""
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--runs', type=int, default=3)
+    ap.add_argument('--baseline', type=Path, help='checkout of the commit to compare with')
+    args = ap.parse_args()
+    root = Path(tempfile.mkdtemp(prefix='bench_horse_'))
+    trees = {'this tree': ROOT}
+    if args.baseline:
+        trees['baseline'] = args.baseline.resolve()
+    runs: dict[str, list[float]] = {name: [] for name in trees}
+    summary = {}
+    for _ in range(args.runs):
+        for name, tree in trees.items():
+            seconds, summary[name] = command(tree, fresh_cache(tree, root), root / 'h.json')
+            runs[name].append(round(seconds, 2))
+    print('## Horse, SAH, 5400 frames, one worker, hand models cached: the whole command\n')
+    print('| code | best of runs (s) | runs (s) | result |\n|---|---|---|---|')
+    for name in trees:
+        print(f'| {name} | {min(runs[name])} | {", ".join(map(str, runs[name]))} | '
+              f'{summary[name].split("  grasps:")[1].split("seconds")[0].strip()} grasps |')
+    if args.baseline:
+        print(f"\nRatio (baseline / this tree, best of runs): "
+              f"{min(runs['baseline']) / min(runs['this tree']):.2f}")
+    table = stages()
+    print('\n## Where the time goes (one in-process run, wall seconds; nested rows are '
+          'parts of the row above them)\n\n| stage | seconds |\n|---|---|')
+    for name, seconds in table.items():
+        print(f'| {name} | {seconds:.2f} |')
+    out = ROOT / 'out'
+    out.mkdir(exist_ok=True)
+    (out / 'bench_horse.json').write_text(json.dumps({'runs': runs, 'stages': table},
+                                                     indent=1))
+    shutil.rmtree(root, ignore_errors=True)
+
+
+if __name__ == '__main__':
+    main()
