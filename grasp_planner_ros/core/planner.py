@@ -10,6 +10,7 @@ import dataclasses
 import logging
 import math
 import multiprocessing
+import signal
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -247,6 +248,18 @@ class Planner:
 _WORKER: Planner | None = None
 
 
+def _worker_signals() -> None:
+    """Start a pool worker with SIGTERM at its default and SIGINT ignored.
+
+    A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
+    an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
+    run) left a worker blocked on the task queue alive and the parent waiting for it
+    forever. Ctrl-C is the parent's to handle: it stops the pool.
+    """
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]]:
     assert _WORKER is not None
     _WORKER.search.stats.outcomes.clear()
@@ -272,7 +285,7 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None,
     counts: Counter = Counter()
     done = 0
     ctx = multiprocessing.get_context('fork')
-    with ctx.Pool(workers) as pool:
+    with ctx.Pool(workers, initializer=_worker_signals) as pool:
         for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
             if should_stop is not None and should_stop():
                 pool.terminate()
