@@ -41,8 +41,10 @@ test: setup
 	$(PY) -m pytest -q
 
 bench: setup
+	$(PY) benchmarks/bench_horse.py
 	$(PY) benchmarks/bench_planner.py
 	$(PY) benchmarks/bench_node.py
+	$(PY) benchmarks/bench_cold_start.py
 	$(PY) benchmarks/bench_selection.py
 	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_physics.py

@@ -70,15 +70,15 @@ def stages() -> dict[str, float]:
             finally:
                 totals[label] += time.perf_counter() - start
         setattr(owner, name, wrapper)
-    timed(collision.HandCollider, 'finger_collides', 'collision test: fingers')
-    timed(collision.HandCollider, 'palm_collides', 'collision test: palm')
-    timed(contacts.ContactSearch, 'near_samples', 'candidates: tree query, reach')
-    timed(contacts.ContactSearch, 'eligible', 'candidates: tree query, reach')
-    timed(contacts.ContactSearch, 'ordered', 'candidates: order')
-    timed(hand.HandModel, 'finger_ik', 'IK: iterative')
-    timed(planner, 'is_force_closure', 'force closure')
-    timed(planner, 'peak_contact_force', 'peak-force LP (robust ranking)')
-    timed(planner.Planner, 'evaluate', 'filters, force closure, LP')
+    timed(collision.HandCollider, 'finger_collides', '- collision tests, fingers')
+    timed(collision.HandCollider, 'palm_collides', '- collision tests, palm')
+    timed(contacts.ContactSearch, 'near_samples', '- candidates: near samples, reach')
+    timed(contacts.ContactSearch, 'eligible', '- candidates: near samples, reach')
+    timed(contacts.ContactSearch, 'ordered', '- candidates: order')
+    timed(hand.HandModel, 'finger_ik', '- IK, iterative (after the batched step)')
+    timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
+    timed(planner, 'is_force_closure', '-- force closure')
+    timed(planner, 'peak_contact_force', '-- peak-force LP (robust ranking)')
     from grasp_planner_ros.core.hand import load_hand
     models = Path(tempfile.mkdtemp())
     params = planner.PlannerParams(positions=70, orientations=72)
@@ -93,7 +93,12 @@ def stages() -> dict[str, float]:
     built.to_grasp_list(found, {})
     totals['ranking, postures, list'] = time.perf_counter() - start
     shutil.rmtree(models, ignore_errors=True)
-    return dict(totals)
+    order = ['object model, collider, search set-up',
+             'frames (all of the search and evaluation)'] + \
+        sorted(k for k in totals if k.startswith('-') and not k.startswith('--'))
+    order.insert(order.index('- filters, force closure, peak-force LP') + 1, '-- force closure')
+    order.insert(order.index('-- force closure') + 1, '-- peak-force LP (robust ranking)')
+    return {name: totals[name] for name in order + ['ranking, postures, list']}
 
 
 def main() -> None:
@@ -121,8 +126,9 @@ def main() -> None:
         print(f"\nRatio (baseline / this tree, best of runs): "
               f"{min(runs['baseline']) / min(runs['this tree']):.2f}")
     table = stages()
-    print('\n## Where the time goes (one in-process run, wall seconds; nested rows are '
-          'parts of the row above them)\n\n| stage | seconds |\n|---|---|')
+    print('\n## Where the time goes (one in-process run, wall seconds; rows marked - are '
+          'parts of the frames row, -- parts of the row above them)\n\n| stage | seconds |'
+          '\n|---|---|')
     for name, seconds in table.items():
         print(f'| {name} | {seconds:.2f} |')
     out = ROOT / 'out'
