@@ -74,7 +74,6 @@ class Finger:
     upper: np.ndarray
     tip_link: str
     links: tuple[str, ...]
-    link_frames: tuple[int, ...]
     tip: TipModel | None = None
     tip_frame: int = -1
     pad_link: str = ''
@@ -174,8 +173,7 @@ class HandModel:
         flex = np.array([i for i, j in enumerate(fd.joints) if j != fd.abduction_joint], int)
         links = self._chain_links(fd.tip_link, set(fd.joints), where)
         return Finger(fd.name, fd.joints, cols, select, flex, np.zeros(len(cols)),
-                      self.lower[cols], self.upper[cols], fd.tip_link, links,
-                      tuple(self.model.getFrameId(n) for n in links))
+                      self.lower[cols], self.upper[cols], fd.tip_link, links)
 
     def _add_tip(self, finger: Finger, fd, where: str) -> None:
         """Derive the finger's tip model and add a pinocchio frame at its centre."""
@@ -369,15 +367,6 @@ class HandModel:
         pin.forwardKinematics(self.model, self.data, q)
         placement = pin.updateFramePlacement(self.model, self.data, finger.tip_frame)
         return placement.translation, placement.rotation
-
-    def finger_link_poses(self, q: np.ndarray, finger: Finger) -> dict[str, np.ndarray]:
-        """4x4 pose (root frame, m) of the links the finger moves, at configuration ``q``."""
-        pin.forwardKinematics(self.model, self.data, q)
-        out = {}
-        for name, fid in zip(finger.links, finger.link_frames):
-            pin.updateFramePlacement(self.model, self.data, fid)
-            out[name] = self.data.oMf[fid].homogeneous
-        return out
 
     def link_poses(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """4x4 pose (root frame, m) of every link at configuration ``q``."""
