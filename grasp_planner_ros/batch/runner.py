@@ -75,6 +75,12 @@ def _entry(hand: str, hand_name: str, obj: CatalogueObject, options: dict[str, A
             'scale': obj.scale, 'options': options, **values}
 
 
+def _failed(hand: str, hand_name: str, obj: CatalogueObject, options: dict[str, Any],
+            error: str) -> dict[str, Any]:
+    return _entry(hand, hand_name, obj, options, status='failed', grasps=0, seconds=0.0,
+                  error=error)
+
+
 def _start_ray(workers: int, address: str | None) -> Any:
     import ray
     from .. import __file__ as package_init
@@ -128,8 +134,7 @@ def run_batch(catalogue: Catalogue, out: str | Path, workers: int = 2,
         problem = _unreadable(obj.mesh)
         if problem:
             failed += 1
-            record(_entry(hand, names[hand], obj, catalogue.options, status='failed',
-                          grasps=0, seconds=0.0, error=problem))
+            record(_failed(hand, names[hand], obj, catalogue.options, problem))
         else:
             tasks.append((hand, obj))
     done = 0
@@ -148,9 +153,8 @@ def run_batch(catalogue: Catalogue, out: str | Path, workers: int = 2,
                         data = obj.mesh.read_bytes()
                     except OSError as exc:
                         failed += 1
-                        record(_entry(hand, names[hand], obj, catalogue.options,
-                                      status='failed', grasps=0, seconds=0.0,
-                                      error=_unreadable(obj.mesh, exc)))
+                        record(_failed(hand, names[hand], obj, catalogue.options,
+                                       _unreadable(obj.mesh, exc)))
                         continue
                     pending[remote.remote(hand, str(obj.mesh), data, obj.scale,
                                           catalogue.options, cache_dir)] = (hand, obj)
@@ -176,13 +180,14 @@ def run_batch(catalogue: Catalogue, out: str | Path, workers: int = 2,
 
 
 def _unreadable(mesh: Path, error: OSError | None = None) -> str:
-    """Why a mesh file cannot be read ('' when it can)."""
-    if error is None:
-        if mesh.is_file() and os.access(mesh, os.R_OK):
-            return ''
-        error = FileNotFoundError(2, 'No such file or directory') if not mesh.exists() \
-            else PermissionError(13, 'not a readable file')
-    return f'{mesh}: cannot read the mesh file: {error.strerror or error}'
+    """Why a mesh file cannot be read ('' when it can); ``error``: the read's own error."""
+    if error is not None:
+        why = error.strerror or str(error)
+    elif mesh.is_file() and os.access(mesh, os.R_OK):
+        return ''
+    else:
+        why = 'No such file or directory' if not mesh.exists() else 'not a readable file'
+    return f'{mesh}: cannot read the mesh file: {why}'
 
 
 def _finish(out: Path, hand: str, hand_name: str, obj: CatalogueObject,
@@ -190,8 +195,7 @@ def _finish(out: Path, hand: str, hand_name: str, obj: CatalogueObject,
             record: Callable[[dict[str, Any]], None]) -> bool:
     """Write a pair's list and its index entry; True when it is done."""
     if 'error' in result:
-        record(_entry(hand, hand_name, obj, options, status='failed', grasps=0, seconds=0.0,
-                      error=result['error']))
+        record(_failed(hand, hand_name, obj, options, result['error']))
         return False
     grasp_list = from_dict(result['list'], f'result of {hand} / {obj.id}')
     grasp_list.object['mesh'] = str(obj.mesh)  # the driver's file, as plan would write

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import itertools
 from collections.abc import Callable
+from typing import Any
 
 import coal
 import fcl
@@ -36,19 +37,11 @@ def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:
     return shape.vertices - shrink * normals
 
 
-def _fcl_geometry(shape: CollisionShape, shrink: float) -> fcl.CollisionGeometry:
-    """Return the python-fcl geometry of a shape, shrunk by ``shrink`` (m) on every side."""
-    if shape.kind == 'box':
-        return fcl.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
-    if shape.kind == 'cylinder':
-        return fcl.Cylinder(max(shape.params[0] - shrink, 1e-5),
-                            max(shape.params[1] - 2 * shrink, 1e-5))
-    if shape.kind == 'sphere':
-        return fcl.Sphere(max(shape.params[0] - shrink, 1e-5))
-    vertices = _shrunk_vertices(shape, shrink)
+def fcl_mesh(vertices: np.ndarray, faces: np.ndarray) -> fcl.BVHModel:
+    """Return a python-fcl triangle mesh (vertices (V,3) m, faces (F,3))."""
     bvh = fcl.BVHModel()
-    bvh.beginModel(len(vertices), len(shape.faces))
-    bvh.addSubModel(vertices, shape.faces)
+    bvh.beginModel(len(vertices), len(faces))
+    bvh.addSubModel(vertices, faces)
     bvh.endModel()
     return bvh
 
@@ -63,16 +56,21 @@ def coal_mesh(vertices: np.ndarray, faces: np.ndarray) -> coal.BVHModelOBBRSS:
     return bvh
 
 
-def _coal_geometry(shape: CollisionShape, shrink: float) -> coal.CollisionGeometry:
-    """Return the coal geometry of a shape, shrunk by ``shrink`` (m) on every side."""
+def _geometry(shape: CollisionShape, shrink: float, library: Any,
+              mesh: Callable[[np.ndarray, np.ndarray], Any]) -> Any:
+    """Return a shape's geometry, shrunk by ``shrink`` (m) on every side.
+
+    ``library``: ``fcl`` or ``coal`` (the same Box, Cylinder and Sphere constructors);
+    ``mesh``: its triangle-mesh builder (fcl_mesh, coal_mesh).
+    """
     if shape.kind == 'box':
-        return coal.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
+        return library.Box(*np.maximum(np.asarray(shape.params) - 2 * shrink, 1e-5))
     if shape.kind == 'cylinder':
-        return coal.Cylinder(max(shape.params[0] - shrink, 1e-5),
-                             max(shape.params[1] - 2 * shrink, 1e-5))
+        return library.Cylinder(max(shape.params[0] - shrink, 1e-5),
+                                max(shape.params[1] - 2 * shrink, 1e-5))
     if shape.kind == 'sphere':
-        return coal.Sphere(max(shape.params[0] - shrink, 1e-5))
-    return coal_mesh(_shrunk_vertices(shape, shrink), shape.faces)
+        return library.Sphere(max(shape.params[0] - shrink, 1e-5))
+    return mesh(_shrunk_vertices(shape, shrink), shape.faces)
 
 
 def bounding_radius(kind: str, params: tuple, vertices: np.ndarray | None = None) -> float:
@@ -98,7 +96,7 @@ class LinkBody:
     def __init__(self, name: str, shapes: list[CollisionShape], shrink: float,
                  centres: np.ndarray | None = None) -> None:
         self.name = name
-        self.objects = [fcl.CollisionObject(_fcl_geometry(s, shrink)) for s in shapes]
+        self.objects = [fcl.CollisionObject(_geometry(s, shrink, fcl, fcl_mesh)) for s in shapes]
         self.origins = [s.origin for s in shapes]
         self.radii = np.array([bounding_radius(s.kind, s.params, s.vertices) for s in shapes])
         self.centres = np.zeros((len(shapes), 3)) if centres is None else centres
@@ -141,7 +139,8 @@ class HandCollider:
             shrink = contact_tolerance if name in tips else 0.0
             self.shapes_of[name] = [self.geometry.addGeometryObject(pin.GeometryObject(
                 f'{name}/{k}', frame.parentJoint, frame_id,
-                frame.placement * pin.SE3(shape.origin), _coal_geometry(shape, shrink)))
+                frame.placement * pin.SE3(shape.origin),
+                _geometry(shape, shrink, coal, coal_mesh)))
                 for k, shape in enumerate(urdf.shapes[name])]
         finger_links = {link for f in hand.fingers for link in f.links}
         self.palm_links = [n for n in self.shapes_of if n not in finger_links]

@@ -34,7 +34,8 @@ from .batch_kinematics import FingerBatch
 from .collision import HandCollider
 from .hand import IK_TOLERANCE, HandModel
 from .object_model import ObjectModel
-from .workspace import FingerWorkspace, reach_union, voxel_values
+from .voxels import voxel_values
+from .workspace import FingerWorkspace, reach_union
 
 
 @dataclass

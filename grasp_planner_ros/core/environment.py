@@ -17,7 +17,7 @@ import numpy as np
 import yaml
 from scipy.spatial.transform import Rotation
 
-from .collision import bounding_radius
+from .collision import bounding_radius, fcl_mesh
 from .errors import PlannerInputError
 from .object_model import load_mesh
 
@@ -67,10 +67,7 @@ class Obstacle:
         elif self.kind == 'sphere':
             geom = fcl.Sphere(*self.params)
         else:
-            geom = fcl.BVHModel()
-            geom.beginModel(len(self.mesh.vertices), len(self.mesh.faces))
-            geom.addSubModel(self.mesh.vertices, self.mesh.faces)
-            geom.endModel()
+            geom = fcl_mesh(self.mesh.vertices, self.mesh.faces)
         return fcl.CollisionObject(geom, fcl.Transform(self.pose[:3, :3], self.pose[:3, 3]))
 
 

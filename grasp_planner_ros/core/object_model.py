@@ -17,6 +17,7 @@ from scipy.spatial import cKDTree
 
 from . import outer_surface
 from .errors import PlannerInputError, PlanningStopped, StopCheck
+from .voxels import voxel_values
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
 MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
@@ -285,10 +286,7 @@ class ObjectModel:
                   'sharp_edges': len(every), 'samples': len(points)}
         occupancy = outer_surface.Occupancy(mesh, outer_surface.voxel_size(mesh))
         self._occupancy = occupancy
-        self._interior_flat = occupancy.enclosed(outer_surface.seal_size(mesh)).ravel()
-        shape = np.array(occupancy.shape)
-        self._last_cell = shape - 1
-        self._strides = np.array([shape[1] * shape[2], shape[2], 1], dtype=np.intp)
+        self._interior = occupancy.enclosed(outer_surface.seal_size(mesh))
         if not outer_surface.needs_estimate(mesh):
             self.report = {**report, 'outer_estimate': False, 'outer_samples': len(points),
                            'outer_sharp_edges': len(every)}
@@ -308,12 +306,8 @@ class ObjectModel:
         whose shape centre is enclosed lies wholly inside, watertight mesh or not.
         """
         occ = self._occupancy
-        cell = ((np.atleast_2d(points) - occ.origin) * (1.0 / occ.voxel)).astype(np.intp)
-        # The grid's border voxels are never enclosed, so clamping outside points onto
-        # the border (truncation sends cells just below zero there too) answers False.
-        np.maximum(cell, 0, out=cell)
-        np.minimum(cell, self._last_cell, out=cell)
-        return self._interior_flat[cell @ self._strides]
+        # The grid's border voxels are never enclosed: points outside it answer False.
+        return voxel_values(self._interior, occ.origin, occ.voxel, points)
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""

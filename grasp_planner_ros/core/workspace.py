@@ -22,6 +22,7 @@ from scipy.spatial.distance import cdist
 from .batch_kinematics import FingerBatch
 from .filters import force_axes
 from .hand import Finger, HandModel
+from .voxels import voxel_values
 
 
 @dataclass(frozen=True)
@@ -39,20 +40,6 @@ class WorkspaceParams:
     min_radius: float = 0.002
     reach_voxel: float = 0.002
     reach_samples: int = 1_000_000
-
-
-def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.ndarray
-                 ) -> np.ndarray:
-    """Values of a C-ordered 3-D grid (edge ``voxel`` m from ``origin``) at points.
-
-    Points are clamped onto the border cells (truncation, not floor: cells just below
-    zero land on the border too).
-    """
-    cell = ((points - origin) * (1.0 / voxel)).astype(np.intp)
-    np.maximum(cell, 0, out=cell)
-    np.minimum(cell, np.array(grid.shape) - 1, out=cell)
-    _, ny, nz = grid.shape
-    return grid.ravel()[(cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]].astype(np.intp)
 
 
 @dataclass
@@ -82,7 +69,7 @@ class ReachMap:
 
         The grid's outer layer is empty, so points beyond it are clamped onto it.
         """
-        return voxel_values(self.grid, self.origin, self.voxel, points)
+        return voxel_values(self.grid, self.origin, self.voxel, points).astype(np.intp)
 
     def nearest(self, points: np.ndarray) -> np.ndarray:
         """Index of the sample nearest to each point (root frame, m)."""
@@ -154,7 +141,7 @@ class FingerWorkspace:
         """
         if not hasattr(self, 'voxels'):
             self._build_voxels()
-        out = voxel_values(self.voxels, self.voxel_origin, self.voxel, points)
+        out = voxel_values(self.voxels, self.voxel_origin, self.voxel, points).astype(np.intp)
         hit = np.flatnonzero(out >= 0)
         diff = points[hit] - self.centres[out[hit]]
         outside = np.einsum('ij,ij->i', diff, diff) > self.radii[out[hit]] ** 2
