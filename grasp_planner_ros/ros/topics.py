@@ -3,11 +3,15 @@
 Topics (all transient-local and reliable, so a late subscriber gets the last list):
 ``~/grasp_poses`` (geometry_msgs/PoseArray, the best ``topic_grasp_count`` palm poses),
 ``~/grasp_joint_states`` (sensor_msgs/JointState, one message per grasp in rank order,
-every hand joint once; depth ``topic_grasp_count``), ``~/grasp_markers`` (MarkerArray)
-and ``~/grasp_list_info`` (GraspListInfo: object, request, cache key, count), published
-in that order. All messages of one list carry one stamp: pose i and the i-th
-JointState of that stamp are one grasp. The JointState history can still hold grasps
-of an earlier, longer list; they carry that list's stamp.
+every hand joint once; depth ``topic_grasp_count``), the executable part of the same
+grasps in the same order: ``~/pre_grasp_poses`` (PoseArray: the palm where the approach
+starts), ``~/pre_grasp_joint_states`` (fingers opened) and ``~/squeeze_joint_states``
+(targets past contact for the stated squeeze force), then ``~/grasp_markers``
+(MarkerArray) and ``~/grasp_list_info`` (GraspListInfo: object, request, cache key,
+count, whether the postures are there), published in that order. All messages of one
+list carry one stamp: pose i and the i-th JointState of that stamp on each JointState
+topic are one grasp. The JointState histories can still hold grasps of an earlier,
+longer list; they carry that list's stamp.
 """
 from __future__ import annotations
 
@@ -24,6 +28,7 @@ from visualization_msgs.msg import MarkerArray
 
 from ..core.hand import HandModel
 from . import conversions
+from .executable import has_postures, posture_states, pre_grasp_pose_array
 from .markers import markers
 from .parameters import short
 from .recording import McapRecorder
@@ -49,6 +54,11 @@ class GraspTopics:
         self.joint_qos = latched(count)
         self.poses = node.create_publisher(PoseArray, '~/grasp_poses', LATCHED)
         self.joints = node.create_publisher(JointState, '~/grasp_joint_states', self.joint_qos)
+        self.pre_poses = node.create_publisher(PoseArray, '~/pre_grasp_poses', LATCHED)
+        self.pre_joints = node.create_publisher(JointState, '~/pre_grasp_joint_states',
+                                                self.joint_qos)
+        self.squeeze_joints = node.create_publisher(JointState, '~/squeeze_joint_states',
+                                                    self.joint_qos)
         self.markers = node.create_publisher(MarkerArray, '~/grasp_markers', LATCHED)
         self.info = node.create_publisher(GraspListInfo, '~/grasp_list_info', LATCHED)
         self.marker_count = 5
@@ -58,7 +68,8 @@ class GraspTopics:
 
     def destroy(self) -> None:
         """Remove the publishers from the node."""
-        for pub in (self.poses, self.joints, self.markers, self.info):
+        for pub in (self.poses, self.joints, self.pre_poses, self.pre_joints,
+                    self.squeeze_joints, self.markers, self.info):
             self.node.destroy_publisher(pub)
 
     def record(self, topic: str, msg: Any, qos: QoSProfile) -> None:
@@ -87,6 +98,10 @@ class GraspTopics:
             self._send(self.poses, conversions.pose_array(grasps, frame_id, stamp), LATCHED)
             for msg in conversions.joint_states(grasps, frame_id, stamp):
                 self._send(self.joints, msg, self.joint_qos)
+            self._send(self.pre_poses, pre_grasp_pose_array(grasps, frame_id, stamp), LATCHED)
+            for pub, which in ((self.pre_joints, 'pre_grasp'), (self.squeeze_joints, 'squeeze')):
+                for msg in posture_states(grasps, frame_id, stamp, which):
+                    self._send(pub, msg, self.joint_qos)
             self._send(self.markers, markers(grasps, frame_id, stamp, self.marker_count,
                                              self.hand, self.friction), LATCHED)
             names = list(grasps[0].joint_state.name) if grasps else \
@@ -94,4 +109,5 @@ class GraspTopics:
             self._send(self.info, GraspListInfo(
                 header=Header(stamp=stamp, frame_id=frame_id), object_id=short(object_id),
                 request=request, cache_key=key, count=len(grasps), total_count=total,
-                joint_names=names), LATCHED)
+                joint_names=names, has_postures=bool(grasps) and all(map(has_postures, grasps))),
+                LATCHED)
