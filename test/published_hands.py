@@ -52,7 +52,7 @@ _PAD_XACRO = '''<?xml version="1.0"?>
 <robot name="pad_hand" xmlns:xacro="http://www.ros.org/wiki/xacro">
   <xacro:arg name="prefix" default="r_"/>
   <xacro:property name="p" value="$(arg prefix)"/>
-  <xacro:macro name="finger" params="name x y pad">
+  <xacro:macro name="finger" params="name x y pad opening:=0.15">
     <joint name="${p}${name}_j0" type="revolute">
       <parent link="${p}palm"/><child link="${p}${name}_knuckle"/>
       <origin xyz="${x} ${y} 0.005" rpy="0 0 0"/><axis xyz="0 1 0"/>
@@ -62,7 +62,7 @@ _PAD_XACRO = '''<?xml version="1.0"?>
     <joint name="${p}${name}_j1" type="revolute">
       <parent link="${p}${name}_knuckle"/><child link="${p}${name}_proximal"/>
       <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="${pad} 0 0"/>
-      <limit lower="-1.5" upper="0.15" effort="0.8" velocity="1"/>
+      <limit lower="-1.5" upper="${opening}" effort="0.8" velocity="1"/>
     </joint>
     <link name="${p}${name}_proximal">
       <collision><origin xyz="0 0 0.012"/><geometry><box size="0.016 0.016 0.02"/></geometry>
@@ -112,7 +112,7 @@ _PAD_XACRO = '''<?xml version="1.0"?>
     <origin xyz="0 0 -0.02"/>
   </joint>
   <link name="${p}camera_mount"/>
-  <xacro:finger name="thumb" x="0.0" y="0.04" pad="-1"/>
+  <xacro:finger name="thumb" x="0.0" y="0.04" pad="-1" opening="0.8"/>
   <xacro:finger name="index" x="-0.03" y="-0.03" pad="1"/>
   <xacro:finger name="middle" x="0.0" y="-0.03" pad="1"/>
   <xacro:finger name="ring" x="0.03" y="-0.03" pad="1"/>
@@ -171,9 +171,10 @@ _TIP_MESH = ('<mesh filename="package://coupled_hand_description/meshes/fingerti
              'scale="0.001 0.001 0.001"/>')
 
 
-def _coupled_finger(name: str, parent: str, xyz: str, pad: int, spread: tuple | None) -> str:
-    """A finger: spread (actuated, mimic or none), abduction, prox, mid, dist, then a
-    two-joint mimic chain."""
+def _coupled_finger(name: str, parent: str, xyz: str, pad: int, spread: tuple | None,
+                    opening: float = 0.15) -> str:
+    """A finger: spread (actuated, mimic or none), abduction, prox (opening up to
+    ``opening`` rad), mid, dist, then a two-joint mimic chain."""
     out = ''
     base = parent
     if spread is not None:
@@ -186,7 +187,7 @@ def _coupled_finger(name: str, parent: str, xyz: str, pad: int, spread: tuple | 
                   (-0.25, 0.25))
     out += _link(f'{name}_abd_link')
     base, xyz = f'{name}_abd_link', '0 0 0'
-    lengths = (('prox', 0.045, (-1.5, 0.15)), ('mid', 0.03, (-1.6, 0.0)),
+    lengths = (('prox', 0.045, (-1.5, opening)), ('mid', 0.03, (-1.6, 0.0)),
                ('dist', 0.02, (-1.5, 0.0)))
     for part, length, limits in lengths:
         out += _joint(f'{name}_{part}', 'revolute', base, f'{name}_{part}_link', xyz,
@@ -218,7 +219,7 @@ def write_coupled_hand(folder: Path, fixed: bool = True) -> Path:
     body += _joint('palm_segment_joint', 'revolute', 'palm', 'palm_segment', '0.02 -0.03 0.0',
                    '0 1 0', (0.0, 0.3), ('thumb_opposition', 0.3, 0.0))
     body += _link('palm_segment')
-    body += _coupled_finger('thumb', 'thumb_base', '0 0 0.005', -1, None)
+    body += _coupled_finger('thumb', 'thumb_base', '0 0 0.005', -1, None, opening=0.8)
     # ring and little spread follow index_spread, which is defined later in the file.
     body += _coupled_finger('ring', 'palm_segment', '0.01 0 0.005', 1,
                             ('index_spread', -0.5, 0.0))

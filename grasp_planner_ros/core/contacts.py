@@ -18,7 +18,9 @@ the fingers opposing the thumb's contact; in the sphere model ties go to the big
 sphere), at most ``max_candidates``: IK from the seed, the tip model's cap (a contact
 where the fitted sphere agrees with the real tip geometry, fingertip.py), then the
 collision test of the finger (object, palm, fingers already placed). The first that passes becomes
-the contact. A finger without contact stays at rest (or open, if rest collides).
+the contact. A finger without contact takes the first of the hand's free postures
+(rest, open, then curling in, then opened wide: HandModel.free_postures) that hits
+nothing.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped.
 """
@@ -225,11 +227,11 @@ class ContactSearch:
             yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
 
     def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
-        """Whether the finger at rest or open misses the object, the palm and itself."""
+        """Whether the finger in one of its free postures misses the object, palm and itself."""
         f = self.hand.fingers[finger]
         return any(not self.collider.finger_collides(
             palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [])
-            for fallback in (self.hand.rest_q, self.hand.open_q))
+            for fallback in self.hand.free_postures)
 
     def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
         """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
@@ -252,7 +254,7 @@ class ContactSearch:
             outcomes['fewer_than_3_contacts'] += 1
             return None
         for fi, pool in enumerate(pools):
-            # A finger without candidates must rest or open clear of the object and palm
+            # A finger without candidates must take a free posture clear of object and palm
             # (the placed fingers can only add hits): else the frame fails, known now.
             if not len(pool.samples) and not self._can_stay_free(palm_pose, fi):
                 outcomes['free_finger_collides'] += 1
@@ -282,7 +284,7 @@ class ContactSearch:
                 if fi == 0:
                     outcomes['no_thumb_contact'] += 1
                     return None
-                for fallback in (hand.rest_q, hand.open_q):
+                for fallback in hand.free_postures:
                     trial = hand.with_finger(q, finger, fallback[finger.cols])
                     if not col.finger_collides(palm_pose, trial, fi, placed):
                         q, found = trial, True

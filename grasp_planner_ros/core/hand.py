@@ -134,6 +134,7 @@ class HandModel:
         self.rest_q = self._configuration(self._angles(desc.rest, 'rest'), 'rest')
         self.open_q = self._configuration(self._angles(desc.open, 'open'), 'open')
         closing_signs.infer(self, where)
+        self.free_postures = self._free_postures()
         for finger, fd in ((f, next(d for d in desc.fingers if d.name == f.name))
                            for f in self.fingers):
             self._add_tip(finger, fd, f'{where}: finger {finger.name!r}')
@@ -259,6 +260,30 @@ class HandModel:
             raise PlannerInputError(str(self.desc.path), f'{label} configuration is outside the '
                                     f'URDF limits for {bad}')
         return q
+
+    def _free_postures(self) -> list[np.ndarray]:
+        """Joint vectors a finger without contact may take, in order of preference.
+
+        The description's rest and open postures, then from open toward curled in (a
+        quarter, half, three quarters of the way), curled in (every flexion joint at its
+        closing-side limit) and opened as far as the limits go; abduction joints at rest.
+        A finger takes the first one in which it hits nothing: fingers that are not
+        needed for the grasp fold away instead of failing the frame.
+        """
+        limit = {}
+        for side in (1, -1):
+            q = self.rest_q.copy()
+            for f in self.fingers:
+                c = f.closing * side
+                q[f.cols] = np.where(c > 0, f.upper, np.where(c < 0, f.lower, q[f.cols]))
+            limit[side] = q
+        out = [self.rest_q, self.open_q]
+        out += [self.open_q + t * (limit[1] - self.open_q) for t in (0.25, 0.5, 0.75)]
+        out += [limit[1], limit[-1]]
+        for q in out[2:]:
+            self.apply_mimic(q)
+            np.clip(q, self.lower, self.upper, out=q)
+        return out
 
     def with_joint_margin(self, margin: float) -> HandModel:
         """Return a copy whose fingers plan within ranges cut by ``margin`` x range at each end.

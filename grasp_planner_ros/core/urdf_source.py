@@ -128,7 +128,9 @@ def normalised_urdf(text: str, where: str, root_link: str | None = None,
 
     Continuous joints become revolute ones over [-pi, pi] (pinocchio would give them two
     configuration values); with ``root_link``, only that link and what lies below it are
-    kept, provided every joint above it is fixed (the hand is then rooted at the palm).
+    kept: the hand is rooted at the palm, and a hand inside a whole robot's URDF (an arm,
+    a humanoid) is planned alone, its palm pose being the root link's pose whatever the
+    joints above it do.
     Errors about the root link name ``root_where`` (the file that names it), if given.
     """
     try:
@@ -162,13 +164,6 @@ def _keep_below(root: ET.Element, root_link: str, where: str) -> None:
         if child is None or parent is None:
             raise PlannerInputError(where, f'joint {j.get("name")!r} lacks a parent or child')
         parent_of[child.get('link')] = (j, parent.get('link'))
-    link = root_link
-    while link in parent_of:
-        joint, link = parent_of[link]
-        if joint.get('type') != 'fixed':
-            raise PlannerInputError(where, f'root_link {root_link!r} is below the '
-                                    f'{joint.get("type")} joint {joint.get("name")!r}; only '
-                                    'fixed joints may lie above the root link')
     keep = {root_link}
     grew = True
     while grew:

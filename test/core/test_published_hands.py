@@ -1,6 +1,7 @@
 """Hands as published: URIs, xacro, root links, closing signs, couplings, tip geometry."""
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -12,6 +13,7 @@ from grasp_planner_ros.core.hand import load_hand
 from grasp_planner_ros.core.object_model import load_mesh
 from grasp_planner_ros.core.planner import PlannerParams, plan
 from grasp_planner_ros.core.urdf_source import normalised_urdf, resolve_uri
+from grasp_planner_ros.core.validation import validate_list
 
 from ..conftest import SHIPPED_OBJECTS
 from ..grasp_checker import GraspChecker
@@ -68,8 +70,9 @@ def test_normalised_urdf_cuts_at_the_root_link_and_opens_continuous_joints():
     out = normalised_urdf(text, 'r.urdf', 'palm')
     assert '"base"' not in out and '"other"' not in out and 'b2p' not in out
     assert 'type="revolute"' in out and f'upper="{math.pi!r}"' in out
-    with pytest.raises(PlannerInputError, match="below the revolute joint 'b2o'"):
-        normalised_urdf(text, 'r.urdf', 'other')
+    # A root below a movable joint (a hand on an arm): the subtree alone.
+    alone = normalised_urdf(text, 'r.urdf', 'other')
+    assert '"other"' in alone and '<joint' not in alone and '"palm"' not in alone
 
 
 def test_xacro_hand_with_arguments_and_a_root_above_the_palm(hands):
@@ -155,14 +158,38 @@ def test_a_joint_that_moves_several_fingers_is_refused(tmp_path):
 MUG = SHIPPED_OBJECTS / 'mug.obj'
 
 
-@pytest.mark.parametrize('name,minimum', [('pad', 20), ('coupled', 8), ('allegro_right', 20)])
-def test_published_hands_plan_correct_grasps_on_the_mug(hands, name, minimum):
-    hand = hands.get(name, name)
-    result = plan(hand, MUG, 1.0, PlannerParams(positions=30, orientations=72))
-    assert len(result.grasps) >= minimum
+@pytest.fixture(scope='module')
+def mug_lists(hands, tmp_path_factory):
+    """Each published-style hand's list on the shipped mug (30 x 72 frames), and a cache."""
+    cache = tmp_path_factory.mktemp('published_cache')
+    return {name: plan(hands.get(name, name), MUG, 1.0,
+                       PlannerParams(positions=30, orientations=72), cache_dir=cache)
+            for name in ('pad', 'coupled', 'allegro_right')}, cache
+
+
+@pytest.mark.parametrize('name', ['pad', 'coupled', 'allegro_right'])
+def test_published_hands_plan_correct_grasps_on_the_mug(mug_lists, name):
+    result = mug_lists[0][name]
+    assert len(result.grasps) >= 20
     checker = GraspChecker(result, load_mesh(MUG, 1.0))
     problems = {g.rank: checker.problems(g) for g in result.grasps}
     assert {k: v for k, v in problems.items() if v} == {}
+
+
+@pytest.mark.parametrize('name', ['pad', 'coupled'])
+def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
+    """MuJoCo (DexGraspBench protocol): most of the best grasps hold, tips touch as listed.
+
+    The Allegro's physics is checked in test_physics.py.
+    """
+    lists, cache = mug_lists
+    result = dataclasses.replace(lists[name], grasps=[dataclasses.replace(g)
+                                                      for g in lists[name].grasps])
+    summary = validate_list(result, 10, cache_dir=cache)
+    assert summary['held'] >= 8, [g.physics for g in result.grasps[:10]]
+    checked = result.grasps[:10]
+    assert sum(g.physics['tips_touching'] for g in checked) >= \
+        0.8 * sum(g.physics['contacts'] for g in checked)
 
 
 def test_checker_sees_mesh_fingertips_pushed_into_the_object(hands):
