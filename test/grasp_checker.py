@@ -114,7 +114,17 @@ def read_robot(path: Path, args: dict | None = None, root_link: str | None = Non
                 attrib['mesh'] = mesh
             shapes[link.get('name')].append((g.tag, attrib, _origin(col.find('origin'))))
     roots = [n for n in shapes if n not in children]
-    return Robot(joints, shapes, root_link or roots[0])
+    root_name = root_link or roots[0]
+    below, grew = {root_name}, True  # the hand is what lies below its root link
+    while grew:
+        grew = False
+        for j in joints.values():
+            if j['parent'] in below and j['child'] not in below:
+                below.add(j['child'])
+                grew = True
+    joints = {n: j for n, j in joints.items() if j['child'] in below - {root_name}}
+    shapes = {n: v for n, v in shapes.items() if n in below}
+    return Robot(joints, shapes, root_name)
 
 
 def link_poses(robot: Robot, values: dict[str, float], base: np.ndarray) -> dict:
@@ -238,6 +248,8 @@ class GraspChecker:
         self.doc = doc
         self.robot = read_robot(Path(doc.hand['urdf']), doc.hand.get('urdf_args'),
                                 doc.hand.get('root_link'))
+        for name, (leader, mult, off) in (doc.hand.get('mimic') or {}).items():
+            self.robot.joints[name]['mimic'] = (leader, mult, off)  # the description's fix
         self.mesh = mesh
         pts, _ = trimesh.sample.sample_surface(mesh, surface_samples, seed=7)
         self.surface = np.vstack([pts, mesh.vertices])

@@ -84,6 +84,8 @@ class SearchStats:
 
 
 CONTACT_MODELS = ('reach', 'spheres')
+LOW_DOF = 3  # a finger with fewer actuated joints cannot put its tip centre on a target
+TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
 
 
 class ContactSearch:
@@ -169,7 +171,17 @@ class ContactSearch:
         cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
         good = cos >= self.min_cos
         keep = inside[good]
-        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos[good],
+        if len(self.hand.fingers[finger].cols) < LOW_DOF:
+            # Only where the tip sphere passes near the sample (the seed is the map's
+            # sample nearest the voxel: within a voxel and a half of the curve's point).
+            r = self.radius_of[finger]
+            gap = np.linalg.norm(ws.reach.points[seed[keep]] - local[keep]
+                                 - r * inverted[keep], axis=1) - r
+            near_enough = np.abs(gap) < 1.5 * ws.reach.voxel
+            keep, cos = keep[near_enough], cos[good][near_enough]
+        else:
+            cos = cos[good]
+        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
                     sphere[keep] if self.model == 'spheres' else None)
 
     def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
@@ -213,10 +225,14 @@ class ContactSearch:
                                              m.jacobians[seeds])
         inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
         tol2 = IK_TOLERANCE ** 2
+        low_dof = len(f.cols) < LOW_DOF
         for i, (values, target) in enumerate(zip(steps, targets)):
             trial = hand.with_finger(q, f, values)
             centre, rotation = hand.tip_pose(trial, f)
             miss = centre - target
+            if low_dof:
+                yield self._touching(q, f, values, target, inverted[i], miss @ miss < tol2)
+                continue
             if miss @ miss >= tol2:
                 values = hand.finger_ik(q, f, target, values)
                 if values is None:
@@ -225,6 +241,27 @@ class ContactSearch:
                 trial = hand.with_finger(q, f, values)
                 rotation = hand.tip_pose(trial, f)[1]
             yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
+
+    def _touching(self, q: np.ndarray, f, values: np.ndarray, target: np.ndarray,
+                  inverted: np.ndarray, reached: bool) -> np.ndarray | None:
+        """Return the low-DOF finger's configuration touching a sample, or None.
+
+        Its tip centre cannot be put on ``target`` (the sample pushed out by the tip
+        radius) in general: the IK takes the reachable centre nearest it, and the
+        contact counts when the sample (root frame) lies on that sphere within the IK
+        tolerance, on the cap, with the sphere's normal there within 25 degrees of the
+        surface's (``inverted``: the inward unit normal): a tangent touch.
+        """
+        hand = self.hand
+        if not reached:
+            values = hand.finger_ik(q, f, target, values, closest=True)
+        trial = hand.with_finger(q, f, values)
+        centre, rotation = hand.tip_pose(trial, f)
+        towards = target + f.tip_radius * inverted - centre  # centre -> the sample
+        dist = float(np.sqrt(towards @ towards))
+        if abs(dist - f.tip_radius) >= IK_TOLERANCE or towards @ inverted < TOUCH_COS * dist:
+            return None
+        return trial if f.tip.contact_ok(rotation.T @ (towards / dist)) else None
 
     def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
         """Whether the finger in one of its free postures misses the object, palm and itself."""

@@ -98,7 +98,8 @@ class HandModel:
         self.name = desc.name
         self.urdf_path = desc.urdf
         where = str(desc.path)
-        self.urdf: UrdfInfo = read_urdf(desc.urdf, desc.urdf_args, desc.root_link, where)
+        self.urdf: UrdfInfo = read_urdf(desc.urdf, desc.urdf_args, desc.root_link, where,
+                                        desc.mimic)
         try:
             self.model = pin.buildModelFromXML(self.urdf.text)
         except (RuntimeError, ValueError) as exc:
@@ -351,13 +352,15 @@ class HandModel:
         return jac @ finger.select
 
     def finger_ik(self, q: np.ndarray, finger: Finger, target: np.ndarray,
-                  seed: np.ndarray, tol: float = IK_TOLERANCE, iterations: int = 12
-                  ) -> np.ndarray | None:
+                  seed: np.ndarray, tol: float = IK_TOLERANCE, iterations: int = 12,
+                  closest: bool = False) -> np.ndarray | None:
         """Actuated joint values placing the tip centre at ``target`` (m, root frame).
 
         Damped least squares from ``seed`` within the joint limits; returns None when
         the residual stays above ``tol`` (m), or stops shrinking by 5 % a step (a
-        target beyond the limits: the clipped steps stall there).
+        target beyond the limits: the clipped steps stall there). ``closest``: return
+        the values where it stopped instead (the tip centre nearest the target, for a
+        finger with fewer than three joints: the caller judges the result).
         """
         values = seed.copy()
         full = q.copy()
@@ -373,7 +376,7 @@ class HandModel:
             if size < tol * tol:
                 return values
             if size > _STALL * last:
-                return None
+                return values if closest else None
             last = size
             jac = jac @ finger.select
             step = jac.T @ _solve3(jac @ jac.T, err)
@@ -381,7 +384,7 @@ class HandModel:
         full[finger.cols] = values
         self.apply_mimic(full)
         err = target - self.tip_position(full, finger)
-        return values if err @ err < tol * tol else None
+        return values if closest or err @ err < tol * tol else None
 
     def tip_pose(self, q: np.ndarray, finger: Finger) -> tuple[np.ndarray, np.ndarray]:
         """Fingertip sphere centre (3,; m) and tip-link rotation (3x3), root frame, at ``q``.

@@ -55,6 +55,7 @@ class HandDescription:
     closing: dict[str, int] = field(default_factory=dict)
     angle_scale: float = 1.0
     joint_margin: float = 0.0
+    mimic: dict[str, tuple[str, float, float]] = field(default_factory=dict)
 
 
 def _need(data: dict, key: str, kind: type | tuple, where: str) -> Any:
@@ -153,6 +154,7 @@ def load_hand_description(path: str | Path) -> HandDescription:
             or not 0 <= margin < 0.5:
         raise PlannerInputError(where, f"'joint_margin' must be a number in [0, 0.5), got "
                                 f'{margin!r}')
+    mimic = _mimic(data.get('mimic', {}) or {}, where)
     return HandDescription(path, str(_need(data, 'name', str, where)), urdf,
                            str(_need(data, 'root_link', str, where)), tuple(fingers), thumb,
                            _angles(data, 'rest', 1.0, where),
@@ -160,4 +162,24 @@ def load_hand_description(path: str | Path) -> HandDescription:
                            _angles(data, 'fixed_joints', 1.0, where),
                            {str(k): str(v) for k, v in args.items()},
                            {str(k): int(v) for k, v in closing.items()}, scale,
-                           float(margin))
+                           float(margin), mimic)
+
+
+def _mimic(data: Any, where: str) -> dict[str, tuple[str, float, float]]:
+    """Parse ``mimic``: joint -> {joint: leader, multiplier: 1, offset: 0} (rad per rad)."""
+    if not isinstance(data, dict):
+        raise PlannerInputError(where, "'mimic' must map joint names to {joint, multiplier, "
+                                'offset}')
+    out = {}
+    for name, item in data.items():
+        if not isinstance(item, dict) or not isinstance(item.get('joint'), str) or \
+                set(item) - {'joint', 'multiplier', 'offset'}:
+            raise PlannerInputError(where, f'mimic {name!r} must be {{joint: <leader>, '
+                                    f'multiplier: <number>, offset: <number>}}, got {item!r}')
+        numbers = [item.get('multiplier', 1.0), item.get('offset', 0.0)]
+        if not all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                   and math.isfinite(v) for v in numbers):
+            raise PlannerInputError(where, f'mimic {name!r}: multiplier and offset must be '
+                                    f'finite numbers, got {numbers}')
+        out[str(name)] = (item['joint'], float(numbers[0]), float(numbers[1]))
+    return out

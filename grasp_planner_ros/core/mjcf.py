@@ -3,7 +3,9 @@
 The hand comes from its URDF as the planner reads it (cut at the root link, continuous
 joints as revolute): one body per link, nested as in the URDF, a hinge or slide joint per
 movable joint, a geom per collision shape (box, cylinder, sphere; a mesh becomes a MuJoCo
-mesh, whose collision shape is its convex hull). Mimic joints are equality constraints
+mesh, whose collision shape is its convex hull: a mesh that is not nearly convex becomes
+one geom per convex part of its CoACD decomposition, convex.py, so a concave palm or
+finger is not inflated to its hull). Mimic joints are equality constraints
 on their leader, held joints equality constraints on their value; every finger joint has
 a position actuator. The hand's root body is free and welded to a mocap body (the wrist,
 placed at the palm pose). The object is a free body of the given mass made of convex
@@ -14,11 +16,13 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
+from .convex import HAND_SETTINGS, HAND_THRESHOLD, convex_parts
 from .hand import HandModel
 from .urdf import CollisionShape
 
@@ -61,7 +65,21 @@ def _origin(elem: ET.Element | None) -> tuple[str, str]:
     return _vec(xyz), _quat(Rotation.from_euler('xyz', rpy).as_matrix())
 
 
-def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: str) -> None:
+CONVEX_ENOUGH = 0.9  # a watertight mesh with this share of its hull's volume is its hull
+
+
+def _mesh_pieces(shape: CollisionShape, cache_dir: Path | None) -> list[trimesh.Trimesh]:
+    """Convex pieces standing for a mesh shape: its hull, or its CoACD parts if concave."""
+    mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=True)
+    hull = mesh.convex_hull
+    if mesh.is_watertight and mesh.volume >= CONVEX_ENOUGH * hull.volume:
+        return [hull]
+    return convex_parts(mesh, cache_dir, HAND_THRESHOLD, HAND_SETTINGS)
+
+
+def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: str,
+          cache_dir: Path | None) -> list[str]:
+    """Add the geoms of one collision shape; return their names."""
     attrs = {'name': name, 'pos': _vec(shape.origin[:3, 3]), 'quat': _quat(shape.origin[:3, :3]),
              'solref': _vec(HAND_SOLREF), 'solimp': _vec(HAND_SOLIMP)}
     if shape.kind == 'box':
@@ -71,20 +89,30 @@ def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: s
     elif shape.kind == 'sphere':
         attrs.update(type='sphere', size=_vec(shape.params))
     else:
-        hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
-        ET.SubElement(assets, 'mesh', name=f'{name}_mesh', vertex=_vec(hull.vertices.ravel()),
-                      face=' '.join(str(int(i)) for i in hull.faces.ravel()))
-        attrs.update(type='mesh', mesh=f'{name}_mesh')
+        names = []
+        pieces = _mesh_pieces(shape, cache_dir)
+        for k, piece in enumerate(pieces):
+            piece_name = name if len(pieces) == 1 else f'{name}_{k}'
+            ET.SubElement(assets, 'mesh', name=f'{piece_name}_mesh',
+                          vertex=_vec(piece.vertices.ravel()),
+                          face=' '.join(str(int(i)) for i in piece.faces.ravel()))
+            ET.SubElement(parent, 'geom', {**attrs, 'name': piece_name, 'type': 'mesh',
+                                           'mesh': f'{piece_name}_mesh'})
+            names.append(piece_name)
+        return names
     ET.SubElement(parent, 'geom', attrs)
+    return [name]
 
 
 def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
                     mass: float = OBJECT_MASS,
-                    exclude: set[tuple[str, str]] | None = None) -> SimModel:
+                    exclude: set[tuple[str, str]] | None = None,
+                    cache_dir: Path | None = None) -> SimModel:
     """MJCF of the hand (module doc) and an object made of convex ``parts`` (object frame).
 
     ``exclude``: pairs of hand bodies (links) never to collide with each other (those
     that touch in the rest or open posture by design, as the planner's collider has it).
+    ``cache_dir``: where the convex parts of concave hand meshes are cached.
     """
     urdf = ET.fromstring(hand.urdf.text)
     joints_of = {}
@@ -105,10 +133,9 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
 
     def add_link(parent: ET.Element, link: str) -> None:
         for i, shape in enumerate(hand.urdf.shapes.get(link, [])):
-            name = f'{link}__{i}'
-            _geom(parent, assets, shape, name)
+            names = _geom(parent, assets, shape, f'{link}__{i}', cache_dir)
             if link in tip_links:
-                finger_geoms[tip_links[link]].append(name)
+                finger_geoms[tip_links[link]].extend(names)
         for joint in joints_of.get(link, []):
             child = joint.find('child').get('link')
             pos, quat = _origin(joint.find('origin'))

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -63,9 +64,9 @@ class PhysicsValidator:
     """One MuJoCo model of a hand and an object; replays grasps of a list (module doc)."""
 
     def __init__(self, hand: HandModel, parts: list[trimesh.Trimesh],
-                 mass: float = OBJECT_MASS) -> None:
+                 mass: float = OBJECT_MASS, cache_dir: Path | None = None) -> None:
         self.hand, self.mass = hand, mass
-        sim = hand_and_object(hand, parts, mass)
+        sim = hand_and_object(hand, parts, mass, cache_dir=cache_dir)
         self._load(sim, len(parts))
         far = np.eye(4)
         far[:3, 3] = (1e3, 0.0, 0.0)  # the object out of the way
@@ -74,7 +75,7 @@ class PhysicsValidator:
             self._reset(q, far)
             touching |= self._hand_pairs()
         if touching:
-            sim = hand_and_object(hand, parts, mass, touching)
+            sim = hand_and_object(hand, parts, mass, touching, cache_dir)
             self._load(sim, len(parts))
 
     def _load(self, sim: SimModel, n_parts: int) -> None:

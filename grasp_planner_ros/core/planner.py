@@ -236,6 +236,7 @@ class Planner:
         hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
                     'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
                     'urdf_args': dict(hand.desc.urdf_args),
+                    'mimic': {k: list(v) for k, v in hand.desc.mimic.items()},
                     'fingers': [{'name': f.name, 'tip_link': f.tip_link,
                                  'tip_radius': f.tip_radius,
                                  'tip_centre': f.tip.centre.tolist(),

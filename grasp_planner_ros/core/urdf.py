@@ -162,14 +162,15 @@ def _shape(path: Path, link: str, geom: ET.Element, origin: np.ndarray) -> Colli
 
 
 def read_urdf(path: Path, args: dict[str, str] | None = None,
-              root_link: str | None = None, root_where: str | None = None) -> UrdfInfo:
+              root_link: str | None = None, root_where: str | None = None,
+              mimic: dict[str, tuple[str, float, float]] | None = None) -> UrdfInfo:
     """Load ``path`` (URDF or xacro with ``args``) and parse it (see parse_urdf).
 
-    With ``root_link``, the tree is cut there (urdf_source.normalised_urdf; errors about
-    it name ``root_where``).
+    With ``root_link``, the tree is cut there; ``mimic`` overrides couplings
+    (urdf_source.normalised_urdf; errors about them name ``root_where``).
     """
     return parse_urdf(normalised_urdf(load_urdf_text(path, args), str(path), root_link,
-                                      root_where), path)
+                                      root_where, mimic), path)
 
 
 def parse_urdf(text: str, path: Path) -> UrdfInfo:

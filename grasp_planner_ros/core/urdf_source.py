@@ -123,15 +123,18 @@ def resolve_uri(uri: str, urdf: Path, what: str) -> Path:
 
 
 def normalised_urdf(text: str, where: str, root_link: str | None = None,
-                    root_where: str | None = None) -> str:
+                    root_where: str | None = None,
+                    mimic: dict[str, tuple[str, float, float]] | None = None) -> str:
     """URDF text the planner's kinematics can take.
 
     Continuous joints become revolute ones over [-pi, pi] (pinocchio would give them two
     configuration values); with ``root_link``, only that link and what lies below it are
     kept: the hand is rooted at the palm, and a hand inside a whole robot's URDF (an arm,
     a humanoid) is planned alone, its palm pose being the root link's pose whatever the
-    joints above it do.
-    Errors about the root link name ``root_where`` (the file that names it), if given.
+    joints above it do. ``mimic`` (joint -> (leader, multiplier, offset)) sets those
+    joints' couplings, replacing the URDF's (a published file may name a leader that
+    does not exist). Errors about the root link and the couplings name ``root_where``
+    (the file that names them), if given.
     """
     try:
         root = ET.fromstring(text)
@@ -147,9 +150,26 @@ def normalised_urdf(text: str, where: str, root_link: str | None = None,
                 limit = ET.SubElement(joint, 'limit', {'effort': '1', 'velocity': '1'})
             limit.set('lower', repr(-3.141592653589793))
             limit.set('upper', repr(3.141592653589793))
+    if mimic:
+        _set_mimic(root, mimic, root_where or where)
     if root_link is not None:
         _keep_below(root, root_link, root_where or where)
     return ET.tostring(root, encoding='unicode')
+
+
+def _set_mimic(root: ET.Element, mimic: dict[str, tuple[str, float, float]],
+               where: str) -> None:
+    """Replace the <mimic> element of each joint named in ``mimic``."""
+    joints = {j.get('name'): j for j in root.findall('joint')}
+    for name, (leader, multiplier, offset) in mimic.items():
+        for joint in (name, leader):
+            if joint not in joints:
+                raise PlannerInputError(where, f'mimic: {joint!r} is not a joint of the URDF')
+        elem = joints[name]
+        for old in elem.findall('mimic'):
+            elem.remove(old)
+        ET.SubElement(elem, 'mimic', {'joint': leader, 'multiplier': repr(float(multiplier)),
+                                      'offset': repr(float(offset))})
 
 
 def _keep_below(root: ET.Element, root_link: str, where: str) -> None:

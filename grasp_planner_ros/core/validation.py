@@ -27,7 +27,7 @@ def validate_list(grasp_list: GraspList, top: int, cache_dir: Path | None = None
     start = time.perf_counter()
     hand = load_hand(grasp_list.hand['description'])
     mesh = load_mesh(grasp_list.object['mesh'], float(grasp_list.object.get('scale', 1.0)))
-    validator = PhysicsValidator(hand, convex_parts(mesh, cache_dir))
+    validator = PhysicsValidator(hand, convex_parts(mesh, cache_dir), cache_dir=cache_dir)
     setup = time.perf_counter() - start
     chosen = grasp_list.grasps[:top]
     held = 0

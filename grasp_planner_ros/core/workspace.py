@@ -24,6 +24,8 @@ from .filters import force_axes
 from .hand import Finger, HandModel
 from .voxels import voxel_values
 
+LOW_DOF_TUBE = 2  # voxels: a low-DOF finger's map holds the voxels this close to a sample
+
 
 @dataclass(frozen=True)
 class WorkspaceParams:
@@ -194,7 +196,12 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
 
     The count per joint follows from the tip's motion bound per unit of that joint;
     when the product exceeds ``reach_samples`` the steps grow evenly (the map then
-    may miss voxels, which only removes candidates).
+    may miss voxels, which only removes candidates). A finger with fewer than three
+    actuated joints reaches a curve or a surface, which a tip centre candidate almost
+    never lies on: its map also holds the voxels within ``LOW_DOF_TUBE`` voxels of a
+    sample (each with the nearest sample), and the contact search accepts there a
+    configuration whose tip sphere touches the candidate's surface point
+    (contacts.py).
     """
     finger, h = batch.finger, params.reach_voxel
     span = finger.upper - finger.lower
@@ -214,12 +221,33 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
     order = np.lexsort((np.einsum('ij,ij->i', off, off), linear))
     occupied, first = np.unique(linear[order], return_index=True)
     chosen = order[first]
+    if len(span) < 3:
+        origin = origin - LOW_DOF_TUBE * h
+        shape = tuple(n + 2 * LOW_DOF_TUBE for n in shape)
+        occupied, nearest = _tube(points[chosen], origin, h, shape)
+        chosen = chosen[nearest]
     grid = np.full(shape, -1, dtype=np.int32)
     grid.flat[occupied] = np.arange(len(chosen), dtype=np.int32)
     configs = values[chosen]
     jacobians = batch.tip_jacobians(configs)
     return ReachMap(origin, h, grid, points[chosen], configs,
                     force_axes(jacobians, finger), jacobians)
+
+
+def _tube(points: np.ndarray, origin: np.ndarray, h: float, shape: tuple
+          ) -> tuple[np.ndarray, np.ndarray]:
+    """Return the voxels (flat indices) within ``LOW_DOF_TUBE`` voxels of ``points``.
+
+    Also returns the index of the point nearest each voxel centre.
+    """
+    cell = np.floor((points - origin) / h).astype(np.intp)
+    reach = range(-LOW_DOF_TUBE, LOW_DOF_TUBE + 1)
+    around = np.unique(np.vstack([cell + np.array(o) for o in itertools.product(reach, repeat=3)]),
+                       axis=0)
+    dist, nearest = cKDTree(points).query(origin + (around + 0.5) * h,
+                                          distance_upper_bound=LOW_DOF_TUBE * h)
+    keep = np.isfinite(dist)
+    return np.ravel_multi_index(around[keep].T, shape), nearest[keep]
 
 
 def finger_workspace(hand: HandModel, finger: Finger, params: WorkspaceParams

@@ -19,7 +19,7 @@ from .hand import HandModel
 from .workspace import (FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
                         hand_workspaces)
 
-FORMAT = 'spheres+reach-map/5'  # change when the cached arrays change
+FORMAT = 'spheres+reach-map/6'  # change when the cached arrays change
 _log = logging.getLogger(__name__)
 
 

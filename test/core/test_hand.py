@@ -95,6 +95,10 @@ GOOD = (resolve_hand_path('sah_right').read_text()
     (lambda t: t + '\nfingers: [unclosed\n', 'malformed YAML'),
     (lambda t: t.replace('tip_radius: 0.013}', 'tip_radius: -1}', 1), 'tip_radius must be'),
     (lambda t: t.replace('joint_margin: 0.1', 'joint_margin: 0.7'), "'joint_margin' must be"),
+    (lambda t: t + '\nmimic: {ring_j3: {joint: ring_j2, gain: 1}}\n', "mimic 'ring_j3' must be"),
+    (lambda t: t + '\nmimic: {ring_j3: {joint: ring_j2, multiplier: .nan}}\n',
+     'must be finite numbers'),
+    (lambda t: t + '\nmimic: {ring_j3: {joint: ring_j9}}\n', "mimic: 'ring_j9' is not a joint"),
 ])
 def test_bad_descriptions_name_file_and_problem(tmp_path, edit, message):
     path = _write(tmp_path, edit(GOOD))
@@ -160,3 +164,39 @@ def test_a_finger_folded_onto_itself_collides(tmp_path):
     assert np.linalg.norm(tip - origin - along * axis) < 0.010 + 0.008
     assert not collider.finger_collides(np.eye(4), straight, finger, [])
     assert collider.finger_collides(np.eye(4), q, finger, [])
+
+
+def test_a_mimic_entry_replaces_the_urdf_coupling(tmp_path):
+    """The description's mimic sets a coupling the URDF has wrong (or lacks)."""
+    entry = '\nmimic: {ring_j4: {joint: ring_j3, multiplier: 0.5, offset: 0.1}}\n'
+    coupled = load_hand(_write(tmp_path, GOOD + entry))
+    f = next(f for f in coupled.fingers if f.name == 'ring')
+    q = coupled.with_finger(coupled.rest_q, f, np.array([0.0, 0.3, 0.8]))
+    names = coupled.joint_names
+    assert q[names.index('ring_j4')] == pytest.approx(0.5 * 0.8 + 0.1)
+    assert coupled.mimic['ring_j4'].multiplier == pytest.approx(0.5)
+    plain = load_hand('sah_right')
+    assert plain.mimic['ring_j4'].multiplier == pytest.approx(1.0)
+
+
+def test_free_postures_fold_fingers_within_limits():
+    """Rest, open, then toward curled in, curled in, opened wide; mimics follow."""
+    hand = load_hand('sah_right')
+    postures = hand.free_postures
+    np.testing.assert_array_equal(postures[0], hand.rest_q)
+    np.testing.assert_array_equal(postures[1], hand.open_q)
+    curled, wide = postures[-2], postures[-1]
+    for f in hand.fingers:
+        for k, col in enumerate(f.cols):
+            if f.closing[k] == 0:  # abduction: stays at rest
+                assert curled[col] == wide[col] == hand.rest_q[col]
+                continue
+            closed_end = f.upper[k] if f.closing[k] > 0 else f.lower[k]
+            open_end = f.lower[k] if f.closing[k] > 0 else f.upper[k]
+            assert curled[col] == pytest.approx(closed_end)
+            assert wide[col] == pytest.approx(open_end)
+    for q in postures:
+        assert np.all(q >= hand.lower - 1e-12) and np.all(q <= hand.upper + 1e-12)
+        again = q.copy()
+        hand.apply_mimic(again)
+        np.testing.assert_allclose(again, q, atol=1e-12)

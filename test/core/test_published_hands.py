@@ -164,10 +164,10 @@ def mug_lists(hands, tmp_path_factory):
     cache = tmp_path_factory.mktemp('published_cache')
     return {name: plan(hands.get(name, name), MUG, 1.0,
                        PlannerParams(positions=30, orientations=72), cache_dir=cache)
-            for name in ('pad', 'coupled', 'allegro_right')}, cache
+            for name in ('pad', 'coupled', 'allegro_right', 'ability_right')}, cache
 
 
-@pytest.mark.parametrize('name', ['pad', 'coupled', 'allegro_right'])
+@pytest.mark.parametrize('name', ['pad', 'coupled', 'allegro_right', 'ability_right'])
 def test_published_hands_plan_correct_grasps_on_the_mug(mug_lists, name):
     result = mug_lists[0][name]
     assert len(result.grasps) >= 20
@@ -176,11 +176,12 @@ def test_published_hands_plan_correct_grasps_on_the_mug(mug_lists, name):
     assert {k: v for k, v in problems.items() if v} == {}
 
 
-@pytest.mark.parametrize('name', ['pad', 'coupled'])
+@pytest.mark.parametrize('name', ['pad', 'coupled', 'ability_right'])
 def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
     """MuJoCo (DexGraspBench protocol): most of the best grasps hold, tips touch as listed.
 
-    The Allegro's physics is checked in test_physics.py.
+    The Allegro's physics is checked in test_physics.py. The Ability hand's meshes are
+    concave: MuJoCo gets their convex parts (about 40 s of CoACD, once).
     """
     lists, cache = mug_lists
     result = dataclasses.replace(lists[name], grasps=[dataclasses.replace(g)
@@ -226,3 +227,19 @@ def test_editing_a_hand_mesh_computes_a_new_list(tmp_path):
     assert again.stats['cached'] is False
     assert again.stats['cache_key'] != first.stats['cache_key']
     assert len(list((cache / 'workspaces').glob('*.npz'))) == 2  # the hand models too
+
+
+def test_the_published_ability_urdf_needs_its_mimic_fix(tmp_path):
+    """example-robot-data's Ability hand names mimic leaders that do not exist: without
+    the shipped description's ``mimic`` entry the load fails naming the joint."""
+    from grasp_planner_ros.core.hand import resolve_hand_path
+    text = resolve_hand_path('ability_right').read_text()
+    cut = text[:text.index('mimic:')] + text[text.index('# Rest'):]
+    desc = tmp_path / 'ability.yaml'
+    desc.write_text(cut)
+    with pytest.raises(PlannerInputError, match="mimic joint 'Right_index_q2' follows "
+                                                "'index_q1', which is not a joint"):
+        load_hand(desc)
+    hand = load_hand('ability_right')
+    assert [len(f.cols) for f in hand.fingers] == [2, 1, 1, 1, 1]
+    assert hand.mimic['Right_index_q2'].joint == 'Right_index_q1'

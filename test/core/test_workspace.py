@@ -112,3 +112,27 @@ def test_reach_map_seeds_make_the_ik_converge(sah):
         sol = hand.finger_ik(hand.rest_q, f, target, m.configs[index], iterations=3)
         solved += sol is not None
     assert solved >= 97
+
+
+def test_a_low_dof_finger_map_holds_a_tube_around_its_curve():
+    """A one-joint finger's tip runs on a curve: the map holds the voxels near it, each
+    with the curve sample nearest, so a candidate a few mm off the curve finds a seed."""
+    hand = load_hand('ability_right')
+    f = next(f for f in hand.fingers if f.name == 'index')
+    assert len(f.cols) == 1
+    m = finger_workspace(hand, f, WorkspaceParams()).reach
+    values = np.linspace(f.lower[0], f.upper[0], 2000)[:, None]
+    curve = np.array([hand.tip_position(hand.with_finger(hand.rest_q, f, v), f)
+                      for v in values])
+    for i in range(0, len(m.points), max(1, len(m.points) // 20)):  # seeds lie on it
+        tip = hand.tip_position(hand.with_finger(hand.rest_q, f, m.configs[i]), f)
+        np.testing.assert_allclose(tip, m.points[i], atol=1e-9)
+    rng = np.random.default_rng(5)
+    pick = curve[rng.integers(0, len(curve), 300)]
+    off = rng.normal(size=(300, 3))
+    off *= (1.5 * m.voxel * rng.random(300) / np.linalg.norm(off, axis=1))[:, None]
+    seeds = m.lookup(pick + off)
+    assert np.all(seeds >= 0)  # within 1.5 voxels of the curve: always a seed
+    assert np.all(np.linalg.norm(m.points[seeds] - (pick + off), axis=1) < 3 * m.voxel)
+    far = pick + 4 * m.voxel * off / np.linalg.norm(off, axis=1)[:, None]
+    assert np.mean(m.lookup(far) >= 0) < 0.5
