@@ -32,7 +32,8 @@ OBJECTS = [('horse', SHARED / 'horse.off', 1.0, 70, 72),
            ('teapot', SHARED / 'teapot.off', 0.001, 60, 60),
            ('box', SHIPPED_OBJECTS / 'box.stl', 1.0, 60, 60),
            ('can', SHIPPED_OBJECTS / 'can.stl', 1.0, 60, 60)]
-HANDS = ['sah_right', 'tri_finger', 'allegro_right', 'allegro_left']
+HANDS = ['sah_right', 'tri_finger', 'allegro_right', 'allegro_left', 'ability_right',
+         'ability_left']
 
 
 def main() -> None:

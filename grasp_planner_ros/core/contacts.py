@@ -34,7 +34,7 @@ import numpy as np
 
 from .batch_kinematics import FingerBatch
 from .collision import HandCollider
-from .hand import IK_TOLERANCE, HandModel
+from .hand import IK_TOLERANCE, Finger, HandModel
 from .object_model import ObjectModel
 from .voxels import voxel_values
 from .workspace import FingerWorkspace, reach_union
@@ -84,7 +84,6 @@ class SearchStats:
 
 
 CONTACT_MODELS = ('reach', 'spheres')
-LOW_DOF = 3  # a finger with fewer actuated joints cannot put its tip centre on a target
 TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
 
 
@@ -171,7 +170,7 @@ class ContactSearch:
         cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
         good = cos >= self.min_cos
         keep = inside[good]
-        if len(self.hand.fingers[finger].cols) < LOW_DOF:
+        if self.hand.fingers[finger].low_dof:
             # Only where the tip sphere passes near the sample (the seed is the map's
             # sample nearest the voxel: within a voxel and a half of the curve's point).
             r = self.radius_of[finger]
@@ -225,12 +224,11 @@ class ContactSearch:
                                              m.jacobians[seeds])
         inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
         tol2 = IK_TOLERANCE ** 2
-        low_dof = len(f.cols) < LOW_DOF
         for i, (values, target) in enumerate(zip(steps, targets)):
             trial = hand.with_finger(q, f, values)
             centre, rotation = hand.tip_pose(trial, f)
             miss = centre - target
-            if low_dof:
+            if f.low_dof:
                 yield self._touching(q, f, values, target, inverted[i], miss @ miss < tol2)
                 continue
             if miss @ miss >= tol2:
@@ -242,7 +240,7 @@ class ContactSearch:
                 rotation = hand.tip_pose(trial, f)[1]
             yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
 
-    def _touching(self, q: np.ndarray, f, values: np.ndarray, target: np.ndarray,
+    def _touching(self, q: np.ndarray, f: Finger, values: np.ndarray, target: np.ndarray,
                   inverted: np.ndarray, reached: bool) -> np.ndarray | None:
         """Return the low-DOF finger's configuration touching a sample, or None.
 

@@ -79,6 +79,16 @@ class Finger:
     pad_link: str = ''
 
     @property
+    def low_dof(self) -> bool:
+        """Whether it has fewer actuated joints than its tip centre has coordinates (3).
+
+        Its tip then runs on a curve or a surface and cannot be put on an arbitrary
+        point: the reach map and the contact search treat it apart (workspace.py,
+        contacts.py).
+        """
+        return len(self.cols) < 3
+
+    @property
     def tip_radius(self) -> float:
         """Fingertip sphere radius (m)."""
         assert self.tip is not None

@@ -221,7 +221,7 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
     order = np.lexsort((np.einsum('ij,ij->i', off, off), linear))
     occupied, first = np.unique(linear[order], return_index=True)
     chosen = order[first]
-    if len(span) < 3:
+    if finger.low_dof:
         origin = origin - LOW_DOF_TUBE * h
         shape = tuple(n + 2 * LOW_DOF_TUBE for n in shape)
         occupied, nearest = _tube(points[chosen], origin, h, shape)

@@ -256,15 +256,19 @@ def read_configuration(get: Callable[[str], Any]
         catalogue[object_id] = CatalogueEntry(path.resolve(), scale,
                                               get(f'objects.{object_id}.frame_id'))
     if folder:
-        catalogue.update(batch_catalogue(Path(folder).expanduser(), hand))
+        catalogue.update(batch_catalogue(Path(folder).expanduser(), hand,
+                                         int(get('max_mesh_bytes'))))
     return hand, catalogue, params
 
 
-def batch_catalogue(folder: Path, hand: HandModel) -> dict[str, CatalogueEntry]:
+def batch_catalogue(folder: Path, hand: HandModel, max_bytes: int = MAX_MESH_BYTES
+                    ) -> dict[str, CatalogueEntry]:
     """Return the objects of a batch output folder done for ``hand`` (same hand name).
 
     Frame id: the object id. Raises ConfigError for a folder without an index, with
-    nothing for this hand, or naming an entry whose mesh or options are unusable.
+    nothing for this hand, or naming an entry whose mesh or options are unusable (a
+    missing mesh, one over ``max_bytes``). The meshes are not loaded here (a catalogue
+    holds thousands): the face limit binds when a list must be computed.
     """
     entries = read_index(folder)
     if not entries:
@@ -281,6 +285,9 @@ def batch_catalogue(folder: Path, hand: HandModel) -> dict[str, CatalogueEntry]:
             mesh = Path(entry['mesh'])
             if not mesh.is_file():
                 raise PlannerInputError(str(mesh), 'mesh file not found')
+            if mesh.stat().st_size > max_bytes:
+                raise PlannerInputError(str(mesh), f'{mesh.stat().st_size} bytes, over the '
+                                        f'max_mesh_bytes limit {max_bytes}')
         except (TypeError, KeyError, PlannerInputError) as exc:
             raise ConfigError(f'{where}: {exc}') from None
         found[object_id] = CatalogueEntry(mesh, float(entry.get('scale', 1.0)), object_id,

@@ -78,3 +78,16 @@ def test_a_folder_without_index_stops_the_node_with_a_message(tmp_path):
     assert r.returncode == 2, r.stderr
     assert 'catalogue_dir' in r.stderr and 'index.jsonl' in r.stderr
     assert 'Traceback' not in r.stderr
+
+
+def test_a_catalogue_mesh_over_the_byte_limit_stops_the_node(tmp_path, batch_dir):
+    """max_mesh_bytes binds on catalogue_dir meshes as on object_ids meshes (exit 2)."""
+    mug = (SHIPPED_OBJECTS / 'mug.obj').stat().st_size
+    params = write_params(tmp_path / 'p.yaml', catalogue_dir=str(batch_dir),
+                          cache_dir=str(tmp_path / 'c'), max_mesh_bytes=mug - 1,
+                          object_ids="['box']")
+    r = subprocess.run([str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file',
+                        str(params)], capture_output=True, text=True, timeout=120)
+    assert r.returncode == 2, r.stderr
+    assert "object 'mug'" in r.stderr and 'max_mesh_bytes' in r.stderr, r.stderr
+    assert 'Traceback' not in r.stderr
