@@ -1,6 +1,8 @@
 """Where a hand's URDF text and its mesh files come from, as ROS users have them.
 
 - xacro sources (``*.xacro``) are expanded with the ``xacro`` package, with arguments;
+  ``$(find <pkg>)`` in them (included files too) is resolved like ``package://<pkg>``
+  below, so a package in a source tree needs no install;
 - ``package://<pkg>/<path>`` is resolved, in order, through the ament index
   (``AMENT_PREFIX_PATH``: ``<prefix>/share/<pkg>``, then the Python environment's own
   prefixes: ``sys.prefix``, where the ROS wheels install, and ``cmeel.prefix`` in
@@ -18,12 +20,14 @@ import os
 import re
 import site
 import sys
+import threading
 import xml.etree.ElementTree as ET
 from functools import lru_cache
 from pathlib import Path
 
 from .errors import PlannerInputError
 
+_XACRO_LOCK = threading.Lock()  # $(find) is resolved by swapping xacro's resolver in
 _PACKAGE_NAME = re.compile(r'<name>\s*([^<\s]+)\s*</name>')
 
 
@@ -39,12 +43,24 @@ def load_urdf_text(path: Path, args: dict[str, str] | None = None) -> str:
     if not path.is_file():
         raise PlannerInputError(str(path), 'cannot read xacro file: no such file')
     import xacro
-    try:
-        doc = xacro.process_file(str(path), mappings={str(k): str(v)
-                                                      for k, v in (args or {}).items()})
-    except Exception as exc:  # xacro raises its own XacroException and plain errors
-        text = str(exc).replace('\n', ' ') or type(exc).__name__
-        raise PlannerInputError(str(path), f'xacro expansion failed: {text}') from None
+    import xacro.substitution_args as substitution
+
+    def find(package: str) -> str:  # xacro's $(find): the ament index only
+        folder, looked = package_folder(package, path)
+        if folder is None:
+            raise PlannerInputError(f'$(find {package})', f'package not found; looked in '
+                                    f'{", ".join(looked)}')
+        return str(folder)
+    with _XACRO_LOCK:
+        ament_only, substitution._eval_find = substitution._eval_find, find
+        try:
+            doc = xacro.process_file(str(path), mappings={str(k): str(v)
+                                                          for k, v in (args or {}).items()})
+        except Exception as exc:  # xacro raises its own XacroException and plain errors
+            text = str(exc).replace('\n', ' ') or type(exc).__name__
+            raise PlannerInputError(str(path), f'xacro expansion failed: {text}') from None
+        finally:
+            substitution._eval_find = ament_only
     return doc.toxml()
 
 

@@ -243,3 +243,26 @@ def test_the_published_ability_urdf_needs_its_mimic_fix(tmp_path):
     hand = load_hand('ability_right')
     assert [len(f.cols) for f in hand.fingers] == [2, 1, 1, 1, 1]
     assert hand.mimic['Right_index_q2'].joint == 'Right_index_q1'
+
+
+def test_xacro_find_resolves_like_package_uris(tmp_path):
+    """``$(find pkg)`` in a xacro file and in the files it includes, without an install."""
+    desc = write_pad_hand(tmp_path)
+    urdf = desc.parents[1] / 'urdf'
+    (urdf / 'tip_frame.xacro').write_text(
+        '<?xml version="1.0"?>\n<robot xmlns:xacro="http://www.ros.org/wiki/xacro">\n'
+        '  <xacro:property name="tip_mesh" '
+        'value="$(find pad_hand_description)/meshes/fingertip.stl"/>\n</robot>\n')
+    text = (urdf / 'pad_hand.urdf.xacro').read_text()
+    text = text.replace('<xacro:arg name="prefix"', '<xacro:include filename='
+                        '"$(find pad_hand_description)/urdf/tip_frame.xacro"/>\n'
+                        '  <xacro:arg name="prefix"')
+    text = text.replace('package://pad_hand_description/meshes/fingertip.stl', '${tip_mesh}')
+    (urdf / 'pad_hand.urdf.xacro').write_text(text)
+    hand = load_hand(desc)
+    mesh = hand.urdf.shapes['rh_index_distal'][0]
+    assert mesh.kind == 'mesh' and len(mesh.vertices) > 100
+    (urdf / 'pad_hand.urdf.xacro').write_text(text.replace('$(find pad_hand_description)',
+                                                           '$(find no_such_description)'))
+    with pytest.raises(PlannerInputError, match=r'\$\(find no_such_description\).*not found'):
+        load_hand(desc)
