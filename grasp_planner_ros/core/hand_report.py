@@ -3,7 +3,8 @@
 Fingers (thumb first) with their joints, limits and closing signs, the couplings
 (mimic joints resolved to the joint that drives them), the joints held fixed, and
 each fingertip model: centre (m, tip link frame), radius, where it came from, the
-link whose geometry it stands for and the cap in which it agrees with that geometry.
+link whose geometry it stands for and the cap in which it agrees with that geometry;
+for a finger with fewer than three actuated joints, that its contacts are touches.
 """
 from __future__ import annotations
 
@@ -39,6 +40,11 @@ def describe(hand: HandModel) -> str:
                      f'({c[0]:+.4f}, {c[1]:+.4f}, {c[2]:+.4f}) m in {f.tip_link}, from '
                      f'{tip.source} of {f.pad_link}; agrees {cap}'
                      + (f' (max gap {tip.max_error * 1000:.2f} mm)' if tip.max_error else ''))
+        if f.low_dof:
+            lines.append(f'  contacts: touch ({len(f.cols)} actuated joint'
+                         f'{"s" if len(f.cols) > 1 else ""}: the tip runs on a '
+                         f'{"surface" if len(f.cols) == 2 else "curve"}; a contact is where '
+                         'its sphere meets the surface within 0.5 mm)')
     for name, mim in sorted(hand.mimic.items()):
         lines.append(f'coupling: {name} = {mim.multiplier:g} * {mim.joint} {mim.offset:+g}')
     for name, value in sorted(hand.fixed_joints.items()):

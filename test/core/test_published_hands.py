@@ -10,6 +10,7 @@ import pytest
 from grasp_planner_ros.core.closing_signs import sign_from_limits
 from grasp_planner_ros.core.errors import PlannerInputError
 from grasp_planner_ros.core.hand import load_hand
+from grasp_planner_ros.core.hand_report import describe
 from grasp_planner_ros.core.object_model import load_mesh
 from grasp_planner_ros.core.planner import PlannerParams, plan
 from grasp_planner_ros.core.urdf_source import normalised_urdf, resolve_uri
@@ -243,6 +244,10 @@ def test_the_published_ability_urdf_needs_its_mimic_fix(tmp_path):
     hand = load_hand('ability_right')
     assert [len(f.cols) for f in hand.fingers] == [2, 1, 1, 1, 1]
     assert hand.mimic['Right_index_q2'].joint == 'Right_index_q1'
+    report = describe(hand)
+    assert report.count('contacts: touch (1 actuated joint: the tip runs on a curve') == 4
+    assert 'contacts: touch (2 actuated joints: the tip runs on a surface' in report
+    assert 'contacts: touch' not in describe(load_hand('sah_right'))
 
 
 def test_xacro_find_resolves_like_package_uris(tmp_path):
