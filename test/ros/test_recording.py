@@ -1,6 +1,7 @@
 """MCAP recording of a live node, read back, then replayed and compared field by field."""
 from __future__ import annotations
 
+import itertools
 import signal
 import subprocess
 
@@ -189,7 +190,10 @@ def test_killed_node_recording_recovers_and_restart_keeps_it(ros, tmp_path, spaw
     assert r.returncode == 0, r.stderr
     recovered = rosbags_messages(rec)
     answers = [m for t, _, m in recovered if t == ANSWERS['get_grasps'] and m.success]
-    assert [len(a.grasps) or len(a.packed_grasps.ranks) for a in answers] == [3, 5, 7]
+    counts = [len(a.grasps) or len(a.packed_grasps.ranks) for a in answers]
+    # Every answer the node sent is recorded: a request the client resent (no answer in
+    # 10 s on a loaded machine, seen once in CI) is answered, and recorded, twice.
+    assert [k for k, _ in itertools.groupby(counts)] == [3, 5, 7], counts
     assert f'recovered {len(recovered)} messages' in r.stdout
     size = rec.stat().st_size
     again = NodeProcess(params, tmp_path / 'node2.log')
@@ -199,8 +203,9 @@ def test_killed_node_recording_recovers_and_restart_keeps_it(ros, tmp_path, spaw
     client_node.destroy_node()
     assert rec.stat().st_size == size  # the earlier recording is kept whole
     second = tmp_path / 'crash_1.mcap'
-    assert [m.object_id for t, _, m in rosbags_messages(second)
-            if t == ANSWERS['get_grasps'] and m.success] == ['box']
+    ids = [m.object_id for t, _, m in rosbags_messages(second)
+           if t == ANSWERS['get_grasps'] and m.success]
+    assert ids and set(ids) == {'box'}, ids  # twice if the call was resent
     assert 'recording to' in (tmp_path / 'node2.log').read_text()
 
 
