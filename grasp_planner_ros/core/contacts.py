@@ -169,7 +169,7 @@ class ContactSearch:
             inside = np.flatnonzero(seed >= 0)
         cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
         good = cos >= self.min_cos
-        keep = inside[good]
+        keep, cos = inside[good], cos[good]
         if self.hand.fingers[finger].low_dof:
             # Only where the tip sphere passes near the sample (the seed is the map's
             # sample nearest the voxel: within a voxel and a half of the curve's point).
@@ -177,9 +177,7 @@ class ContactSearch:
             gap = np.linalg.norm(ws.reach.points[seed[keep]] - local[keep]
                                  - r * inverted[keep], axis=1) - r
             near_enough = np.abs(gap) < 1.5 * ws.reach.voxel
-            keep, cos = keep[near_enough], cos[good][near_enough]
-        else:
-            cos = cos[good]
+            keep, cos = keep[near_enough], cos[near_enough]
         return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
                     sphere[keep] if self.model == 'spheres' else None)
 
@@ -229,7 +227,11 @@ class ContactSearch:
             centre, rotation = hand.tip_pose(trial, f)
             miss = centre - target
             if f.low_dof:
-                yield self._touching(q, f, values, target, inverted[i], miss @ miss < tol2)
+                if miss @ miss >= tol2:  # the nearest reachable centre instead
+                    trial = hand.with_finger(q, f, hand.finger_ik(q, f, target, values,
+                                                                  closest=True))
+                    centre, rotation = hand.tip_pose(trial, f)
+                yield self._touching(trial, f, centre, rotation, target, inverted[i])
                 continue
             if miss @ miss >= tol2:
                 values = hand.finger_ik(q, f, target, values)
@@ -240,21 +242,18 @@ class ContactSearch:
                 rotation = hand.tip_pose(trial, f)[1]
             yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
 
-    def _touching(self, q: np.ndarray, f: Finger, values: np.ndarray, target: np.ndarray,
-                  inverted: np.ndarray, reached: bool) -> np.ndarray | None:
-        """Return the low-DOF finger's configuration touching a sample, or None.
+    def _touching(self, trial: np.ndarray, f: Finger, centre: np.ndarray,
+                  rotation: np.ndarray, target: np.ndarray, inverted: np.ndarray
+                  ) -> np.ndarray | None:
+        """Return ``trial`` if its tip sphere touches the sample, else None (low-DOF fingers).
 
-        Its tip centre cannot be put on ``target`` (the sample pushed out by the tip
-        radius) in general: the IK takes the reachable centre nearest it, and the
-        contact counts when the sample (root frame) lies on that sphere within the IK
-        tolerance, on the cap, with the sphere's normal there within 25 degrees of the
-        surface's (``inverted``: the inward unit normal): a tangent touch.
+        Such a finger's tip centre cannot be put on ``target`` (the sample pushed out by
+        the tip radius) in general: ``trial`` has the reachable centre nearest it
+        (``centre``, tip link ``rotation``; root frame), and the contact counts when the
+        sample lies on that sphere within the IK tolerance, on the cap, with the sphere's
+        normal there within 25 degrees of the surface's (``inverted``: the inward unit
+        normal): a tangent touch.
         """
-        hand = self.hand
-        if not reached:
-            values = hand.finger_ik(q, f, target, values, closest=True)
-        trial = hand.with_finger(q, f, values)
-        centre, rotation = hand.tip_pose(trial, f)
         towards = target + f.tip_radius * inverted - centre  # centre -> the sample
         dist = float(np.sqrt(towards @ towards))
         if abs(dist - f.tip_radius) >= IK_TOLERANCE or towards @ inverted < TOUCH_COS * dist:

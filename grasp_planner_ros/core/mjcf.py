@@ -68,18 +68,32 @@ def _origin(elem: ET.Element | None) -> tuple[str, str]:
 CONVEX_ENOUGH = 0.9  # a watertight mesh with this share of its hull's volume is its hull
 
 
-def _mesh_pieces(shape: CollisionShape, cache_dir: Path | None) -> list[trimesh.Trimesh]:
-    """Convex pieces standing for a mesh shape: its hull, or its CoACD parts if concave."""
-    mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=True)
-    hull = mesh.convex_hull
-    if mesh.is_watertight and mesh.volume >= CONVEX_ENOUGH * hull.volume:
-        return [hull]
-    return convex_parts(mesh, cache_dir, HAND_THRESHOLD, HAND_SETTINGS)
+Pieces = dict[tuple[str, int], list[trimesh.Trimesh]]  # (link, shape index) -> convex
+
+
+def mesh_pieces(hand: HandModel, cache_dir: Path | None = None) -> Pieces:
+    """Convex pieces of each mesh shape of the hand: its hull, or its CoACD parts if concave.
+
+    Computed once per validator (the MJCF is built twice: before and after the pairs
+    touching at rest are known); ``cache_dir`` caches the CoACD parts.
+    """
+    out = {}
+    for link, shapes in hand.urdf.shapes.items():
+        for i, shape in enumerate(shapes):
+            if shape.kind != 'mesh':
+                continue
+            mesh = trimesh.Trimesh(shape.vertices, shape.faces, process=True)
+            hull = mesh.convex_hull
+            if mesh.is_watertight and mesh.volume >= CONVEX_ENOUGH * hull.volume:
+                out[link, i] = [hull]
+            else:
+                out[link, i] = convex_parts(mesh, cache_dir, HAND_THRESHOLD, HAND_SETTINGS)
+    return out
 
 
 def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: str,
-          cache_dir: Path | None) -> list[str]:
-    """Add the geoms of one collision shape; return their names."""
+          pieces: list[trimesh.Trimesh] | None) -> list[str]:
+    """Add the geoms of one collision shape (a mesh: its ``pieces``); return their names."""
     attrs = {'name': name, 'pos': _vec(shape.origin[:3, 3]), 'quat': _quat(shape.origin[:3, :3]),
              'solref': _vec(HAND_SOLREF), 'solimp': _vec(HAND_SOLIMP)}
     if shape.kind == 'box':
@@ -89,8 +103,8 @@ def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: s
     elif shape.kind == 'sphere':
         attrs.update(type='sphere', size=_vec(shape.params))
     else:
+        assert pieces is not None
         names = []
-        pieces = _mesh_pieces(shape, cache_dir)
         for k, piece in enumerate(pieces):
             piece_name = name if len(pieces) == 1 else f'{name}_{k}'
             ET.SubElement(assets, 'mesh', name=f'{piece_name}_mesh',
@@ -107,13 +121,16 @@ def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: s
 def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
                     mass: float = OBJECT_MASS,
                     exclude: set[tuple[str, str]] | None = None,
-                    cache_dir: Path | None = None) -> SimModel:
+                    pieces: Pieces | None = None) -> SimModel:
     """MJCF of the hand (module doc) and an object made of convex ``parts`` (object frame).
 
     ``exclude``: pairs of hand bodies (links) never to collide with each other (those
     that touch in the rest or open posture by design, as the planner's collider has it).
-    ``cache_dir``: where the convex parts of concave hand meshes are cached.
+    ``pieces``: the convex pieces of the hand's mesh shapes (mesh_pieces; computed here,
+    uncached, if not given).
     """
+    if pieces is None:
+        pieces = mesh_pieces(hand)
     urdf = ET.fromstring(hand.urdf.text)
     joints_of = {}
     for j in urdf.findall('joint'):
@@ -133,7 +150,7 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
 
     def add_link(parent: ET.Element, link: str) -> None:
         for i, shape in enumerate(hand.urdf.shapes.get(link, [])):
-            names = _geom(parent, assets, shape, f'{link}__{i}', cache_dir)
+            names = _geom(parent, assets, shape, f'{link}__{i}', pieces.get((link, i)))
             if link in tip_links:
                 finger_geoms[tip_links[link]].extend(names)
         for joint in joints_of.get(link, []):

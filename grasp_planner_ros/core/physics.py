@@ -27,7 +27,7 @@ from scipy.spatial.transform import Rotation
 
 from .grasp_list import Grasp
 from .hand import HandModel
-from .mjcf import OBJECT_MASS, SimModel, hand_and_object
+from .mjcf import OBJECT_MASS, SimModel, hand_and_object, mesh_pieces
 from .postures import squeeze_and_pre_grasp
 
 DIRECTIONS = ((-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1))
@@ -66,7 +66,8 @@ class PhysicsValidator:
     def __init__(self, hand: HandModel, parts: list[trimesh.Trimesh],
                  mass: float = OBJECT_MASS, cache_dir: Path | None = None) -> None:
         self.hand, self.mass = hand, mass
-        sim = hand_and_object(hand, parts, mass, cache_dir=cache_dir)
+        pieces = mesh_pieces(hand, cache_dir)
+        sim = hand_and_object(hand, parts, mass, pieces=pieces)
         self._load(sim, len(parts))
         far = np.eye(4)
         far[:3, 3] = (1e3, 0.0, 0.0)  # the object out of the way
@@ -75,7 +76,7 @@ class PhysicsValidator:
             self._reset(q, far)
             touching |= self._hand_pairs()
         if touching:
-            sim = hand_and_object(hand, parts, mass, touching, cache_dir)
+            sim = hand_and_object(hand, parts, mass, touching, pieces)
             self._load(sim, len(parts))
 
     def _load(self, sim: SimModel, n_parts: int) -> None:
