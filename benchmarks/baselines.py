@@ -9,7 +9,7 @@
     per step; the first fingertip touch is refined by bisection and the contact is
     the closest mesh point. A link other than the tip touching first stops the finger.
 Both return contacts as (finger index, point, outward normal, curvature score,
-distance to the nearest sharp edge), in the object frame (m).
+whether the sharp-edge filter keeps it), in the object frame (m).
 """
 from __future__ import annotations
 
@@ -17,17 +17,17 @@ import fcl
 import numpy as np
 import trimesh
 
-from grasp_planner_ros.core.filters import force_axis
+from grasp_planner_ros.core.filters import clear_of_sharp_edges, force_axis
 from grasp_planner_ros.core.object_model import distance_to_segments, sharp_edges
 from grasp_planner_ros.core.planner import Planner
 
-Contact = tuple[int, np.ndarray, np.ndarray, float, float]
+Contact = tuple[int, np.ndarray, np.ndarray, float, bool]
 
 
 def _sample_contact(planner: Planner, fi: int, s: int) -> Contact:
     smp = planner.obj.samples
     return (fi, smp.points[s], smp.normals[s], float(smp.curvature_score[s]),
-            float(smp.sharp_distance[s]))
+            bool(planner.clear[s]))
 
 
 def planner_contacts(planner: Planner, frame: int):
@@ -51,8 +51,7 @@ class BruteForce:
             base = hand.data.oMi[jid].translation.copy()
             self.bases.append(base)
             self.reach.append(float(np.max(np.linalg.norm(w.reach.points - base, axis=1))))
-        smp = planner.obj.samples
-        self.smooth = np.flatnonzero(smp.sharp_distance >= planner.sharp_distance)
+        self.smooth = np.flatnonzero(planner.clear)
 
     def contacts(self, frame: int):
         """Run the brute-force search on one frame: (q, contacts) or None."""
@@ -165,8 +164,12 @@ class CloseUntilContact:
                     normal = mesh.face_normals[tri[0]]
                     bary = trimesh.triangles.points_to_barycentric(mesh.triangles[tri], point)[0]
                     curv = float(p.obj.vertex_curvature[mesh.faces[tri[0]]] @ bary)
-                    sharp = float(distance_to_segments(point, self.edges)[0])
-                    contacts.append((fi, point[0], normal, 1.0 - curv, sharp))
+                    sharp = distance_to_segments(point, self.edges)
+                    # The flat-patch answer of the nearest sample (filters.py).
+                    flat = p.obj.flat_patches(p.sharp_distance)[
+                        p.obj.tree(0.0).query(point[0])[1]]
+                    clear = clear_of_sharp_edges(sharp, np.array([flat]), p.sharp_distance)
+                    contacts.append((fi, point[0], normal, 1.0 - curv, bool(clear[0])))
                 break
             q = last
             placed.append(fi)

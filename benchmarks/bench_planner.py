@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import trimesh
 
-from grasp_planner_ros.core.filters import force_axis, force_direction_ok, sharp_edge_ok
+from grasp_planner_ros.core.filters import force_axis, force_direction_ok
 from grasp_planner_ros.core.hand import load_hand
 from grasp_planner_ros.core.planner import PlannerParams, build_planner, plan
 from grasp_planner_ros.core.workspace_cache import load_workspaces
@@ -48,7 +48,7 @@ def valid(planner, frame, found) -> bool:
     kept = [c for c in contacts
             if force_direction_ok(rot @ force_axis(hand, q, hand.fingers[c[0]]), c[2],
                                   prm.force_angle_deg)
-            and sharp_edge_ok(c[4], planner.sharp_distance)]
+            and c[4]]
     if len(kept) < 3:
         return False
     return is_force_closure(np.array([c[1] for c in kept]), np.array([c[2] for c in kept]),

@@ -305,7 +305,9 @@ class GraspChecker:
             if angle > 20.0:
                 out.append(f'{c.finger} normal is {angle:.0f} deg off the mesh normal')
             edge = self.sharp_distance(c.position)
-            if self.one_body and edge < 0.999 * self.min_radius:
+            if self.one_body and edge < 0.999 * self.min_radius and not (
+                    edge >= 0.999 * 0.5 * self.min_radius
+                    and self.flat_around(c.position, n, self.min_radius)):
                 out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
         if self.force_angle_deg is not None:  # the force-direction filter, sign free
             for c, n in zip(grasp.contacts, mesh_normals):
@@ -398,6 +400,24 @@ class GraspChecker:
         p = np.asarray(point, float) - a
         t = np.clip(np.einsum('ij,ij->i', p, d) / np.einsum('ij,ij->i', d, d), 0.0, 1.0)
         return float(np.linalg.norm(p - t[:, None] * d, axis=1).min())
+
+    def flat_around(self, point, normal, radius: float) -> bool:
+        """Whether the mesh is one plane within ``radius`` of a contact (brute force).
+
+        Every triangle with a point within ``radius`` whose normal is within 80 degrees
+        of the contact's (the others lie beyond a crease) must be parallel to it within
+        5 degrees and come within 0.5 mm of its plane: the rule that lets a contact lie
+        half the tip radius from a crease of a flat face.
+        """
+        p = np.asarray(point, float)
+        tris = self.mesh.triangles
+        closest = trimesh.triangles.closest_point(tris, np.tile(p, (len(tris), 1)))
+        near = np.linalg.norm(closest - p, axis=1) <= radius
+        cos = self.mesh.face_normals[near] @ normal
+        same_side = cos >= math.cos(math.radians(80.0))
+        offsets = np.abs((closest[near][same_side] - p) @ normal)
+        return bool(np.all(cos[same_side] >= math.cos(math.radians(5.0)))
+                    and np.all(offsets <= 0.5e-3))
 
     def finger_surface_distance(self, poses: dict, point) -> float:
         """Distance (m) from a point to the nearest collision shape surface of the hand."""

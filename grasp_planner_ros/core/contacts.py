@@ -12,15 +12,15 @@ workspace model holds:
 Candidates that the contact filters (filters.py) would remove are skipped before the
 IK: those near a sharp edge, and those whose inverted normal is further than
 ``max_axis_angle_deg`` from the force axis at the reach-map seed (an estimate, hence
-a margin over the filter's own threshold; the filter stage re-checks exactly). The
+a margin over the filter's own threshold; the placement checks it exactly). The
 rest are tried best-aligned first (the thumb also opposing the other fingers' push,
 the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
 sphere), at most ``max_candidates``: IK from the seed, the tip model's cap (a contact
-where the fitted sphere agrees with the real tip geometry, fingertip.py), then the
-collision test of the finger (object, palm, fingers already placed). The first that passes becomes
-the contact. A finger without contact takes the first of the hand's free postures
-(rest, open, then curling in, then opened wide: HandModel.free_postures) that hits
-nothing.
+where the fitted sphere agrees with the real tip geometry, fingertip.py), the exact
+force-direction filter at the IK solution, then the collision test of the finger
+(object, palm, fingers already placed). The first that passes becomes the contact.
+A finger without contact takes the first of the hand's free postures (rest, open,
+then curling in, then opened wide: HandModel.free_postures) that hits nothing.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped.
 """
@@ -34,6 +34,7 @@ import numpy as np
 
 from .batch_kinematics import FingerBatch
 from .collision import HandCollider
+from .filters import force_axis, force_direction_ok
 from .hand import IK_TOLERANCE, Finger, HandModel
 from .object_model import ObjectModel
 from .voxels import voxel_values
@@ -92,16 +93,18 @@ class ContactSearch:
 
     def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
                  collider: HandCollider, max_candidates: int = 8,
-                 max_axis_angle_deg: float = 80.0, min_sharp_distance: float = 0.0,
-                 model: str = 'reach', centre: np.ndarray | None = None) -> None:
+                 max_axis_angle_deg: float = 80.0, clear: np.ndarray | None = None,
+                 model: str = 'reach', centre: np.ndarray | None = None,
+                 force_angle_deg: float = 180.0) -> None:
         if model not in CONTACT_MODELS:
             raise ValueError(f'contact model {model!r}: expected one of {CONTACT_MODELS}')
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
         self.model = model
         self.max_candidates = max_candidates
         self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
-        # Candidates: outer-surface samples clear of sharp edges.
-        self.smooth = (obj.samples.sharp_distance >= min_sharp_distance) & obj.samples.outer
+        self.force_angle_deg = force_angle_deg
+        # Candidates: outer-surface samples the sharp-edge filter keeps (``clear``, N bool).
+        self.smooth = obj.samples.outer if clear is None else clear & obj.samples.outer
         self.radius_of = [f.tip_radius for f in hand.fingers]
         self.trees = {r: obj.tree(r) for r in set(self.radius_of)}
         # Ball about ``centre`` (root frame; the frames' grasp centre) holding every
@@ -293,42 +296,69 @@ class ContactSearch:
             if not len(pool.samples) and not self._can_stay_free(palm_pose, fi):
                 outcomes['free_finger_collides'] += 1
                 return None
-        q = hand.rest_q.copy()
-        contacts: list[tuple[int, int]] = []
-        placed: list[int] = []
-        for fi, finger in enumerate(hand.fingers):
-            if len(contacts) + possible[fi] < 3:
-                outcomes['fewer_than_3_contacts'] += 1
-                return None
-            found = False
-            # Opposition: the thumb opposes the fingers' push, the fingers the thumb's.
-            thumb_push = self.fingers_push if fi == 0 else None
-            if contacts and contacts[0][0] == 0:
-                thumb_push = -(self.obj.samples.normals[contacts[0][1]] @ rot)
-            samples, targets, seeds = self.ordered(pools[fi], thumb_push)
-            for s, trial in zip(samples.tolist(),
-                                self.placements(fi, q, targets, seeds, samples, rot)):
-                if trial is None:
-                    continue
-                if not col.finger_collides(palm_pose, trial, fi, placed):
-                    q, found = trial, True
-                    contacts.append((fi, s))
-                    break
-            if not found:
-                if fi == 0:
-                    outcomes['no_thumb_contact'] += 1
-                    return None
-                for fallback in hand.free_postures:
-                    trial = hand.with_finger(q, finger, fallback[finger.cols])
-                    if not col.finger_collides(palm_pose, trial, fi, placed):
-                        q, found = trial, True
-                        break
-                if not found:
-                    outcomes['free_finger_collides'] += 1
-                    return None
-            placed.append(fi)
-        if len(contacts) < 3:
-            outcomes['fewer_than_3_contacts'] += 1
+        thumb = next(self._contacts(0, palm_pose, hand.rest_q, pools[0], self.fingers_push, []),
+                     None)
+        if thumb is None:
+            outcomes['no_thumb_contact'] += 1
+            return None
+        q, contacts, reason = self._complete(palm_pose, thumb, pools, possible)
+        if contacts is None:
+            outcomes[reason] += 1
             return None
         outcomes['contacts_found'] += 1
         return FrameGrasp(frame, palm_pose, q, contacts)
+
+    def _contacts(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
+                  push: np.ndarray | None, placed: list[int]
+                  ) -> Iterator[tuple[np.ndarray, int]]:
+        """Yield the finger's contact placements (joint vector, sample), best first.
+
+        A placement passes the IK, the tip's cap, the exact force-direction filter and
+        the collision test against the object, the palm and the ``placed`` fingers.
+        """
+        rot = palm_pose[:3, :3]
+        finger = self.hand.fingers[fi]
+        normals = self.obj.samples.normals
+        samples, targets, seeds = self.ordered(pool, push)
+        for s, trial in zip(samples.tolist(),
+                            self.placements(fi, q, targets, seeds, samples, rot)):
+            if trial is None or not force_direction_ok(
+                    rot @ force_axis(self.hand, trial, finger), normals[s],
+                    self.force_angle_deg):
+                continue
+            if not self.collider.finger_collides(palm_pose, trial, fi, placed):
+                yield trial, s
+
+    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int],
+                  pools: list[Pool], possible: list[int]
+                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, str]:
+        """Place the other fingers after the thumb's contact: (q, contacts or None, reason).
+
+        Each finger takes its first placement opposing the thumb's push, else the first
+        free posture that hits nothing.
+        """
+        hand, rot = self.hand, palm_pose[:3, :3]
+        q, sample = thumb
+        contacts = [(0, sample)]
+        placed = [0]
+        push = -(self.obj.samples.normals[sample] @ rot)
+        for fi in range(1, len(hand.fingers)):
+            finger = hand.fingers[fi]
+            if len(contacts) + possible[fi] < 3:
+                return q, None, 'fewer_than_3_contacts'
+            found = next(self._contacts(fi, palm_pose, q, pools[fi], push, placed), None)
+            if found is not None:
+                q = found[0]
+                contacts.append((fi, found[1]))
+            else:
+                for fallback in hand.free_postures:
+                    trial = hand.with_finger(q, finger, fallback[finger.cols])
+                    if not self.collider.finger_collides(palm_pose, trial, fi, placed):
+                        q = trial
+                        break
+                else:
+                    return q, None, 'free_finger_collides'
+            placed.append(fi)
+        if len(contacts) < 3:
+            return q, None, 'fewer_than_3_contacts'
+        return q, contacts, ''

@@ -12,6 +12,9 @@ along the closing motion (u_1 . J c > 0, c the finger's closing signs: the joint
 motion that closes it, which is negative for joints whose axis points the other way;
 see closing_signs.py). A contact is kept when the angle between that axis and the inverted
 outward normal (the direction the finger must push) is at most the threshold.
+
+Sharp edges (clear_of_sharp_edges): the fingertip radius from an edge sharper than
+80 degrees, half of it where the surface is flat up to the edge (a CAD part's crease).
 """
 from __future__ import annotations
 
@@ -45,6 +48,20 @@ def force_direction_ok(axis_obj: np.ndarray, normal_obj: np.ndarray, max_angle_d
     return bool(np.degrees(np.arccos(cos)) <= max_angle_deg)
 
 
-def sharp_edge_ok(sharp_distance: float, min_distance: float) -> bool:
-    """Whether a contact's distance (m) to the nearest sharp edge is at least the limit."""
-    return bool(sharp_distance >= min_distance)
+CREASE_SHARE = 0.5  # share of the sharp-edge distance that applies on flat creases
+
+
+def clear_of_sharp_edges(sharp_distance: np.ndarray, flat: np.ndarray, min_distance: float
+                         ) -> np.ndarray:
+    """Which contacts (N,) the sharp-edge filter keeps.
+
+    ``sharp_distance`` (N,; m) to the nearest sharp edge, ``flat`` (N, bool) whether the
+    surface around the contact is one plane up to the edge (ObjectModel.flat_patches).
+    A contact is kept at ``min_distance`` from any sharp edge, or at ``CREASE_SHARE``
+    of it on a flat patch: the paper's reason for the rule (3.6.1: the surface normal
+    and curvature are poorly estimated near a non-differentiable point) does not hold
+    there, where the face's normal is exact up to the crease; the margin left keeps the
+    tip off the edge under a few millimetres of positioning error.
+    """
+    d, flat = np.asarray(sharp_distance), np.asarray(flat, dtype=bool)
+    return (d >= min_distance) | (flat & (d >= CREASE_SHARE * min_distance))

@@ -22,6 +22,8 @@ from .voxels import voxel_values
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
 MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
 MAX_MESH_BYTES = 512 * 2 ** 20  # default bound on a mesh file's size
+FLAT_COS = math.cos(math.radians(5.0))  # flat patch: neighbour normals within 5 degrees
+FLAT_OFFSET = 0.5e-3  # flat patch: neighbours within 0.5 mm of the sample's plane (m)
 
 
 @dataclass(frozen=True)
@@ -211,18 +213,28 @@ def distance_to_segments(points: np.ndarray, segments: np.ndarray, reach: float 
 
 
 def mesh_summary(report: dict) -> str:
-    """One line on a mesh (ObjectModel.report): shells, watertightness, what was excluded."""
+    """One line on a mesh: shells, watertightness, exclusions, contact candidates.
+
+    ``report``: ObjectModel.report, with Planner.edge_report's entries when planned.
+    """
     r = report
     closed = 'watertight' if r['watertight'] else (
         f"not watertight ({r['open_edges']} open edges, {r.get('shared_edges', 0)} edges "
         'shared by more than two faces)')
     text = f"{r['shells']} shell(s), {closed}, {r['sharp_edges']} sharp edges"
-    if not r['outer_estimate']:
-        return text + f", {r['samples']} surface samples"
-    return (text + f"; outer surface estimated: {r['outer_sharp_edges']} sharp edges kept "
-            f"(the others are shell borders or inside), {r['outer_samples']} of "
-            f"{r['samples']} samples outer, {r['samples'] - r['outer_samples']} excluded as "
-            'inner (cavities, faces inside other shells)')
+    if r['outer_estimate']:
+        text += (f"; outer surface estimated: {r['outer_sharp_edges']} sharp edges kept (the "
+                 f"others are shell borders or inside), {r['outer_samples']} of "
+                 f"{r['samples']} samples outer, {r['samples'] - r['outer_samples']} excluded "
+                 'as inner (cavities, faces inside other shells)')
+    else:
+        text += f", {r['samples']} surface samples"
+    if 'candidates' in r:
+        text += (f"; {r['candidates']} of {r['outer_samples']} outer samples at least "
+                 f"{r['edge_distance'] * 1000:.1f} mm from sharp edges "
+                 f"({r['flat_edge_distance'] * 1000:.1f} mm on flat faces: "
+                 f"{r['flat_candidates']} of them) are contact candidates")
+    return text
 
 
 class ObjectModel:
@@ -240,6 +252,7 @@ class ObjectModel:
         if not (sample_step > 0 and math.isfinite(sample_step)):
             raise PlannerInputError('sample_step', f'must be positive, got {sample_step}')
         self.mesh, self.name, self.path, self.scale = mesh, name, path, scale
+        self.sharp_angle_deg, self.sample_step = sharp_angle_deg, sample_step
         count = max(16, int(math.ceil(mesh.area / sample_step ** 2)))
         if count > max_samples:
             raise PlannerInputError(str(path or name), f'surface of {mesh.area:.3g} m^2 needs '
@@ -266,6 +279,7 @@ class ObjectModel:
         self.samples = SurfaceSamples(points, normals, faces, bary, np.clip(score, 0.0, 1.0),
                                       sharp, outer)
         self._trees: dict[float, cKDTree] = {}
+        self._flat: dict[float, np.ndarray] = {}
         self.centre = (np.asarray(mesh.center_mass) if mesh.is_watertight and mesh.volume > 0
                        else np.average(mesh.triangles_center, axis=0, weights=mesh.area_faces))
         self.char_length = float(np.max(np.linalg.norm(mesh.vertices - self.centre, axis=1)))
@@ -308,6 +322,36 @@ class ObjectModel:
         occ = self._occupancy
         # The grid's border voxels are never enclosed: points outside it answer False.
         return voxel_values(self._interior, occ.origin, occ.voxel, points)
+
+    def flat_patches(self, radius: float) -> np.ndarray:
+        """Tell which samples (N, bool) lie on one plane within ``radius`` (m) of them.
+
+        Evaluated for the samples within ``radius`` of a sharp edge (the others answer
+        False: the filter keeps them anyway), against the outer samples (the surface a
+        fingertip meets; outer_surface.py). Neighbours beyond a crease (normals more
+        than the sharp angle apart) do not count; every other sample within ``radius``
+        (and two sampling steps more, so that surface between samples is not missed)
+        must have its normal within 5 degrees and lie within 0.5 mm of the sample's
+        plane. A box's wall is flat up to its corners; a tessellated curve, or a plate
+        with a stud standing on it, is not.
+        """
+        if radius not in self._flat:
+            s = self.samples
+            flat = np.zeros(len(s.points), dtype=bool)
+            near = np.flatnonzero(s.sharp_distance < radius)
+            if len(near):
+                across = math.cos(math.radians(self.sharp_angle_deg))
+                outer = np.flatnonzero(s.outer)
+                hoods = cKDTree(s.points[outer]).query_ball_point(
+                    s.points[near], radius + 2 * self.sample_step)
+                for i, hood in zip(near.tolist(), hoods):
+                    j = outer[np.asarray(hood, dtype=np.intp)]
+                    cos = s.normals[j] @ s.normals[i]
+                    j, cos = j[cos >= across], cos[cos >= across]
+                    offset = np.abs((s.points[j] - s.points[i]) @ s.normals[i])
+                    flat[i] = bool(np.all(cos >= FLAT_COS) and np.all(offset <= FLAT_OFFSET))
+            self._flat[radius] = flat
+        return self._flat[radius]
 
     def tree(self, tip_radius: float) -> cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""

@@ -26,7 +26,7 @@ from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
-from .filters import force_axis, force_direction_ok, sharp_edge_ok
+from .filters import CREASE_SHARE, clear_of_sharp_edges, force_axis, force_direction_ok
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
@@ -151,10 +151,30 @@ class Planner:
         min_radius = min(f.tip_radius for f in hand.fingers)
         self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
                                else min_radius)
+        # Samples the sharp-edge filter keeps (filters.clear_of_sharp_edges).
+        self.clear = clear_of_sharp_edges(obj.samples.sharp_distance,
+                                          obj.flat_patches(self.sharp_distance),
+                                          self.sharp_distance)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
-                                    self.sharp_distance, params.contact_model, self.centre)
+                                    self.clear, params.contact_model, self.centre,
+                                    params.force_angle_deg)
         self.stages: Counter = Counter()
+
+    def edge_report(self) -> dict:
+        """Count the contact candidates the sharp-edge rule leaves among the outer samples.
+
+        ``edge_distance`` (m) the rule's distance (``flat_edge_distance`` on flat faces),
+        ``candidates`` the outer samples it
+        keeps, ``flat_candidates`` those kept only because they lie on a flat face
+        (at half the distance, filters.clear_of_sharp_edges).
+        """
+        s = self.obj.samples
+        full = s.sharp_distance >= self.sharp_distance
+        return {'edge_distance': float(self.sharp_distance),
+                'flat_edge_distance': float(CREASE_SHARE * self.sharp_distance),
+                'candidates': int(np.sum(self.clear & s.outer)),
+                'flat_candidates': int(np.sum(self.clear & s.outer & ~full))}
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
         """Apply the filters (force direction, sharp edges) then force closure to a grasp."""
@@ -166,8 +186,7 @@ class Planner:
         if len(kept) < 3:
             return None
         stages['force_direction'] += 1
-        kept = [(fi, si) for fi, si in kept
-                if sharp_edge_ok(s.sharp_distance[si], self.sharp_distance)]
+        kept = [(fi, si) for fi, si in kept if self.clear[si]]
         if len(kept) < 3:
             return None
         stages['sharp_edges'] += 1
@@ -390,7 +409,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
              'orientations': len(planner.frames.quaternions), 'stages': counts,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
              'ranking': params.ranking, 'cache_key': key, 'cached': False,
-             'object': planner.obj.report}
+             'object': {**planner.obj.report, **planner.edge_report()}}
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:

@@ -1,7 +1,8 @@
 """Force-direction filter: the axis is the closing direction; thresholds reject/keep."""
 import numpy as np
 
-from grasp_planner_ros.core.filters import force_axis, force_direction_ok, sharp_edge_ok
+from grasp_planner_ros.core.filters import (CREASE_SHARE, clear_of_sharp_edges, force_axis,
+                                            force_direction_ok)
 from grasp_planner_ros.core.hand import load_hand
 
 
@@ -34,6 +35,8 @@ def test_force_direction_threshold():
     assert not force_direction_ok(axis, np.array([0.0, 0.0, -1.0]), 60)
 
 
-def test_sharp_edge_distance():
-    assert sharp_edge_ok(0.02, 0.013)
-    assert not sharp_edge_ok(0.005, 0.013)
+def test_sharp_edge_distance_is_halved_on_flat_patches_only():
+    d = np.array([0.02, 0.010, 0.010, 0.005, 0.005])
+    flat = np.array([False, False, True, True, False])
+    assert CREASE_SHARE == 0.5
+    assert clear_of_sharp_edges(d, flat, 0.013).tolist() == [True, False, True, False, False]

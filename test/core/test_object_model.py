@@ -178,3 +178,28 @@ def test_sharp_edge_distance_memory_is_bounded_and_it_can_be_stopped():
     with pytest.raises(PlanningStopped):
         distance_to_segments(points, segments, 0.01, lambda: calls.append(1) or len(calls) > 3)
     assert len(calls) == 4  # polled between blocks, stopped at the first True
+
+
+def test_flat_patches_are_planes_up_to_a_crease(tmp_path):
+    """A can's flat caps are flat up to the rim; its faceted side and a studded plate are not."""
+    path = tmp_path / 'can.stl'
+    trimesh.creation.cylinder(0.03, 0.08, sections=32).export(path)
+    obj = load_object(path, sample_step=0.003)
+    s = obj.samples
+    flat = obj.flat_patches(0.013)
+    near = s.sharp_distance < 0.013
+    cap = np.abs(np.abs(s.normals[:, 2]) - 1.0) < 1e-9
+    assert near[cap].sum() > 50 and near[~cap].sum() > 50
+    assert flat[near & cap].all()  # a cap is one plane within 13 mm of every point
+    assert not flat[~cap].any()  # side strips 11 degrees apart: tessellated curve
+    assert not flat[~near].any()  # only the samples the rule asks about
+    path = tmp_path / 'studded.stl'
+    trimesh.util.concatenate([
+        trimesh.creation.box((0.08, 0.08, 0.01)),
+        trimesh.creation.cylinder(0.008, 0.004, transform=trimesh.transformations.
+                                  translation_matrix([0.0, 0.0, 0.007]))]).export(path)
+    obj = load_object(path, sample_step=0.003)
+    s, flat = obj.samples, obj.flat_patches(0.013)
+    top = (np.abs(s.points[:, 2] - 0.005) < 1e-6) & (s.normals[:, 2] > 0.99)
+    by_stud = top & (np.linalg.norm(s.points[:, :2], axis=1) < 0.008 + 0.012)
+    assert by_stud.sum() > 10 and not flat[by_stud].any()  # the stud's top is 4 mm higher

@@ -66,18 +66,27 @@ def brick_crease_distance(p: np.ndarray) -> float:
 def test_hollow_open_brick_yields_grasps_on_its_outer_surface_only(tmp_path):
     mesh = brick()
     assert mesh.body_count == 14 and len(mesh.faces) > 1500
-    _, result = planned(tmp_path, mesh, 'brick')
-    assert len(result.grasps) >= 25, result.stats['stages']  # 1944 frames (before: 9)
-    places = [brick_place(np.array(c.position)) for g in result.grasps for c in g.contacts]
+    _, result = planned(tmp_path, mesh, 'brick', orientations=63)
+    # 32 positions x 63 orientations = 2016 frames; before: 9 (whole walls lost), 30 (the
+    # tip radius from every crease)
+    assert len(result.grasps) >= 50, result.stats['stages']
+    contacts = [np.array(c.position) for g in result.grasps for c in g.contacts]
+    places = [brick_place(p) for p in contacts]
     assert 'inner' not in places and {'side'} <= set(places)
-    gaps = [brick_crease_distance(np.array(c.position)) for g in result.grasps
-            for c in g.contacts]
-    assert min(gaps) >= 0.999 * SAH_TIP  # the part's real creases are respected
+    gaps = np.array([brick_crease_distance(p) for p in contacts])
+    side = np.array([p == 'side' for p in places])
+    # The part's real creases are respected: half the tip radius on the flat side walls
+    # (filters.clear_of_sharp_edges), the whole radius elsewhere (the studded top).
+    assert gaps[side].min() >= 0.999 * 0.5 * SAH_TIP
+    assert gaps[~side].min(initial=1.0) >= 0.999 * SAH_TIP
+    assert gaps[side].min() < 0.9 * SAH_TIP  # the flat-crease rule is what is used
     report = result.stats['object']
     assert report['outer_estimate'] and report['outer_samples'] < report['samples']
     assert report['outer_sharp_edges'] < report['sharp_edges']  # shell borders dropped
     text = mesh_summary(report)
     assert 'shell(s)' in text and 'excluded as inner' in text
+    assert report['flat_candidates'] > 0 and f"{report['candidates']} of" in text
+    assert '6.5 mm on flat faces' in text
 
 
 def test_crossed_shells_exclude_what_lies_inside_the_other(tmp_path):
