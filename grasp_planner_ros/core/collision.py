@@ -16,6 +16,7 @@ the hand (palm) in the object frame.
 from __future__ import annotations
 
 import itertools
+import warnings
 from collections.abc import Callable
 from typing import Any
 
@@ -109,6 +110,22 @@ class LinkBody:
             self.centres[i] = m[:3, 3]
 
 
+def _fresh_guesses(data: pin.GeometryData) -> pin.GeometryData:
+    """Make every collision test start GJK from coal's default guess, not the last result.
+
+    pinocchio's requests reuse the previous GJK result as the next initial guess, so a
+    test that is borderline at the solver's tolerance (1e-6 m) could answer differently
+    after another history of tests: one grasp of the horse's 206 depended on which frame
+    a worker's chunk started at.
+    """
+    with warnings.catch_warnings():  # coal marks the flag deprecated, and still obeys it
+        warnings.simplefilter('ignore', DeprecationWarning)
+        for request in data.collisionRequests:
+            request.enable_cached_gjk_guess = False
+            request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+    return data
+
+
 class HandCollider:
     """Collision queries of one hand against one object mesh (object frame, m).
 
@@ -171,7 +188,7 @@ class HandCollider:
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
         ignored = set()
-        geometry = self.geometry.createData()
+        geometry = _fresh_guesses(self.geometry.createData())
         far = np.eye(4)
         far[:3, 3] = 1e6  # the object out of the way
         self.geometry.geometryObjects[self.object].placement = pin.SE3(far)
@@ -192,7 +209,7 @@ class HandCollider:
         Also returns the shapes of ``links`` (for the enclosed-space test). A link's
         partners exclude the ignored pairs and, within ``links``, each pair is tested once.
         """
-        data = self.geometry.createData()
+        data = _fresh_guesses(self.geometry.createData())
         data.deactivateAllCollisionPairs()
         shapes = [g for n in links for g in self.shapes_of[n]]
         for i, name in enumerate(links):

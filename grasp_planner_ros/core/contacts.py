@@ -322,11 +322,11 @@ class ContactSearch:
         samples, targets, seeds = self.ordered(pool, push)
         for s, trial in zip(samples.tolist(),
                             self.placements(fi, q, targets, seeds, samples, rot)):
-            if trial is None or not force_direction_ok(
-                    rot @ force_axis(self.hand, trial, finger), normals[s],
-                    self.force_angle_deg):
+            # The collision test first: it rejects more candidates than the filter does.
+            if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed):
                 continue
-            if not self.collider.finger_collides(palm_pose, trial, fi, placed):
+            if force_direction_ok(rot @ force_axis(self.hand, trial, finger), normals[s],
+                                  self.force_angle_deg):
                 yield trial, s
 
     def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int],
