@@ -5,7 +5,7 @@ the wrench (f, (p - c) x f / L), c the object's centre of mass and L a
 characteristic length (largest vertex distance to c) that makes torques
 comparable with forces. The grasp is force closure iff the wrenches positively
 span R^6: rank 6 and max t s.t. W lambda = 0, sum lambda = 1, lambda_i >= t has
-t* > 0 (scipy linprog, HiGHS). A non-negative least-squares screen settles almost
+t* > 0 (HiGHS, lp.py). A non-negative least-squares screen settles almost
 every grasp in a fraction of the LP's time: if some lambda > 0 has W lambda = 0,
 scaled so that lambda >= 1 it gives mu = lambda - 1 >= 0 with W mu = -W 1, so a
 residual of that system above round-off proves "not force closure"; conversely a
@@ -14,12 +14,11 @@ solution mu gives the null vector 1 + mu, hence a lower bound on t*.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linprog, nnls
+from scipy.optimize import nnls
+
+from .lp import INF, minimise
 
 _NNLS_RESIDUAL = 1e-7  # relative to |W 1|: far above round-off, far below any real gap
-# These LPs are tiny and dense: HiGHS's presolve costs more than it saves (15 % of the LP
-# time on the horse's grasps, same optima).
-_LP_OPTIONS = {'presolve': False}
 
 
 def primitive_wrenches(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
@@ -69,18 +68,18 @@ def force_closure_margin(wrenches: np.ndarray) -> float:
 def _lp_margin(wrenches: np.ndarray) -> float:
     """t* of the LP (module doc) for wrenches the screen found possibly closing."""
     n = wrenches.shape[1]
-    # Variables (lambda_1..n, t); maximise t.
-    c = np.zeros(n + 1)
-    c[-1] = -1.0
-    a_eq = np.zeros((7, n + 1))
-    a_eq[:6, :n] = wrenches
-    a_eq[6, :n] = 1.0
-    b_eq = np.zeros(7)
-    b_eq[6] = 1.0
-    a_ub = np.hstack([-np.eye(n), np.ones((n, 1))])
-    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(n), A_eq=a_eq, b_eq=b_eq,
-                  bounds=[(0, None)] * n + [(None, None)], method='highs', options=_LP_OPTIONS)
-    return float(-res.fun) if res.status == 0 else 0.0
+    # Variables (lambda_1..n, t); maximise t: W lambda = 0, sum lambda = 1, t - lambda <= 0.
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    rows = np.zeros((7 + n, n + 1))
+    rows[:6, :n] = wrenches
+    rows[6, :n] = 1.0
+    rows[7:, :n] = -np.eye(n)
+    rows[7:, n] = 1.0
+    lower = np.r_[np.zeros(6), 1.0, np.full(n, -INF)]
+    upper = np.r_[np.zeros(6), 1.0, np.zeros(n)]
+    res = minimise(cost, rows, lower, upper, np.r_[np.zeros(n), -INF], np.full(n + 1, INF))
+    return -res.objective if res.optimal else 0.0
 
 
 def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
@@ -118,19 +117,22 @@ def peak_contact_force(points: np.ndarray, normals: np.ndarray, mu: float,
     n, k = w.shape[1], len(LOADS)
     contacts = len(points)
     normal_of_edge = 1.0 / np.sqrt(1.0 + mu * mu)  # normal component of a unit edge force
-    # Variables: lambda (k blocks of n edge magnitudes), then s; minimise s.
-    c = np.zeros(k * n + 1)
-    c[-1] = 1.0
-    a_eq = np.zeros((6 * k, k * n + 1))
-    b_eq = np.zeros(6 * k)
+    # Variables: lambda (k blocks of n edge magnitudes), then s; minimise s. Rows: the
+    # k wrench balances (W lambda_i = -load_i), then each contact's normal force per
+    # load at most s.
+    cost = np.zeros(k * n + 1)
+    cost[-1] = 1.0
+    rows = np.zeros((6 * k + k * contacts, k * n + 1))
+    balance = np.zeros(6 * k)
     for i, load in enumerate(LOADS):
-        a_eq[6 * i:6 * i + 6, i * n:(i + 1) * n] = w
-        b_eq[6 * i:6 * i + 3] = -load
-    a_ub = np.zeros((k * contacts, k * n + 1))
+        rows[6 * i:6 * i + 6, i * n:(i + 1) * n] = w
+        balance[6 * i:6 * i + 3] = -load
     for i in range(k):
         for j in range(contacts):
-            a_ub[i * contacts + j, i * n + j * edges:i * n + (j + 1) * edges] = normal_of_edge
-    a_ub[:, -1] = -1.0
-    res = linprog(c, A_ub=a_ub, b_ub=np.zeros(k * contacts), A_eq=a_eq, b_eq=b_eq,
-                  bounds=[(0, None)] * (k * n + 1), method='highs', options=_LP_OPTIONS)
-    return float(res.fun) if res.status == 0 else float('inf')
+            rows[6 * k + i * contacts + j,
+                 i * n + j * edges:i * n + (j + 1) * edges] = normal_of_edge
+    rows[6 * k:, -1] = -1.0
+    res = minimise(cost, rows, np.r_[balance, np.full(k * contacts, -INF)],
+                   np.r_[balance, np.zeros(k * contacts)], np.zeros(k * n + 1),
+                   np.full(k * n + 1, INF))
+    return res.objective if res.optimal else float('inf')

@@ -73,3 +73,44 @@ def test_screen_agrees_with_the_plain_lp():
         assert (force_closure_margin(w) > 1e-4) == (margin > 1e-4)
         assert is_force_closure(p, n, 0.5, C, 1.0) is bool(margin > 1e-4)
     assert rejected > 50 and closed > 50 and certified > 0.8 * closed
+
+
+def _peak_scipy(p, n, mu, length, edges=8):
+    """peak_contact_force's LP written out for scipy's linprog (its own HiGHS set-up)."""
+    from scipy.optimize import linprog
+
+    from grasp_planner_ros.core.stability import LOADS
+    w = primitive_wrenches(p, n, mu, C, length, edges)
+    m, k, contacts = w.shape[1], len(LOADS), len(p)
+    a_eq = np.zeros((6 * k, k * m + 1))
+    b_eq = np.zeros(6 * k)
+    a_ub = np.zeros((k * contacts, k * m + 1))
+    for i, load in enumerate(LOADS):
+        a_eq[6 * i:6 * i + 6, i * m:(i + 1) * m] = w
+        b_eq[6 * i:6 * i + 3] = -load
+        for j in range(contacts):
+            a_ub[i * contacts + j, i * m + j * edges:i * m + (j + 1) * edges] = \
+                1.0 / np.sqrt(1.0 + mu * mu)
+    a_ub[:, -1] = -1.0
+    res = linprog(np.r_[np.zeros(k * m), 1.0], A_ub=a_ub, b_ub=np.zeros(k * contacts),
+                  A_eq=a_eq, b_eq=b_eq, bounds=[(0, None)] * (k * m + 1))
+    return res.fun if res.status == 0 else np.inf
+
+
+def test_peak_force_matches_scipy_linprog():
+    """The highspy LP (lp.py) gives scipy's optimum, finite or not, on random grasps."""
+    from grasp_planner_ros.core.stability import peak_contact_force
+    rng = np.random.default_rng(5)
+    finite = 0
+    for _ in range(150):
+        k = int(rng.integers(3, 6))
+        p = rng.normal(size=(k, 3))
+        p /= np.linalg.norm(p, axis=1, keepdims=True)
+        n = p + rng.normal(scale=0.2, size=(k, 3))
+        ours, theirs = peak_contact_force(p, n, 0.5, C, 1.0), _peak_scipy(p, n, 0.5, 1.0)
+        if np.isinf(theirs):
+            assert np.isinf(ours)
+        else:
+            finite += 1
+            assert abs(ours - theirs) <= 1e-7 * theirs
+    assert finite > 50
