@@ -2,8 +2,9 @@
 
 Finger by finger, thumb first. The tree of fingertip-centre candidates (object
 samples pushed out by the tip radius) is queried once per frame position with a ball
-holding every finger's reach in any orientation; each finger keeps the candidates its
-workspace model holds:
+holding every finger's reach in any orientation, and the candidates are moved to the
+hand frames of all the orientations at that position at once (frame_pools); each
+finger keeps the candidates its workspace model holds:
 - ``reach`` (default): voxels of the reach map (workspace.py), i.e. everything the
   fingertip reaches over its full joint ranges;
 - ``spheres``: the paper's sphere set (Algorithm 1) only. It holds about half of the
@@ -55,9 +56,11 @@ class FrameGrasp:
     contacts: list[tuple[int, int]]
 
 
-# near_samples' entry per tip radius: sample indices (n,), candidate tip centres (n,3;
-# root frame, m), inverted sample normals (n,3; root frame).
-Near = tuple[np.ndarray, np.ndarray, np.ndarray]
+# near_samples' entry per tip radius, over one or more frames at one position: sample
+# indices (K,), candidate tip centres (K,3; root frame, m), inverted sample normals
+# (K,3; root frame) and the frame of each within the batch (K,).
+Near = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
+_BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
 
 
 @dataclass
@@ -75,6 +78,25 @@ class Pool:
     inverted: np.ndarray
     cos: np.ndarray
     sphere: np.ndarray | None
+
+
+class FramePools:
+    """Every finger's pools for a batch of frames at one position (ContactSearch.frame_pools).
+
+    Per finger, the Pool fields of all the batch's frames end to end, frame after
+    frame, and where each frame's share begins: ``pool(k, finger)`` slices it out.
+    """
+
+    def __init__(self, pools: list[Pool], frame_of: list[np.ndarray], frames: int) -> None:
+        self._pools = pools
+        self._bounds = [np.searchsorted(f, np.arange(frames + 1)) for f in frame_of]
+
+    def pool(self, k: int, finger: int) -> Pool:
+        """Return the finger's pool in frame ``k`` of the batch."""
+        p = self._pools[finger]
+        a, b = self._bounds[finger][k:k + 2]
+        return Pool(p.samples[a:b], p.targets[a:b], p.seeds[a:b], p.inverted[a:b],
+                    p.cos[a:b], None if p.sphere is None else p.sphere[a:b])
 
 
 @dataclass
@@ -128,13 +150,19 @@ class ContactSearch:
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
     def near_samples(self, rot: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
-        """Smooth samples the hand may reach in a frame, per tip radius.
+        """Smooth samples the hand may reach in one frame, per tip radius (near_batch)."""
+        return self.near_batch(rot[None], trans[None])
 
-        Each is (sample indices, their candidate tip centres (root frame, m), their
-        inverted normals (root frame)): the paper's tree query, for all fingers of that
-        radius at once and reused by the next frames at the same position.
+    def near_batch(self, rots: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
+        """Smooth samples the hand may reach in frames at one position, per tip radius.
+
+        ``rots`` (M,3,3) and ``trans`` (M,3): the frames' palm poses, all with the grasp
+        centre at the same point. Each entry is a Near: the paper's tree query, once for
+        all fingers of that radius and all the frames (and reused by the next batch at
+        the same position), the samples moved to each frame's hand frame and, in the
+        reach model, those no finger reaches dropped.
         """
-        point = rot @ self.centre + trans
+        point = rots[0] @ self.centre + trans[0]
         last = self._near_at
         if last is None or float((point - last[0]) @ (point - last[0])) > 1e-18:
             found = {}
@@ -145,22 +173,49 @@ class ContactSearch:
             self._near_at = (point, found)
         out = {}
         for r, (near, centres, normals) in self._near_at[1].items():
-            local = (centres - trans) @ rot
-            if self.union is not None:
-                keep = np.flatnonzero(voxel_values(*self.union, local))
-                near, local, normals = near[keep], local[keep], normals[keep]
-            out[r] = (near, local, -(normals @ rot))
+            parts = []
+            step = max(1, _BATCH_POINTS // max(len(near), 1))
+            for lo in range(0, len(rots), step):
+                rot = rots[lo:lo + step]
+                local = np.matmul(centres[None] - trans[lo:lo + step, None], rot).reshape(-1, 3)
+                frame = np.repeat(np.arange(lo, lo + len(rot)), len(near))
+                idx = np.tile(near, len(rot))
+                keep = (np.flatnonzero(voxel_values(*self.union, local))
+                        if self.union is not None else slice(None))
+                inverted = -np.matmul(normals[None], rot).reshape(-1, 3)
+                parts.append((idx[keep], local[keep], inverted[keep], frame[keep]))
+            out[r] = tuple(np.concatenate(a) for a in zip(*parts)) if len(parts) > 1 \
+                else parts[0]
         return out
+
+    def frame_pools(self, poses: list[np.ndarray]) -> FramePools:
+        """Every finger's candidate contacts for frames at one position (palm ``poses``)."""
+        poses = np.asarray(poses)
+        near = self.near_batch(poses[:, :3, :3], poses[:, :3, 3])
+        pools, frame_of = [], []
+        for fi in range(len(self.hand.fingers)):
+            entry = near[self.radius_of[fi]]
+            keep, pool = self._eligible(fi, entry)
+            pools.append(pool)
+            frame_of.append(entry[3][keep])
+        return FramePools(pools, frame_of, len(poses))
 
     def eligible(self, finger: int, near: Near, rot: np.ndarray) -> Pool:
         """Return the finger's candidate contacts for a frame, unordered (module doc).
 
-        ``near``: near_samples' entry for the finger's tip radius; ``rot``: the palm
-        rotation. Independent of the other fingers, so a frame is dropped before any IK
-        when fewer than three fingers have one.
+        ``near``: near_samples' entry for the finger's tip radius (one frame); ``rot``:
+        the palm rotation (the entry holds the samples in its hand frame already).
+        """
+        return self._eligible(finger, near)[1]
+
+    def _eligible(self, finger: int, near: Near) -> tuple[np.ndarray, Pool]:
+        """Return the entries of ``near`` the finger may contact, and their Pool fields.
+
+        Independent of the other fingers, so a frame is dropped before any IK when
+        fewer than three fingers have one.
         """
         ws = self.ws[finger]
-        idx, local, inverted = near
+        idx, local, inverted, _ = near
         seed = ws.reach.lookup(local)
         if self.model == 'spheres':
             sphere = ws.sphere_of(local)
@@ -181,8 +236,8 @@ class ContactSearch:
                                  - r * inverted[keep], axis=1) - r
             near_enough = np.abs(gap) < 1.5 * ws.reach.voxel
             keep, cos = keep[near_enough], cos[near_enough]
-        return Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
-                    sphere[keep] if self.model == 'spheres' else None)
+        return keep, Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
+                          sphere[keep] if self.model == 'spheres' else None)
 
     def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -270,21 +325,25 @@ class ContactSearch:
             palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [])
             for fallback in self.hand.free_postures)
 
-    def search(self, frame: int, palm_pose: np.ndarray) -> FrameGrasp | None:
-        """Run Algorithm 2 for one frame; None when the frame gives no grasp."""
+    def search(self, frame: int, palm_pose: np.ndarray, batch: FramePools | None = None,
+               k: int = 0) -> FrameGrasp | None:
+        """Run Algorithm 2 for one frame; None when the frame gives no grasp.
+
+        ``batch``: the pools of a batch of frames at this position (frame_pools), this
+        frame being its ``k``-th; computed for this frame alone when None.
+        """
         hand, col = self.hand, self.collider
         outcomes = self.stats.outcomes
-        rot, trans = palm_pose[:3, :3], palm_pose[:3, 3]
         if col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return None
-        near = self.near_samples(rot, trans)
-        pools = [self.eligible(0, near[self.radius_of[0]], rot)]
+        if batch is None:
+            batch, k = self.frame_pools([palm_pose]), 0
+        pools = [batch.pool(k, 0)]
         if not len(pools[0].samples):
             outcomes['no_thumb_contact'] += 1
             return None
-        pools += [self.eligible(fi, near[self.radius_of[fi]], rot)
-                  for fi in range(1, len(hand.fingers))]
+        pools += [batch.pool(k, fi) for fi in range(1, len(hand.fingers))]
         # Fingers that can still make a contact, from each finger on.
         possible = np.cumsum([len(p.samples) > 0 for p in pools][::-1])[::-1].tolist()
         if possible[0] < 3:

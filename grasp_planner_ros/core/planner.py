@@ -7,6 +7,7 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import logging
 import math
 import multiprocessing
@@ -37,7 +38,7 @@ from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
 from .workspace_cache import load_hand_models
 
 _log = logging.getLogger(__name__)
-PRESCREEN_MARGIN_DEG = 20.0  # slack of the search's force-direction pre-screen (approximate)
+PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
 Progress = Callable[[int, int, int], None]  # (frames done, frames total, grasps so far)
 
 
@@ -205,18 +206,29 @@ class Planner:
 
     def run(self, frames: range, progress: Progress | None = None,
             should_stop: StopCheck | None = None) -> list[Candidate]:
-        """Algorithm 2 and the filters over ``frames`` (indices), in order."""
+        """Algorithm 2 and the filters over ``frames`` (indices), in order.
+
+        Consecutive frames at one position (the grid's orientations) share one batch
+        of candidate pools (ContactSearch.frame_pools).
+        """
         out: list[Candidate] = []
-        for n, i in enumerate(frames):
-            if should_stop is not None and n % 25 == 0 and should_stop():
-                raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
-            found = self.search.search(i, self.frames.palm_pose(i))
-            if found is not None:
-                cand = self.evaluate(found)
-                if cand is not None:
-                    out.append(cand)
-            if progress is not None and (n + 1) % 100 == 0:
-                progress(n + 1, len(frames), len(out))
+        per_position = len(self.frames.quaternions)
+        n = 0
+        for _, group in itertools.groupby(frames, key=lambda i: i // per_position):
+            indices = list(group)
+            poses = [self.frames.palm_pose(i) for i in indices]
+            batch = self.search.frame_pools(poses)
+            for k, (i, pose) in enumerate(zip(indices, poses)):
+                if should_stop is not None and n % 25 == 0 and should_stop():
+                    raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
+                found = self.search.search(i, pose, batch, k)
+                if found is not None:
+                    cand = self.evaluate(found)
+                    if cand is not None:
+                        out.append(cand)
+                n += 1
+                if progress is not None and n % 100 == 0:
+                    progress(n, len(frames), len(out))
         return out
 
     def counts(self) -> dict[str, int]:
