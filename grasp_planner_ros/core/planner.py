@@ -27,13 +27,13 @@ from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
-from .filters import CREASE_SHARE, clear_of_sharp_edges, force_axis, force_direction_ok
+from .filters import CREASE_SHARE, clear_of_sharp_edges, force_direction_ok
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
-from .stability import is_force_closure, peak_contact_force
+from .stability import closes, peak_force_of, primitive_wrenches
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
 from .workspace_cache import load_hand_models
 
@@ -161,6 +161,7 @@ class Planner:
                                     self.clear, params.contact_model, self.centre,
                                     params.force_angle_deg)
         self.stages: Counter = Counter()
+        self._wrench_of: dict[int, np.ndarray] = {}  # sample -> its primitive wrenches
 
     def edge_report(self) -> dict:
         """Count the contact candidates the sharp-edge rule leaves among the outer samples.
@@ -179,11 +180,10 @@ class Planner:
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
         """Apply the filters (force direction, sharp edges) then force closure to a grasp."""
-        s, hand, stages = self.obj.samples, self.hand, self.stages
+        s, stages = self.obj.samples, self.stages
         rot = grasp.palm_pose[:3, :3]
-        kept = [(fi, si) for fi, si in grasp.contacts
-                if force_direction_ok(rot @ force_axis(hand, grasp.q, hand.fingers[fi]),
-                                      s.normals[si], self.params.force_angle_deg)]
+        kept = [(fi, si) for (fi, si), axis in zip(grasp.contacts, grasp.axes)
+                if force_direction_ok(rot @ axis, s.normals[si], self.params.force_angle_deg)]
         if len(kept) < 3:
             return None
         stages['force_direction'] += 1
@@ -192,17 +192,25 @@ class Planner:
             return None
         stages['sharp_edges'] += 1
         idx = [si for _, si in kept]
-        if not is_force_closure(s.points[idx], s.normals[idx], self.params.friction,
-                                self.obj.centre, self.obj.char_length, self.params.cone_edges):
+        wrenches = np.hstack([self._wrenches(i) for i in idx])
+        if not closes(wrenches):
             return None
         stages['force_closure'] += 1
         peak = float('inf')
         if self.params.ranking == 'robust':
-            peak = peak_contact_force(s.points[idx], s.normals[idx], self.params.friction,
-                                      self.obj.centre, self.obj.char_length,
-                                      self.params.cone_edges)
+            peak = peak_force_of(wrenches, len(idx), self.params.friction)
         return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
                          [float(s.curvature_score[i]) for i in idx], peak)
+
+    def _wrenches(self, sample: int) -> np.ndarray:
+        """Return the primitive wrenches (6 x cone edges) of a contact at a sample (cached)."""
+        block = self._wrench_of.get(sample)
+        if block is None:
+            s = self.obj.samples
+            block = self._wrench_of[sample] = primitive_wrenches(
+                s.points[sample:sample + 1], s.normals[sample:sample + 1], self.params.friction,
+                self.obj.centre, self.obj.char_length, self.params.cone_edges)
+        return block
 
     def run(self, frames: range, progress: Progress | None = None,
             should_stop: StopCheck | None = None) -> list[Candidate]:

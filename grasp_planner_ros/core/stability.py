@@ -92,11 +92,16 @@ def is_force_closure(points: np.ndarray, normals: np.ndarray, mu: float, centre:
     """
     if len(points) < 2:
         return False
-    w = primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre, length, edges)
-    possible, bound = closure_bound(w)
+    return closes(primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre,
+                                     length, edges), tol)
+
+
+def closes(wrenches: np.ndarray, tol: float = 1e-4) -> bool:
+    """Tell whether primitive wrenches (6 x n) are force closure with a margin over ``tol``."""
+    possible, bound = closure_bound(wrenches)
     if not possible:
         return False
-    return bool(bound > tol or _lp_margin(w) > tol)
+    return bool(bound > tol or _lp_margin(wrenches) > tol)
 
 
 LOADS = np.vstack([np.eye(3), -np.eye(3)])  # unit forces at the centre: +-x, +-y, +-z
@@ -114,8 +119,13 @@ def peak_contact_force(points: np.ndarray, normals: np.ndarray, mu: float,
     50 N does not. inf when some load cannot be resisted.
     """
     w = primitive_wrenches(np.asarray(points), np.asarray(normals), mu, centre, length, edges)
+    return peak_force_of(w, len(points), mu)
+
+
+def peak_force_of(w: np.ndarray, contacts: int, mu: float) -> float:
+    """peak_contact_force from the primitive wrenches (6 x contacts * edges, by contact)."""
     n, k = w.shape[1], len(LOADS)
-    contacts = len(points)
+    edges = n // contacts
     normal_of_edge = 1.0 / np.sqrt(1.0 + mu * mu)  # normal component of a unit edge force
     # Variables: lambda (k blocks of n edge magnitudes), then s; minimise s. Rows: the
     # k wrench balances (W lambda_i = -load_i), then each contact's normal force per
@@ -123,14 +133,11 @@ def peak_contact_force(points: np.ndarray, normals: np.ndarray, mu: float,
     cost = np.zeros(k * n + 1)
     cost[-1] = 1.0
     rows = np.zeros((6 * k + k * contacts, k * n + 1))
+    rows[:6 * k, :k * n] = np.kron(np.eye(k), w)
     balance = np.zeros(6 * k)
-    for i, load in enumerate(LOADS):
-        rows[6 * i:6 * i + 6, i * n:(i + 1) * n] = w
-        balance[6 * i:6 * i + 3] = -load
-    for i in range(k):
-        for j in range(contacts):
-            rows[6 * k + i * contacts + j,
-                 i * n + j * edges:i * n + (j + 1) * edges] = normal_of_edge
+    balance.reshape(k, 6)[:, :3] = -LOADS
+    # Column i * n + j * edges + e is edge e of contact j under load i: row i * contacts + j.
+    rows[6 * k:, :k * n] = np.kron(np.eye(k * contacts), np.full((1, edges), normal_of_edge))
     rows[6 * k:, -1] = -1.0
     res = minimise(cost, rows, np.r_[balance, np.full(k * contacts, -INF)],
                    np.r_[balance, np.zeros(k * contacts)], np.zeros(k * n + 1),
