@@ -77,8 +77,8 @@ def stages() -> dict[str, float]:
     timed(contacts.ContactSearch, 'ordered', '- candidates: order')
     timed(hand.HandModel, 'finger_ik', '- IK, iterative (after the batched step)')
     timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
-    timed(planner, 'is_force_closure', '-- force closure')
-    timed(planner, 'peak_contact_force', '-- peak-force LP (robust ranking)')
+    timed(planner, 'closes', '-- force closure')
+    timed(planner, 'peak_force_of', '-- peak-force LP (robust ranking)')
     from grasp_planner_ros.core.hand import load_hand
     models = Path(tempfile.mkdtemp())
     params = planner.PlannerParams(positions=70, orientations=72)
