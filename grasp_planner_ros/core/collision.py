@@ -179,6 +179,7 @@ class HandCollider:
         self.ignored = self._touching_pairs() | self.adjacent
         self._queries: dict[tuple[int, tuple[int, ...]], tuple[pin.GeometryData, list[int]]] = {}
         self._palm_query = self._query(self.palm_links, [])
+        self._all_fingers = self._query([n for links in self.finger_links for n in links], [])
         self._object_at = b''
 
     def _pair(self, a: int, b: int) -> None:
@@ -232,12 +233,16 @@ class HandCollider:
             self.geometry.geometryObjects[self.object].placement = pin.SE3(rot.T, -rot.T @ trans)
 
     def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
-                  query: tuple[pin.GeometryData, list[int]]) -> bool:
+                  query: tuple[pin.GeometryData, list[int]], inside: bool = True) -> bool:
         data, shapes = query
         self._place_object(palm_pose)
         pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, data, q)
         if pin.computeCollisions(self.geometry, data, True):
             return True
+        return inside and self._inside(palm_pose, data, shapes)
+
+    def _inside(self, palm_pose: np.ndarray, data: pin.GeometryData, shapes: list[int]) -> bool:
+        """Whether a shape's centre (placed in ``data``) lies in the space the object encloses."""
         if self.enclosed is None:
             return False
         centres = np.array([data.oMg[g].translation for g in shapes])
@@ -251,11 +256,14 @@ class HandCollider:
         return self._collides(palm_pose, q, self._palm_query)
 
     def finger_collides(self, palm_pose: np.ndarray, q: np.ndarray, finger: int,
-                        placed: list[int]) -> bool:
+                        placed: list[int], inside: bool = True) -> bool:
         """Tell whether finger ``finger`` collides at joint vector ``q`` (rad).
 
         Tested against the object, the palm links, the links of the ``placed`` fingers
         and its own non-adjacent links, the hand at ``palm_pose`` (object frame).
+        ``inside``: also whether one of its links lies wholly inside the object (no
+        surface crossed); the contact search leaves that to fingers_inside, once per
+        grasp.
         """
         key = (finger, tuple(placed))
         query = self._queries.get(key)
@@ -264,4 +272,13 @@ class HandCollider:
             for p in placed:
                 partners += self.finger_links[p]
             query = self._queries[key] = self._query(self.finger_links[finger], partners)
-        return self._collides(palm_pose, q, query)
+        return self._collides(palm_pose, q, query, inside)
+
+    def fingers_inside(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:
+        """Whether a finger link at ``q`` (rad) lies wholly inside the object (palm_pose)."""
+        if self.enclosed is None:
+            return False
+        self._place_object(palm_pose)
+        data, shapes = self._all_fingers
+        pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, data, q)
+        return self._inside(palm_pose, data, shapes)

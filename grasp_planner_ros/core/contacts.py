@@ -17,13 +17,16 @@ a margin over the filter's own threshold; the placement checks it exactly). The
 rest are tried best-aligned first (the thumb also opposing the other fingers' push,
 the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
 sphere), at most ``max_candidates``: IK from the seed, the tip model's cap (a contact
-where the fitted sphere agrees with the real tip geometry, fingertip.py), the exact
-force-direction filter at the IK solution, then the collision test of the finger
-(object, palm, fingers already placed). The first that passes becomes the contact.
+where the fitted sphere agrees with the real tip geometry, fingertip.py), the
+collision test of the finger (object, palm, fingers already placed), then the exact
+force-direction filter at the IK solution. The first that passes becomes the contact.
 A finger without contact takes the first of the hand's free postures (rest, open,
 then curling in, then opened wide: HandModel.free_postures) that hits nothing.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
-it), are dropped.
+it), are dropped, and so is a grasp with a finger link wholly inside a closed part of
+the object (no surface crossed, its centre in the enclosed space): tested once for the
+whole hand at the end, since a finger that touches the surface from outside with its
+tip can hardly have a link inside without crossing it.
 """
 from __future__ import annotations
 
@@ -330,8 +333,8 @@ class ContactSearch:
         """Whether the finger in one of its free postures misses the object, palm and itself."""
         f = self.hand.fingers[finger]
         return any(not self.collider.finger_collides(
-            palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [])
-            for fallback in self.hand.free_postures)
+            palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [],
+            inside=False) for fallback in self.hand.free_postures)
 
     def search(self, frame: int, palm_pose: np.ndarray, batch: FramePools | None = None,
                k: int = 0) -> FrameGrasp | None:
@@ -372,6 +375,9 @@ class ContactSearch:
         if contacts is None:
             outcomes[reason] += 1
             return None
+        if col.fingers_inside(palm_pose, q):  # a link wholly inside a closed part
+            outcomes['finger_inside_object'] += 1
+            return None
         outcomes['contacts_found'] += 1
         return FrameGrasp(frame, palm_pose, q, contacts, axes)
 
@@ -390,7 +396,8 @@ class ContactSearch:
         for s, trial in zip(samples.tolist(),
                             self.placements(fi, q, targets, seeds, samples, rot)):
             # The collision test first: it rejects more candidates than the filter does.
-            if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed):
+            if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed,
+                                                              inside=False):
                 continue
             axis = force_axis(self.hand, trial, finger)
             if force_direction_ok(rot @ axis, normals[s], self.force_angle_deg):
@@ -422,7 +429,8 @@ class ContactSearch:
             else:
                 for fallback in hand.free_postures:
                     trial = hand.with_finger(q, finger, fallback[finger.cols])
-                    if not self.collider.finger_collides(palm_pose, trial, fi, placed):
+                    if not self.collider.finger_collides(palm_pose, trial, fi, placed,
+                                                         inside=False):
                         q = trial
                         break
                 else:

@@ -156,3 +156,14 @@ def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
     outside = np.eye(4)
     outside[:3, 3] = [0.5, 0.0, 0.0]
     assert not with_fill.palm_collides(outside, rest)
+    # The fingers curled in (free postures: rest, open, 1/4, 1/2, 3/4, curled, wide) lie
+    # wholly inside from the scan's centre: each finger's own test sees it, the search's
+    # one test for the whole hand at the end too, and neither does without the fill.
+    curled = hand.free_postures[5]
+    for fi in (1, 2, 3):
+        assert not with_fill.finger_collides(centre, curled, fi, [], inside=False)
+        assert with_fill.finger_collides(centre, curled, fi, [])
+        assert not with_fill.finger_collides(outside, curled, fi, [])
+    assert with_fill.fingers_inside(centre, curled)
+    assert not with_fill.fingers_inside(outside, curled)
+    assert not fcl_only.fingers_inside(centre, curled)
