@@ -161,7 +161,9 @@ class Planner:
                                     self.clear, params.contact_model, self.centre,
                                     params.force_angle_deg)
         self.stages: Counter = Counter()
-        self._wrench_of: dict[int, np.ndarray] = {}  # sample -> its primitive wrenches
+        # Primitive wrenches of every sample the search may choose (_wrenches).
+        self._wrench_blocks: np.ndarray | None = None
+        self._wrench_row = np.zeros(0, dtype=np.intp)
 
     def edge_report(self) -> dict:
         """Count the contact candidates the sharp-edge rule leaves among the outer samples.
@@ -192,7 +194,7 @@ class Planner:
             return None
         stages['sharp_edges'] += 1
         idx = [si for _, si in kept]
-        wrenches = np.hstack([self._wrenches(i) for i in idx])
+        wrenches = self._wrenches(idx)
         if not closes(wrenches):
             return None
         stages['force_closure'] += 1
@@ -202,15 +204,23 @@ class Planner:
         return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
                          [float(s.curvature_score[i]) for i in idx], peak)
 
-    def _wrenches(self, sample: int) -> np.ndarray:
-        """Return the primitive wrenches (6 x cone edges) of a contact at a sample (cached)."""
-        block = self._wrench_of.get(sample)
-        if block is None:
-            s = self.obj.samples
-            block = self._wrench_of[sample] = primitive_wrenches(
-                s.points[sample:sample + 1], s.normals[sample:sample + 1], self.params.friction,
-                self.obj.centre, self.obj.char_length, self.params.cone_edges)
-        return block
+    def _wrenches(self, samples: list[int]) -> np.ndarray:
+        """Return the primitive wrenches (6 x contacts * cone edges) of contacts at samples.
+
+        Computed once, for every sample the search may choose, when first asked.
+        """
+        if self._wrench_blocks is None:
+            s, edges = self.obj.samples, self.params.cone_edges
+            chosen = np.flatnonzero(self.search.smooth)
+            self._wrench_row = np.full(len(s.points), -1, dtype=np.intp)
+            self._wrench_row[chosen] = np.arange(len(chosen))
+            w = primitive_wrenches(s.points[chosen], s.normals[chosen], self.params.friction,
+                                   self.obj.centre, self.obj.char_length, edges)
+            self._wrench_blocks = w.reshape(6, len(chosen), edges).transpose(1, 0, 2)
+        rows = self._wrench_row[samples]
+        assert np.all(rows >= 0), 'a contact the search could not have chosen'
+        blocks = self._wrench_blocks[rows]  # (contacts, 6, edges)
+        return blocks.transpose(1, 0, 2).reshape(6, -1)
 
     def run(self, frames: range, progress: Progress | None = None,
             should_stop: StopCheck | None = None) -> list[Candidate]:
