@@ -24,7 +24,7 @@ from typing import Any
 from .errors import PlannerInputError
 from .grasp_list import VERSION, GraspList, atomic_write_text, from_dict
 
-ALGORITHM_VERSION = 6  # bump when the planner gives other lists for the same inputs
+ALGORITHM_VERSION = 7  # bump when the planner gives other lists for the same inputs
 ENTRY_FORMAT = 'grasp_planner_ros/cache_entry'
 ENTRY_VERSION = 1
 _log = logging.getLogger(__name__)
