@@ -206,24 +206,17 @@ class ContactSearch:
         pools, frame_of = [], []
         for fi in range(len(self.hand.fingers)):
             entry = near[self.radius_of[fi]]
-            keep, pool = self._eligible(fi, entry)
+            keep, pool = self.eligible(fi, entry)
             pools.append(pool)
             frame_of.append(entry[3][keep])
         return FramePools(pools, frame_of, len(poses))
 
-    def eligible(self, finger: int, near: Near, rot: np.ndarray) -> Pool:
-        """Return the finger's candidate contacts for a frame, unordered (module doc).
+    def eligible(self, finger: int, near: Near) -> tuple[np.ndarray, Pool]:
+        """Return the entries of ``near`` the finger may contact, and their Pool (module doc).
 
-        ``near``: near_samples' entry for the finger's tip radius (one frame); ``rot``:
-        the palm rotation (the entry holds the samples in its hand frame already).
-        """
-        return self._eligible(finger, near)[1]
-
-    def _eligible(self, finger: int, near: Near) -> tuple[np.ndarray, Pool]:
-        """Return the entries of ``near`` the finger may contact, and their Pool fields.
-
-        Independent of the other fingers, so a frame is dropped before any IK when
-        fewer than three fingers have one.
+        ``near``: a near_batch entry for the finger's tip radius. Independent of the
+        other fingers, so a frame is dropped before any IK when fewer than three
+        fingers have candidates.
         """
         ws = self.ws[finger]
         idx, local, inverted, _ = near
@@ -265,11 +258,10 @@ class ContactSearch:
         chosen = order[:self.max_candidates]
         return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]
 
-    def candidates(self, finger: int, near: Near, rot: np.ndarray,
-                   thumb_push: np.ndarray | None = None
+    def candidates(self, finger: int, near: Near, thumb_push: np.ndarray | None = None
                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """List the finger's candidate contacts for a frame, in order: ``ordered(eligible)``."""
-        return self.ordered(self.eligible(finger, near, rot), thumb_push)
+        """List the finger's candidate contacts for one frame, in order (``ordered``)."""
+        return self.ordered(self.eligible(finger, near)[1], thumb_push)
 
     def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
                    samples: np.ndarray, rot: np.ndarray) -> Iterator[np.ndarray | None]:

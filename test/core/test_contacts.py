@@ -36,7 +36,7 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
             near = search.near_samples(rot, trans)
             for fi, finger in enumerate(planner.hand.fingers):
                 ws = planner.workspaces[fi]
-                samples, targets, seeds = search.candidates(fi, near[finger.tip_radius], rot)
+                samples, targets, seeds = search.candidates(fi, near[finger.tip_radius])
                 assert len(samples) <= PARAMS.max_candidates
                 if not len(samples):
                     continue
@@ -65,7 +65,7 @@ def test_placements_reach_their_targets_on_the_pad(planners):
     for _, rot, trans in _frames(planner, 11):
         near = search.near_samples(rot, trans)
         for fi, finger in enumerate(hand.fingers):
-            samples, targets, seeds = search.candidates(fi, near[finger.tip_radius], rot)
+            samples, targets, seeds = search.candidates(fi, near[finger.tip_radius])
             for s, target, q in zip(samples, targets, search.placements(
                     fi, hand.rest_q, targets, seeds, samples, rot)):
                 # Independent of the batch kinematics: pinocchio's own frame placements.
