@@ -56,7 +56,7 @@ def fresh_cache(tree: Path, root: Path) -> Path:
 
 def stages() -> dict[str, float]:
     """Wall seconds per stage of one in-process run (hand models cached)."""
-    from grasp_planner_ros.core import collision, contacts, hand, planner
+    from grasp_planner_ros.core import collision, contacts, frame_workers, hand, planner
     totals: dict[str, float] = defaultdict(float)
 
     def timed(owner, name: str, label: str) -> None:
@@ -87,7 +87,7 @@ def stages() -> dict[str, float]:
     built = planner.build_planner(load_hand('sah_right'), HORSE, 1.0, params, models)
     totals['object model, collider, search set-up'] = time.perf_counter() - start
     start = time.perf_counter()
-    found, _ = planner.run_frames(built, 1, None)
+    found, _ = frame_workers.run_frames(built, 1, None)
     totals['frames (all of the search and evaluation)'] = time.perf_counter() - start
     start = time.perf_counter()
     built.to_grasp_list(found, {})

@@ -41,6 +41,7 @@ from .collision import HandCollider
 from .filters import force_axis, force_direction_ok
 from .hand import IK_TOLERANCE, Finger, HandModel
 from .object_model import ObjectModel
+from .pools import FramePools, Near, Pool
 from .voxels import voxel_values
 from .workspace import FingerWorkspace, reach_union
 
@@ -61,47 +62,7 @@ class FrameGrasp:
     axes: list[np.ndarray]
 
 
-# near_samples' entry per tip radius, over one or more frames at one position: sample
-# indices (K,), candidate tip centres (K,3; root frame, m), inverted sample normals
-# (K,3; root frame) and the frame of each within the batch (K,).
-Near = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 _BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
-
-
-@dataclass
-class Pool:
-    """A finger's candidate contacts in one frame, unordered (ContactSearch.eligible).
-
-    Surface sample indices (n,), target tip centres (n,3; root frame, m), reach-map
-    seeds (n,), inverted sample normals (n,3; root frame), cosine of the seed's force
-    axis with them (n,) and, in the sphere model, the sphere of each (n,; else None).
-    """
-
-    samples: np.ndarray
-    targets: np.ndarray
-    seeds: np.ndarray
-    inverted: np.ndarray
-    cos: np.ndarray
-    sphere: np.ndarray | None
-
-
-class FramePools:
-    """Every finger's pools for a batch of frames at one position (ContactSearch.frame_pools).
-
-    Per finger, the Pool fields of all the batch's frames end to end, frame after
-    frame, and where each frame's share begins: ``pool(k, finger)`` slices it out.
-    """
-
-    def __init__(self, pools: list[Pool], frame_of: list[np.ndarray], frames: int) -> None:
-        self._pools = pools
-        self._bounds = [np.searchsorted(f, np.arange(frames + 1)) for f in frame_of]
-
-    def pool(self, k: int, finger: int) -> Pool:
-        """Return the finger's pool in frame ``k`` of the batch."""
-        p = self._pools[finger]
-        a, b = self._bounds[finger][k:k + 2]
-        return Pool(p.samples[a:b], p.targets[a:b], p.seeds[a:b], p.inverted[a:b],
-                    p.cos[a:b], None if p.sphere is None else p.sphere[a:b])
 
 
 @dataclass

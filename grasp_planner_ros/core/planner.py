@@ -10,8 +10,6 @@ import dataclasses
 import itertools
 import logging
 import math
-import multiprocessing
-import signal
 import time
 from collections import Counter
 from collections.abc import Callable
@@ -28,6 +26,7 @@ from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
 from .filters import CREASE_SHARE, clear_of_sharp_edges, force_direction_ok
+from .frame_workers import run_frames
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
@@ -169,9 +168,8 @@ class Planner:
         """Count the contact candidates the sharp-edge rule leaves among the outer samples.
 
         ``edge_distance`` (m) the rule's distance (``flat_edge_distance`` on flat faces),
-        ``candidates`` the outer samples it
-        keeps, ``flat_candidates`` those kept only because they lie on a flat face
-        (at half the distance, filters.clear_of_sharp_edges).
+        ``candidates`` the outer samples it keeps, ``flat_candidates`` those kept only
+        because they lie on a flat face (filters.clear_of_sharp_edges).
         """
         s = self.obj.samples
         full = s.sharp_distance >= self.sharp_distance
@@ -292,61 +290,6 @@ class Planner:
                                  'tip_source': f.tip.source} for f in hand.fingers]}
         obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
         return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
-
-
-# -- parallel execution ----------------------------------------------------------
-_WORKER: Planner | None = None
-
-
-def _worker_signals() -> None:
-    """Start a pool worker with SIGTERM at its default and SIGINT ignored.
-
-    A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
-    an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
-    run) left a worker blocked on the task queue alive and the parent waiting for it
-    forever. Ctrl-C is the parent's to handle: it stops the pool.
-    """
-    signal.signal(signal.SIGTERM, signal.SIG_DFL)
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
-def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]]:
-    assert _WORKER is not None
-    _WORKER.search.stats.outcomes.clear()
-    _WORKER.stages.clear()
-    found = _WORKER.run(range(*bounds))
-    return found, _WORKER.counts()
-
-
-def run_frames(planner: Planner, workers: int, progress: Progress | None,
-               should_stop: StopCheck | None = None) -> tuple[list[Candidate], dict[str, int]]:
-    """All frames of the planner with ``workers`` processes; same result for any count."""
-    total = len(planner.frames)
-    if workers <= 1:
-        found = planner.run(range(total), progress, should_stop)
-        if progress is not None:
-            progress(total, total, len(found))
-        return found, planner.counts()
-    global _WORKER
-    _WORKER = planner
-    chunk = max(50, min(500, total // (workers * 8) + 1))
-    bounds = [(a, min(a + chunk, total)) for a in range(0, total, chunk)]
-    found_all: list[Candidate] = []
-    counts: Counter = Counter()
-    done = 0
-    ctx = multiprocessing.get_context('fork')
-    with ctx.Pool(workers, initializer=_worker_signals) as pool:
-        for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
-            if should_stop is not None and should_stop():
-                pool.terminate()
-                raise PlanningStopped(f'stopped after {done} of {total} frames')
-            found_all += found
-            counts.update(c)
-            done += b - a
-            if progress is not None:
-                progress(done, total, len(found_all))
-    _WORKER = None
-    return found_all, dict(counts)
 
 
 def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,

@@ -1,0 +1,70 @@
+"""The planner's frames over worker processes (fork), chunk by chunk, in frame order.
+
+Each worker is a fork of the parent holding the built Planner; chunks of frames go to
+the pool and their candidates and stage counts come back in order, so the list is the
+same for any worker count.
+"""
+from __future__ import annotations
+
+import multiprocessing
+import signal
+from collections import Counter
+from typing import TYPE_CHECKING
+
+from .errors import PlanningStopped, StopCheck
+
+if TYPE_CHECKING:
+    from .planner import Candidate, Planner, Progress
+
+_WORKER: Planner | None = None
+
+
+def _worker_signals() -> None:
+    """Start a pool worker with SIGTERM at its default and SIGINT ignored.
+
+    A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
+    an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
+    run) left a worker blocked on the task queue alive and the parent waiting for it
+    forever. Ctrl-C is the parent's to handle: it stops the pool.
+    """
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]]:
+    assert _WORKER is not None
+    _WORKER.search.stats.outcomes.clear()
+    _WORKER.stages.clear()
+    found = _WORKER.run(range(*bounds))
+    return found, _WORKER.counts()
+
+
+def run_frames(planner: Planner, workers: int, progress: Progress | None,
+               should_stop: StopCheck | None = None) -> tuple[list[Candidate], dict[str, int]]:
+    """All frames of the planner with ``workers`` processes; same result for any count."""
+    total = len(planner.frames)
+    if workers <= 1:
+        found = planner.run(range(total), progress, should_stop)
+        if progress is not None:
+            progress(total, total, len(found))
+        return found, planner.counts()
+    global _WORKER
+    _WORKER = planner
+    chunk = max(50, min(500, total // (workers * 8) + 1))
+    bounds = [(a, min(a + chunk, total)) for a in range(0, total, chunk)]
+    found_all: list[Candidate] = []
+    counts: Counter = Counter()
+    done = 0
+    ctx = multiprocessing.get_context('fork')
+    with ctx.Pool(workers, initializer=_worker_signals) as pool:
+        for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
+            if should_stop is not None and should_stop():
+                pool.terminate()
+                raise PlanningStopped(f'stopped after {done} of {total} frames')
+            found_all += found
+            counts.update(c)
+            done += b - a
+            if progress is not None:
+                progress(done, total, len(found_all))
+    _WORKER = None
+    return found_all, dict(counts)
