@@ -22,6 +22,7 @@ collision test of the finger (object, palm, fingers already placed), then the ex
 force-direction filter at the IK solution. The first that passes becomes the contact.
 A finger without contact takes the first of the hand's free postures (rest, open,
 then curling in, then opened wide: HandModel.free_postures) that hits nothing.
+Frames whose pools already rule out three contacts are dropped before the palm test.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped, and so is a grasp with a finger link wholly inside a closed part of
 the object (no surface crossed, its centre in the enclosed space): tested once for the
@@ -298,11 +299,9 @@ class ContactSearch:
         """
         hand, col = self.hand, self.collider
         outcomes = self.stats.outcomes
-        if col.palm_collides(palm_pose, hand.rest_q):
-            outcomes['palm_collision'] += 1
-            return None
         if batch is None:
             batch, k = self.frame_pools([palm_pose]), 0
+        # The candidate counts first: they cost nothing, the palm test a C++ call.
         pools = [batch.pool(k, 0)]
         if not len(pools[0].samples):
             outcomes['no_thumb_contact'] += 1
@@ -312,6 +311,9 @@ class ContactSearch:
         possible = np.cumsum([len(p.samples) > 0 for p in pools][::-1])[::-1].tolist()
         if possible[0] < 3:
             outcomes['fewer_than_3_contacts'] += 1
+            return None
+        if col.palm_collides(palm_pose, hand.rest_q):
+            outcomes['palm_collision'] += 1
             return None
         for fi, pool in enumerate(pools):
             # A finger without candidates must take a free posture clear of object and palm
