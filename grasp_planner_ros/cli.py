@@ -158,10 +158,8 @@ def _summary(result: GraspList) -> str:
     stages = st.get('stages', {})
     cached = ' (loaded from cache)' if st.get('cached') else ''
     mesh = f"object: {mesh_summary(st['object'])}\n" if 'object' in st else ''
-    return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 contacts: "
-            f"{stages.get('contacts_found', 0)}  after force direction: "
-            f"{stages.get('force_direction', 0)}  after sharp edges: "
-            f"{stages.get('sharp_edges', 0)}  force closure: {stages.get('force_closure', 0)}"
+    return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 filtered contacts: "
+            f"{stages.get('contacts_found', 0)}  force closure: {stages.get('force_closure', 0)}"
             f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
 
 

@@ -51,16 +51,14 @@ from .workspace import FingerWorkspace, reach_union
 class FrameGrasp:
     """A grasp found for one frame.
 
-    Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), contacts as
-    (finger index, surface sample index) and each contact finger's force axis at ``q``
-    (filters.force_axis; unit, root frame), which the search tested already.
+    Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), and contacts
+    as (finger index, surface sample index); every contact passed the filters.
     """
 
     frame: int
     palm_pose: np.ndarray
     q: np.ndarray
     contacts: list[tuple[int, int]]
-    axes: list[np.ndarray]
 
 
 _BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
@@ -144,7 +142,8 @@ class ContactSearch:
             n = len(near)
             step = max(1, _BATCH_POINTS // max(n, 1))
             for lo in range(0, len(rots), step):
-                rot, m = rots[lo:lo + step], len(rots[lo:lo + step])
+                rot = rots[lo:lo + step]
+                m = len(rot)
                 # (c - t) R for every sample and frame: one (n,3) x (3, 3m) product, laid
                 # out sample-major; the kept entries are then put in frame order.
                 local = (centres @ rot.transpose(1, 0, 2).reshape(3, 3 * m)).reshape(n, m, 3)
@@ -326,7 +325,7 @@ class ContactSearch:
         if thumb is None:
             outcomes['no_thumb_contact'] += 1
             return None
-        q, contacts, axes, reason = self._complete(palm_pose, thumb, pools, possible)
+        q, contacts, reason = self._complete(palm_pose, thumb, pools, possible)
         if contacts is None:
             outcomes[reason] += 1
             return None
@@ -334,12 +333,12 @@ class ContactSearch:
             outcomes['finger_inside_object'] += 1
             return None
         outcomes['contacts_found'] += 1
-        return FrameGrasp(frame, palm_pose, q, contacts, axes)
+        return FrameGrasp(frame, palm_pose, q, contacts)
 
     def _contacts(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
                   push: np.ndarray | None, placed: list[int]
-                  ) -> Iterator[tuple[np.ndarray, int, np.ndarray]]:
-        """Yield the finger's contact placements (joint vector, sample, force axis), best first.
+                  ) -> Iterator[tuple[np.ndarray, int]]:
+        """Yield the finger's contact placements (joint vector, sample), best first.
 
         A placement passes the IK, the tip's cap, the exact force-direction filter and
         the collision test against the object, the palm and the ``placed`` fingers.
@@ -354,33 +353,31 @@ class ContactSearch:
             if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed,
                                                               inside=False):
                 continue
-            axis = force_axis(self.hand, trial, finger)
-            if force_direction_ok(rot @ axis, normals[s], self.force_angle_deg):
-                yield trial, s, axis
+            if force_direction_ok(rot @ force_axis(self.hand, trial, finger), normals[s],
+                                  self.force_angle_deg):
+                yield trial, s
 
-    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int, np.ndarray],
+    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int],
                   pools: list[Pool], possible: list[int]
-                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, list[np.ndarray], str]:
-        """Place the other fingers after the thumb's contact.
+                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, str]:
+        """Place the other fingers after the thumb's contact: (q, contacts or None, why not).
 
-        Returns (q, contacts or None, their force axes, why not). Each finger takes its
-        first placement opposing the thumb's push, else the first free posture that
-        hits nothing.
+        Each finger takes its first placement opposing the thumb's push, else the first
+        free posture that hits nothing.
         """
         hand, rot = self.hand, palm_pose[:3, :3]
-        q, sample, axis = thumb
-        contacts, axes = [(0, sample)], [axis]
+        q, sample = thumb
+        contacts = [(0, sample)]
         placed = [0]
         push = -(self.obj.samples.normals[sample] @ rot)
         for fi in range(1, len(hand.fingers)):
             finger = hand.fingers[fi]
             if len(contacts) + possible[fi] < 3:
-                return q, None, axes, 'fewer_than_3_contacts'
+                return q, None, 'fewer_than_3_contacts'
             found = next(self._contacts(fi, palm_pose, q, pools[fi], push, placed), None)
             if found is not None:
                 q = found[0]
                 contacts.append((fi, found[1]))
-                axes.append(found[2])
             else:
                 for fallback in hand.free_postures:
                     trial = hand.with_finger(q, finger, fallback[finger.cols])
@@ -389,8 +386,8 @@ class ContactSearch:
                         q = trial
                         break
                 else:
-                    return q, None, axes, 'free_finger_collides'
+                    return q, None, 'free_finger_collides'
             placed.append(fi)
         if len(contacts) < 3:
-            return q, None, axes, 'fewer_than_3_contacts'
-        return q, contacts, axes, ''
+            return q, None, 'fewer_than_3_contacts'
+        return q, contacts, ''

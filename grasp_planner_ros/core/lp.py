@@ -20,11 +20,10 @@ _LOCAL = threading.local()
 
 @dataclass(frozen=True)
 class Solution:
-    """An LP's answer: whether it is optimal, the objective and the variables (if so)."""
+    """An LP's answer: whether it is optimal, and the objective (nan if not)."""
 
     optimal: bool
     objective: float
-    x: np.ndarray
 
 
 def _solver() -> highspy.Highs:
@@ -63,6 +62,5 @@ def minimise(cost: np.ndarray, rows: np.ndarray, row_lower: np.ndarray,
     solver.passModel(lp)
     solver.run()
     if solver.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-        return Solution(False, float('nan'), np.zeros(0))
-    return Solution(True, float(solver.getInfo().objective_function_value),
-                    np.asarray(solver.getSolution().col_value))
+        return Solution(False, float('nan'))
+    return Solution(True, float(solver.getInfo().objective_function_value))

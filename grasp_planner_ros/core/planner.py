@@ -25,7 +25,7 @@ from .cache import GraspCache, cache_key
 from .collision import HandCollider
 from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
-from .filters import CREASE_SHARE, clear_of_sharp_edges, force_direction_ok
+from .filters import CREASE_SHARE, clear_of_sharp_edges
 from .frame_workers import run_frames
 from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
@@ -179,27 +179,21 @@ class Planner:
                 'flat_candidates': int(np.sum(self.clear & s.outer & ~full))}
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
-        """Apply the filters (force direction, sharp edges) then force closure to a grasp."""
-        s, stages = self.obj.samples, self.stages
-        rot = grasp.palm_pose[:3, :3]
-        kept = [(fi, si) for (fi, si), axis in zip(grasp.contacts, grasp.axes)
-                if force_direction_ok(rot @ axis, s.normals[si], self.params.force_angle_deg)]
-        if len(kept) < 3:
-            return None
-        stages['force_direction'] += 1
-        kept = [(fi, si) for fi, si in kept if self.clear[si]]
-        if len(kept) < 3:
-            return None
-        stages['sharp_edges'] += 1
-        idx = [si for _, si in kept]
+        """Force closure and the peak force of a grasp whose contacts passed the filters.
+
+        The search applies the contact filters (force direction, sharp edges, paper
+        3.6.1) to each placement, so every contact of ``grasp`` is kept.
+        """
+        s = self.obj.samples
+        idx = [si for _, si in grasp.contacts]
         wrenches = self._wrenches(idx)
         if not closes(wrenches):
             return None
-        stages['force_closure'] += 1
+        self.stages['force_closure'] += 1
         peak = float('inf')
         if self.params.ranking == 'robust':
             peak = peak_force_of(wrenches, len(idx), self.params.friction)
-        return Candidate(grasp.frame, grasp.palm_pose, grasp.q, kept,
+        return Candidate(grasp.frame, grasp.palm_pose, grasp.q, grasp.contacts,
                          [float(s.curvature_score[i]) for i in idx], peak)
 
     def _wrenches(self, samples: list[int]) -> np.ndarray:
