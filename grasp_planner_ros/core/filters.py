@@ -18,23 +18,44 @@ Sharp edges (clear_of_sharp_edges): the fingertip radius from an edge sharper th
 """
 from __future__ import annotations
 
+import functools
+import math
+
 import numpy as np
 
 from .hand import Finger, HandModel
 
 
 def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
-    """Return the unit force axis (root frame) of ``finger`` at ``q`` (module doc)."""
-    return force_axes(hand.tip_jacobian(q, finger)[None], finger)[0]
+    """Return the unit force axis (root frame) of ``finger`` at ``q`` (module doc).
+
+    One or two flexion joints (most fingers) in closed form: with two, u_1 is J v_1
+    normalised, v_1 the eigenvector of the largest eigenvalue of the 2 x 2 J^T J. The
+    search calls this once per collision-free placement; an SVD costs four times more.
+    """
+    jac = hand.tip_jacobian(q, finger)[:, finger.flex]
+    if jac.shape[1] > 2:
+        return force_axes(jac[None], finger, flex=False)[0]
+    if jac.shape[1] == 2:
+        a, b, c = jac[:, 0] @ jac[:, 0], jac[:, 0] @ jac[:, 1], jac[:, 1] @ jac[:, 1]
+        top = 0.5 * (a + c) + math.hypot(0.5 * (a - c), b)
+        # Of the two forms of the eigenvector, the one away from 0 / 0.
+        v = (top - c, b) if a >= c else (b, top - a)
+        u = jac @ np.array(v) if v[0] or v[1] else jac[:, 0]
+    else:
+        u = jac[:, 0]
+    norm = math.sqrt(u @ u)
+    u = u / norm if norm > 0.0 else u
+    return -u if u @ (jac @ finger.closing[finger.flex]) < 0 else u
 
 
-def force_axes(jacobians: np.ndarray, finger: Finger) -> np.ndarray:
+def force_axes(jacobians: np.ndarray, finger: Finger, flex: bool = True) -> np.ndarray:
     """Return unit force axes (N,3) from tip Jacobians (N,3,k) w.r.t. the actuated joints.
 
     The axis is u_1 of the Jacobian of the finger's flexion joints, signed along its
-    closing motion (module doc).
+    closing motion (module doc). ``flex=False``: the Jacobians hold only those columns.
     """
-    jac = jacobians[:, :, finger.flex]
+    jac = jacobians[:, :, finger.flex] if flex else jacobians
     u = np.linalg.svd(jac, full_matrices=False)[0][:, :, 0]
     closing = jac @ finger.closing[finger.flex]
     sign = np.where(np.einsum('ni,ni->n', u, closing) < 0, -1.0, 1.0)
@@ -44,8 +65,13 @@ def force_axes(jacobians: np.ndarray, finger: Finger) -> np.ndarray:
 def force_direction_ok(axis_obj: np.ndarray, normal_obj: np.ndarray, max_angle_deg: float
                        ) -> bool:
     """Whether the angle between the axis and the inverted normal is <= the threshold."""
-    cos = float(np.clip(-(axis_obj @ normal_obj), -1.0, 1.0))
-    return bool(np.degrees(np.arccos(cos)) <= max_angle_deg)
+    return -float(axis_obj @ normal_obj) >= _cos_of(max_angle_deg)
+
+
+@functools.lru_cache(maxsize=None)
+def _cos_of(angle_deg: float) -> float:
+    """Cosine of an angle in degrees (the filter's threshold, once per value)."""
+    return math.cos(math.radians(angle_deg)) if angle_deg < 180.0 else -math.inf
 
 
 CREASE_SHARE = 0.5  # share of the sharp-edge distance that applies on flat creases

@@ -47,17 +47,38 @@ def minimise(cost: np.ndarray, rows: np.ndarray, row_lower: np.ndarray,
     rows = np.asarray(rows, dtype=float)
     m, n = rows.shape
     col, row = np.nonzero(rows.T)  # column-major order of the nonzeros
+    columns = Columns(np.searchsorted(col, np.arange(n + 1)), row, rows[row, col], m)
+    return minimise_columns(cost, columns, row_lower, row_upper, col_lower, col_upper)
+
+
+@dataclass(frozen=True)
+class Columns:
+    """A constraint matrix by columns (CSC): column j's entries are ``start[j]:start[j+1]``.
+
+    ``index``: their row numbers, ``value``: their values, ``rows``: the row count.
+    """
+
+    start: np.ndarray
+    index: np.ndarray
+    value: np.ndarray
+    rows: int
+
+
+def minimise_columns(cost: np.ndarray, columns: Columns, row_lower: np.ndarray,
+                     row_upper: np.ndarray, col_lower: np.ndarray, col_upper: np.ndarray
+                     ) -> Solution:
+    """``minimise`` with the matrix given by its columns (built without a dense copy)."""
     lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = n, m
+    lp.num_col_, lp.num_row_ = len(columns.start) - 1, columns.rows
     lp.col_cost_ = np.asarray(cost, dtype=float)
     lp.col_lower_ = np.asarray(col_lower, dtype=float)
     lp.col_upper_ = np.asarray(col_upper, dtype=float)
     lp.row_lower_ = np.asarray(row_lower, dtype=float)
     lp.row_upper_ = np.asarray(row_upper, dtype=float)
     lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
-    lp.a_matrix_.start_ = np.searchsorted(col, np.arange(n + 1)).astype(np.int32)
-    lp.a_matrix_.index_ = row.astype(np.int32)
-    lp.a_matrix_.value_ = rows[row, col]
+    lp.a_matrix_.start_ = np.asarray(columns.start, dtype=np.int32)
+    lp.a_matrix_.index_ = np.asarray(columns.index, dtype=np.int32)
+    lp.a_matrix_.value_ = np.asarray(columns.value, dtype=float)
     solver = _solver()
     solver.passModel(lp)
     solver.run()

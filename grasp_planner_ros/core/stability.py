@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.optimize import nnls
 
-from .lp import INF, minimise
+from .lp import INF, Columns, minimise, minimise_columns
 
 _NNLS_RESIDUAL = 1e-7  # relative to |W 1|: far above round-off, far below any real gap
 
@@ -129,17 +129,22 @@ def peak_force_of(w: np.ndarray, contacts: int, mu: float) -> float:
     normal_of_edge = 1.0 / np.sqrt(1.0 + mu * mu)  # normal component of a unit edge force
     # Variables: lambda (k blocks of n edge magnitudes), then s; minimise s. Rows: the
     # k wrench balances (W lambda_i = -load_i), then each contact's normal force per
-    # load at most s.
+    # load at most s. Built by columns: column i * n + c (edge c % edges of contact
+    # c // edges under load i) holds w[:, c] in rows 6 i .. 6 i + 5 and normal_of_edge
+    # in row 6 k + i * contacts + c // edges; column s holds -1 in each force row.
+    wrench_rows = np.broadcast_to(6 * np.arange(k)[:, None, None] + np.arange(6), (k, n, 6))
+    force_row = 6 * k + np.arange(k)[:, None] * contacts + np.arange(n) // edges
+    index = np.concatenate([wrench_rows, force_row[:, :, None]], axis=2).ravel()
+    value = np.concatenate([np.broadcast_to(w.T, (k, n, 6)),
+                            np.full((k, n, 1), normal_of_edge)], axis=2).ravel()
+    columns = Columns(np.r_[np.arange(0, 7 * k * n + 1, 7), 7 * k * n + k * contacts],
+                      np.r_[index, 6 * k + np.arange(k * contacts)],
+                      np.r_[value, np.full(k * contacts, -1.0)], 6 * k + k * contacts)
     cost = np.zeros(k * n + 1)
     cost[-1] = 1.0
-    rows = np.zeros((6 * k + k * contacts, k * n + 1))
-    rows[:6 * k, :k * n] = np.kron(np.eye(k), w)
     balance = np.zeros(6 * k)
     balance.reshape(k, 6)[:, :3] = -LOADS
-    # Column i * n + j * edges + e is edge e of contact j under load i: row i * contacts + j.
-    rows[6 * k:, :k * n] = np.kron(np.eye(k * contacts), np.full((1, edges), normal_of_edge))
-    rows[6 * k:, -1] = -1.0
-    res = minimise(cost, rows, np.r_[balance, np.full(k * contacts, -INF)],
-                   np.r_[balance, np.zeros(k * contacts)], np.zeros(k * n + 1),
-                   np.full(k * n + 1, INF))
+    res = minimise_columns(cost, columns, np.r_[balance, np.full(k * contacts, -INF)],
+                           np.r_[balance, np.zeros(k * contacts)], np.zeros(k * n + 1),
+                           np.full(k * n + 1, INF))
     return res.objective if res.optimal else float('inf')
