@@ -43,7 +43,7 @@ from .filters import force_axis, force_direction_ok
 from .hand import IK_TOLERANCE, Finger, HandModel
 from .object_model import ObjectModel
 from .pools import FramePools, Near, Pool
-from .voxels import voxel_values
+from .voxels import CoveringGrid
 from .workspace import FingerWorkspace, reach_union
 
 
@@ -103,7 +103,17 @@ class ContactSearch:
         self.reach_radius += max(w.reach.voxel for w in workspaces)
         self._near_at: tuple[np.ndarray, dict[float, Near]] | None = None
         # One lookup per frame drops the near samples no finger reaches (reach model).
-        self.union = reach_union([w.reach for w in workspaces]) if model == 'reach' else None
+        # Grown to hold the reach ball (CoveringGrid), and each finger's map to hold the
+        # union's box: the look-ups need no clamping.
+        self.union: CoveringGrid | None = None
+        self._seeds: list[CoveringGrid] | None = None
+        if model == 'reach':
+            grid, origin, voxel = reach_union([w.reach for w in workspaces])
+            self.union = CoveringGrid(grid, origin, voxel, self.centre - self.reach_radius,
+                                      self.centre + self.reach_radius, False)
+            top = origin + np.array(grid.shape) * voxel
+            self._seeds = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin,
+                                        top, -1) for w in workspaces]
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
@@ -125,7 +135,7 @@ class ContactSearch:
         centre at the same point. Each entry is a Near: the paper's tree query, once for
         all fingers of that radius and all the frames (and reused by the next batch at
         the same position), the samples moved to each frame's hand frame and, in the
-        reach model, those no finger reaches dropped.
+        reach model, those no finger reaches dropped; in frame order.
         """
         point = rots[0] @ self.centre + trans[0]
         last = self._near_at
@@ -134,28 +144,38 @@ class ContactSearch:
             for r, tree in self.trees.items():
                 near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
                 near = near[self.smooth[near]]
-                found[r] = (near, tree.data[near], self.obj.samples.normals[near])
+                both = np.stack([tree.data[near], self.obj.samples.normals[near]], axis=1)
+                lifted = np.vstack([both[:, 0].T, np.ones(len(near))])  # (4, n): [c; 1]
+                found[r] = (near, both, lifted)
             self._near_at = (point, found)
         out = {}
-        for r, (near, centres, normals) in self._near_at[1].items():
+        for r, (near, both, lifted) in self._near_at[1].items():
             parts = []
             n = len(near)
             step = max(1, _BATCH_POINTS // max(n, 1))
             for lo in range(0, len(rots), step):
                 rot = rots[lo:lo + step]
                 m = len(rot)
-                # (c - t) R for every sample and frame: one (n,3) x (3, 3m) product, laid
-                # out sample-major; the kept entries are then put in frame order.
-                local = (centres @ rot.transpose(1, 0, 2).reshape(3, 3 * m)).reshape(n, m, 3)
-                local -= np.einsum('mk,mkj->mj', trans[lo:lo + step], rot)[None]
-                local = local.reshape(-1, 3)
-                keep = (np.flatnonzero(voxel_values(*self.union, local))
-                        if self.union is not None else np.arange(len(local)))
-                j, frame = np.divmod(keep, m)
-                order = np.argsort(frame, kind='stable')
-                keep, j, frame = keep[order], j[order], frame[order]
-                inverted = -np.einsum('ki,kij->kj', normals[j], rot[frame])
-                parts.append((near[j], local[keep], inverted, frame + lo))
+                shift = np.einsum('mk,mkj->mj', trans[lo:lo + step], rot)  # t R per frame
+                if self.union is None:
+                    keep = np.arange(m * n)
+                else:
+                    # Union-grid coordinates ((c R - t R) - origin) / voxel of every frame
+                    # and sample, as one (3m, 4) x (4, n) product laid out frame-major.
+                    g = self.union
+                    to_grid = np.empty((3, m, 4))
+                    to_grid[:, :, :3] = rot.transpose(2, 0, 1) * (1.0 / g.voxel)
+                    to_grid[:, :, 3] = ((-shift - g.origin) * (1.0 / g.voxel)).T
+                    coords = (to_grid.reshape(3 * m, 4) @ lifted).reshape(3, m, n)
+                    keep = np.flatnonzero(g.at_coordinates(*coords))
+                frame, j = np.divmod(keep, n)
+                # Centres and normals to the hand frame, one product per frame.
+                moved = both[j]
+                bounds = np.searchsorted(frame, np.arange(m + 1))
+                for f in np.flatnonzero(np.diff(bounds)).tolist():
+                    a, b = bounds[f], bounds[f + 1]
+                    moved[a:b] = (moved[a:b].reshape(-1, 3) @ rot[f]).reshape(-1, 2, 3)
+                parts.append((near[j], moved[:, 0] - shift[frame], -moved[:, 1], frame + lo))
             out[r] = tuple(np.concatenate(a) for a in zip(*parts)) if len(parts) > 1 \
                 else parts[0]
         return out
@@ -181,7 +201,8 @@ class ContactSearch:
         """
         ws = self.ws[finger]
         idx, local, inverted, _ = near
-        seed = ws.reach.lookup(local)
+        seed = (self._seeds[finger].at(local).astype(np.intp) if self._seeds is not None
+                else ws.reach.lookup(local))
         if self.model == 'spheres':
             sphere = ws.sphere_of(local)
             inside = np.flatnonzero(sphere >= 0)

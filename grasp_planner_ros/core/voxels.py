@@ -17,3 +17,39 @@ def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.
     np.minimum(cell, np.array(grid.shape) - 1, out=cell)
     _, ny, nz = grid.shape
     return grid.ravel()[(cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]]
+
+
+class CoveringGrid:
+    """A voxel grid grown to hold a box, so that look-ups of points in it need no clamping.
+
+    Made from a C-ordered 3-D ``grid`` (edge ``voxel`` m from ``origin``), the new cells
+    set to ``fill``; ``lo`` and ``hi`` (3,; m, the grid's frame) are the box's corners.
+    The contact search looks up millions of points a frame position: clamping them onto
+    the border cells costs as much as the look-up.
+    """
+
+    def __init__(self, grid: np.ndarray, origin: np.ndarray, voxel: float, lo: np.ndarray,
+                 hi: np.ndarray, fill: int | bool) -> None:
+        shape = np.array(grid.shape)
+        first = np.minimum(np.floor((np.asarray(lo) - origin) / voxel).astype(int) - 2, 0)
+        last = np.maximum(np.ceil((np.asarray(hi) - origin) / voxel).astype(int) + 2, shape)
+        grown = np.full(tuple(last - first), fill, dtype=grid.dtype)
+        a = -first
+        grown[a[0]:a[0] + shape[0], a[1]:a[1] + shape[1], a[2]:a[2] + shape[2]] = grid
+        self.values = grown.ravel()
+        self.origin = np.asarray(origin, dtype=float) + first * voxel
+        self.voxel = float(voxel)
+        self.strides = (grown.shape[1] * grown.shape[2], grown.shape[2])
+
+    def at_coordinates(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
+        """Values at grid coordinates (``(p - origin) / voxel`` per axis; arrays of one shape)."""
+        index = x.astype(np.intp)
+        index *= self.strides[0]
+        index += y.astype(np.intp) * self.strides[1]
+        index += z.astype(np.intp)
+        return self.values[index]
+
+    def at(self, points: np.ndarray) -> np.ndarray:
+        """Values at points (N,3; m) inside the box the grid was grown to hold."""
+        scaled = (points - self.origin) * (1.0 / self.voxel)
+        return self.at_coordinates(scaled[:, 0], scaled[:, 1], scaled[:, 2])
