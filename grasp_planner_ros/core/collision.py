@@ -123,6 +123,7 @@ def _fresh_guesses(data: pin.GeometryData) -> pin.GeometryData:
         for request in data.collisionRequests:
             request.enable_cached_gjk_guess = False
             request.gjk_initial_guess = coal.GJKInitialGuess.DefaultGuess
+            request.enable_contact = False
     return data
 
 

@@ -115,6 +115,8 @@ class ContactSearch:
             self._seeds = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin,
                                         top, -1) for w in workspaces]
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
+        self._step_matrices = [b.step_matrices(w.reach.jacobians)
+                               for b, w in zip(self.batches, workspaces)]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
         # their reach sample nearest the middle of their biggest spheres: the thumb
@@ -262,7 +264,7 @@ class ContactSearch:
         tip = f.tip
         assert tip is not None
         steps = self.batches[finger].step_to(targets, m.configs[seeds], m.points[seeds],
-                                             m.jacobians[seeds])
+                                             self._step_matrices[finger][seeds])
         inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
         tol2 = IK_TOLERANCE ** 2
         for i, (values, target) in enumerate(zip(steps, targets)):

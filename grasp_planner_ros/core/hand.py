@@ -136,6 +136,8 @@ class HandModel:
         self._mimic_src = np.array([self._index[m.joint] for _, m in mimics], dtype=int)
         self._mimic_mul = np.array([m.multiplier for _, m in mimics])
         self._mimic_off = np.array([m.offset for _, m in mimics])
+        self._mimics = list(zip(self._mimic_dst.tolist(), self._mimic_src.tolist(),
+                                self._mimic_mul.tolist(), self._mimic_off.tolist()))
         self.fixed_joints = self._angles(desc.fixed_joints, 'fixed_joints')
         fingers = [self._finger(f) for f in desc.fingers]
         self.fingers: list[Finger] = sorted(fingers, key=lambda f: f.name != desc.thumb)
@@ -327,7 +329,10 @@ class HandModel:
     # -- configurations ---------------------------------------------------------
     def apply_mimic(self, q: np.ndarray) -> None:
         """Set every mimic joint of ``q`` (a vector or rows of them, in place) from its leader."""
-        if len(self._mimic_dst):
+        if q.ndim == 1:  # one configuration (the search's many calls): no array temporaries
+            for dst, src, mul, off in self._mimics:
+                q[dst] = mul * q[src] + off
+        elif len(self._mimic_dst):
             q[..., self._mimic_dst] = self._mimic_mul * q[..., self._mimic_src] + self._mimic_off
 
     def configuration(self, names: list[str], values: list[float]) -> np.ndarray:
