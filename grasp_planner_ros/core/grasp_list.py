@@ -9,11 +9,12 @@ Best grasp first.
 """
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
 import tempfile
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -54,6 +55,28 @@ class Grasp:
     #                                         min_distance (m): the palm's straight approach
     peak_force: float | None = None  # N per N of load (stability.peak_contact_force)
 
+    def to_dict(self) -> dict[str, Any]:
+        """Return the grasp's JSON object: what ``asdict`` gives, at a tenth of its cost."""
+        return {
+            'rank': self.rank,
+            'palm_pose': {k: list(v) for k, v in self.palm_pose.items()},
+            'joint_names': list(self.joint_names),
+            'joint_positions': list(self.joint_positions),
+            'contacts': [{'finger': c.finger, 'position': list(c.position),
+                          'normal': list(c.normal), 'curvature_score': c.curvature_score}
+                         for c in self.contacts],
+            'quality': self.quality,
+            'physics': copy.deepcopy(self.physics),
+            'pre_grasp_positions': _copied(self.pre_grasp_positions),
+            'squeeze_positions': _copied(self.squeeze_positions),
+            'approach': copy.deepcopy(self.approach),
+            'peak_force': self.peak_force,
+        }
+
+
+def _copied(values: list[float] | None) -> list[float] | None:
+    return None if values is None else list(values)
+
 
 @dataclass
 class GraspList:
@@ -66,8 +89,11 @@ class GraspList:
     stats: dict[str, Any] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
-        """Return the JSON document (format and version first)."""
-        return {'format': FORMAT, 'version': VERSION, **asdict(self)}
+        """Return the JSON document (format and version first; a copy of the list's data)."""
+        return {'format': FORMAT, 'version': VERSION, 'hand': copy.deepcopy(self.hand),
+                'object': copy.deepcopy(self.object),
+                'friction_coefficient': self.friction_coefficient,
+                'grasps': [g.to_dict() for g in self.grasps], 'stats': copy.deepcopy(self.stats)}
 
 
 def _finite_list(value: Any, n: int, where: str) -> list[float]:
@@ -160,6 +186,22 @@ def atomic_write_text(path: str | Path, text: str) -> None:
     atomic_write_bytes(path, text.encode())
 
 
+def dumps(doc: dict[str, Any]) -> str:
+    """Return a grasp list document as JSON text: one line per top-level key and per grasp.
+
+    Readable and diffable, and written by json's C encoder (``indent`` would make it use
+    the pure-Python one: 85 ms instead of 10 for the horse's list).
+    """
+    parts = []
+    for key, value in doc.items():
+        if key == 'grasps' and value:
+            rows = ',\n  '.join(json.dumps(g) for g in value)
+            parts.append(f' "grasps": [\n  {rows}\n ]')
+        else:
+            parts.append(f' {json.dumps(key)}: {json.dumps(value)}')
+    return '{\n' + ',\n'.join(parts) + '\n}\n'
+
+
 def write_grasp_list(grasp_list: GraspList, path: str | Path) -> None:
-    """Write the list atomically as JSON."""
-    atomic_write_text(path, json.dumps(grasp_list.to_dict(), indent=1) + '\n')
+    """Write the list atomically as JSON (``dumps``)."""
+    atomic_write_text(path, dumps(grasp_list.to_dict()))

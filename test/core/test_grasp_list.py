@@ -2,6 +2,7 @@
 import json
 import os
 import stat
+from dataclasses import asdict
 
 import pytest
 
@@ -37,6 +38,24 @@ def test_round_trip(tmp_path):
     assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 2
     assert doc['grasps'][0]['squeeze_positions'] == [0.2, -0.3]
     assert read_grasp_list(path) == executable_list()
+
+
+def test_document_is_the_dataclass_fields_and_one_line_per_grasp(tmp_path):
+    """to_dict is asdict (every field, in order, copied) and the file has a line per grasp."""
+    grasps = executable_list()
+    grasps.grasps.append(sample_list().grasps[0])
+    doc = grasps.to_dict()
+    assert doc == {'format': 'grasp_planner_ros/grasp_list', 'version': 2, **asdict(grasps)}
+    assert list(doc['grasps'][0]) == list(asdict(grasps.grasps[0]))
+    doc['grasps'][0]['approach']['distance'] = 9.0  # a copy: the list is unchanged
+    doc['grasps'][0]['contacts'][0]['position'][0] = 9.0
+    assert grasps.grasps[0].approach['distance'] == 0.1
+    assert grasps.grasps[0].contacts[0].position[0] == 0.0
+    path = tmp_path / 'list.json'
+    write_grasp_list(grasps, path)
+    lines = path.read_text().splitlines()
+    assert sum(line.lstrip().startswith('{"rank"') for line in lines) == 2
+    assert read_grasp_list(path) == grasps
 
 
 def test_version_1_lists_are_still_read(tmp_path):
