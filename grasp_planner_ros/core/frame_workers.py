@@ -11,6 +11,8 @@ import signal
 from collections import Counter
 from typing import TYPE_CHECKING
 
+from threadpoolctl import threadpool_limits
+
 from .errors import PlanningStopped, StopCheck
 
 if TYPE_CHECKING:
@@ -19,14 +21,18 @@ if TYPE_CHECKING:
 _WORKER: Planner | None = None
 
 
-def _worker_signals() -> None:
-    """Start a pool worker with SIGTERM at its default and SIGINT ignored.
+def _start_worker() -> None:
+    """Start a pool worker: one BLAS thread, SIGTERM at its default and SIGINT ignored.
 
+    numpy's OpenBLAS starts a thread per core and keeps them spinning between products:
+    with two workers on two cores the four threads left each worker a fraction of a core
+    (horse, 5400 frames: 2.6 s on 2 workers, 1.1 s with one BLAS thread each).
     A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
     an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
     run) left a worker blocked on the task queue alive and the parent waiting for it
     forever. Ctrl-C is the parent's to handle: it stops the pool.
     """
+    threadpool_limits(1)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -56,7 +62,7 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None,
     counts: Counter = Counter()
     done = 0
     ctx = multiprocessing.get_context('fork')
-    with ctx.Pool(workers, initializer=_worker_signals) as pool:
+    with ctx.Pool(workers, initializer=_start_worker) as pool:
         for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
             if should_stop is not None and should_stop():
                 pool.terminate()

@@ -12,11 +12,33 @@ def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.
     zero land on the border too), so a grid whose border cells hold "nothing" answers
     "nothing" for every point outside it.
     """
-    cell = ((np.atleast_2d(points) - origin) * (1.0 / voxel)).astype(np.intp)
+    points = np.atleast_2d(points)
+    if len(points) <= _FEW:
+        return _few_values(grid, origin, voxel, points)
+    cell = ((points - origin) * (1.0 / voxel)).astype(np.intp)
     np.maximum(cell, 0, out=cell)
     np.minimum(cell, np.array(grid.shape) - 1, out=cell)
     _, ny, nz = grid.shape
     return grid.ravel()[(cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]]
+
+
+_FEW = 24  # up to this many points, plain Python beats numpy's per-call overhead
+
+
+def _few_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.ndarray
+                ) -> np.ndarray:
+    """voxel_values for a few points (a link's shapes), the same arithmetic in plain Python."""
+    inv = 1.0 / voxel
+    ox, oy, oz = np.asarray(origin, dtype=float).tolist()
+    nx, ny, nz = grid.shape
+    flat = grid.ravel()
+    out = []
+    for x, y, z in points.tolist():
+        i = min(max(int((x - ox) * inv), 0), nx - 1)
+        j = min(max(int((y - oy) * inv), 0), ny - 1)
+        k = min(max(int((z - oz) * inv), 0), nz - 1)
+        out.append(flat[(i * ny + j) * nz + k])
+    return np.array(out, dtype=grid.dtype)
 
 
 class CoveringGrid:

@@ -27,3 +27,16 @@ def test_covering_grid_keeps_a_grid_bigger_than_the_box():
     covering = CoveringGrid(grid, np.zeros(3), 1.0, np.full(3, 2.2), np.full(3, 2.8), False)
     assert covering.values.size == 125 and covering.values.sum() == 1
     assert covering.at(np.array([[2.5, 2.5, 2.5], [1.5, 2.5, 2.5]])).tolist() == [True, False]
+
+
+def test_a_few_points_get_the_values_many_points_get():
+    """voxel_values' plain-Python path (a link's few shapes) equals its numpy path."""
+    rng = np.random.default_rng(4)
+    grid = rng.integers(-1, 50, size=(6, 9, 7)).astype(np.int32)
+    origin, voxel = np.array([0.01, -0.02, 0.0]), 0.003
+    points = origin - 0.01 + rng.random((400, 3)) * (np.array(grid.shape) * voxel + 0.02)
+    many = voxel_values(grid, origin, voxel, points)  # clamped onto the border cells too
+    few = np.concatenate([voxel_values(grid, origin, voxel, points[i:i + 4])
+                          for i in range(0, 400, 4)])
+    assert few.dtype == many.dtype and np.array_equal(few, many)
+    assert voxel_values(grid, origin, voxel, points[0]).shape == (1,)
