@@ -111,6 +111,9 @@ def main() -> None:
     trees = {'this tree': ROOT}
     if args.baseline:
         trees['baseline'] = args.baseline.resolve()
+    for tree in trees.values():  # bytecode, as an installed package has it (pip compiles)
+        subprocess.run([sys.executable, '-m', 'compileall', '-q', str(tree / 'grasp_planner_ros')],
+                       check=True, capture_output=True)
     runs: dict[str, list[float]] = {name: [] for name in trees}
     summary = {}
     for _ in range(args.runs):

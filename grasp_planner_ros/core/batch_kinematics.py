@@ -157,6 +157,6 @@ class FingerBatch:
         m). From a seed a few mm away the step lands within the IK tolerance; the
         caller checks.
         """
-        stepped = values + np.einsum('nkj,nj->nk', steps, targets - points)
+        stepped = values + (steps @ (targets - points)[:, :, None])[:, :, 0]
         np.maximum(stepped, self.finger.lower, out=stepped)  # np.clip costs 5x more here
         return np.minimum(stepped, self.finger.upper, out=stepped)

@@ -31,6 +31,7 @@ tip can hardly have a link inside without crossing it.
 """
 from __future__ import annotations
 
+import itertools
 from collections import Counter
 from collections.abc import Iterator
 from dataclasses import dataclass, field
@@ -324,16 +325,16 @@ class ContactSearch:
         if batch is None:
             batch, k = self.frame_pools([palm_pose]), 0
         # The candidate counts first: they cost nothing, the palm test a C++ call.
-        pools = [batch.pool(k, 0)]
-        if not len(pools[0].samples):
+        counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
+        if not counts[0]:
             outcomes['no_thumb_contact'] += 1
             return None
-        pools += [batch.pool(k, fi) for fi in range(1, len(hand.fingers))]
         # Fingers that can still make a contact, from each finger on.
-        possible = np.cumsum([len(p.samples) > 0 for p in pools][::-1])[::-1].tolist()
+        possible = list(itertools.accumulate(c > 0 for c in reversed(counts)))[::-1]
         if possible[0] < 3:
             outcomes['fewer_than_3_contacts'] += 1
             return None
+        pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
         if col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return None

@@ -26,7 +26,9 @@ def _start_worker() -> None:
 
     numpy's OpenBLAS starts a thread per core and keeps them spinning between products:
     with two workers on two cores the four threads left each worker a fraction of a core
-    (horse, 5400 frames: 2.6 s on 2 workers, 1.1 s with one BLAS thread each).
+    (horse, 5400 frames: 2.6 s on 2 workers, 1.1 s with one BLAS thread each). The
+    products are small: one thread is also 3 % faster for a single worker, at half the
+    CPU time.
     A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
     an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
     run) left a worker blocked on the task queue alive and the parent waiting for it
@@ -50,7 +52,8 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None,
     """All frames of the planner with ``workers`` processes; same result for any count."""
     total = len(planner.frames)
     if workers <= 1:
-        found = planner.run(range(total), progress, should_stop)
+        with threadpool_limits(1):  # as in a worker (_start_worker): spinning threads cost
+            found = planner.run(range(total), progress, should_stop)
         if progress is not None:
             progress(total, total, len(found))
         return found, planner.counts()

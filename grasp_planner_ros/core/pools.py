@@ -44,6 +44,11 @@ class FramePools:
         self._pools = pools
         self._bounds = [np.searchsorted(f, np.arange(frames + 1)) for f in frame_of]
 
+    def count(self, k: int, finger: int) -> int:
+        """Return how many candidates the finger has in frame ``k`` of the batch."""
+        bounds = self._bounds[finger]
+        return int(bounds[k + 1] - bounds[k])
+
     def pool(self, k: int, finger: int) -> Pool:
         """Return the finger's pool in frame ``k`` of the batch."""
         p = self._pools[finger]

@@ -18,3 +18,4 @@ def test_frame_pools_slice_each_frame_out():
     np.testing.assert_array_equal(third.targets, pool.targets[2:5])
     np.testing.assert_array_equal(third.inverted, pool.inverted[2:5])
     assert batch.pool(3, 0).cos.tolist() == [1.0] and batch.pool(3, 0).sphere is None
+    assert [batch.count(k, 0) for k in range(4)] == [2, 0, 3, 1]
