@@ -62,6 +62,18 @@ def _joint_axis(hand: HandModel, joint: int) -> tuple[np.ndarray, bool]:
     return step.translation / np.linalg.norm(step.translation), False
 
 
+def _inverses(m: np.ndarray) -> np.ndarray:
+    """Inverses of (N,3,3) matrices by their adjugates (np.linalg.inv: 10 x slower here)."""
+    a, b, c = m[:, 0, 0], m[:, 0, 1], m[:, 0, 2]
+    d, e, f = m[:, 1, 0], m[:, 1, 1], m[:, 1, 2]
+    g, h, i = m[:, 2, 0], m[:, 2, 1], m[:, 2, 2]
+    adj = np.stack([e * i - f * h, c * h - b * i, b * f - c * e,
+                    f * g - d * i, a * i - c * g, c * d - a * f,
+                    d * h - e * g, b * g - a * h, a * e - b * d], axis=1).reshape(-1, 3, 3)
+    det = a * adj[:, 0, 0] + b * adj[:, 1, 0] + c * adj[:, 2, 0]
+    return adj / det[:, None, None]
+
+
 class FingerBatch:
     """Batch forward kinematics and Jacobian of one finger's tip centre."""
 
@@ -146,7 +158,7 @@ class FingerBatch:
         this matrix times d; the contact search keeps one per reach-map sample.
         """
         jac_t = jacobians.transpose(0, 2, 1)
-        return jac_t @ np.linalg.inv(jacobians @ jac_t + IK_DAMPING)
+        return jac_t @ _inverses(jacobians @ jac_t + IK_DAMPING)
 
     def step_to(self, targets: np.ndarray, values: np.ndarray, points: np.ndarray,
                 steps: np.ndarray) -> np.ndarray:
