@@ -116,6 +116,7 @@ class ContactSearch:
             self._seeds = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin,
                                         top, -1) for w in workspaces]
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
+        self._axes = [np.vstack([w.reach.axes, np.zeros(3)]) for w in workspaces]
         self._step_matrices = [b.step_matrices(w.reach.jacobians)
                                for b, w in zip(self.batches, workspaces)]
         self.stats = SearchStats()
@@ -212,11 +213,14 @@ class ContactSearch:
             hole = inside[seed[inside] < 0]
             if len(hole):
                 seed[hole] = ws.reach.nearest(local[hole])
+            cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
+            good = cos >= self.min_cos
+            keep, cos = inside[good], cos[good]
         else:
-            inside = np.flatnonzero(seed >= 0)
-        cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
-        good = cos >= self.min_cos
-        keep, cos = inside[good], cos[good]
+            # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
+            cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
+            keep = np.flatnonzero((cos >= self.min_cos) & (seed >= 0))
+            cos = cos[keep]
         if self.hand.fingers[finger].low_dof:
             # Only where the tip sphere passes near the sample (the seed is the map's
             # sample nearest the voxel: within a voxel and a half of the curve's point).
