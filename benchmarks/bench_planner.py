@@ -27,8 +27,7 @@ import numpy as np
 import trimesh
 
 from grasp_planner_ros.core.filters import force_axis, force_direction_ok
-from grasp_planner_ros.core.hand import load_hand
-from grasp_planner_ros.core.planner import PlannerParams, build_planner, plan
+from grasp_planner_ros.core.planner import PlannerParams, build_planner, plan, planning_hand
 from grasp_planner_ros.core.workspace_cache import load_workspaces
 from grasp_planner_ros.core.stability import is_force_closure
 
@@ -60,12 +59,16 @@ class HandCache:
     """A cache folder holding only the SAH hand models; each plan gets a fresh copy.
 
     So every plan() computes its grasp list (nothing cached) but not the hand models.
+    (Until session 9 the models were cached without the joint margin, under a key the
+    planner never asked for: every run here recomputed them, 0.7 to 0.9 s.)
     """
 
     def __init__(self, params: PlannerParams) -> None:
         self.root = Path(tempfile.mkdtemp(prefix='bench_hand_'))
         start = time.perf_counter()
-        load_workspaces(load_hand('sah_right'), params.workspace, self.root / 'hand')
+        # The hand the planner plans with (joint margin applied): its models' cache key.
+        load_workspaces(planning_hand('sah_right', params), params.workspace,
+                        self.root / 'hand')
         self.seconds = time.perf_counter() - start
 
     def fresh(self) -> Path:

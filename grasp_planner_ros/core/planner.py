@@ -286,6 +286,17 @@ class Planner:
         return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
 
 
+def planning_hand(hand: str | Path | HandModel, params: PlannerParams) -> HandModel:
+    """Return the hand as the planner uses it: joint ranges narrowed by the joint margin.
+
+    Its hand models (workspace_cache.load_hand_models) are the ones the planner caches.
+    """
+    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
+    return hand_model.with_joint_margin(hand_model.desc.joint_margin
+                                        if params.joint_margin is None
+                                        else params.joint_margin)
+
+
 def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
                   params: PlannerParams, cache_dir: Path | None = None,
                   mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
@@ -296,10 +307,7 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     ``should_stop`` is polled while the object model is built (PlanningStopped).
     """
     params.validate()
-    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
-    hand_model = hand_model.with_joint_margin(hand_model.desc.joint_margin
-                                              if params.joint_margin is None
-                                              else params.joint_margin)
+    hand_model = planning_hand(hand, params)
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
     workspaces, centre = load_hand_models(hand_model, params.workspace, cache_dir)
@@ -325,8 +333,13 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
 
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
                       params: WorkspaceParams | None = None) -> np.ndarray:
-    """Return the hand grasp centre (m, root frame), where grasp frames are centred."""
-    return load_hand_models(hand, params or WorkspaceParams(),
+    """Return the hand grasp centre (m, root frame), where grasp frames are centred.
+
+    The planner's (the hand with its description's joint margin, planning_hand): the
+    same hand models a plan with the defaults cached, so the online selection's approach
+    axis is the one the planner's postures used, and no second set of models is built.
+    """
+    return load_hand_models(planning_hand(hand, PlannerParams()), params or WorkspaceParams(),
                             Path(cache_dir) if cache_dir else None)[1]
 
 

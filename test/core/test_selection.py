@@ -126,3 +126,11 @@ def test_object_pose_moves_the_grasps(mug_list):
 def test_bad_obstacles(doc, message):
     with pytest.raises(PlannerInputError, match=message):
         Environment.from_dict(doc)
+
+
+def test_the_selection_checks_the_approach_the_list_states(mug_list):
+    """The selector's approach axis is the one each grasp of a default plan carries."""
+    hand, grasps, selector = mug_list
+    for g in grasps.grasps[:10]:
+        rot = quat_matrix(g.palm_pose['orientation'])
+        np.testing.assert_allclose(rot @ selector.axis, g.approach['direction'], atol=1e-9)
