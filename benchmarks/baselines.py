@@ -75,7 +75,7 @@ class BruteForce:
                 trial = hand.with_finger(q, f, sol)
                 inverted = -(normals[self.smooth[k]] @ rot)
                 cos = float(force_axis(hand, trial, f) @ inverted)
-                if cos >= p.search.min_cos:
+                if cos >= p.search.finder.min_cos:
                     solved.append((-(cos - inverted @ thumb_push), int(self.smooth[k]), trial))
             solved.sort(key=lambda item: item[0])
             chosen = None

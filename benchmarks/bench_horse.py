@@ -56,7 +56,8 @@ def fresh_cache(tree: Path, root: Path) -> Path:
 
 def stages() -> dict[str, float]:
     """Wall seconds per stage of one in-process run (hand models cached)."""
-    from grasp_planner_ros.core import collision, contacts, frame_workers, hand, planner
+    from grasp_planner_ros.core import (candidates, collision, contacts, frame_workers, hand,
+                                        planner)
     totals: dict[str, float] = defaultdict(float)
 
     def timed(owner, name: str, label: str) -> None:
@@ -72,9 +73,9 @@ def stages() -> dict[str, float]:
         setattr(owner, name, wrapper)
     timed(collision.HandCollider, 'finger_collides', '- collision tests, fingers')
     timed(collision.HandCollider, 'palm_collides', '- collision tests, palm')
-    timed(contacts.ContactSearch, 'frame_pools', '- candidates: near samples, reach (batched)')
+    timed(candidates.CandidateFinder, 'frame_pools', '- candidates: near samples, reach (batched)')
     timed(contacts, 'force_axis', '- force axes at the placements (exact filter)')
-    timed(contacts.ContactSearch, 'ordered', '- candidates: order')
+    timed(candidates.CandidateFinder, 'ordered', '- candidates: order')
     timed(hand.HandModel, 'finger_ik', '- IK, iterative (after the batched step)')
     timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
     timed(planner, 'closes', '-- force closure')

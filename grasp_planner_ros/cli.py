@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from .batch import command as batch_command
-from .core.contacts import CONTACT_MODELS
+from .core.candidates import CONTACT_MODELS
 from .core.errors import PlannerInputError
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .core.object_model import mesh_summary

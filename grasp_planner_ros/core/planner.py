@@ -23,7 +23,8 @@ from . import ranking
 from .ranking import RANKINGS
 from .cache import GraspCache, cache_key
 from .collision import HandCollider
-from .contacts import CONTACT_MODELS, ContactSearch, FrameGrasp
+from .candidates import CONTACT_MODELS
+from .contacts import ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
 from .filters import CREASE_SHARE, clear_of_sharp_edges
 from .frame_workers import run_frames
@@ -203,7 +204,7 @@ class Planner:
         """
         if self._wrench_blocks is None:
             s, edges = self.obj.samples, self.params.cone_edges
-            chosen = np.flatnonzero(self.search.smooth)
+            chosen = np.flatnonzero(self.search.finder.smooth)
             self._wrench_row = np.full(len(s.points), -1, dtype=np.intp)
             self._wrench_row[chosen] = np.arange(len(chosen))
             w = primitive_wrenches(s.points[chosen], s.normals[chosen], self.params.friction,
@@ -227,7 +228,7 @@ class Planner:
         for _, group in itertools.groupby(frames, key=lambda i: i // per_position):
             indices = list(group)
             poses = [self.frames.palm_pose(i) for i in indices]
-            batch = self.search.frame_pools(poses)
+            batch = self.search.finder.frame_pools(poses)
             for k, (i, pose) in enumerate(zip(indices, poses)):
                 if should_stop is not None and n % 25 == 0 and should_stop():
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')

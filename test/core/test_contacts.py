@@ -1,60 +1,12 @@
-"""Contact search (Algorithm 2): candidates from each workspace model, IK placements."""
-import dataclasses
-
+"""Contact search (Algorithm 2): IK placements on the pad, the two workspace models."""
 import numpy as np
 import pytest
 
 from grasp_planner_ros.core.errors import PlannerInputError
 from grasp_planner_ros.core.hand import IK_TOLERANCE
-from grasp_planner_ros.core.planner import PlannerParams, build_planner
+from grasp_planner_ros.core.planner import PlannerParams
 
-from ..conftest import SHARED_OBJECTS
-
-PARAMS = PlannerParams(positions=30, orientations=30)
-
-
-@pytest.fixture(scope='module')
-def planners(tmp_path_factory):
-    cache = tmp_path_factory.mktemp('hand')
-    horse = SHARED_OBJECTS / 'horse.off'
-    return {model: build_planner('sah_right', horse, 1.0,
-                                 dataclasses.replace(PARAMS, contact_model=model), cache)
-            for model in ('reach', 'spheres')}
-
-
-def _frames(planner, step=7):
-    for i in range(0, len(planner.frames), step):
-        pose = planner.frames.palm_pose(i)
-        yield i, pose[:3, :3], pose[:3, 3]
-
-
-def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
-    checked = 0
-    for model, planner in planners.items():
-        search = planner.search
-        for _, rot, trans in _frames(planner):
-            near = search.near_samples(rot, trans)
-            for fi, finger in enumerate(planner.hand.fingers):
-                ws = planner.workspaces[fi]
-                samples, targets, seeds = search.candidates(fi, near[finger.tip_radius])
-                assert len(samples) <= PARAMS.max_candidates
-                if not len(samples):
-                    continue
-                checked += len(samples)
-                smp = planner.obj.samples
-                # Targets are the samples' fingertip centres, in the root frame.
-                centres = smp.points[samples] + finger.tip_radius * smp.normals[samples]
-                np.testing.assert_allclose(targets, (centres - trans) @ rot, atol=1e-12)
-                if model == 'spheres':
-                    d = np.linalg.norm(targets[:, None] - ws.centres[None], axis=2)
-                    assert np.all((d <= ws.radii[None]).any(axis=1))
-                else:
-                    assert np.all(ws.reach.lookup(targets) == seeds)
-                cos = np.einsum('ij,ij->i', ws.reach.axes[seeds],
-                                -(smp.normals[samples] @ rot))
-                assert np.all(cos >= search.min_cos - 1e-12)
-                assert np.all(np.diff(cos) <= 1e-12)
-    assert checked > 1000
+from .conftest import frames_of
 
 
 def test_placements_reach_their_targets_on_the_pad(planners):
@@ -62,10 +14,10 @@ def test_placements_reach_their_targets_on_the_pad(planners):
     hand, search = planner.hand, planner.search
     normals = planner.obj.samples.normals
     reached = off_pad = 0
-    for _, rot, trans in _frames(planner, 11):
-        near = search.near_samples(rot, trans)
+    for _, rot, trans in frames_of(planner, 11):
+        near = search.finder.near_samples(rot, trans)
         for fi, finger in enumerate(hand.fingers):
-            samples, targets, seeds = search.candidates(fi, near[finger.tip_radius])
+            samples, targets, seeds = search.finder.candidates(fi, near[finger.tip_radius])
             for s, target, q in zip(samples, targets, search.placements(
                     fi, hand.rest_q, targets, seeds, samples, rot)):
                 # Independent of the batch kinematics: pinocchio's own frame placements.
