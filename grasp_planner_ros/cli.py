@@ -17,6 +17,7 @@ from pathlib import Path
 from .batch import command as batch_command
 from .core.candidates import CONTACT_MODELS
 from .core.errors import PlannerInputError
+from .core.frame_workers import one_blas_thread
 from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .core.object_model import mesh_summary
 from .core.planner import PlannerParams, plan
@@ -180,6 +181,7 @@ def _cmd_plan(args: argparse.Namespace) -> int:
         bar.refresh()
 
     progress = None if args.no_progress else show_progress
+    one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     try:
         result = plan(args.hand, resolve_object(args.object), args.scale, params,
                       workers=args.workers,

@@ -24,8 +24,6 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from threadpoolctl import threadpool_limits
-
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import from_dict, write_grasp_list
 from ..core.hand import load_hand, resolve_hand_path
@@ -62,9 +60,8 @@ def plan_pair(hand: str, mesh_path: str, mesh_bytes: bytes, scale: float,
         with tempfile.TemporaryDirectory(prefix='grasp_batch_') as folder:
             mesh = Path(folder) / Path(mesh_path).name
             mesh.write_bytes(mesh_bytes)
-            with threadpool_limits(1):  # the task's one CPU: numpy's BLAS threads spin
-                result = plan(hand, mesh, scale, PlannerParams(**options), workers=1,
-                              cache_dir=cache_dir, cache_lists=False)
+            result = plan(hand, mesh, scale, PlannerParams(**options), workers=1,
+                          cache_dir=cache_dir, cache_lists=False)
     except PlannerInputError as exc:
         return {'error': str(exc).replace(str(mesh), mesh_path)}
     except Exception as exc:  # anything a bad input can raise: recorded, never fatal

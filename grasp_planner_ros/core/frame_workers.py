@@ -11,7 +11,8 @@ import signal
 from collections import Counter
 from typing import TYPE_CHECKING
 
-from threadpoolctl import threadpool_limits
+import numpy  # noqa: F401  (its OpenBLAS is loaded before _BLAS looks for it)
+from threadpoolctl import ThreadpoolController
 
 from .errors import PlanningStopped, StopCheck
 
@@ -19,6 +20,19 @@ if TYPE_CHECKING:
     from .planner import Candidate, Planner, Progress
 
 _WORKER: Planner | None = None
+# The BLAS libraries loaded, found once, at import (in the importing thread, before a
+# host like the node starts its own): finding them walks the loaded libraries, which in
+# a forked child, or beside another thread's dlopen, can wait on the loader's lock.
+_BLAS = ThreadpoolController()
+
+
+def one_blas_thread() -> None:
+    """Run numpy's BLAS on one thread from now on, in a process that plans and nothing else.
+
+    A pool worker, or the CLI: the planner's products are small, and the spinning
+    threads cost (_start_worker). Not for a host whose other threads may run BLAS.
+    """
+    _BLAS.limit(limits=1, user_api='blas')
 
 
 def _start_worker() -> None:
@@ -27,14 +41,14 @@ def _start_worker() -> None:
     numpy's OpenBLAS starts a thread per core and keeps them spinning between products:
     with two workers on two cores the four threads left each worker a fraction of a core
     (horse, 5400 frames: 2.6 s on 2 workers, 1.1 s with one BLAS thread each). The
-    products are small: one thread is also 3 % faster for a single worker, at half the
-    CPU time.
+    one-worker run in the caller's process leaves its BLAS alone: changing the thread
+    count while another of its threads runs BLAS (the node's) is not safe.
     A forked worker inherits its parent's handlers; the node's SIGTERM handler only sets
     an event, so the pool's terminate (a SIGTERM to each worker, also at the end of every
     run) left a worker blocked on the task queue alive and the parent waiting for it
     forever. Ctrl-C is the parent's to handle: it stops the pool.
     """
-    threadpool_limits(1)
+    one_blas_thread()
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -52,8 +66,7 @@ def run_frames(planner: Planner, workers: int, progress: Progress | None,
     """All frames of the planner with ``workers`` processes; same result for any count."""
     total = len(planner.frames)
     if workers <= 1:
-        with threadpool_limits(1):  # as in a worker (_start_worker): spinning threads cost
-            found = planner.run(range(total), progress, should_stop)
+        found = planner.run(range(total), progress, should_stop)
         if progress is not None:
             progress(total, total, len(found))
         return found, planner.counts()
