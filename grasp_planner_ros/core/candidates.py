@@ -71,10 +71,6 @@ class CandidateFinder:
                                         top, -1) for w in workspaces]
         self._axes = [np.vstack([w.reach.axes, np.zeros(3)]) for w in workspaces]
 
-    def near_samples(self, rot: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
-        """Smooth samples the hand may reach in one frame, per tip radius (near_batch)."""
-        return self.near_batch(rot[None], trans[None])
-
     def near_batch(self, rots: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
         """Smooth samples the hand may reach in frames at one position, per tip radius.
 
@@ -189,8 +185,3 @@ class CandidateFinder:
             order = np.argsort(-score, kind='stable')
         chosen = order[:self.max_candidates]
         return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]
-
-    def candidates(self, finger: int, near: Near, thumb_push: np.ndarray | None = None
-                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """List the finger's candidate contacts for one frame, in order (``ordered``)."""
-        return self.ordered(self.eligible(finger, near)[1], thumb_push)

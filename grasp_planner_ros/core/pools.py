@@ -10,9 +10,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-# near_samples' entry per tip radius, over one or more frames at one position: sample
-# indices (K,), candidate tip centres (K,3; root frame, m), inverted sample normals
-# (K,3; root frame) and the frame of each within the batch (K,).
+# CandidateFinder.near_batch's entry per tip radius, over one or more frames at one
+# position: sample indices (K,), candidate tip centres (K,3; root frame, m), inverted
+# sample normals (K,3; root frame) and the frame of each within the batch (K,).
 Near = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 

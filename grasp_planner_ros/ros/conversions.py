@@ -77,13 +77,6 @@ def pose_array(grasps: list[Grasp], frame_id: str, stamp: Time) -> PoseArray:
                      poses=[g.palm_pose.pose for g in grasps])
 
 
-def joint_states(grasps: list[Grasp], frame_id: str, stamp: Time) -> list[JointState]:
-    """One JointState per grasp (every hand joint once, rad), in the PoseArray's order."""
-    header = Header(stamp=stamp, frame_id=frame_id)
-    return [JointState(header=header, name=list(g.joint_state.name),
-                       position=list(g.joint_state.position)) for g in grasps]
-
-
 def restamp(grasps: list[Grasp], stamp: Time) -> None:
     """Set ``stamp`` on every header of the grasp messages (their frames unchanged)."""
     for g in grasps:

@@ -57,16 +57,16 @@ def pre_grasp_pose_array(grasps: list[Grasp], frame_id: str, stamp: Time) -> Pos
 
 def posture_states(grasps: list[Grasp], frame_id: str, stamp: Time, which: str
                    ) -> list[JointState]:
-    """One JointState per grasp of its ``which`` posture: 'pre_grasp' or 'squeeze' (rad).
+    """One JointState per grasp of its ``which`` posture: 'grasp', 'pre_grasp' or 'squeeze'.
 
-    Every hand joint once, in the grasp's joint_state order; a grasp without postures
-    (version 1 list) gives its grasp posture.
+    Every hand joint once (rad), in the grasp's joint_state order and the PoseArray's
+    grasp order; a grasp without postures (version 1 list) gives its grasp posture.
     """
     header = Header(stamp=stamp, frame_id=frame_id)
     out = []
     for g in grasps:
         positions = list(g.joint_state.position)
-        if has_postures(g):
+        if which != 'grasp' and has_postures(g):
             point = g.pre_grasp_posture.points[0] if which == 'pre_grasp' else \
                 g.grasp_posture.points[-1]
             by_name = dict(zip(g.grasp_posture.joint_names, point.positions))

@@ -96,7 +96,7 @@ class GraspTopics:
             grasps = grasps[:self.count]
             stamp = self.node.get_clock().now().to_msg()
             self._send(self.poses, conversions.pose_array(grasps, frame_id, stamp), LATCHED)
-            for msg in conversions.joint_states(grasps, frame_id, stamp):
+            for msg in posture_states(grasps, frame_id, stamp, 'grasp'):
                 self._send(self.joints, msg, self.joint_qos)
             self._send(self.pre_poses, pre_grasp_pose_array(grasps, frame_id, stamp), LATCHED)
             for pub, which in ((self.pre_joints, 'pre_grasp'), (self.squeeze_joints, 'squeeze')):

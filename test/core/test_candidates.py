@@ -8,11 +8,11 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
     checked = 0
     for model, planner in planners.items():
         finder = planner.search.finder
-        for _, rot, trans in frames_of(planner):
-            near = finder.near_samples(rot, trans)
+        for i, rot, trans in frames_of(planner):
+            pools = finder.frame_pools([planner.frames.palm_pose(i)])
             for fi, finger in enumerate(planner.hand.fingers):
                 ws = planner.workspaces[fi]
-                samples, targets, seeds = finder.candidates(fi, near[finger.tip_radius])
+                samples, targets, seeds = finder.ordered(pools.pool(0, fi))
                 assert len(samples) <= PARAMS.max_candidates
                 if not len(samples):
                     continue

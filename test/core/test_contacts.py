@@ -14,10 +14,10 @@ def test_placements_reach_their_targets_on_the_pad(planners):
     hand, search = planner.hand, planner.search
     normals = planner.obj.samples.normals
     reached = off_pad = 0
-    for _, rot, trans in frames_of(planner, 11):
-        near = search.finder.near_samples(rot, trans)
+    for i, rot, trans in frames_of(planner, 11):
+        pools = search.finder.frame_pools([planner.frames.palm_pose(i)])
         for fi, finger in enumerate(hand.fingers):
-            samples, targets, seeds = search.finder.candidates(fi, near[finger.tip_radius])
+            samples, targets, seeds = search.finder.ordered(pools.pool(0, fi))
             for s, target, q in zip(samples, targets, search.placements(
                     fi, hand.rest_q, targets, seeds, samples, rot)):
                 # Independent of the batch kinematics: pinocchio's own frame placements.
