@@ -24,7 +24,7 @@ setup(
     license='Apache-2.0',
     tests_require=['pytest'],
     entry_points={'console_scripts': [
-        'grasp-planner = grasp_planner_ros.cli:main',
+        'grasp-planner = grasp_planner_ros.cli:run',
         'grasp_planner_node = grasp_planner_ros.ros.node:main',
         'grasp_planner_lifecycle_node = grasp_planner_ros.ros.lifecycle:main',
         'grasp_planner_demo = grasp_planner_ros.ros.demo_client:main',

@@ -9,6 +9,7 @@ with no traceback and nothing written.
 from __future__ import annotations
 
 import argparse
+import gc
 import logging
 import os
 import sys
@@ -419,5 +420,17 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def run() -> None:
+    """Console entry point: ``main``, then exit without the interpreter's last collection.
+
+    Everything is written and closed by then; frozen objects are left to the operating
+    system instead of a final garbage collection over every module (0.13 s of each
+    command, with numpy, scipy, trimesh and pinocchio loaded). atexit handlers still run.
+    """
+    code = main()
+    gc.freeze()
+    sys.exit(code)
+
+
 if __name__ == '__main__':
-    sys.exit(main())
+    run()
