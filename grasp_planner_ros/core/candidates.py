@@ -148,18 +148,16 @@ class CandidateFinder:
                 else ws.reach.lookup(local))
         if self.model == 'spheres':
             sphere = ws.sphere_of(local)
-            inside = np.flatnonzero(sphere >= 0)
-            hole = inside[seed[inside] < 0]
+            usable = sphere >= 0
+            hole = np.flatnonzero(usable & (seed < 0))
             if len(hole):
                 seed[hole] = ws.reach.nearest(local[hole])
-            cos = np.einsum('ij,ij->i', ws.reach.axes[seed[inside]], inverted[inside])
-            good = cos >= self.min_cos
-            keep, cos = inside[good], cos[good]
         else:
-            # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
-            cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
-            keep = np.flatnonzero((cos >= self.min_cos) & (seed >= 0))
-            cos = cos[keep]
+            usable = seed >= 0
+        # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
+        cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
+        keep = np.flatnonzero((cos >= self.min_cos) & usable)
+        cos = cos[keep]
         if self.hand.fingers[finger].low_dof:
             # Only where the tip sphere passes near the sample (the seed is the map's
             # sample nearest the voxel: within a voxel and a half of the curve's point).

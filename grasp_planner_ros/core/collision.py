@@ -230,11 +230,10 @@ class HandCollider:
 
     def _place_object(self, palm_pose: np.ndarray) -> None:
         """Put the object where it is seen from the hand at ``palm_pose`` (root frame)."""
-        plain = isinstance(palm_pose, np.ndarray) and palm_pose.dtype == np.float64
-        key = (palm_pose if plain else np.asarray(palm_pose, dtype=float)).tobytes()
+        pose = np.asarray(palm_pose, dtype=float)
+        key = pose.tobytes()
         if key != self._object_at:
             self._object_at = key
-            pose = np.asarray(palm_pose, dtype=float)
             rot, trans = pose[:3, :3], pose[:3, 3]
             self.geometry.geometryObjects[self.object].placement = pin.SE3(rot.T, -rot.T @ trans)
 

@@ -33,9 +33,10 @@ def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
     normalised, v_1 the eigenvector of the largest eigenvalue of the 2 x 2 J^T J. The
     search calls this once per collision-free placement; an SVD costs four times more.
     """
-    jac = hand.tip_jacobian(q, finger)[:, finger.flex]
+    full = hand.tip_jacobian(q, finger)
+    jac = full[:, finger.flex]
     if jac.shape[1] > 2:
-        return force_axes(jac[None], finger, flex=False)[0]
+        return force_axes(full[None], finger)[0]
     if jac.shape[1] == 2:
         a, b, c = jac[:, 0] @ jac[:, 0], jac[:, 0] @ jac[:, 1], jac[:, 1] @ jac[:, 1]
         top = 0.5 * (a + c) + math.hypot(0.5 * (a - c), b)
@@ -49,13 +50,13 @@ def force_axis(hand: HandModel, q: np.ndarray, finger: Finger) -> np.ndarray:
     return -u if u @ (jac @ finger.closing[finger.flex]) < 0 else u
 
 
-def force_axes(jacobians: np.ndarray, finger: Finger, flex: bool = True) -> np.ndarray:
+def force_axes(jacobians: np.ndarray, finger: Finger) -> np.ndarray:
     """Return unit force axes (N,3) from tip Jacobians (N,3,k) w.r.t. the actuated joints.
 
     The axis is u_1 of the Jacobian of the finger's flexion joints, signed along its
-    closing motion (module doc). ``flex=False``: the Jacobians hold only those columns.
+    closing motion (module doc).
     """
-    jac = jacobians[:, :, finger.flex] if flex else jacobians
+    jac = jacobians[:, :, finger.flex]
     u = np.linalg.svd(jac, full_matrices=False)[0][:, :, 0]
     closing = jac @ finger.closing[finger.flex]
     sign = np.where(np.einsum('ni,ni->n', u, closing) < 0, -1.0, 1.0)
