@@ -3,8 +3,9 @@
 A list is known by its cache key (hand, mesh, scale, planner parameters), so a change of
 the planner parameters simply makes the next look-up load or compute another list. While
 an object is computing, other requests for it are answered at once with the progress
-("computing, 42 % done") instead of waiting. Messages of a list are converted once per
-(object, key): a served list never changes.
+("computing, 42 % done") instead of waiting. Computations run in the node's job
+processes (jobs/pool.py): the calling thread only waits, relays progress and cancels.
+Messages of a list are converted once per (object, key): a served list never changes.
 """
 from __future__ import annotations
 
@@ -17,7 +18,9 @@ from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList, read_grasp_list
 from ..core.hand import HandModel
 from ..core.object_model import MAX_FACES, MAX_MESH_BYTES
-from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan, plan_key
+from ..core.planner import PlannerParams, PlanningStopped, load_cached, plan_key
+from ..jobs.pool import JobFailed, JobPool
+from ..jobs.tasks import PlanJob
 from . import conversions
 from .packed import PackedList, pack_list
 from .parameters import CatalogueEntry, frames_problem, short
@@ -43,8 +46,9 @@ class ListStore:
     """Grasp lists of a catalogue for one hand; thread-safe."""
 
     def __init__(self, hand: HandModel, catalogue: dict[str, CatalogueEntry],
-                 cache_dir: Path, workers: int, stop: threading.Event) -> None:
+                 cache_dir: Path, workers: int, stop: threading.Event, jobs: JobPool) -> None:
         self.hand, self.catalogue, self.cache_dir = hand, catalogue, cache_dir
+        self.jobs = jobs
         self.workers = workers
         self.max_concurrent = 1
         self.max_frames = 200_000
@@ -130,10 +134,15 @@ class ListStore:
             return self._stop.is_set() or \
                 (deadline is not None and time.monotonic() > deadline) or \
                 bool(should_stop and should_stop())
+        job = PlanJob(str(entry.mesh), entry.scale, params, self.workers, self.mesh_limits,
+                      deadline)
         try:
-            result = plan(self.hand, entry.mesh, entry.scale, params, workers=self.workers,
-                          cache_dir=self.cache_dir, progress=report, should_stop=stop,
-                          mesh_limits=self.mesh_limits)
+            result = self.jobs.run(job, report, stop, wait=None if deadline is None
+                                   else max(0.0, deadline - time.monotonic()))
+        except JobFailed as exc:
+            if self._stop.is_set() or exc.kind == 'closed':
+                raise RequestError('the node is shutting down') from None
+            raise
         except PlanningStopped as exc:
             if self._stop.is_set():
                 raise RequestError('the node is shutting down') from None

@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 from shape_msgs.msg import SolidPrimitive
 from std_msgs.msg import Header
 
-from ..core.environment import Environment, Obstacle, pose_matrix
+from ..core.environment import Obstacle, pose_matrix
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import Grasp as CoreGrasp
 from ..core.grasp_list import GraspList
@@ -116,11 +116,13 @@ def matrix_to_pose(m) -> Pose:
                                        w=float(q[3])))
 
 
-def environment_from_request(request, limits: RequestLimits = RequestLimits()):
-    """Environment of a SelectGrasps request (shape_msgs, poses in the request frame).
+def obstacles_from_request(request, limits: RequestLimits = RequestLimits()
+                           ) -> list[Obstacle]:
+    """Obstacles of a SelectGrasps request (shape_msgs, poses in the request frame).
 
     Raises PlannerInputError naming the bad field (non-unit quaternion, NaN, bad size,
-    a value over one of ``limits``), before any geometry is built.
+    a value over one of ``limits``), before any geometry is built. Plain data (no
+    collision objects), so a job process can take them.
     """
     bound = limits.max_distance
     count = len(request.primitives) + len(request.meshes)
@@ -178,7 +180,7 @@ def environment_from_request(request, limits: RequestLimits = RequestLimits()):
             raise PlannerInputError('support_plane', f'the plane is beyond the max_distance '
                                     f'limit ({bound:g} m) from the origin')
         obstacles.append(Obstacle('plane', (a / norm, b / norm, c / norm, -d / norm)))
-    return Environment(obstacles)
+    return obstacles
 
 
 def selected_msgs(selection, object_id: str, frame_id: str, stamp: Time, key: str

@@ -58,6 +58,12 @@ PARAMETERS: dict[str, Spec] = {
     'physics_top': Spec(0, 'best grasps of each computed list to replay in MuJoCo (0: none)',
                         0, 100_000),
     'workers': Spec(1, 'processes per computation', 1, 256),
+    'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
+                          'selections, physics), started with the node and replaced when '
+                          'one dies; the services answer from the node process meanwhile',
+                          1, 64, read_only=True),
+    'job_niceness': Spec(10, 'niceness of the job processes (0-19): on busy cores the '
+                         "node's answers go first", 0, 19, read_only=True),
     'cache_dir': Spec('~/.cache/grasp_planner_ros', 'grasp list cache folder', **RO),
     'precompute_at_start': Spec(True, 'load or compute every list at start (in the '
                                 'background: requests meanwhile get "computing, N % done")',

@@ -1,10 +1,12 @@
 """What the node serves, attached to a plain or a lifecycle rclpy node.
 
 ``GraspServer`` holds the configuration (hand, catalogue, planner parameters, limits),
-the lists (catalogue.py), the latched topics (topics.py), the recording, and the
-service and action handlers (services.py, action.py). It precomputes the lists in a
-background thread, so the services answer from the first moment ("computing, N %
-done" until a list is ready), and logs its progress per list. A set_parameters request
+the lists (catalogue.py), the latched topics (topics.py), the recording, the job
+processes (jobs/pool.py: every computation, selection and model build runs there, so
+the node's own threads only look lists up, convert and send), and the service and
+action handlers (services.py, action.py). It precomputes the lists in a background
+thread, so the services answer from the first moment ("computing, N % done" until a
+list is ready), and logs its progress per list. A set_parameters request
 is checked with the start-up rules and then applied (the lists follow their new cache
 keys, recomputed in the background) or refused with the reason.
 
@@ -12,7 +14,8 @@ Threads: every service and the action share a reentrant callback group; the exec
 has a thread for each request that may run long (``max_concurrent_computations``
 computations, ``max_arm_selections`` arm selections, one more for the action) plus four
 for the cheap ones, and a long request over its bound is refused at once instead of
-queued (a queue of length zero per kind), so cheap requests always find a thread.
+queued (a queue of length zero per kind), so cheap requests always find a thread; the
+long ones wait there for their job process, holding no lock the cheap ones need.
 """
 from __future__ import annotations
 
@@ -33,11 +36,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
 
-from ..core.arm import ArmModel
 from ..core.errors import PlannerInputError
 from ..core.grasp_list import GraspList
 from ..core.hand import HandModel
 from ..core.planner import PlannerParams
+from ..jobs.pool import JobFailed, JobPool
+from ..jobs.tasks import WarmJob, WorkerSetup
 from . import action, services
 from .catalogue import ListStore, RequestError
 from .conversions import RequestLimits
@@ -69,8 +73,14 @@ class GraspServer:
         self.node, self.get, self.hand, self.params = node, get, hand, params
         self.stopping = threading.Event()
         self.limits: dict[str, Any] = {name: get(name) for name in LIMITS}
-        self.store = ListStore(hand, catalogue, Path(get('cache_dir')).expanduser(),
-                               int(get('workers')), self.stopping)
+        cache_dir = Path(get('cache_dir')).expanduser()
+        self.jobs = JobPool(WorkerSetup(str(get('hand_description')),
+                                        str(get('arm_description')), str(cache_dir),
+                                        int(get('job_niceness'))),
+                            int(get('job_processes')), node.get_logger().warning)
+        node.get_logger().info(f'job processes: {" ".join(map(str, self.jobs.pids))}')
+        self.store = ListStore(hand, catalogue, cache_dir, int(get('workers')), self.stopping,
+                               self.jobs)
         self.store.mesh_limits = (int(get('max_mesh_faces')), int(get('max_mesh_bytes')))
         record = get('record_path')
         self.recorder = McapRecorder(Path(record).expanduser()) if record else None
@@ -78,8 +88,7 @@ class GraspServer:
             node.get_logger().info(f'recording to {self.recorder.path}')
         self.topics: GraspTopics | None = None
         self._interfaces: list = []
-        self._selectors: dict[tuple[str, str], Any] = {}
-        self._arm = None
+        self._arm_warned = False
         self._arm_running = 0
         self._lock = threading.Lock()
         self._apply_limits()
@@ -149,10 +158,8 @@ class GraspServer:
                 if not self._pending_precompute or self.stopping.is_set():
                     break
                 self._pending_precompute = False
-        try:
-            self.arm()
-        except PlannerInputError as exc:
-            log.warning(f'arm_description: {exc} (select_grasps with use_arm will fail)')
+        if self.stopping.is_set():
+            return
         log.info(f'serving {len(self.store.catalogue)} objects for hand {self.hand.name}: '
                  f'{", ".join(self.store.catalogue)}')
 
@@ -176,17 +183,27 @@ class GraspServer:
                          f'{time.monotonic() - start:.1f} s')
             else:
                 log.info(f'{object_id}: {len(found.grasps)} grasps loaded from the cache')
-            # Models a select needs, made now so that its time budget is the search's alone.
-            self.selector(object_id, found.stats.get('cache_key', ''), found, 0.1)
-        except (RequestError, PlannerInputError) as exc:
+            # Models a select needs, made now in every job process (budgets are searches).
+            warnings = self.jobs.run_everywhere(
+                WarmJob(found.stats.get('cache_key', ''), found), self.stopping.is_set)
+            problem = next((w for w in warnings if w), '')
+            if problem and not self._arm_warned:
+                self._arm_warned = True
+                log.warning(f'arm_description: {problem} (select_grasps with use_arm will '
+                            'fail)')
+        except (RequestError, PlannerInputError, JobFailed) as exc:
             if not self.stopping.is_set():
                 log.warning(f'{object_id}: not precomputed: {exc}')
         finally:
             self.store.queued.discard(object_id)
 
     def stop(self, timeout: float = 5.0) -> None:
-        """Stop computations and the precompute thread (shutdown)."""
+        """Stop computations, the job processes and the precompute thread (shutdown).
+
+        Requests waiting for a job process are then answered "shutting down".
+        """
         self.stopping.set()
+        self.jobs.close()
         if self._precompute is not None:
             self._precompute.join(timeout)
 
@@ -264,23 +281,6 @@ class GraspServer:
             with self._lock:
                 self._arm_running -= 1
 
-    def selector(self, object_id: str, key: str, grasp_list: GraspList, distance: float):
-        """Return the selector of a list for an approach distance (made once per list)."""
-        with self._lock:
-            selector = self._selectors.get((object_id, key))
-        if selector is None or selector.distance != distance:
-            selector = services.new_selector(self, grasp_list, distance)
-            with self._lock:
-                self._selectors[(object_id, key)] = selector
-        return selector
-
-    def arm(self):
-        """Return the arm model (loaded on first use)."""
-        with self._lock:
-            if self._arm is None:
-                self._arm = ArmModel(self.get('arm_description'))
-            return self._arm
-
     # -- answers ----------------------------------------------------------------------
     def record_answer(self, interface: str, object_id: str, answer: Any) -> None:
         """Copy an answer into the recording as a RecordedAnswer (bag readers decode it)."""
@@ -313,6 +313,12 @@ class GraspServer:
             fill()
         except (RequestError, PlannerInputError) as exc:
             response.success, response.message = False, str(exc)
+        except JobFailed as exc:
+            if exc.kind == 'internal':
+                self.node.get_logger().error(f'{interface} failed: {exc}')
+            response.success = False
+            response.message = 'the node is shutting down' if self.stopping.is_set() \
+                else str(exc)
         except Exception as exc:  # the node must survive any request
             self.node.get_logger().error(f'{interface} failed: {type(exc).__name__}: {exc}')
             response.success = False

@@ -6,20 +6,19 @@ the field's name, never an internal error. A selection runs under a time budget
 (``max_select_seconds``, with the arm ``max_select_arm_seconds``) and answers with the
 grasps found so far and ``stopped_early`` when it runs out; at most
 ``max_arm_selections`` arm selections run at once, others are refused at once, so they
-never hold the executor threads that cheap requests need.
+never hold the executor threads that cheap requests need. A selection runs in one of the
+node's job processes (jobs/): the handler checks the request, waits and converts.
 """
 from __future__ import annotations
 
 import math
-import time
 from typing import TYPE_CHECKING
 
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from sensor_msgs.msg import JointState
 
 from ..core.arm import ring_bases
-from ..core.planner import hand_grasp_centre
-from ..core.selection import GraspSelector
+from ..jobs.tasks import SelectAnswer, SelectJob
 from . import conversions
 from .catalogue import RequestError
 from .packed import packed_msg
@@ -103,21 +102,23 @@ def select_grasps(server: GraspServer, request: SelectGrasps.Request,
     if not (math.isfinite(distance) and 0 < distance <= min(2.0, bound)):
         raise RequestError(f'approach_distance must be in (0, 2] m, got {distance}')
     pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose.pose', bound)
-    env = conversions.environment_from_request(request, server.request_limits())
+    obstacles = conversions.obstacles_from_request(request, server.request_limits())
     bases = _bases(server, request, pose) if request.use_arm else None
-    budget = server.limits['max_select_arm_seconds' if request.use_arm
-                           else 'max_select_seconds']
+    budget = float(server.limits['max_select_arm_seconds' if request.use_arm
+                                 else 'max_select_seconds'])
     with server.arm_slot(request.use_arm):
         grasp_list, _ = server.list_for(request.object_id)
         key = grasp_list.stats.get('cache_key', '')
-        selector = server.selector(request.object_id, key, grasp_list, distance)
-        arm = server.arm() if request.use_arm else None
-        # The budget is the search's: models made once per list (selector, arm) are not in it.
-        deadline = time.monotonic() + budget
-        result = selector.select(pose, env, request.max_count, arm, bases, deadline)
-    if arm is not None:
+        # The budget is the search's (the job process builds a list's models once, outside
+        # it); waiting for a free job process may take as long again.
+        answer: SelectAnswer = server.jobs.run(
+            SelectJob(key, grasp_list, distance, pose, obstacles, request.max_count,
+                      request.use_arm, bases, budget),
+            should_stop=server.stopping.is_set, wait=budget)
+    result = answer.selection
+    if request.use_arm:
         response.arm_states = [JointState(header=request.object_pose.header,
-                                          name=list(arm.model.names)[1:],
+                                          name=answer.arm_joint_names,
                                           position=s.arm.q.tolist()) for s in result.grasps]
         response.base_poses = [conversions.matrix_to_pose(s.arm.base) for s in result.grasps]
     stamp = server.now()
@@ -131,9 +132,3 @@ def select_grasps(server: GraspServer, request: SelectGrasps.Request,
                         f'{early}')
     server.topics.publish(grasps, frame, request.object_id, 'select_grasps', key,
                           len(grasps))
-
-
-def new_selector(server: GraspServer, grasp_list, distance: float) -> GraspSelector:
-    """Make the selector of one list with the hand's approach axis."""
-    return GraspSelector(server.hand, grasp_list,
-                         hand_grasp_centre(server.hand, server.store.cache_dir), distance)

@@ -1,10 +1,11 @@
 """Time budgets, shutdown in every state, and input bounds (issue: one slow request).
 
 - A hopeless arm scene (the arm's base ring below the table top) answers within its
-  budget with ``stopped_early``, while get_grasps keeps its usual latency and a second
-  arm selection is refused at once.
+  budget with ``stopped_early``, while get_grasps keeps answering and a second arm
+  selection is refused at once.
 - SIGINT and SIGTERM end the node within seconds, 20 times: idle, computing, serving;
-  each recording is complete (rosbags reads it through its summary).
+  each recording is complete (rosbags reads it through its summary) and no job process
+  of the node is left.
 - 1000 random select requests with values from ordinary to absurd: no internal error,
   no success for a pose beyond max_distance.
 """
@@ -23,6 +24,7 @@ from rclpy.action import ActionClient
 from rclpy.executors import SingleThreadedExecutor
 from shape_msgs.msg import SolidPrimitive
 
+from ..processes import descendants, wait_gone
 from .conftest import NodeProcess, call, spin_until, start_goal, wait_for_service, write_params
 
 NODE = '/grasp_planner'
@@ -77,7 +79,9 @@ def test_hopeless_arm_request_stops_at_its_budget_and_others_keep_their_latency(
     assert 'stopped early' in slow_answer.message and not slow_answer.grasps
     assert answers['slow_seconds'] < 3.0 + 1.5  # max_select_arm_seconds and the transport
     assert not second.success and 'max_arm_selections' in second.message
-    assert len(latencies) >= 3 and max(latencies) < 1.0, latencies
+    # Answered all along: the selection runs in a job process. A bound on behaviour (the
+    # median of several answers), not on speed: latency figures are bench_node.py's.
+    assert len(latencies) >= 5 and sorted(latencies)[len(latencies) // 2] < 0.5, latencies
 
 
 def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
@@ -117,11 +121,14 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
             executor.spin_once(timeout_sec=0.3)
             executor.remove_node(node)
             executor.shutdown()
+        workers = descendants(proc.proc.pid)
+        assert len(workers) >= 3, f'job processes: {workers}'
         start = time.monotonic()
         code = proc.stop(sig, timeout=15.0)
         took = time.monotonic() - start
         assert code == 0, f'exit {code}'
         assert took < 12.0, f'{took:.1f} s to stop'
+        assert wait_gone(workers) == set(), 'job processes left behind'
     except (AssertionError, TimeoutError) as exc:
         alive = proc.proc.poll() is None
         raise AssertionError(f'cycle {i} ({state}, signal {sig}): {exc}; node '

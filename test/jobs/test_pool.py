@@ -1,0 +1,189 @@
+"""The job processes, ROS-free: real worker processes, real plans and selections.
+
+Each job's answer is compared with the same call made in this process; cancel, a past
+deadline, bad input, a worker killed mid-job, a full pool and the host's own death
+(SIGKILL) are each checked for what they must leave: an error, a replacement, no
+process behind.
+"""
+from __future__ import annotations
+
+import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from grasp_planner_ros.core.environment import Environment, Obstacle
+from grasp_planner_ros.core.errors import PlannerInputError, PlanningStopped
+from grasp_planner_ros.core.hand import load_hand
+from grasp_planner_ros.core.planner import (PlannerParams, hand_grasp_centre, plan,
+                                            plan_key)
+from grasp_planner_ros.core.selection import GraspSelector
+from grasp_planner_ros.jobs.pool import JobFailed, JobPool
+from grasp_planner_ros.jobs.tasks import PlanJob, SelectJob, WarmJob, WorkerSetup
+
+from ..conftest import SHIPPED_OBJECTS
+from ..processes import alive, descendants, wait_gone
+
+BOX = SHIPPED_OBJECTS / 'box.stl'
+SMALL = PlannerParams(positions=10, orientations=12)
+LONG = PlannerParams(positions=300, orientations=300)  # minutes: stopped long before
+LIMITS = (1_000_000, 1 << 30)
+
+
+@pytest.fixture(scope='module')
+def cache(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp('jobs_cache')
+
+
+@pytest.fixture(scope='module')
+def pool(cache):
+    jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache), nice=5), 2)
+    yield jobs
+    jobs.close()
+
+
+def test_a_plan_in_a_job_process_is_the_plan_of_this_process(pool, cache, tmp_path):
+    seen: list = []
+    remote = pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS), lambda *p: seen.append(p))
+    local = plan('sah_right', BOX, 1.0, SMALL, cache_dir=tmp_path)
+    assert len(remote.grasps) == len(local.grasps) > 0
+    assert [g.to_dict() for g in remote.grasps] == [g.to_dict() for g in local.grasps]
+    assert remote.stats['cache_key'] == plan_key(load_hand('sah_right'), BOX, 1.0, SMALL)
+    assert seen and seen[-1][0] == seen[-1][1] == remote.stats['frames']
+    assert [d for d, _, _ in seen] == sorted(d for d, _, _ in seen)
+    workers = {p for p in pool.pids}
+    assert os.getpid() not in workers and all(alive(p) for p in workers)
+    assert all(os.getpriority(os.PRIO_PROCESS, p) >= 5 for p in workers)
+
+
+def test_cancel_and_deadline_stop_a_computation_and_store_nothing(pool, cache):
+    started = time.monotonic()
+    seen: list = []
+    with pytest.raises(PlanningStopped):
+        pool.run(PlanJob(str(BOX), 1.0, LONG, 1, LIMITS), lambda *p: seen.append(p),
+                 should_stop=lambda: bool(seen))
+    assert time.monotonic() - started < 120.0 and seen[-1][0] < seen[-1][1]
+    with pytest.raises(PlanningStopped):
+        pool.run(PlanJob(str(BOX), 1.0, LONG, 1, LIMITS, deadline=time.monotonic() - 1.0))
+    key = plan_key(load_hand('sah_right'), BOX, 1.0, LONG)
+    assert not any(key in p.name for p in cache.rglob('*'))
+    # The pool still works after both.
+    assert pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps
+
+
+def test_bad_input_comes_back_as_the_planner_s_error(pool, tmp_path):
+    missing = tmp_path / 'nope.stl'
+    with pytest.raises(PlannerInputError, match='nope.stl: mesh file not found'):
+        pool.run(PlanJob(str(missing), 1.0, SMALL, 1, LIMITS))
+
+
+def test_a_selection_in_a_job_process_is_the_selection_of_this_process(pool, cache):
+    grasps = pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS))
+    key = grasps.stats['cache_key']
+    pose = np.eye(4)
+    pose[:3, 3] = (0.5, 0.0, 0.045)  # standing on the table (z = 0), 5 mm above it
+    table = [Obstacle('plane', (0.0, 0.0, 1.0, 0.0))]
+    job = SelectJob(key, grasps, 0.1, pose, table, 1000, False, None, 60.0)
+    first = pool.run(job)
+    for worker in pool.workers:  # every worker: the list travels to each once
+        again = pool.run(dataclasses.replace(job, grasp_list=None) if key in worker.known
+                         else job, on=worker)
+        assert [s.rank for s in again.selection.grasps] == \
+            [s.rank for s in first.selection.grasps]
+    hand = load_hand('sah_right')
+    local = GraspSelector(hand, grasps, hand_grasp_centre(hand, cache), 0.1).select(
+        pose, Environment(table), 1000)
+    assert [s.rank for s in first.selection.grasps] == [s.rank for s in local.grasps]
+    assert 0 < len(local.grasps) < len(grasps.grasps)  # the table rules some out
+    assert dict(first.selection.rejected) == dict(local.rejected)
+    assert pool.run_everywhere(WarmJob(key, grasps)) == ['', '']  # arm6 loads
+
+
+def test_a_worker_killed_mid_job_fails_that_job_and_is_replaced(pool):
+    before = set(pool.pids)
+    seen: list = []
+
+    def kill_once_running(*p) -> None:
+        if not seen:
+            running = [w for w in pool.workers if w.job_id is not None]
+            os.kill(running[0].pid, signal.SIGKILL)
+        seen.append(p)
+    with pytest.raises(JobFailed, match='ended with exit -9; it was replaced') as err:
+        pool.run(PlanJob(str(BOX), 1.0, LONG, 1, LIMITS), kill_once_running)
+    assert err.value.kind == 'died'
+    assert len(pool.pids) == 2 and set(pool.pids) != before
+    assert pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps  # the pool serves on
+
+
+def test_a_full_pool_refuses_after_its_wait(cache):
+    jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache)), 1)
+    try:
+        seen: list = []
+        stop = threading.Event()
+        long = threading.Thread(target=lambda: pytest.raises(
+            PlanningStopped, jobs.run, PlanJob(str(BOX), 1.0, LONG, 1, LIMITS),
+            lambda *p: seen.append(p), stop.is_set))
+        long.start()
+        deadline = time.monotonic() + 120
+        while not seen and time.monotonic() < deadline:
+            time.sleep(0.05)
+        with pytest.raises(JobFailed, match='all 1 job processes are busy') as err:
+            jobs.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS), wait=0.5)
+        assert err.value.kind == 'busy'
+        stop.set()
+        long.join(60)
+        assert not long.is_alive()
+    finally:
+        jobs.close()
+
+
+def test_close_ends_every_worker_and_its_frame_workers(cache):
+    jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache)), 2)
+    seen: list = []
+    runner = threading.Thread(target=lambda: pytest.raises(
+        JobFailed, jobs.run, PlanJob(str(BOX), 1.0, LONG, 2, LIMITS),
+        lambda *p: seen.append(p)))
+    runner.start()
+    deadline = time.monotonic() + 120
+    while not seen and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert seen, 'the long plan never reported progress'
+    below = descendants(os.getpid()) & (set(jobs.pids) | {
+        k for p in jobs.pids for k in descendants(p)})
+    assert len(below) >= 2 + 2  # two workers, two frame workers of the running plan
+    jobs.close()
+    runner.join(30)
+    assert not runner.is_alive()
+    assert wait_gone(below) == set()
+
+
+HOST = """
+import sys, time
+from grasp_planner_ros.jobs.pool import JobPool
+from grasp_planner_ros.jobs.tasks import WorkerSetup
+jobs = JobPool(WorkerSetup('sah_right', 'arm6', sys.argv[1]), 2)
+assert jobs.wait_ready(120)
+print(' '.join(map(str, jobs.pids)), flush=True)
+time.sleep(600)
+"""
+
+
+def test_workers_end_when_their_host_is_killed(cache):
+    host = subprocess.Popen([sys.executable, '-c', HOST, str(cache)], stdout=subprocess.PIPE,
+                            text=True)
+    try:
+        pids = {int(p) for p in host.stdout.readline().split()}
+        assert len(pids) == 2 and all(alive(p) for p in pids)
+        host.kill()
+        host.wait()
+        assert wait_gone(pids) == set()
+    finally:
+        if host.poll() is None:
+            host.kill()

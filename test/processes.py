@@ -1,0 +1,50 @@
+"""Processes as /proc shows them: alive (zombies are not), descendants, waiting for an end.
+
+Read from /proc, not from the code under test, so that a test of "no process left
+behind" does not trust the pool's own bookkeeping.
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+
+def alive(pid: int) -> bool:
+    """The process exists and is not a zombie."""
+    try:
+        stat = Path(f'/proc/{pid}/stat').read_text()
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return stat.rsplit(')', 1)[1].split()[0] != 'Z'
+
+
+def children(pid: int) -> set[int]:
+    """The direct children of ``pid`` (every thread's)."""
+    found: set[int] = set()
+    for task in Path(f'/proc/{pid}/task').glob('*'):
+        try:
+            found |= {int(k) for k in (task / 'children').read_text().split()}
+        except (FileNotFoundError, ProcessLookupError):
+            continue
+    return {p for p in found if alive(p)}
+
+
+def descendants(pid: int) -> set[int]:
+    """Every process below ``pid``: children, theirs, and so on."""
+    found: set[int] = set()
+    todo = [pid]
+    while todo:
+        kids = children(todo.pop()) - found
+        found |= kids
+        todo += kids
+    return found
+
+
+def wait_gone(pids: set[int], timeout: float = 20.0) -> set[int]:
+    """Wait until none of ``pids`` is alive; return those still alive at the timeout."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if not any(alive(p) for p in pids):
+            return set()
+        time.sleep(0.1)
+    return {p for p in pids if alive(p)}
