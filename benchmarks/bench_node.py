@@ -139,10 +139,12 @@ def load() -> None:
             goal, result = new_goal(), None
 
 
-def under_load(node, client, params: Path, tree: Path | None) -> list[tuple]:
-    """get_grasps p50 / p99 for 100 grasps, alone then under the load process."""
+def under_load(node, client, params: Path, tree: Path | None) -> tuple[float, list[tuple]]:
+    """Warm start-up (s), and get_grasps p50 / p99 for 100 grasps alone and under load."""
+    t0 = time.perf_counter()
     proc = start(params, tree)
     wait_ready(node, client)
+    warm = time.perf_counter() - t0
     alone = [latency(node, client, 100, packed) for packed in (False, True)]
     loader = subprocess.Popen([sys.executable, __file__, '--load'], stdout=subprocess.PIPE,
                               text=True)
@@ -153,7 +155,7 @@ def under_load(node, client, params: Path, tree: Path | None) -> list[tuple]:
     loader.wait()
     proc.send_signal(signal.SIGINT)
     proc.wait(60)
-    return alone + loaded
+    return warm, alone + loaded
 
 
 def main() -> None:
@@ -197,11 +199,11 @@ def main() -> None:
     print(f'\nStart-up to first successful call, warm cache: {warm_total:.2f} s; cold cache '
           f'(computing the {rows[-1][0][2]}+ grasp list, 2 workers): {cold:.1f} s')
     print('\nget_grasps, 100 grasps, alone and while two arm selections and a computation '
-          'run:\n\n| node | alone p50 / p99 (ms) | packed | under load p50 / p99 (ms) | '
-          'packed |\n|---|---|---|---|---|')
-    for name, figures in loads:
+          'run:\n\n| node | warm start (s) | alone p50 / p99 (ms) | packed | under load '
+          'p50 / p99 (ms) | packed |\n|---|---|---|---|---|---|')
+    for name, (warm, figures) in loads:
         cells = ' | '.join(f'{p50:.1f} / {p99:.1f}' for p50, p99, _ in figures)
-        print(f'| {name} | {cells} |')
+        print(f'| {name} | {warm:.2f} | {cells} |')
     node.destroy_node()
     rclpy.try_shutdown()
 

@@ -50,7 +50,8 @@ class _Worker:
     def __init__(self, setup: WorkerSetup, on_death: Callable[[_Worker], None]) -> None:
         host, child = socket.socketpair()
         self.proc = subprocess.Popen(
-            [sys.executable, '-m', 'grasp_planner_ros.jobs.worker', str(child.fileno())],
+            [sys.executable, '-m', 'grasp_planner_ros.jobs.worker', str(child.fileno()),
+             str(setup.nice)],
             pass_fds=(child.fileno(),), stdin=subprocess.DEVNULL, start_new_session=True)
         child.close()
         self.conn = Connection(host.detach())

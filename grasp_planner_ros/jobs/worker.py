@@ -1,4 +1,4 @@
-"""A job worker process: ``python -m grasp_planner_ros.jobs.worker FD`` (started by pool.py).
+"""A job worker process: ``python -m grasp_planner_ros.jobs.worker FD NICE`` (pool.py).
 
 FD is this process's end of a socket pair with its host. The host sends the
 ``WorkerSetup`` first, then ``('job', id, job)`` and ``('cancel', id)``; the worker
@@ -23,9 +23,12 @@ import threading
 import time
 from multiprocessing.connection import Connection
 
+from typing import TYPE_CHECKING
+
 from ..core.errors import PlannerInputError, PlanningStopped
-from ..core.frame_workers import one_blas_thread
-from .tasks import WorkerSetup, WorkerState
+
+if TYPE_CHECKING:
+    from .tasks import WorkerSetup
 
 PROGRESS_SECONDS = 0.1
 
@@ -62,8 +65,9 @@ class _Inbox:
 
 def serve(conn: Connection) -> None:
     """Run jobs from ``conn`` until the host closes it (module doc)."""
+    from .tasks import WorkerState  # after main() took its niceness: the imports are heavy
+    from ..core.frame_workers import one_blas_thread
     setup: WorkerSetup = conn.recv()
-    os.nice(max(0, min(19, setup.nice)))
     one_blas_thread()  # a process that only plans: the small products run best on one thread
     inbox = _Inbox(conn)
     state = WorkerState(setup)
@@ -97,8 +101,9 @@ def serve(conn: Connection) -> None:
 
 
 def main(argv: list[str] | None = None) -> None:
-    """Entry point: serve the host on the socket whose descriptor is the first argument."""
+    """Entry point: ``FD NICE``: serve the host on socket FD, at niceness NICE (0-19)."""
     argv = sys.argv[1:] if argv is None else argv
+    os.nice(max(0, min(19, int(argv[1]))))  # first: every import after it yields to the host
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # the host stops its workers
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     try:

@@ -150,10 +150,18 @@ class GraspServer:
         while True:
             params = self.params
             self.store.queued.update(self.store.catalogue)
+            ready = []
             for object_id in self.store.catalogue:
                 if self.stopping.is_set():
                     return
-                self._precompute_one(object_id, self.store.params_for(object_id, params), log)
+                found = self._precompute_one(object_id, self.store.params_for(object_id, params),
+                                             log)
+                if found is not None:
+                    ready.append(found)
+            # Then the models a select needs, in every job process (budgets are searches):
+            # after every list, so that none waits for the job processes to start.
+            for found in ready:
+                self._warm(found, log)
             with self._lock:
                 if not self._pending_precompute or self.stopping.is_set():
                     break
@@ -163,7 +171,23 @@ class GraspServer:
         log.info(f'serving {len(self.store.catalogue)} objects for hand {self.hand.name}: '
                  f'{", ".join(self.store.catalogue)}')
 
-    def _precompute_one(self, object_id: str, params: PlannerParams, log) -> None:
+    def _warm(self, found: GraspList, log) -> None:
+        """Build the selection models of a list in every job process; warn of a bad arm."""
+        try:
+            warnings = self.jobs.run_everywhere(
+                WarmJob(found.stats.get('cache_key', ''), found), self.stopping.is_set)
+        except JobFailed as exc:
+            if not self.stopping.is_set():
+                log.warning(f'selection models not built: {exc}')
+            return
+        problem = next((w for w in warnings if w), '')
+        if problem and not self._arm_warned:
+            self._arm_warned = True
+            log.warning(f'arm_description: {problem} (select_grasps with use_arm will fail)')
+
+    def _precompute_one(self, object_id: str, params: PlannerParams, log
+                        ) -> GraspList | None:
+        """Load or compute one list (None when it cannot be had: logged)."""
         start, last = time.monotonic(), [time.monotonic()]
 
         def progress(done: int, total: int, found: int) -> None:
@@ -183,17 +207,11 @@ class GraspServer:
                          f'{time.monotonic() - start:.1f} s')
             else:
                 log.info(f'{object_id}: {len(found.grasps)} grasps loaded from the cache')
-            # Models a select needs, made now in every job process (budgets are searches).
-            warnings = self.jobs.run_everywhere(
-                WarmJob(found.stats.get('cache_key', ''), found), self.stopping.is_set)
-            problem = next((w for w in warnings if w), '')
-            if problem and not self._arm_warned:
-                self._arm_warned = True
-                log.warning(f'arm_description: {problem} (select_grasps with use_arm will '
-                            'fail)')
+            return found
         except (RequestError, PlannerInputError, JobFailed) as exc:
             if not self.stopping.is_set():
                 log.warning(f'{object_id}: not precomputed: {exc}')
+            return None
         finally:
             self.store.queued.discard(object_id)
 
