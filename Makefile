@@ -1,17 +1,20 @@
 # grasp_planner_ros: two commands on a fresh machine (see README).
 #   make run   set up .venv when needed, start the node with config/default.yaml, print the
 #              sorted grasp list a demo client gets back, stop the node
-#   make test  set up when needed, then run every test
+#   make test  set up when needed (and, once, the real ROS 2 CLI, launch and moveit_msgs
+#              from ../shared/ros_sources for the tests), then run every test
 PYTHON ?= python3
 VENV := .venv
 AVENV := $(abspath $(VENV))
 PY := $(VENV)/bin/python
 STAMP := $(VENV)/.installed
+ROS_SOURCES ?= ../shared/ros_sources
+TOOLS := $(VENV)/.ros_tools
 OUT := out
 INTERFACES := $(wildcard msg_defs/msg/*.msg msg_defs/srv/*.srv msg_defs/action/*.action)
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup run test bench lint clean
+.PHONY: setup tools run test bench lint clean
 
 $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py setup.cfg \
           msg_defs/CMakeLists.txt \
@@ -24,9 +27,19 @@ $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py
 	  --install-base $(AVENV) --build-base build \
 	  --cmake-args -DPython3_EXECUTABLE=$(AVENV)/bin/python -DBUILD_TESTING=OFF
 	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) tools/register_ament.py $(VENV)
 	touch $@
 
 setup: $(STAMP)
+
+# The real ROS 2 tools the tests drive the node with (several minutes, once).
+$(TOOLS): $(STAMP) requirements-tools.txt tools/install_ros_tools.sh
+	@test -d $(ROS_SOURCES) || { echo "make: $(ROS_SOURCES): not found (the upstream ROS 2" \
+	  "sources the tests install; set ROS_SOURCES=...)" >&2; exit 2; }
+	tools/install_ros_tools.sh $(ROS_SOURCES) $(VENV)
+	touch $@
+
+tools: $(TOOLS)
 
 run: setup
 	mkdir -p $(OUT)
@@ -37,7 +50,7 @@ run: setup
 	kill -INT $$node; wait $$node; \
 	echo "node log: $(OUT)/node.log, recording: $(OUT)/run.mcap"; exit $$rc
 
-test: setup
+test: setup $(TOOLS)
 	$(PY) -m pytest -q
 
 bench: setup

@@ -3,15 +3,17 @@
 ``ros2 run grasp_planner_ros grasp_planner_node`` executes
 ``<prefix>/lib/grasp_planner_ros/grasp_planner_node`` of the package found in the ament
 index; this builds the package with the venv's colcon into a temporary install prefix
-and runs that executable from there, importing the installed copy, not the source tree.
+and starts it from there with the real ``ros2 launch`` (test set-up) and the installed
+launch file and config, importing the installed copy, not the source tree.
 """
-import ast
 import os
 import random
 import signal
 import subprocess
 import sys
 from pathlib import Path
+
+from .processes import children as _children
 
 ROOT = Path(__file__).resolve().parents[1]
 VENV = Path(sys.executable).parent.parent
@@ -51,39 +53,36 @@ def test_colcon_install_is_complete_and_runs(tmp_path):
         cwd=tmp_path, env=run_env, capture_output=True, text=True, timeout=120)
     assert probe.returncode == 0, probe.stderr
     assert probe.stdout.splitlines()[0].startswith(str(site)), probe.stdout
-    launch = prefix / 'share/grasp_planner_ros/launch/grasp_planner.launch.py'
-    tree = ast.parse(launch.read_text())  # `launch` is not on PyPI: read, not run, here
-    called = {n.func.id for n in ast.walk(tree)
-              if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
-    assert {'Node', 'LifecycleNode', 'DeclareLaunchArgument'} <= called
-    names = {k.value.value for n in ast.walk(tree) if isinstance(n, ast.Call)
-             for k in n.keywords if k.arg == 'executable'}
-    assert names and all(os.access(prefix / 'lib/grasp_planner_ros' / e, os.X_OK)
-                         for e in names), names
-    arguments = {n.args[0].value for n in ast.walk(tree) if isinstance(n, ast.Call)
-                 and getattr(n.func, 'id', '') == 'DeclareLaunchArgument'}
-    assert arguments == {'params_file', 'namespace', 'lifecycle'}
-
-    # The node from the install, with the installed config, answers a client.
+    # ros2 launch (the real one, test set-up) of the installed launch file, with the
+    # installed config: the install overlays the venv, so its node is the one started.
     config = prefix / 'share/grasp_planner_ros/config/default.yaml'
+    params = tmp_path / 'small.yaml'
+    params.write_text(config.read_text().replace('object_ids: [mug, box, can]',
+                                                 'object_ids: [box]')
+                      .replace('positions: 60', 'positions: 10')
+                      .replace('orientations: 60', 'orientations: 12')
+                      .replace('~/.cache/grasp_planner_ros', str(tmp_path / 'cache')))
     domain = str(random.randint(100, 160))
-    node_env = dict(run_env, ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
-    node = subprocess.Popen(
-        [str(prefix / 'lib/grasp_planner_ros/grasp_planner_node'), '--ros-args',
-         '--params-file', str(config), '-r', '__ns:=/installed', '-p', 'positions:=10',
-         '-p', 'orientations:=12', '-p', "object_ids:=['box']",
-         '-p', f'cache_dir:={tmp_path / "cache"}'],
+    node_env = dict(run_env, ROS_DOMAIN_ID=domain, ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+                    AMENT_PREFIX_PATH=f'{prefix}{os.pathsep}{VENV}')
+    launch = subprocess.Popen(
+        [str(VENV / 'bin' / 'ros2'), 'launch', 'grasp_planner_ros', 'grasp_planner.launch.py',
+         f'params_file:={params}', 'namespace:=installed'],
         cwd=tmp_path, env=node_env, stdout=open(tmp_path / 'node.log', 'w'),
-        stderr=subprocess.STDOUT)
+        stderr=subprocess.STDOUT, start_new_session=True)
     try:
         demo = subprocess.run([str(prefix / 'lib/grasp_planner_ros/grasp_planner_demo'),
                                '--object', 'box', '--count', '3', '--service',
                                '/installed/grasp_planner/get_grasps', '--timeout', '120'],
                               cwd=tmp_path, env=node_env, capture_output=True, text=True,
                               timeout=180)
+        started = [Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')
+                   for pid in _children(launch.pid)]
     finally:
-        node.send_signal(signal.SIGINT)
-        assert node.wait(30) == 0, (tmp_path / 'node.log').read_text()
+        os.killpg(launch.pid, signal.SIGINT)  # as Ctrl-C in a terminal
+        assert launch.wait(30) == 0, (tmp_path / 'node.log').read_text()
+    node_exe = str(prefix / 'lib/grasp_planner_ros/grasp_planner_node').encode()
+    assert any(node_exe in argv for argv in started), started
     assert demo.returncode == 0, demo.stderr + (tmp_path / 'node.log').read_text()
     assert "grasps for 'box'" in demo.stdout and len(demo.stdout.splitlines()) >= 5
 
