@@ -4,7 +4,9 @@ Commands: plan, batch (batch/command.py), validate, show, select, render, render
 render-workspace, hand, export, replay, recover.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
-with no traceback and nothing written.
+with no traceback and nothing written. The parser needs nothing heavy: each command
+imports what it uses (numpy, scipy, trimesh, pinocchio, mujoco, ray, rclpy) when it
+runs, so ``--help`` and argument errors answer at once.
 """
 from __future__ import annotations
 
@@ -14,16 +16,15 @@ import logging
 import os
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from .batch import command as batch_command
-from .core.candidates import CONTACT_MODELS
 from .core.errors import PlannerInputError
-from .core.frame_workers import one_blas_thread
-from .core.grasp_list import GraspList, read_grasp_list, write_grasp_list
-from .core.object_model import mesh_summary
-from .core.planner import PlannerParams, plan
-from .core.ranking import RANKINGS
-from .core.resources import resolve_object
+from .core.grasp_list import read_grasp_list, write_grasp_list
+from .core.options import CONTACT_MODELS, RANKINGS
+
+if TYPE_CHECKING:
+    from .core.grasp_list import GraspList
 
 DEFAULT_CACHE = Path(os.environ.get('XDG_CACHE_HOME', Path.home() / '.cache')) / \
     'grasp_planner_ros'
@@ -156,6 +157,8 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def _summary(result: GraspList) -> str:
+    from .core.object_model import mesh_summary
+
     st = result.stats
     stages = st.get('stages', {})
     cached = ' (loaded from cache)' if st.get('cached') else ''
@@ -166,6 +169,10 @@ def _summary(result: GraspList) -> str:
 
 
 def _cmd_plan(args: argparse.Namespace) -> int:
+    from .core.frame_workers import one_blas_thread
+    from .core.planner import PlannerParams, plan
+    from .core.resources import resolve_object
+
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
                            contact_model=args.contact_model, physics_top=args.validate,
@@ -243,9 +250,9 @@ def _ranks(grasp_list: GraspList, top: int, rank: int | None) -> list[int]:
 
 
 def _cmd_render(args: argparse.Namespace) -> int:
+    out = _output(args.output, '.png')
     from .core.render import render_grasps
 
-    out = _output(args.output, '.png')
     grasp_list, hand, mesh = _list_parts(args.list)
     ranks = _ranks(grasp_list, args.top, args.grasp)
     render_grasps(hand, grasp_list, mesh, ranks, out, tuple(args.size))
@@ -254,10 +261,10 @@ def _cmd_render(args: argparse.Namespace) -> int:
 
 
 def _cmd_render_curvature(args: argparse.Namespace) -> int:
+    out = _output(args.output, '.png')
     from .core.object_model import load_mesh, normalised_curvature, vertex_mean_curvature
     from .core.render import render_curvature
 
-    out = _output(args.output, '.png')
     mesh = load_mesh(args.object, args.scale)
     render_curvature(mesh, normalised_curvature(vertex_mean_curvature(mesh)), out,
                      f'{Path(args.object).stem}: curvature score', tuple(args.size))
@@ -266,12 +273,12 @@ def _cmd_render_curvature(args: argparse.Namespace) -> int:
 
 
 def _cmd_render_workspace(args: argparse.Namespace) -> int:
+    out = _output(args.output, '.png')
     from .core.hand import load_hand
     from .core.workspace_cache import load_workspaces
     from .core.render import render_workspaces
     from .core.workspace import WorkspaceParams
 
-    out = _output(args.output, '.png')
     hand = load_hand(args.hand)
     workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
     render_workspaces(hand, workspaces, out, tuple(args.size))
@@ -302,10 +309,10 @@ def _cmd_validate(args: argparse.Namespace) -> int:
 
 
 def _cmd_hand(args: argparse.Namespace) -> int:
+    out = _output(args.output, '.png') if args.output else None
     from .core.hand import load_hand
     from .core.hand_report import describe
 
-    out = _output(args.output, '.png') if args.output else None
     hand = load_hand(args.hand)
     print(describe(hand))
     if out is not None:
@@ -320,10 +327,10 @@ def _cmd_hand(args: argparse.Namespace) -> int:
 
 
 def _cmd_export(args: argparse.Namespace) -> int:
+    out = _output(args.output, '.glb')
     from .core.grasp_list import atomic_write_bytes
     from .core.scene import export_glb, grasp_scene
 
-    out = _output(args.output, '.glb')
     grasp_list, hand, mesh = _list_parts(args.list)
     [rank] = _ranks(grasp_list, 1, args.grasp)
     scene = grasp_scene(hand, grasp_list, rank, mesh)

@@ -176,3 +176,31 @@ def test_validate_replays_grasps_and_stores_results(tmp_path):
     assert validated == [True, True, True, False]
     assert doc['stats']['physics']['validated'] == 3
     assert 'physics' not in json.loads(listed.read_text())['stats']  # -o leaves the input
+
+
+HEAVY = ('numpy', 'scipy', 'trimesh', 'networkx', 'pinocchio', 'coal', 'fcl', 'mujoco',
+         'ray', 'rclpy', 'matplotlib', 'yaml')
+IMPORTS = '''
+import sys
+from grasp_planner_ros import cli
+try:
+    code = cli.main(sys.argv[1:])
+except SystemExit as exc:
+    code = exc.code
+print(code, sorted(m for m in sys.modules if m.split('.')[0] in {heavy}))
+'''
+
+
+@pytest.mark.parametrize('args', [['--help'], ['plan', '--help'], ['plan'],
+                                  ['plan', '--hand', 'h', '--object', 'o', '--positions', '0',
+                                   '-o', 'x.json'],
+                                  ['render', 'list.json', '-o', 'x.jpg'], ['batch', '--help']],
+                         ids=['help', 'plan-help', 'plan-missing', 'plan-zero', 'render-suffix',
+                              'batch-help'])
+def test_help_and_argument_errors_import_nothing_heavy(args, tmp_path):
+    probe = subprocess.run([sys.executable, '-c', IMPORTS.format(heavy=set(HEAVY)), *args],
+                           capture_output=True, text=True, cwd=tmp_path, timeout=120)
+    code, loaded = probe.stdout.splitlines()[-1].split(' ', 1)
+    assert code in ('0', '2'), probe.stdout + probe.stderr
+    assert loaded == '[]', f'{args}: {loaded}'
+    assert (code == '0') == ('--help' in args)

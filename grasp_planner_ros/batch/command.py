@@ -5,9 +5,6 @@ import argparse
 import sys
 from typing import Any
 
-from .catalogue import read_catalogue
-from .runner import run_batch
-
 
 def add_parser(sub: Any, default_cache: str, positive_int: Any) -> None:
     """Add the ``batch`` subcommand to the CLI's subparsers."""
@@ -32,6 +29,9 @@ def add_parser(sub: Any, default_cache: str, positive_int: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run a batch; exit status 1 when some pair failed (the index says why)."""
+    from .catalogue import read_catalogue  # the planner and Ray: only when a batch runs
+    from .runner import run_batch
+
     options = {k: getattr(args, k) for k in ('positions', 'orientations')
                if getattr(args, k) is not None}
     catalogue = read_catalogue(args.catalogue, args.hands, options)

@@ -24,11 +24,11 @@ import numpy as np
 
 from .hand import HandModel
 from .object_model import ObjectModel
+from .options import CONTACT_MODELS
 from .pools import FramePools, Near, Pool
 from .voxels import CoveringGrid
 from .workspace import FingerWorkspace, reach_union
 
-CONTACT_MODELS = ('reach', 'spheres')
 _BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
 
 

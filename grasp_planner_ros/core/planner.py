@@ -20,10 +20,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from . import ranking
-from .ranking import RANKINGS
 from .cache import GraspCache, cache_key
 from .collision import HandCollider
-from .candidates import CONTACT_MODELS
 from .contacts import ContactSearch, FrameGrasp
 from .errors import PlannerInputError, PlanningStopped, StopCheck
 from .filters import CREASE_SHARE, clear_of_sharp_edges
@@ -32,6 +30,7 @@ from .frames import GraspFrames
 from .grasp_list import Contact, Grasp, GraspList
 from .hand import HandModel, load_hand, resolve_hand_path
 from .object_model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
+from .options import CONTACT_MODELS, RANKINGS
 from .postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from .stability import closes, peak_force_of, primitive_wrenches
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre

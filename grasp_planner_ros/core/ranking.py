@@ -29,7 +29,6 @@ def quality(scores: Sequence[float]) -> float:
     return float(ordered[len(ordered) - 3]) if len(ordered) >= 3 else float(ordered[0])
 
 
-RANKINGS = ('robust', 'paper')
 ROBUST_FORCE = 2.0  # N of peak contact force per N of load that costs nothing
 
 
