@@ -51,7 +51,7 @@ run: setup
 	echo "node log: $(OUT)/node.log, recording: $(OUT)/run.mcap"; exit $$rc
 
 test: setup $(TOOLS)
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q --durations=25
 
 bench: setup
 	$(PY) benchmarks/bench_horse.py

@@ -29,12 +29,15 @@ BIN = Path(sys.executable).parent
 
 
 def write_params(path: Path, node_name: str = 'grasp_planner', **overrides) -> Path:
-    """A params file for a small, fast node (box and mug, few frames).
+    """A params file for a small, fast node (box and mug, few frames, 2 job processes).
 
-    ``node_name``: the node the parameters are for ('/**' for any node).
+    ``node_name``: the node the parameters are for ('/**' for any node). Two job
+    processes instead of the default three: the suite starts some fifty nodes, and each
+    job process imports the planner (about 1 s of CPU).
     """
     values = {'hand_description': 'sah_right', 'object_ids': "['box', 'mug']",
               'positions': 25, 'orientations': 30, 'precompute_at_start': 'true',
+              'job_processes': 2,
               'max_compute_seconds': 60.0, 'record_path': "''", 'cache_dir': "''"}
     values.update(overrides)
     lines = [f'{node_name}:', '  ros__parameters:']

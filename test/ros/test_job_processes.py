@@ -140,14 +140,15 @@ def test_a_job_process_killed_mid_selection_is_an_error_answer_and_is_replaced(b
 
 def test_sigkill_of_the_node_leaves_no_job_process(ros, tmp_path):
     params = write_params(tmp_path / 'p.yaml', node_name='/**', object_ids="['box']",
-                          precompute_at_start='false', cache_dir=str(tmp_path / 'c'))
+                          precompute_at_start='false', cache_dir=str(tmp_path / 'c'),
+                          job_processes=3)
     proc = NodeProcess(params, tmp_path / 'kill.log', name='killed_planner')
     try:
         deadline = time.monotonic() + 60
         while len(children(proc.proc.pid)) < 3 and time.monotonic() < deadline:
             time.sleep(0.2)
         workers = children(proc.proc.pid)
-        assert len(workers) == 3, proc.log.read_text()  # job_processes' default
+        assert len(workers) == 3, proc.log.read_text()
         proc.proc.kill()
         proc.proc.wait()
         assert wait_gone(workers) == set()

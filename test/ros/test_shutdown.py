@@ -122,7 +122,7 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
             executor.remove_node(node)
             executor.shutdown()
         workers = descendants(proc.proc.pid)
-        assert len(workers) >= 3, f'job processes: {workers}'
+        assert len(workers) >= 2, f'job processes: {workers}'
         start = time.monotonic()
         code = proc.stop(sig, timeout=15.0)
         took = time.monotonic() - start
