@@ -124,7 +124,7 @@ class JobPool:
                  log: Callable[[str], None] | None = None) -> None:
         if size < 1:
             raise ValueError(f'a job pool needs at least one process, got {size}')
-        self.setup, self.size = setup, size
+        self.setup = setup
         self._log = log or _log.warning
         self._ids = itertools.count(1)
         self._cond = threading.Condition()

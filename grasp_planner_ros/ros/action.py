@@ -13,6 +13,7 @@ from grasp_planner_interfaces.action import ComputeGrasps
 
 from ..core.errors import PlannerInputError
 from ..core.planner import PlanningStopped
+from ..jobs.pool import JobFailed
 from .catalogue import RequestError
 from .parameters import with_planner
 
@@ -58,6 +59,11 @@ def execute(server: GraspServer, goal_handle) -> ComputeGrasps.Result:
         result.success, result.message = False, f'canceled: {exc}'
         goal_handle.canceled()
     except (RequestError, PlannerInputError) as exc:
+        result.success, result.message = False, str(exc)
+        goal_handle.abort()
+    except JobFailed as exc:  # its job process died, or none was free: said as it is
+        if exc.kind == 'internal':
+            server.node.get_logger().error(f'compute_grasps failed: {exc}')
         result.success, result.message = False, str(exc)
         goal_handle.abort()
     except Exception as exc:  # the node must survive any goal
