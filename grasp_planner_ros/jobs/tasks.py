@@ -8,7 +8,6 @@ selector per list), so a selection costs its search only. Lists travel to a work
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -19,10 +18,8 @@ from ..core.environment import Environment, Obstacle
 from ..core.errors import PlannerInputError, StopCheck
 from ..core.grasp_list import GraspList
 from ..core.hand import load_hand
-from ..core.planner import PlannerParams, hand_grasp_centre, plan
+from ..core.planner import PlannerParams, Progress, hand_grasp_centre, plan
 from ..core.selection import GraspSelector, Selection
-
-Progress = Callable[[int, int, int], None]
 
 
 @dataclass(frozen=True)
