@@ -25,9 +25,9 @@ setup(
     tests_require=['pytest'],
     entry_points={'console_scripts': [
         'grasp-planner = grasp_planner_ros.cli:run',
-        'grasp_planner_node = grasp_planner_ros.ros.node:main',
-        'grasp_planner_lifecycle_node = grasp_planner_ros.ros.lifecycle:main',
-        'grasp_planner_demo = grasp_planner_ros.ros.demo_client:main',
-        'grasp_planner_soak = grasp_planner_ros.ros.soak:main',
+        'grasp_planner_node = grasp_planner_ros.ros.node.plain_node:main',
+        'grasp_planner_lifecycle_node = grasp_planner_ros.ros.node.lifecycle_node:main',
+        'grasp_planner_demo = grasp_planner_ros.ros.clients.demo:main',
+        'grasp_planner_soak = grasp_planner_ros.ros.clients.soak:main',
     ]},
 )

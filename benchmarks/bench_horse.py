@@ -56,8 +56,9 @@ def fresh_cache(tree: Path, root: Path) -> Path:
 
 def stages() -> dict[str, float]:
     """Wall seconds per stage of one in-process run (hand models cached)."""
-    from grasp_planner_ros.core import (candidates, collision, contacts, frame_workers, hand,
-                                        planner)
+    from grasp_planner_ros.core.hand import model as hand
+    from grasp_planner_ros.core.search import (candidates, collision, contacts, frame_workers,
+                                               planner)
     totals: dict[str, float] = defaultdict(float)
 
     def timed(owner, name: str, label: str) -> None:
@@ -80,7 +81,7 @@ def stages() -> dict[str, float]:
     timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
     timed(planner, 'closes', '-- force closure')
     timed(planner, 'peak_force_of', '-- peak-force LP (robust ranking)')
-    from grasp_planner_ros.core.hand import load_hand
+    from grasp_planner_ros.core.hand.model import load_hand
     models = Path(tempfile.mkdtemp())
     params = planner.PlannerParams(positions=70, orientations=72)
     planner.build_planner(load_hand('sah_right'), HORSE, 1.0, params, models)  # models

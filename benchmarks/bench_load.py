@@ -24,8 +24,8 @@ import rclpy  # noqa: E402
 from grasp_planner_interfaces.srv import GetGrasps  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-from grasp_planner_ros.ros.client import call_service  # noqa: E402
-from grasp_planner_ros.ros.soak import run_soak, summary  # noqa: E402
+from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
+from grasp_planner_ros.ros.clients.soak import run_soak, summary  # noqa: E402
 
 BIN = Path(sys.executable).parent
 PARAMS = """grasp_planner:

@@ -33,7 +33,7 @@ from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps  # noqa: E402
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-from grasp_planner_ros.ros.client import call_service  # noqa: E402
+from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
 
 EXECUTOR: SingleThreadedExecutor  # the client's own executor, as a real client has
 
@@ -59,7 +59,7 @@ def start(params: Path, tree: Path | None = None) -> subprocess.Popen:
         command = [str(BIN / 'grasp_planner_node')]
         env = None
     else:
-        command = [sys.executable, '-m', 'grasp_planner_ros.ros.node']
+        command = [sys.executable, '-m', 'grasp_planner_ros.ros.node.plain_node']
         env = {**os.environ, 'PYTHONPATH': str(tree)}
     return subprocess.Popen(command + ['--ros-args', '--params-file', str(params)], env=env,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)

@@ -6,7 +6,7 @@ the shipped objects), the list is planned (cached hand models) with the paper's 
 ranking over the full joint ranges, and with the defaults (robust ranking, ranking.py,
 and the hand's joint-range margin: 10 % for the SAH and Allegro), and the best 30 of
 each are replayed with the
-DexGraspBench protocol (core/physics.py). Prints a markdown table (success
+DexGraspBench protocol (core/physics/protocol.py). Prints a markdown table (success
 rates, validation seconds and grasps per second of the robust list); writes
 out/bench_physics.json.
 """
@@ -17,12 +17,12 @@ import json
 import time
 from pathlib import Path
 
-from grasp_planner_ros.core.convex import convex_parts
-from grasp_planner_ros.core.hand import load_hand
-from grasp_planner_ros.core.object_model import load_mesh
-from grasp_planner_ros.core.physics import PhysicsValidator
-from grasp_planner_ros.core.planner import PlannerParams, plan
-from grasp_planner_ros.core.resources import SHIPPED_OBJECTS
+from grasp_planner_ros.core.base.resources import SHIPPED_OBJECTS
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.physics.convex import convex_parts
+from grasp_planner_ros.core.physics.protocol import PhysicsValidator
+from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / 'shared' / 'objects'

@@ -16,11 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
-from grasp_planner_ros.core.arm import ArmModel, ring_bases
-from grasp_planner_ros.core.environment import Environment, Obstacle, pose_matrix
-from grasp_planner_ros.core.hand import load_hand
-from grasp_planner_ros.core.planner import PlannerParams, hand_grasp_centre, plan
-from grasp_planner_ros.core.selection import GraspSelector
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.selection.arm import ArmModel, ring_bases
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle, pose_matrix
+from grasp_planner_ros.core.selection.selector import GraspSelector
 
 ROOT = Path(__file__).resolve().parents[1]
 HORSE = ROOT.parent / 'shared' / 'objects' / 'horse.off'

@@ -47,8 +47,8 @@ def test_colcon_install_is_complete_and_runs(tmp_path):
     run_env = dict(env, PYTHONPATH=str(site))
     probe = subprocess.run(
         [sys.executable, '-c', 'import grasp_planner_ros; print(grasp_planner_ros.__file__); '
-         'from grasp_planner_ros.core.hand import load_hand; '
-         'from grasp_planner_ros.core.arm import ArmModel; '
+         'from grasp_planner_ros.core.hand.model import load_hand; '
+         'from grasp_planner_ros.core.selection.arm import ArmModel; '
          'print(load_hand("sah_right").name, len(ArmModel("arm6").model.names))'],
         cwd=tmp_path, env=run_env, capture_output=True, text=True, timeout=120)
     assert probe.returncode == 0, probe.stderr

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from grasp_planner_ros.core.object_model import load_mesh
-from grasp_planner_ros.core.planner import PlannerParams, plan
+from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
 from .conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
 from .grasp_checker import GraspChecker

@@ -25,9 +25,9 @@ from typing import Any
 
 import yaml
 
-from ..core.errors import PlannerInputError
-from ..core.planner import PlannerParams
-from ..core.resources import SHIPPED_HANDS, resolve_object, resolve_shipped
+from ..core.base.errors import PlannerInputError
+from ..core.base.resources import SHIPPED_HANDS, resolve_object, resolve_shipped
+from ..core.search.planner import PlannerParams
 
 MESH_SUFFIXES = ('.stl', '.obj', '.off', '.ply', '.glb', '.gltf', '.dae')
 ID_PATTERN = re.compile(r'[A-Za-z0-9_][A-Za-z0-9_.-]{0,127}')  # also a file name

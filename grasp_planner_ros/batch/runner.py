@@ -24,9 +24,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ..core.errors import PlannerInputError
-from ..core.grasp_list import from_dict, write_grasp_list
-from ..core.hand import load_hand, resolve_hand_path
+from ..core.base.errors import PlannerInputError
+from ..core.hand.model import load_hand, resolve_hand_path
+from ..core.lists.grasp_list import from_dict, write_grasp_list
 from . import index
 from .catalogue import Catalogue, CatalogueObject
 
@@ -53,7 +53,7 @@ def plan_pair(hand: str, mesh_path: str, mesh_bytes: bytes, scale: float,
     private folder, so the list names the object as ``plan`` on the original file does;
     an error message names the driver's path.
     """
-    from ..core.planner import PlannerParams, plan
+    from ..core.search.planner import PlannerParams, plan
     start = time.perf_counter()
     mesh = Path(mesh_path)
     try:

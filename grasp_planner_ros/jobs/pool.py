@@ -25,7 +25,7 @@ from collections.abc import Callable
 from multiprocessing.connection import Connection
 from typing import Any
 
-from ..core.errors import PlannerInputError, PlanningStopped, StopCheck
+from ..core.base.errors import PlannerInputError, PlanningStopped, StopCheck
 from .tasks import Progress, WorkerSetup
 
 _log = logging.getLogger(__name__)

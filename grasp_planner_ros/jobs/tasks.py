@@ -13,13 +13,14 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.arm import ArmModel
-from ..core.environment import Environment, Obstacle
-from ..core.errors import PlannerInputError, StopCheck
-from ..core.grasp_list import GraspList
-from ..core.hand import load_hand
-from ..core.planner import PlannerParams, Progress, hand_grasp_centre, plan
-from ..core.selection import GraspSelector, Selection
+from ..core.base.errors import PlannerInputError, StopCheck
+from ..core.hand.model import load_hand
+from ..core.lists.grasp_list import GraspList
+from ..core.search.results import Progress
+from ..core.search.planner import PlannerParams, hand_grasp_centre, plan
+from ..core.selection.arm import ArmModel
+from ..core.selection.environment import Environment, Obstacle
+from ..core.selection.selector import GraspSelector, Selection
 
 
 @dataclass(frozen=True)

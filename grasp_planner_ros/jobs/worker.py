@@ -25,7 +25,7 @@ from multiprocessing.connection import Connection
 
 from typing import TYPE_CHECKING
 
-from ..core.errors import PlannerInputError, PlanningStopped
+from ..core.base.errors import PlannerInputError, PlanningStopped
 
 if TYPE_CHECKING:
     from .tasks import WorkerSetup
@@ -65,8 +65,8 @@ class _Inbox:
 
 def serve(conn: Connection) -> None:
     """Run jobs from ``conn`` until the host closes it (module doc)."""
+    from ..core.search.frame_workers import one_blas_thread
     from .tasks import WorkerState  # after main() took its niceness: the imports are heavy
-    from ..core.frame_workers import one_blas_thread
     setup: WorkerSetup = conn.recv()
     one_blas_thread()  # a process that only plans: the small products run best on one thread
     inbox = _Inbox(conn)

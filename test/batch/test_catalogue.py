@@ -6,8 +6,8 @@ from pathlib import Path
 import pytest
 
 from grasp_planner_ros.batch.catalogue import read_catalogue
-from grasp_planner_ros.core.errors import PlannerInputError
-from grasp_planner_ros.core.resources import SHIPPED_OBJECTS
+from grasp_planner_ros.core.base.errors import PlannerInputError
+from grasp_planner_ros.core.base.resources import SHIPPED_OBJECTS
 
 SHARED = Path(__file__).resolve().parents[3] / 'shared' / 'objects'
 

@@ -21,9 +21,9 @@ from pathlib import Path
 import pytest
 
 from grasp_planner_ros.batch.index import read_index
-from grasp_planner_ros.core.grasp_list import read_grasp_list
-from grasp_planner_ros.core.object_model import load_mesh
-from grasp_planner_ros.core.planner import PlannerParams, plan
+from grasp_planner_ros.core.lists.grasp_list import read_grasp_list
+from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
 from ..conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
 from ..grasp_checker import GraspChecker

@@ -3,7 +3,7 @@ import dataclasses
 
 import pytest
 
-from grasp_planner_ros.core.planner import PlannerParams, build_planner
+from grasp_planner_ros.core.search.planner import PlannerParams, build_planner
 
 from ..conftest import SHARED_OBJECTS
 

@@ -19,12 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from grasp_planner_ros.core.environment import Environment, Obstacle
-from grasp_planner_ros.core.errors import PlannerInputError, PlanningStopped
-from grasp_planner_ros.core.hand import load_hand
-from grasp_planner_ros.core.planner import (PlannerParams, hand_grasp_centre, plan,
-                                            plan_key)
-from grasp_planner_ros.core.selection import GraspSelector
+from grasp_planner_ros.core.base.errors import PlannerInputError, PlanningStopped
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan, plan_key
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle
+from grasp_planner_ros.core.selection.selector import GraspSelector
 from grasp_planner_ros.jobs.pool import JobFailed, JobPool
 from grasp_planner_ros.jobs.tasks import PlanJob, SelectJob, WarmJob, WorkerSetup
 

@@ -23,7 +23,7 @@ import rclpy  # noqa: E402  (after the environment is set)
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
-from grasp_planner_ros.ros.client import call_service  # noqa: E402
+from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
 
 BIN = Path(sys.executable).parent
 

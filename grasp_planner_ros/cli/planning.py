@@ -1,0 +1,162 @@
+"""Commands that make and read grasp lists: plan, show, validate, hand."""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..core.base.options import CONTACT_MODELS, RANKINGS
+from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
+from .arguments import (DEFAULT_CACHE, Command, non_negative_int, output_path, positive_float,
+                        positive_int)
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
+    """Add plan, show, validate and hand to ``sub``; return their functions."""
+    p = sub.add_parser('plan', help='compute (or load from the cache) a sorted grasp list')
+    p.add_argument('--hand', required=True,
+                   help="hand description YAML, or a shipped hand: 'sah_right', 'tri_finger'")
+    p.add_argument('--object', required=True, help='object mesh (STL, OBJ, PLY, OFF, DAE, GLB)')
+    p.add_argument('--scale', type=positive_float, default=1.0,
+                   help='factor from mesh units to metres (0.001 for millimetres)')
+    p.add_argument('--positions', type=positive_int, default=100,
+                   help='grasp-frame positions in the object AABB (default 100)')
+    p.add_argument('--orientations', type=positive_int, default=50,
+                   help='grasp-frame orientations from the SO(3) grid (default 50)')
+    p.add_argument('--friction', type=positive_float, default=0.5,
+                   help='Coulomb friction coefficient, at most 0.5 (default 0.5)')
+    p.add_argument('--workers', type=positive_int, default=1, help='processes (default 1)')
+    p.add_argument('--max-grasps', type=positive_int, default=None, help='cut the list')
+    p.add_argument('--contact-model', choices=CONTACT_MODELS, default='reach',
+                   help="finger workspace model of the contact search: 'reach' (default) or "
+                        "the paper's sphere sets ('spheres')")
+    p.add_argument('--ranking', choices=RANKINGS, default='robust',
+                   help="'robust' (default: curvature weighted by the force a 1 N load needs) "
+                        "or the paper's curvature ranking ('paper')")
+    p.add_argument('--validate', type=non_negative_int, default=0, metavar='N',
+                   help='replay the best N grasps in MuJoCo (see validate) before writing')
+    p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
+    p.add_argument('--no-cache', action='store_true', help='neither read nor write the cache')
+    p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--output', '-o', required=True, help='grasp list JSON to write')
+    s = sub.add_parser('show', help='print the best grasps of a list as a table')
+    s.add_argument('list', help='grasp list JSON')
+    s.add_argument('--top', type=positive_int, default=10, help='rows (default 10)')
+    val = sub.add_parser('validate', help='replay the best grasps of a list in MuJoCo '
+                         '(DexGraspBench protocol) and store each result in the list')
+    val.add_argument('list', help='grasp list JSON (updated in place unless -o)')
+    val.add_argument('--top', type=positive_int, default=30, help='grasps to replay (30)')
+    val.add_argument('--cache-dir', default=str(DEFAULT_CACHE),
+                     help='cache folder (convex decompositions)')
+    val.add_argument('--output', '-o', help='write the validated list here instead')
+    hnd = sub.add_parser('hand', help='what was understood of a hand: fingers, joints, '
+                         'closing signs, couplings, tip models (and a PNG)')
+    hnd.add_argument('hand', help="hand description YAML or shipped hand ('allegro_right')")
+    hnd.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
+    hnd.add_argument('--output', '-o', help='PNG of the hand, tip models and workspaces')
+    return {'plan': plan_command, 'show': show_command, 'validate': validate_command,
+            'hand': hand_command}
+
+
+def summary(result: GraspList) -> str:
+    """Return the lines ``plan`` prints: the object, the frames per stage, the grasps, the time."""
+    from ..core.objects.model import mesh_summary
+
+    st = result.stats
+    stages = st.get('stages', {})
+    cached = ' (loaded from cache)' if st.get('cached') else ''
+    mesh = f"object: {mesh_summary(st['object'])}\n" if 'object' in st else ''
+    return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 filtered contacts: "
+            f"{stages.get('contacts_found', 0)}  force closure: {stages.get('force_closure', 0)}"
+            f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
+
+
+def plan_command(args: argparse.Namespace) -> int:
+    """Compute (or load) a list and write it, with a progress bar on stderr."""
+    from ..core.base.resources import resolve_object
+    from ..core.search.frame_workers import one_blas_thread
+    from ..core.search.planner import PlannerParams, plan
+
+    params = PlannerParams(positions=args.positions, orientations=args.orientations,
+                           friction=args.friction, max_grasps=args.max_grasps,
+                           contact_model=args.contact_model, physics_top=args.validate,
+                           ranking=args.ranking)
+    bar = None
+
+    def show_progress(done: int, total: int, found: int) -> None:
+        nonlocal bar
+        if bar is None:
+            from tqdm import tqdm
+            bar = tqdm(total=total, unit='frame', file=sys.stderr, leave=False)
+        bar.n = done
+        bar.set_postfix(grasps=found, refresh=False)
+        bar.refresh()
+
+    progress = None if args.no_progress else show_progress
+    one_blas_thread()  # this process only plans: a few % faster, half the CPU time
+    try:
+        result = plan(args.hand, resolve_object(args.object), args.scale, params,
+                      workers=args.workers,
+                      cache_dir=None if args.no_cache else args.cache_dir, progress=progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    write_grasp_list(result, args.output)
+    print(summary(result))
+    print(f'wrote {args.output}')
+    return 0
+
+
+def show_command(args: argparse.Namespace) -> int:
+    """Print the best grasps of a list as a table."""
+    result = read_grasp_list(args.list)
+    print(f"hand {result.hand.get('name')}  object {result.object.get('name')}  "
+          f"friction {result.friction_coefficient}  grasps {len(result.grasps)}")
+    print(f"{'rank':>4} {'quality':>7} {'contacts':<28} {'palm position (m)':<26}")
+    for g in result.grasps[:args.top]:
+        pos = ' '.join(f'{v:+.3f}' for v in g.palm_pose['position'])
+        fingers = ','.join(c.finger for c in g.contacts)
+        print(f'{g.rank:>4} {g.quality:>7.3f} {fingers:<28} {pos:<26}')
+    return 0
+
+
+def validate_command(args: argparse.Namespace) -> int:
+    """Replay the best grasps in MuJoCo and write the results into the list."""
+    from tqdm import tqdm
+
+    from ..core.physics.validation import validate_list
+
+    out = args.output or args.list
+    grasp_list = read_grasp_list(args.list)
+    count = min(args.top, len(grasp_list.grasps))
+    with tqdm(total=count, unit='grasp', file=sys.stderr, leave=False) as bar:
+        def show(done: int, total: int, held: int) -> None:
+            bar.n = done
+            bar.set_postfix(held=held, refresh=False)
+            bar.refresh()
+        summary = validate_list(grasp_list, count, Path(args.cache_dir), show)
+    write_grasp_list(grasp_list, out)
+    print(f"physics: {summary['held']} of {summary['validated']} grasps hold "
+          f"({summary['success_rate']:.0%}); {summary['grasps_per_second']} grasps/s, "
+          f"{summary['seconds']} s with {summary['setup_seconds']} s of set-up")
+    print(f'wrote {out}')
+    return 0
+
+
+def hand_command(args: argparse.Namespace) -> int:
+    """Print what was understood of a hand (and draw it with its workspaces)."""
+    out = output_path(args.output, '.png') if args.output else None
+    from ..core.hand.model import load_hand
+    from ..core.hand.report import describe
+
+    hand = load_hand(args.hand)
+    print(describe(hand))
+    if out is not None:
+        from ..core.pictures.render import render_workspaces
+        from ..core.search.workspace import WorkspaceParams
+        from ..core.search.workspace_cache import load_workspaces
+
+        workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
+        render_workspaces(hand, workspaces, out, tips=True)
+        print(f'wrote {out}')
+    return 0

@@ -1,0 +1,69 @@
+"""The select command: the best listed grasps valid in a scene (paper 3.7), with an arm or not."""
+from __future__ import annotations
+
+import argparse
+
+from .arguments import Command, list_parts, positive_float, positive_int
+
+
+def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
+    """Add select to ``sub``; return its function."""
+    sel = sub.add_parser('select', help='best grasps valid in a scene (world frame)')
+    sel.add_argument('list', help='grasp list JSON')
+    sel.add_argument('--object-pose', nargs=7, type=float, default=[0, 0, 0, 0, 0, 0, 1],
+                     metavar=('X', 'Y', 'Z', 'QX', 'QY', 'QZ', 'QW'),
+                     help='object pose in the world (m, quaternion x y z w)')
+    sel.add_argument('--plane', nargs=4, type=float, metavar=('NX', 'NY', 'NZ', 'D'),
+                     help='support plane n.x = d; the solid is below it (n.x <= d)')
+    sel.add_argument('--obstacles', help='obstacle YAML (boxes, cylinders, spheres, meshes)')
+    sel.add_argument('--approach', type=positive_float, default=0.10,
+                     help='pre-grasp retreat distance (m, default 0.1)')
+    sel.add_argument('--max', type=positive_int, default=10, help='grasps to return')
+    sel.add_argument('--arm', help="arm description YAML or shipped arm ('arm6')")
+    sel.add_argument('--base', nargs=4, type=float, metavar=('X', 'Y', 'Z', 'YAW'),
+                     help='fixed arm base pose (m, rad); default: sampled in a ring')
+    sel.add_argument('--base-ring', nargs=3, type=float, default=[0.3, 0.9, 30],
+                     metavar=('RMIN', 'RMAX', 'N'),
+                     help='ring of base positions around the object (default 0.3 0.9 30)')
+    return {'select': select_command}
+
+
+def select_command(args: argparse.Namespace) -> int:
+    """Print the best listed grasps valid in the scene the arguments describe."""
+    from scipy.spatial.transform import Rotation
+
+    from ..core.search.planner import hand_grasp_centre
+    from ..core.selection.environment import Environment, Obstacle, pose_matrix
+    from ..core.selection.selector import GraspSelector
+
+    grasp_list, hand, _ = list_parts(args.list)
+    env = Environment.from_yaml(args.obstacles) if args.obstacles else Environment([])
+    if args.plane:
+        env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
+    pose = pose_matrix(args.object_pose[:3], args.object_pose[3:], '--object-pose')
+    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), args.approach)
+    arm, bases = None, None
+    if args.arm:
+        from ..core.selection.arm import ArmModel, ring_bases
+        arm = ArmModel(args.arm)
+        if args.base:
+            bases = [pose_matrix(args.base[:3], Rotation.from_euler('z', args.base[3])
+                                 .as_quat(), '--base')]
+        else:
+            r_min, r_max, count = args.base_ring
+            bases = ring_bases(pose[:3, 3], r_min, r_max, int(count))
+    result = selector.select(pose, env, args.max, arm, bases)
+    print(f'{len(result.grasps)} valid grasps among the first {result.examined} of '
+          f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}')
+    print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)")
+    for s in result.grasps:
+        q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
+        p = ' '.join(f'{v:+.3f}' for v in s.palm_pose[:3, 3])
+        arm_text = ''
+        if s.arm is not None:
+            b = s.arm.base[:3, 3]
+            arm_text = (f'   base {b[0]:+.2f} {b[1]:+.2f}  arm ' +
+                        ' '.join(f'{v:+.2f}' for v in s.arm.q))
+        print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   '
+              f'{" ".join(f"{v:+.3f}" for v in q)}{arm_text}')
+    return 0

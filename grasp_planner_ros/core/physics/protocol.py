@@ -1,0 +1,188 @@
+"""Physics validation of grasps in MuJoCo, with the DexGraspBench protocol.
+
+shared/SIM_PROTOCOL.md: per grasp and per load direction (-x, +x, -y, +y, -z, +z, in
+that order, stopping at the first failure): reset to the pre-grasp (hand at the palm
+pose, fingers opened: the list's pre-grasp posture, postures.py), drive the position
+actuators to the grasp posture in 10 increments of 10 steps, then to the list's squeeze
+posture the same way (a stated force per contact), then push the object with 10 x its
+mass in newtons along the direction for 10 x 50 steps. The grasp
+holds in that direction when the object's centre of mass moved less than 5 cm and it
+turned less than 15 degrees. A grasp succeeds when it holds in all six. A grasp whose
+hand penetrates the object by more than 1 cm at the grasp posture fails outright.
+Also measured: how many of the listed contacts have a MuJoCo contact between that
+finger's tip and the object within 5 mm of the listed point after the squeeze. The
+simulator never sees the planner's contact model: hand from the URDF's collision
+geometry, object from its convex decomposition (mjcf.py, convex.py).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from ..hand.model import HandModel
+from ..hand.postures import squeeze_and_pre_grasp
+from ..lists.grasp_list import Grasp
+from .mjcf import OBJECT_MASS, SimModel, hand_and_object, mesh_pieces
+
+DIRECTIONS = ((-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1))
+LOAD_PER_KG = 10.0        # N per kg of object mass
+MAX_SHIFT = 0.05          # m
+MAX_TURN_DEG = 15.0
+MAX_PENETRATION = 0.01    # m
+TOUCH_DISTANCE = 0.005    # m, a listed contact counts as touched within this distance
+_STAGE, _STEPS, _LOAD_STEPS = 10, 10, 500
+
+
+@dataclass(frozen=True)
+class GraspOutcome:
+    """Result of one grasp replayed in MuJoCo.
+
+    Success, directions held (0..6), worst shift (m) and turn (deg), deepest
+    penetration at the grasp posture (m), listed contacts touched and listed.
+    """
+
+    success: bool
+    directions_held: int
+    max_shift: float
+    max_turn_deg: float
+    penetration: float
+    tips_touching: int
+    contacts: int
+
+    def to_dict(self) -> dict:
+        """JSON-ready fields (the grasp list's ``physics`` entry)."""
+        return {k: (round(v, 6) if isinstance(v, float) else v) for k, v in asdict(self).items()}
+
+
+class PhysicsValidator:
+    """One MuJoCo model of a hand and an object; replays grasps of a list (module doc)."""
+
+    def __init__(self, hand: HandModel, parts: list[trimesh.Trimesh],
+                 mass: float = OBJECT_MASS, cache_dir: Path | None = None) -> None:
+        self.hand, self.mass = hand, mass
+        pieces = mesh_pieces(hand, cache_dir)
+        sim = hand_and_object(hand, parts, mass, pieces=pieces)
+        self._load(sim, len(parts))
+        far = np.eye(4)
+        far[:3, 3] = (1e3, 0.0, 0.0)  # the object out of the way
+        touching: set[tuple[str, str]] = set()
+        for q in (hand.rest_q, hand.open_q):
+            self._reset(q, far)
+            touching |= self._hand_pairs()
+        if touching:
+            sim = hand_and_object(hand, parts, mass, touching, pieces)
+            self._load(sim, len(parts))
+
+    def _load(self, sim: SimModel, n_parts: int) -> None:
+        """Compile ``sim`` and index its joints, bodies and geoms."""
+        hand = self.hand
+        self.model = mujoco.MjModel.from_xml_string(sim.xml)
+        self.data = mujoco.MjData(self.model)
+        m = self.model
+        self._qadr = np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names])
+        self._root = m.jnt_qposadr[m.joint('hand_root').id]
+        self._obj_q = m.jnt_qposadr[m.joint('object_root').id]
+        self._obj = m.body('object').id
+        self._act = np.array([hand.joint_names.index(n) for n in sim.actuated])
+        self._object_geoms = {m.geom(f'object__{i}').id for i in range(n_parts)}
+        self._tip_geoms = {f: {m.geom(g).id for g in names}
+                           for f, names in sim.finger_geoms.items()}
+        self._hand_geoms = set(range(m.ngeom)) - self._object_geoms
+
+    def _reset(self, q: np.ndarray, palm: np.ndarray) -> None:
+        d = self.data
+        mujoco.mj_resetData(self.model, d)
+        quat = Rotation.from_matrix(palm[:3, :3]).as_quat()[[3, 0, 1, 2]]
+        d.qpos[self._root:self._root + 3] = palm[:3, 3]
+        d.qpos[self._root + 3:self._root + 7] = quat
+        d.mocap_pos[0], d.mocap_quat[0] = palm[:3, 3], quat
+        d.qpos[self._obj_q:self._obj_q + 7] = (0, 0, 0, 1, 0, 0, 0)
+        d.qpos[self._qadr] = q
+        d.ctrl[:] = q[self._act]
+        mujoco.mj_forward(self.model, d)
+
+    def _hand_pairs(self) -> set[tuple[str, str]]:
+        """Body name pairs of the hand in contact with each other now."""
+        m, d, out = self.model, self.data, set()
+        for c in d.contact[:d.ncon]:
+            if {int(c.geom1), int(c.geom2)} <= self._hand_geoms:
+                a, b = (m.body(m.geom_bodyid[g]).name for g in (c.geom1, c.geom2))
+                out.add((min(a, b), max(a, b)))
+        return out
+
+    def _drive(self, start: np.ndarray, end: np.ndarray) -> None:
+        for k in range(1, _STAGE + 1):
+            self.data.ctrl[:] = (start + (end - start) * k / _STAGE)[self._act]
+            mujoco.mj_step(self.model, self.data, nstep=_STEPS)
+
+    def _penetration(self) -> float:
+        d, deepest = self.data, 0.0
+        for c in d.contact[:d.ncon]:
+            pair = {int(c.geom1), int(c.geom2)}
+            if pair & self._object_geoms and pair & self._hand_geoms:
+                deepest = max(deepest, -float(c.dist))
+        return deepest
+
+    def _touching(self, grasp: Grasp) -> int:
+        d = self.data
+        pose = np.eye(4)
+        pose[:3, :3] = d.xmat[self._obj].reshape(3, 3)
+        pose[:3, 3] = d.xpos[self._obj]
+        found = 0
+        for contact in grasp.contacts:
+            listed = pose[:3, :3] @ np.asarray(contact.position) + pose[:3, 3]
+            tips = self._tip_geoms.get(contact.finger, set())
+            for c in d.contact[:d.ncon]:
+                pair = {int(c.geom1), int(c.geom2)}
+                if pair & tips and pair & self._object_geoms and \
+                        np.linalg.norm(c.pos - listed) <= TOUCH_DISTANCE:
+                    found += 1
+                    break
+        return found
+
+    def validate(self, grasp: Grasp) -> GraspOutcome:
+        """Replay one grasp of a list (object frame) with the protocol of the module doc."""
+        hand = self.hand
+        q = hand.configuration(grasp.joint_names, grasp.joint_positions)
+        palm = np.eye(4)
+        palm[:3, :3] = Rotation.from_quat(grasp.palm_pose['orientation']).as_matrix()
+        palm[:3, 3] = grasp.palm_pose['position']
+        if grasp.pre_grasp_positions is not None and grasp.squeeze_positions is not None:
+            pre = hand.configuration(grasp.joint_names, grasp.pre_grasp_positions)
+            tight = hand.configuration(grasp.joint_names, grasp.squeeze_positions)
+        else:  # a version 1 list: the postures as the planner makes them
+            tight, pre = squeeze_and_pre_grasp(hand, q, palm[:3, :3],
+                                               [(c.finger, -np.asarray(c.normal))
+                                                for c in grasp.contacts])
+        self._reset(q, palm)
+        depth = self._penetration()
+        if depth > MAX_PENETRATION:
+            return GraspOutcome(False, 0, 0.0, 0.0, depth, 0, len(grasp.contacts))
+        held, worst_shift, worst_turn, touching = 0, 0.0, 0.0, 0
+        force = LOAD_PER_KG * self.mass
+        for k, direction in enumerate(DIRECTIONS):
+            self._reset(pre, palm)
+            self._drive(pre, q)
+            self._drive(q, tight)
+            if k == 0:
+                touching = self._touching(grasp)
+            com0 = self.data.xipos[self._obj].copy()
+            rot0 = self.data.xmat[self._obj].reshape(3, 3).copy()
+            self.data.xfrc_applied[self._obj, :3] = force * np.asarray(direction, float)
+            mujoco.mj_step(self.model, self.data, nstep=_LOAD_STEPS)
+            self.data.xfrc_applied[self._obj, :3] = 0.0
+            shift = float(np.linalg.norm(self.data.xipos[self._obj] - com0))
+            turn_rot = rot0.T @ self.data.xmat[self._obj].reshape(3, 3)
+            turn = math.degrees(float(np.linalg.norm(Rotation.from_matrix(turn_rot).as_rotvec())))
+            worst_shift, worst_turn = max(worst_shift, shift), max(worst_turn, turn)
+            if not (shift < MAX_SHIFT and turn < MAX_TURN_DEG):
+                break
+            held += 1
+        return GraspOutcome(held == len(DIRECTIONS), held, worst_shift, worst_turn, depth,
+                            touching, len(grasp.contacts))

@@ -1,0 +1,185 @@
+"""Candidate contacts of every finger per grasp frame (paper 3.5, Algorithm 2's queries).
+
+The tree of fingertip-centre candidates (object samples pushed out by the tip radius)
+is queried once per frame position with a ball holding every finger's reach in any
+orientation, and the candidates are moved to the hand frames of all the orientations
+at that position at once (frame_pools); each finger keeps the candidates its workspace
+model holds:
+- ``reach`` (default): voxels of the reach map (workspace.py), i.e. everything the
+  fingertip reaches over its full joint ranges;
+- ``spheres``: the paper's sphere set (Algorithm 1) only. It holds about half of the
+  reachable space, and on the horse benchmark finds about 40 % fewer grasps than a
+  brute-force search over every sample; the reach map comes within 10 %.
+Candidates that the contact filters (filters.py) would remove are skipped before the
+IK: those near a sharp edge, and those whose inverted normal is further than
+``max_axis_angle_deg`` from the force axis at the reach-map seed (an estimate, hence
+a margin over the filter's own threshold; the placement checks it exactly). The
+rest are ordered best-aligned first (the thumb also opposing the other fingers' push,
+the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
+sphere), at most ``max_candidates``; contacts.py tries them in that order.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..base.options import CONTACT_MODELS
+from ..base.voxels import CoveringGrid
+from ..hand.model import HandModel
+from ..objects.model import ObjectModel
+from .pools import FramePools, Near, Pool
+from .workspace import FingerWorkspace, reach_union
+
+_BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
+
+
+class CandidateFinder:
+    """Each finger's candidate contacts, frame by frame, for one hand and one object."""
+
+    def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
+                 max_candidates: int = 8, max_axis_angle_deg: float = 80.0,
+                 clear: np.ndarray | None = None, model: str = 'reach',
+                 centre: np.ndarray | None = None) -> None:
+        if model not in CONTACT_MODELS:
+            raise ValueError(f'contact model {model!r}: expected one of {CONTACT_MODELS}')
+        self.hand, self.obj, self.ws = hand, obj, workspaces
+        self.model = model
+        self.max_candidates = max_candidates
+        self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
+        # Candidates: outer-surface samples the sharp-edge filter keeps (``clear``, N bool).
+        self.smooth = obj.samples.outer if clear is None else clear & obj.samples.outer
+        self.radius_of = [f.tip_radius for f in hand.fingers]
+        self.trees = {r: obj.tree(r) for r in set(self.radius_of)}
+        # Ball about ``centre`` (root frame; the frames' grasp centre) holding every
+        # finger's reach in any orientation: frames that share a position (the frame
+        # grid's consecutive orientations) share one tree query.
+        reach = np.vstack([w.reach.points for w in workspaces])
+        self.centre = np.zeros(3) if centre is None else np.asarray(centre, dtype=float)
+        self.reach_radius = float(np.max(np.linalg.norm(reach - self.centre, axis=1)))
+        self.reach_radius += max(w.reach.voxel for w in workspaces)
+        self._near_at: tuple[np.ndarray, dict[float, tuple]] | None = None
+        # One lookup per frame drops the near samples no finger reaches (reach model).
+        # Grown to hold the reach ball (CoveringGrid), and each finger's map to hold the
+        # union's box: the look-ups need no clamping.
+        self.union: CoveringGrid | None = None
+        self._seeds: list[CoveringGrid] | None = None
+        if model == 'reach':
+            grid, origin, voxel = reach_union([w.reach for w in workspaces])
+            self.union = CoveringGrid(grid, origin, voxel, self.centre - self.reach_radius,
+                                      self.centre + self.reach_radius, False)
+            top = origin + np.array(grid.shape) * voxel
+            self._seeds = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin,
+                                        top, -1) for w in workspaces]
+        self._axes = [np.vstack([w.reach.axes, np.zeros(3)]) for w in workspaces]
+
+    def near_batch(self, rots: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
+        """Smooth samples the hand may reach in frames at one position, per tip radius.
+
+        ``rots`` (M,3,3) and ``trans`` (M,3): the frames' palm poses, all with the grasp
+        centre at the same point. Each entry is a Near: the paper's tree query, once for
+        all fingers of that radius and all the frames (and reused by the next batch at
+        the same position), the samples moved to each frame's hand frame and, in the
+        reach model, those no finger reaches dropped; in frame order.
+        """
+        point = rots[0] @ self.centre + trans[0]
+        last = self._near_at
+        if last is None or float((point - last[0]) @ (point - last[0])) > 1e-18:
+            found = {}
+            for r, tree in self.trees.items():
+                near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
+                near = near[self.smooth[near]]
+                both = np.stack([tree.data[near], self.obj.samples.normals[near]], axis=1)
+                lifted = np.vstack([both[:, 0].T, np.ones(len(near))])  # (4, n): [c; 1]
+                found[r] = (near, both, lifted)
+            self._near_at = (point, found)
+        out = {}
+        for r, (near, both, lifted) in self._near_at[1].items():
+            parts = []
+            n = len(near)
+            step = max(1, _BATCH_POINTS // max(n, 1))
+            for lo in range(0, len(rots), step):
+                rot = rots[lo:lo + step]
+                m = len(rot)
+                shift = np.einsum('mk,mkj->mj', trans[lo:lo + step], rot)  # t R per frame
+                if self.union is None:
+                    keep = np.arange(m * n)
+                else:
+                    # Union-grid coordinates ((c R - t R) - origin) / voxel of every frame
+                    # and sample, as one (3m, 4) x (4, n) product laid out frame-major.
+                    g = self.union
+                    to_grid = np.empty((3, m, 4))
+                    to_grid[:, :, :3] = rot.transpose(2, 0, 1) * (1.0 / g.voxel)
+                    to_grid[:, :, 3] = ((-shift - g.origin) * (1.0 / g.voxel)).T
+                    coords = (to_grid.reshape(3 * m, 4) @ lifted).reshape(3, m, n)
+                    keep = np.flatnonzero(g.at_coordinates(*coords))
+                frame, j = np.divmod(keep, n)
+                # Centres and normals to the hand frame, one product per frame.
+                moved = both[j]
+                bounds = np.searchsorted(frame, np.arange(m + 1))
+                for f in np.flatnonzero(np.diff(bounds)).tolist():
+                    a, b = bounds[f], bounds[f + 1]
+                    moved[a:b] = (moved[a:b].reshape(-1, 3) @ rot[f]).reshape(-1, 2, 3)
+                parts.append((near[j], moved[:, 0] - shift[frame], -moved[:, 1], frame + lo))
+            out[r] = tuple(np.concatenate(a) for a in zip(*parts)) if len(parts) > 1 \
+                else parts[0]
+        return out
+
+    def frame_pools(self, poses: list[np.ndarray]) -> FramePools:
+        """Every finger's candidate contacts for frames at one position (palm ``poses``)."""
+        poses = np.asarray(poses)
+        near = self.near_batch(poses[:, :3, :3], poses[:, :3, 3])
+        pools, frame_of = [], []
+        for fi in range(len(self.hand.fingers)):
+            entry = near[self.radius_of[fi]]
+            keep, pool = self.eligible(fi, entry)
+            pools.append(pool)
+            frame_of.append(entry[3][keep])
+        return FramePools(pools, frame_of, len(poses))
+
+    def eligible(self, finger: int, near: Near) -> tuple[np.ndarray, Pool]:
+        """Return the entries of ``near`` the finger may contact, and their Pool (module doc).
+
+        ``near``: a near_batch entry for the finger's tip radius. Independent of the
+        other fingers, so a frame is dropped before any IK when fewer than three
+        fingers have candidates.
+        """
+        ws = self.ws[finger]
+        idx, local, inverted, _ = near
+        seed = (self._seeds[finger].at(local).astype(np.intp) if self._seeds is not None
+                else ws.reach.lookup(local))
+        if self.model == 'spheres':
+            sphere = ws.sphere_of(local)
+            usable = sphere >= 0
+            hole = np.flatnonzero(usable & (seed < 0))
+            if len(hole):
+                seed[hole] = ws.reach.nearest(local[hole])
+        else:
+            usable = seed >= 0
+        # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
+        cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
+        keep = np.flatnonzero((cos >= self.min_cos) & usable)
+        cos = cos[keep]
+        if self.hand.fingers[finger].low_dof:
+            # Only where the tip sphere passes near the sample (the seed is the map's
+            # sample nearest the voxel: within a voxel and a half of the curve's point).
+            r = self.radius_of[finger]
+            gap = np.linalg.norm(ws.reach.points[seed[keep]] - local[keep]
+                                 - r * inverted[keep], axis=1) - r
+            near_enough = np.abs(gap) < 1.5 * ws.reach.voxel
+            keep, cos = keep[near_enough], cos[near_enough]
+        return keep, Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
+                          sphere[keep] if self.model == 'spheres' else None)
+
+    def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Order a pool (see the module doc) and keep at most max_candidates.
+
+        Returns sample indices (n,), target tip centres (n,3; root frame, m) and
+        reach-map seed indices (n,), in the order to try them.
+        """
+        score = pool.cos if thumb_push is None else pool.cos - pool.inverted @ thumb_push
+        if pool.sphere is not None:
+            order = np.lexsort((pool.sphere, -score))
+        else:
+            order = np.argsort(-score, kind='stable')
+        chosen = order[:self.max_candidates]
+        return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]

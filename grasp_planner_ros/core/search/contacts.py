@@ -1,0 +1,252 @@
+"""Contact search per grasp frame (paper 3.5, Algorithm 2).
+
+Finger by finger, thumb first, each finger's candidates (candidates.py: the tree query,
+the workspace model, the pre-screen and the order) are tried in order, at most
+``max_candidates``: IK from the seed, the tip model's cap (a contact where the fitted
+sphere agrees with the real tip geometry, fingertip.py), the collision test of the
+finger (object, palm, fingers already placed), then the exact force-direction filter
+at the IK solution. The first that passes becomes the contact.
+A finger without contact takes the first of the hand's free postures (rest, open,
+then curling in, then opened wide: HandModel.free_postures) that hits nothing.
+Frames whose pools already rule out three contacts are dropped before the palm test.
+Frames with fewer than three contacts, or no thumb contact (no stable grasp without
+it), are dropped, and so is a grasp with a finger link wholly inside a closed part of
+the object (no surface crossed, its centre in the enclosed space): tested once for the
+whole hand at the end, since a finger that touches the surface from outside with its
+tip can hardly have a link inside without crossing it.
+"""
+from __future__ import annotations
+
+import itertools
+from collections import Counter
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..hand.finger import Finger
+from ..hand.kinematics import FingerBatch
+from ..hand.model import IK_TOLERANCE, HandModel
+from ..objects.model import ObjectModel
+from ..quality.filters import force_axis, force_direction_ok
+from .candidates import CandidateFinder
+from .collision import HandCollider
+from .pools import FramePools, Pool
+from .workspace import FingerWorkspace
+
+
+@dataclass
+class FrameGrasp:
+    """A grasp found for one frame.
+
+    Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), and contacts
+    as (finger index, surface sample index); every contact passed the filters.
+    """
+
+    frame: int
+    palm_pose: np.ndarray
+    q: np.ndarray
+    contacts: list[tuple[int, int]]
+
+
+@dataclass
+class SearchStats:
+    """Why frames were dropped, counted per reason."""
+
+    outcomes: Counter = field(default_factory=Counter)
+
+
+TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
+
+
+class ContactSearch:
+    """Algorithm 2 for one hand and one object."""
+
+    def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
+                 collider: HandCollider, max_candidates: int = 8,
+                 max_axis_angle_deg: float = 80.0, clear: np.ndarray | None = None,
+                 model: str = 'reach', centre: np.ndarray | None = None,
+                 force_angle_deg: float = 180.0) -> None:
+        self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
+        self.finder = CandidateFinder(hand, obj, workspaces, max_candidates,
+                                      max_axis_angle_deg, clear, model, centre)
+        self.force_angle_deg = force_angle_deg
+        self.batches = [FingerBatch(hand, f) for f in hand.fingers]
+        self._step_matrices = [b.step_matrices(w.reach.jacobians)
+                               for b, w in zip(self.batches, workspaces)]
+        self.stats = SearchStats()
+        # Mean push direction (root frame) of the fingers other than the thumb, taken at
+        # their reach sample nearest the middle of their biggest spheres: the thumb
+        # should oppose it.
+        centre = np.mean([w.centres[0] for w in workspaces], axis=0)
+        axes = [w.reach.axes[w.reach.nearest(centre)] for w in workspaces[1:]]
+        self.fingers_push = np.mean(axes, axis=0)
+        self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
+
+    def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
+                   samples: np.ndarray, rot: np.ndarray) -> Iterator[np.ndarray | None]:
+        """Yield, per target, the configuration placing the tip there, on its pad.
+
+        None where the IK fails or the contact at ``samples`` (the targets' surface
+        samples; ``rot`` the palm rotation) is outside the tip model's cap (fingertip.py).
+        One linearised step from every reach-map seed at once; the tip's forward
+        kinematics checks it, and a target the step misses gets the iterative IK from
+        there, only when the caller gets that far (most callers stop at the first).
+        """
+        if not len(targets):
+            return
+        m, hand = self.ws[finger].reach, self.hand
+        f = hand.fingers[finger]
+        tip = f.tip
+        assert tip is not None
+        steps = self.batches[finger].step_to(targets, m.configs[seeds], m.points[seeds],
+                                             self._step_matrices[finger][seeds])
+        inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
+        tol2 = IK_TOLERANCE ** 2
+        for i, (values, target) in enumerate(zip(steps, targets)):
+            trial = hand.with_finger(q, f, values)
+            centre, rotation = hand.tip_pose(trial, f)
+            miss = centre - target
+            if f.low_dof:
+                if miss @ miss >= tol2:  # the nearest reachable centre instead
+                    trial = hand.with_finger(q, f, hand.finger_ik(q, f, target, values,
+                                                                  closest=True))
+                    centre, rotation = hand.tip_pose(trial, f)
+                yield self._touching(trial, f, centre, rotation, target, inverted[i])
+                continue
+            if miss @ miss >= tol2:
+                values = hand.finger_ik(q, f, target, values)
+                if values is None:
+                    yield None
+                    continue
+                trial = hand.with_finger(q, f, values)
+                rotation = hand.tip_pose(trial, f)[1]
+            yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
+
+    def _touching(self, trial: np.ndarray, f: Finger, centre: np.ndarray,
+                  rotation: np.ndarray, target: np.ndarray, inverted: np.ndarray
+                  ) -> np.ndarray | None:
+        """Return ``trial`` if its tip sphere touches the sample, else None (low-DOF fingers).
+
+        Such a finger's tip centre cannot be put on ``target`` (the sample pushed out by
+        the tip radius) in general: ``trial`` has the reachable centre nearest it
+        (``centre``, tip link ``rotation``; root frame), and the contact counts when the
+        sample lies on that sphere within the IK tolerance, on the cap, with the sphere's
+        normal there within 25 degrees of the surface's (``inverted``: the inward unit
+        normal): a tangent touch.
+        """
+        towards = target + f.tip_radius * inverted - centre  # centre -> the sample
+        dist = float(np.sqrt(towards @ towards))
+        if abs(dist - f.tip_radius) >= IK_TOLERANCE or towards @ inverted < TOUCH_COS * dist:
+            return None
+        return trial if f.tip.contact_ok(rotation.T @ (towards / dist)) else None
+
+    def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
+        """Whether the finger in one of its free postures misses the object, palm and itself."""
+        f = self.hand.fingers[finger]
+        return any(not self.collider.finger_collides(
+            palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [],
+            inside=False) for fallback in self.hand.free_postures)
+
+    def search(self, frame: int, palm_pose: np.ndarray, batch: FramePools | None = None,
+               k: int = 0) -> FrameGrasp | None:
+        """Run Algorithm 2 for one frame; None when the frame gives no grasp.
+
+        ``batch``: the pools of a batch of frames at this position (frame_pools), this
+        frame being its ``k``-th; computed for this frame alone when None.
+        """
+        hand, col = self.hand, self.collider
+        outcomes = self.stats.outcomes
+        if batch is None:
+            batch, k = self.finder.frame_pools([palm_pose]), 0
+        # The candidate counts first: they cost nothing, the palm test a C++ call.
+        counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
+        if not counts[0]:
+            outcomes['no_thumb_contact'] += 1
+            return None
+        # Fingers that can still make a contact, from each finger on.
+        possible = list(itertools.accumulate(c > 0 for c in reversed(counts)))[::-1]
+        if possible[0] < 3:
+            outcomes['fewer_than_3_contacts'] += 1
+            return None
+        pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
+        if col.palm_collides(palm_pose, hand.rest_q):
+            outcomes['palm_collision'] += 1
+            return None
+        for fi, pool in enumerate(pools):
+            # A finger without candidates must take a free posture clear of object and palm
+            # (the placed fingers can only add hits): else the frame fails, known now.
+            if not len(pool.samples) and not self._can_stay_free(palm_pose, fi):
+                outcomes['free_finger_collides'] += 1
+                return None
+        thumb = next(self._contacts(0, palm_pose, hand.rest_q, pools[0], self.fingers_push, []),
+                     None)
+        if thumb is None:
+            outcomes['no_thumb_contact'] += 1
+            return None
+        q, contacts, reason = self._complete(palm_pose, thumb, pools, possible)
+        if contacts is None:
+            outcomes[reason] += 1
+            return None
+        if col.fingers_inside(palm_pose, q):  # a link wholly inside a closed part
+            outcomes['finger_inside_object'] += 1
+            return None
+        outcomes['contacts_found'] += 1
+        return FrameGrasp(frame, palm_pose, q, contacts)
+
+    def _contacts(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
+                  push: np.ndarray | None, placed: list[int]
+                  ) -> Iterator[tuple[np.ndarray, int]]:
+        """Yield the finger's contact placements (joint vector, sample), best first.
+
+        A placement passes the IK, the tip's cap, the exact force-direction filter and
+        the collision test against the object, the palm and the ``placed`` fingers.
+        """
+        rot = palm_pose[:3, :3]
+        finger = self.hand.fingers[fi]
+        normals = self.obj.samples.normals
+        samples, targets, seeds = self.finder.ordered(pool, push)
+        for s, trial in zip(samples.tolist(),
+                            self.placements(fi, q, targets, seeds, samples, rot)):
+            # The collision test first: it rejects more candidates than the filter does.
+            if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed,
+                                                              inside=False):
+                continue
+            if force_direction_ok(rot @ force_axis(self.hand, trial, finger), normals[s],
+                                  self.force_angle_deg):
+                yield trial, s
+
+    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int],
+                  pools: list[Pool], possible: list[int]
+                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, str]:
+        """Place the other fingers after the thumb's contact: (q, contacts or None, why not).
+
+        Each finger takes its first placement opposing the thumb's push, else the first
+        free posture that hits nothing.
+        """
+        hand, rot = self.hand, palm_pose[:3, :3]
+        q, sample = thumb
+        contacts = [(0, sample)]
+        placed = [0]
+        push = -(self.obj.samples.normals[sample] @ rot)
+        for fi in range(1, len(hand.fingers)):
+            finger = hand.fingers[fi]
+            if len(contacts) + possible[fi] < 3:
+                return q, None, 'fewer_than_3_contacts'
+            found = next(self._contacts(fi, palm_pose, q, pools[fi], push, placed), None)
+            if found is not None:
+                q = found[0]
+                contacts.append((fi, found[1]))
+            else:
+                for fallback in hand.free_postures:
+                    trial = hand.with_finger(q, finger, fallback[finger.cols])
+                    if not self.collider.finger_collides(palm_pose, trial, fi, placed,
+                                                         inside=False):
+                        q = trial
+                        break
+                else:
+                    return q, None, 'free_finger_collides'
+            placed.append(fi)
+        if len(contacts) < 3:
+            return q, None, 'fewer_than_3_contacts'
+        return q, contacts, ''

@@ -1,0 +1,386 @@
+"""The offline pipeline of the paper's section 3, in one call: ``plan``.
+
+hand + object -> grasp frames -> contacts (Algorithm 2) -> force-direction and
+sharp-edge filters -> force closure -> ranking -> GraspList, cached by content.
+The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
+"""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import logging
+import math
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
+from ..base.options import CONTACT_MODELS, RANKINGS
+from ..hand.model import HandModel, load_hand, resolve_hand_path
+from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
+from ..lists.cache import GraspCache, cache_key
+from ..lists.grasp_list import Contact, Grasp, GraspList
+from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
+from ..quality import ranking
+from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
+from ..quality.stability import closes, peak_force_of, primitive_wrenches
+from .results import Candidate, Progress
+from .collision import HandCollider
+from .contacts import ContactSearch, FrameGrasp
+from .frame_workers import run_frames
+from .frames import GraspFrames
+from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
+from .workspace_cache import load_hand_models
+
+_log = logging.getLogger(__name__)
+PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Every parameter of a computation (lengths in metres, angles in degrees).
+
+    ``sample_step`` and ``sharp_edge_distance`` default (None) to 0.3 x and 1 x the
+    smallest fingertip radius; ``max_grasps`` (None: all) cuts the final list;
+    ``contact_model`` is the finger workspace model of the contact search ('reach' or
+    the paper's 'spheres', see contacts.py). ``joint_margin``: the fraction of each
+    finger joint's range kept free at both ends (the paper reduces the ranges so that
+    no finger ends stretched or fully curled; a joint at a limit can neither open for
+    the pre-grasp nor press further for the squeeze): the reach map and the IK use
+    the reduced ranges; 0 plans over the full URDF ranges; None (default) takes the hand
+    description's ``joint_margin`` (the SAH and Allegro have 0.1; measured in MuJoCo,
+    best 30 holding, SAH: horse 27 -> 30, mug 25 -> 29 at 0.1 against 0, for half the
+    grasps; the tri_finger keeps 0: its grasps need the ends of its ranges).
+    ``physics_top``: how many of the best grasps to replay in MuJoCo (validation.py)
+    before the list is returned and cached (0: none). ``ranking``: 'robust' (default:
+    the paper's curvature quality weighted by the force needed to resist a 1 N load,
+    ranking.py) or 'paper'.
+    """
+
+    positions: int = 100
+    orientations: int = 50
+    friction: float = 0.5
+    cone_edges: int = 8
+    sample_step: float | None = None
+    force_angle_deg: float = 60.0
+    sharp_angle_deg: float = 80.0
+    sharp_edge_distance: float | None = None
+    max_candidates: int = 16
+    contact_tolerance: float = 1e-3
+    max_grasps: int | None = None
+    contact_model: str = 'reach'
+    joint_margin: float | None = None
+    physics_top: int = 0
+    ranking: str = 'robust'
+    workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
+
+    def validate(self) -> None:
+        """Raise PlannerInputError naming the first bad parameter."""
+        for name in ('positions', 'orientations', 'cone_edges', 'max_candidates'):
+            value = getattr(self, name)
+            if not isinstance(value, int) or isinstance(value, bool) or value <= 0:
+                raise PlannerInputError(name, f'must be a positive integer, got {value!r}')
+        if not isinstance(self.physics_top, int) or isinstance(self.physics_top, bool) \
+                or self.physics_top < 0:
+            raise PlannerInputError('physics_top', f'must be an integer >= 0, got '
+                                    f'{self.physics_top!r}')
+        if self.max_grasps is not None and (not isinstance(self.max_grasps, int)
+                                            or self.max_grasps <= 0):
+            raise PlannerInputError('max_grasps', f'must be a positive integer, got '
+                                    f'{self.max_grasps!r}')
+        if not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction)
+                and 0 < self.friction <= 0.5):
+            raise PlannerInputError('friction', f'must be in (0, 0.5], got {self.friction!r}')
+        for name in ('force_angle_deg', 'sharp_angle_deg', 'contact_tolerance'):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+        if self.joint_margin is not None and not (
+                isinstance(self.joint_margin, (int, float)) and math.isfinite(self.joint_margin)
+                and 0 <= self.joint_margin < 0.5):
+            raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
+                                    f'{self.joint_margin!r}')
+        if self.ranking not in RANKINGS:
+            raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
+                                    f'{self.ranking!r}')
+        if self.contact_model not in CONTACT_MODELS:
+            raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
+                                    f', got {self.contact_model!r}')
+        for name in ('sample_step', 'sharp_edge_distance'):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise PlannerInputError(name, f'must be a positive number, got {value!r}')
+
+
+class Planner:
+    """A hand, an object and the parameters, with every model built once."""
+
+    def __init__(self, hand: HandModel, obj: ObjectModel, params: PlannerParams,
+                 workspaces: list[FingerWorkspace], centre: np.ndarray | None = None) -> None:
+        """Build the models; ``centre``: the hand's grasp centre (m, root frame) if known."""
+        self.hand, self.obj, self.params, self.workspaces = hand, obj, params, workspaces
+        self.centre = grasp_centre(workspaces) if centre is None else centre
+        lower, upper = obj.mesh.bounds
+        self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
+                                  self.centre)
+        self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
+                                     obj.enclosed)
+        min_radius = min(f.tip_radius for f in hand.fingers)
+        self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
+                               else min_radius)
+        # Samples the sharp-edge filter keeps (filters.clear_of_sharp_edges).
+        self.clear = clear_of_sharp_edges(obj.samples.sharp_distance,
+                                          obj.flat_patches(self.sharp_distance),
+                                          self.sharp_distance)
+        self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
+                                    params.force_angle_deg + PRESCREEN_MARGIN_DEG,
+                                    self.clear, params.contact_model, self.centre,
+                                    params.force_angle_deg)
+        self.stages: Counter = Counter()
+        # Primitive wrenches of every sample the search may choose (_wrenches).
+        self._wrench_blocks: np.ndarray | None = None
+        self._wrench_row = np.zeros(0, dtype=np.intp)
+
+    def edge_report(self) -> dict:
+        """Count the contact candidates the sharp-edge rule leaves among the outer samples.
+
+        ``edge_distance`` (m) the rule's distance (``flat_edge_distance`` on flat faces),
+        ``candidates`` the outer samples it keeps, ``flat_candidates`` those kept only
+        because they lie on a flat face (filters.clear_of_sharp_edges).
+        """
+        s = self.obj.samples
+        full = s.sharp_distance >= self.sharp_distance
+        return {'edge_distance': float(self.sharp_distance),
+                'flat_edge_distance': float(CREASE_SHARE * self.sharp_distance),
+                'candidates': int(np.sum(self.clear & s.outer)),
+                'flat_candidates': int(np.sum(self.clear & s.outer & ~full))}
+
+    def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
+        """Force closure and the peak force of a grasp whose contacts passed the filters.
+
+        The search applies the contact filters (force direction, sharp edges, paper
+        3.6.1) to each placement, so every contact of ``grasp`` is kept.
+        """
+        s = self.obj.samples
+        idx = [si for _, si in grasp.contacts]
+        wrenches = self._wrenches(idx)
+        if not closes(wrenches):
+            return None
+        self.stages['force_closure'] += 1
+        peak = float('inf')
+        if self.params.ranking == 'robust':
+            peak = peak_force_of(wrenches, len(idx), self.params.friction)
+        return Candidate(grasp.frame, grasp.palm_pose, grasp.q, grasp.contacts,
+                         [float(s.curvature_score[i]) for i in idx], peak)
+
+    def _wrenches(self, samples: list[int]) -> np.ndarray:
+        """Return the primitive wrenches (6 x contacts * cone edges) of contacts at samples.
+
+        Computed once, for every sample the search may choose, when first asked.
+        """
+        if self._wrench_blocks is None:
+            s, edges = self.obj.samples, self.params.cone_edges
+            chosen = np.flatnonzero(self.search.finder.smooth)
+            self._wrench_row = np.full(len(s.points), -1, dtype=np.intp)
+            self._wrench_row[chosen] = np.arange(len(chosen))
+            w = primitive_wrenches(s.points[chosen], s.normals[chosen], self.params.friction,
+                                   self.obj.centre, self.obj.char_length, edges)
+            self._wrench_blocks = w.reshape(6, len(chosen), edges).transpose(1, 0, 2)
+        rows = self._wrench_row[samples]
+        assert np.all(rows >= 0), 'a contact the search could not have chosen'
+        blocks = self._wrench_blocks[rows]  # (contacts, 6, edges)
+        return blocks.transpose(1, 0, 2).reshape(6, -1)
+
+    def run(self, frames: range, progress: Progress | None = None,
+            should_stop: StopCheck | None = None) -> list[Candidate]:
+        """Algorithm 2 and the filters over ``frames`` (indices), in order.
+
+        Consecutive frames at one position (the grid's orientations) share one batch
+        of candidate pools (ContactSearch.frame_pools).
+        """
+        out: list[Candidate] = []
+        per_position = len(self.frames.quaternions)
+        n = 0
+        for _, group in itertools.groupby(frames, key=lambda i: i // per_position):
+            indices = list(group)
+            poses = [self.frames.palm_pose(i) for i in indices]
+            batch = self.search.finder.frame_pools(poses)
+            for k, (i, pose) in enumerate(zip(indices, poses)):
+                if should_stop is not None and n % 25 == 0 and should_stop():
+                    raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
+                found = self.search.search(i, pose, batch, k)
+                if found is not None:
+                    cand = self.evaluate(found)
+                    if cand is not None:
+                        out.append(cand)
+                n += 1
+                if progress is not None and n % 100 == 0:
+                    progress(n, len(frames), len(out))
+        return out
+
+    def counts(self) -> dict[str, int]:
+        """Frames and grasps per stage so far (this process)."""
+        out = dict(self.search.stats.outcomes)
+        out.update(self.stages)
+        return out
+
+    def reset_counts(self) -> None:
+        """Forget the counts so far (a frame worker counts each chunk apart)."""
+        self.search.stats.outcomes.clear()
+        self.stages.clear()
+
+    def to_grasp_list(self, candidates: list[Candidate], stats: dict) -> GraspList:
+        """Sort by the ranking key and convert to the file format."""
+        s, hand = self.obj.samples, self.hand
+        name = self.params.ranking
+        ordered = sorted(candidates, key=lambda c: ranking.sort_key(c.scores, c.frame,
+                                                                    c.quality(name)))
+        if self.params.max_grasps is not None:
+            ordered = ordered[:self.params.max_grasps]
+        grasps = []
+        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
+        for rank, c in enumerate(ordered):
+            rot = c.palm_pose[:3, :3]
+            quat = Rotation.from_matrix(rot).as_quat()
+            contacts = [Contact(hand.fingers[fi].name, s.points[si].tolist(),
+                                s.normals[si].tolist(), float(s.curvature_score[si]))
+                        for fi, si in c.contacts]
+            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, [(hand.fingers[fi].name,
+                                                                 -s.normals[si])
+                                                                for fi, si in c.contacts])
+            grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
+                                       'orientation': quat.tolist()},
+                                list(hand.joint_names), c.q.tolist(), contacts,
+                                c.quality(name), None, pre.tolist(), tight.tolist(),
+                                {'direction': (rot @ axis).tolist(),
+                                 'distance': APPROACH_DISTANCE,
+                                 'min_distance': APPROACH_MIN_DISTANCE},
+                                None if math.isinf(c.peak_force) else c.peak_force))
+        hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
+                    'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
+                    'urdf_args': dict(hand.desc.urdf_args),
+                    'mimic': {k: list(v) for k, v in hand.desc.mimic.items()},
+                    'fingers': [{'name': f.name, 'tip_link': f.tip_link,
+                                 'tip_radius': f.tip_radius,
+                                 'tip_centre': f.tip.centre.tolist(),
+                                 'tip_source': f.tip.source} for f in hand.fingers]}
+        obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
+        return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
+
+
+def planning_hand(hand: str | Path | HandModel, params: PlannerParams) -> HandModel:
+    """Return the hand as the planner uses it: joint ranges narrowed by the joint margin.
+
+    Its hand models (workspace_cache.load_hand_models) are the ones the planner caches.
+    """
+    hand_model = hand if isinstance(hand, HandModel) else load_hand(hand)
+    return hand_model.with_joint_margin(hand_model.desc.joint_margin
+                                        if params.joint_margin is None
+                                        else params.joint_margin)
+
+
+def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
+                  params: PlannerParams, cache_dir: Path | None = None,
+                  mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
+                  should_stop: StopCheck | None = None) -> Planner:
+    """Load hand and object and build every model for ``params``.
+
+    ``mesh_limits``: (triangles, file bytes) a mesh may have (PlannerInputError beyond);
+    ``should_stop`` is polled while the object model is built (PlanningStopped).
+    """
+    params.validate()
+    hand_model = planning_hand(hand, params)
+    min_radius = min(f.tip_radius for f in hand_model.fingers)
+    step = params.sample_step or 0.3 * min_radius
+    workspaces, centre = load_hand_models(hand_model, params.workspace, cache_dir)
+    mesh_model = load_mesh(mesh, scale, *mesh_limits)
+    allc = np.vstack([w.centres for w in workspaces])
+    hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
+    if float(max(mesh_model.extents)) > 20.0 * hand_span:
+        _log.warning('%s: object is %.3g m across, far larger than the hand (%.2g m): is the '
+                     'mesh in millimetres? Pass a scale (0.001).', mesh,
+                     float(max(mesh_model.extents)), hand_span)
+    sharp = params.sharp_edge_distance or min_radius  # the filter's distance (Planner)
+    obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
+                      params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
+    return Planner(hand_model, obj, params, workspaces, centre)
+
+
+def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
+    """Cache key of a computation (all inputs and parameters)."""
+    return cache_key(hand.source_files() + [Path(mesh)],
+                     {'scale': float(scale), 'params': dataclasses.asdict(params),
+                      'hand_model': hand.fingerprint()})
+
+
+def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
+                      params: WorkspaceParams | None = None) -> np.ndarray:
+    """Return the hand grasp centre (m, root frame), where grasp frames are centred.
+
+    The planner's (the hand with its description's joint margin, planning_hand): the
+    same hand models a plan with the defaults cached, so the online selection's approach
+    axis is the one the planner's postures used, and no second set of models is built.
+    """
+    return load_hand_models(planning_hand(hand, PlannerParams()), params or WorkspaceParams(),
+                            Path(cache_dir) if cache_dir else None)[1]
+
+
+def load_cached(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams,
+                cache_dir: str | Path) -> GraspList | None:
+    """Return the cached list of a computation, or None (nothing is computed)."""
+    cached = GraspCache(cache_dir).load(plan_key(hand, mesh, scale, params))
+    if cached is not None:
+        cached.stats['cached'] = True
+    return cached
+
+
+def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
+         params: PlannerParams | None = None, *, workers: int = 1,
+         cache_dir: str | Path | None = None, progress: Progress | None = None,
+         should_stop: StopCheck | None = None,
+         mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
+         cache_lists: bool = True) -> GraspList:
+    """Compute (or load from the cache) the sorted grasp list of a hand and an object.
+
+    ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
+    trimesh reads; ``scale``: factor to metres; ``mesh_limits``: (triangles, file
+    bytes) the mesh may have; ``cache_dir``: the hand models' cache and, unless
+    ``cache_lists`` is False (the batch keeps its lists itself), the lists'. Raises
+    PlannerInputError on bad input and PlanningStopped when ``should_stop`` returns
+    True (and then writes nothing).
+    """
+    params = params or PlannerParams()
+    params.validate()
+    if not isinstance(workers, int) or workers <= 0:
+        raise PlannerInputError('workers', f'must be a positive integer, got {workers!r}')
+    cache = GraspCache(cache_dir) if cache_dir and cache_lists else None
+    hand_model = load_hand(resolve_hand_path(hand)) if not isinstance(hand, HandModel) else hand
+    if not Path(mesh).is_file():
+        raise PlannerInputError(str(mesh), 'mesh file not found')
+    key = plan_key(hand_model, mesh, scale, params)
+    if cache is not None:
+        cached = cache.load(key)
+        if cached is not None:
+            cached.stats['cached'] = True
+            return cached
+    start = time.perf_counter()
+    planner = build_planner(hand_model, mesh, scale, params,
+                            Path(cache_dir) if cache_dir else None, mesh_limits, should_stop)
+    found, counts = run_frames(planner, workers, progress, should_stop)
+    stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
+             'orientations': len(planner.frames.quaternions), 'stages': counts,
+             'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
+             'ranking': params.ranking, 'cache_key': key, 'cached': False,
+             'object': {**planner.obj.report, **planner.edge_report()}}
+    result = planner.to_grasp_list(found, stats)
+    stats['grasps'] = len(result.grasps)
+    if params.physics_top:
+        from ..physics.validation import validate_list  # MuJoCo: imported only when asked for
+        validate_list(result, params.physics_top, Path(cache_dir) if cache_dir else None)
+    if cache is not None:
+        cache.store(key, result)
+    return result

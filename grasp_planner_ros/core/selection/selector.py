@@ -1,0 +1,174 @@
+"""Online grasp selection (paper 3.7): the best grasps that work where the object is.
+
+The list is parsed best to worst. A grasp is kept when, with the object at its world
+pose, the hand is collision-free with the environment in the grasp configuration and
+along the straight pre-grasp approach: fingers in their open configuration, the palm
+retreated by ``approach_distance`` (m) along the approach direction (palm origin
+towards the grasp centre, in the palm frame) and moved back in ``approach_steps``
+steps; with an arm, when the arm's IK reaches the palm pose from one of the candidate
+base poses and the arm is collision-free (arm.py). Output poses are in the world
+frame. Deterministic.
+"""
+from __future__ import annotations
+
+import time
+from collections import Counter
+from dataclasses import dataclass, field
+
+import fcl
+import numpy as np
+
+from ..hand.model import HandModel
+from ..lists.grasp_list import Grasp, GraspList
+from ..lists.poses import grasp_palm_pose
+from ..search.collision import LinkBody
+from .arm import ArmModel, Reach
+from .environment import Environment
+
+
+@dataclass
+class SelectedGrasp:
+    """A grasp valid in the scene: its rank in the list, palm pose (world 4x4), joints."""
+
+    rank: int
+    palm_pose: np.ndarray
+    grasp: Grasp
+    arm: Reach | None = None
+
+
+@dataclass
+class Selection:
+    """Selected grasps (best first) and, per reason, how many grasps were rejected.
+
+    ``stopped_early``: the deadline passed before ``max_count`` valid grasps were found
+    or the list ran out; ``grasps`` holds the valid ones found until then.
+    """
+
+    grasps: list[SelectedGrasp] = field(default_factory=list)
+    rejected: Counter = field(default_factory=Counter)
+    examined: int = 0
+    stopped_early: bool = False
+
+
+class GraspSelector:
+    """Checks the grasps of one list for one hand against environments."""
+
+    def __init__(self, hand: HandModel, grasp_list: GraspList, approach_axis: np.ndarray,
+                 approach_distance: float = 0.10, approach_steps: int = 8) -> None:
+        self.hand, self.list = hand, grasp_list
+        axis = np.asarray(approach_axis, dtype=float)
+        self.axis = axis / np.linalg.norm(axis)
+        self.distance, self.steps = float(approach_distance), int(approach_steps)
+        self.bodies = [LinkBody(n, hand.urdf.shapes[n], 0.0) for n in hand.urdf.links
+                       if hand.urdf.shapes.get(n)]
+        self.open_poses = hand.link_poses(hand.open_q)
+        self._request = fcl.CollisionRequest()
+        # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
+        # their bounding spheres: a selection then costs one product per shape, and one
+        # vectorised pass settles most grasps without fcl.
+        self._radii = np.concatenate([b.radii for b in self.bodies])
+        self._objects = [o for b in self.bodies for o in b.objects]
+        self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
+        shapes = []
+        for g, palm in zip(grasp_list.grasps, self._palms):
+            poses = hand.link_poses(hand.configuration(g.joint_names, g.joint_positions))
+            shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
+        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
+        self._centres = self._shapes[:, :, :3, 3]
+
+    def _broad_phase(self, object_pose: np.ndarray, env: Environment
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """Classify every grasp without fcl where the bounding spheres settle it.
+
+        Returns per grasp: certainly colliding (a shape's sphere inside a plane's solid
+        or a box) and certainly free (every sphere clear of every obstacle's bound).
+        """
+        g = len(self._centres)
+        hit, free = np.zeros(g, dtype=bool), np.ones(g, dtype=bool)
+        if g == 0:
+            return hit, free
+        world = self._centres @ object_pose[:3, :3].T + object_pose[:3, 3]
+        for obstacle in env.obstacles:
+            if obstacle.kind == 'plane':
+                n = np.asarray(obstacle.params[:3], float)
+                n /= np.linalg.norm(n)
+                d = world @ n - obstacle.params[3]
+                hit |= np.any(d < -self._radii, axis=1)
+                free &= np.all(d > self._radii, axis=1)
+            elif obstacle.kind == 'box':
+                local = (world - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
+                half = np.asarray(obstacle.params) / 2
+                outside = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=2)
+                free &= np.all(outside > self._radii, axis=1)
+                inside = np.all(np.abs(local) <= half - self._radii[..., None], axis=2)
+                hit |= np.any(inside, axis=1)
+            else:
+                centre, radius = obstacle.pose[:3, 3], obstacle.bounding_radius()
+                gap = np.linalg.norm(world - centre, axis=2) - radius
+                free &= np.all(gap > self._radii, axis=1)
+        return hit, free
+
+    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
+        """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
+        for obj, shape in zip(self._objects, self._shapes[i]):
+            m = object_pose @ shape
+            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+            for e in env.objects:
+                if fcl.collide(obj, e, self._request, fcl.CollisionResult()):
+                    return True
+        return False
+
+    def _hits(self, palm: np.ndarray, poses: dict[str, np.ndarray], env: Environment) -> bool:
+        for body in self.bodies:
+            body.place(palm @ poses[body.name])
+            for o in body.objects:
+                for e in env.objects:
+                    if fcl.collide(o, e, self._request, fcl.CollisionResult()):
+                        return True
+        return False
+
+    def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
+               arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
+               deadline: float | None = None) -> Selection:
+        """Return the valid grasps in rank order for the object at ``object_pose`` (world).
+
+        ``deadline`` (time.monotonic seconds) bounds the search: once it has passed, the
+        grasps found so far are returned with ``stopped_early`` set.
+        """
+        out = Selection()
+        certain_hit, certain_free = self._broad_phase(object_pose, env)
+        for i, g in enumerate(self.list.grasps):
+            if max_count is not None and len(out.grasps) >= max_count:
+                break
+            if deadline is not None and time.monotonic() > deadline:
+                out.stopped_early = True
+                break
+            out.examined += 1
+            if certain_hit[i]:
+                out.rejected['grasp_collides'] += 1
+                continue
+            palm = object_pose @ self._palms[i]
+            if not certain_free[i] and self._grasp_hits(i, object_pose, env):
+                out.rejected['grasp_collides'] += 1
+                continue
+            blocked = False
+            for k in range(self.steps, -1, -1):
+                back = np.eye(4)
+                back[:3, 3] = -self.axis * self.distance * k / self.steps
+                if self._hits(palm @ back, self.open_poses, env):
+                    blocked = True
+                    break
+            if blocked:
+                out.rejected['approach_collides'] += 1
+                continue
+            reach = None
+            if arm is not None:
+                reach = arm.reach(palm, bases or [np.eye(4)], env, deadline)
+                if reach is None and deadline is not None and time.monotonic() > deadline:
+                    out.stopped_early = True
+                    break
+                if reach is None:
+                    out.rejected['arm_unreachable'] += 1
+                    continue
+            out.grasps.append(SelectedGrasp(g.rank, palm, g, reach))
+        return out

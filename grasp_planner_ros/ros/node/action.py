@@ -1,0 +1,73 @@
+"""The ``~/compute_grasps`` action: compute (or load) a list, with feedback and cancel.
+
+Feedback every 0.2 s: frames done, frames total, grasps found. A goal runs under
+``max_action_seconds``; cancelling it, or the node shutting down, stops the computation
+at its next check and stores nothing.
+"""
+from __future__ import annotations
+
+import time
+
+from grasp_planner_interfaces.action import ComputeGrasps
+
+from ...core.base.errors import PlannerInputError
+from ...core.search.planner import PlanningStopped
+from ...jobs.pool import JobFailed
+from .catalogue import RequestError
+from .parameters import with_planner
+from .state import ServerState
+
+
+def execute(server: ServerState, goal_handle) -> ComputeGrasps.Result:
+    """Run one compute_grasps goal; the result says what happened (never raises)."""
+    req = goal_handle.request
+    result = ComputeGrasps.Result()
+    start = time.monotonic()
+    last = [0.0]
+
+    def progress(done: int, total: int, found: int) -> None:
+        now = time.monotonic()
+        if now - last[0] > 0.2 or done == total:
+            last[0] = now
+            goal_handle.publish_feedback(ComputeGrasps.Feedback(
+                frames_done=done, frames_total=total, grasps_found=found))
+    try:
+        params = with_planner(server.store.params_for(req.object_id, server.params),
+                              req.positions, req.orientations)
+        params.validate()
+        limit = server.limits['max_action_seconds']
+        grasp_list, from_cache = server.store.get(
+            req.object_id, params, compute=True,
+            deadline=start + limit if limit > 0 else None,
+            budget=f'max_action_seconds = {limit:g} s', progress=progress,
+            should_stop=lambda: goal_handle.is_cancel_requested)
+        result.success, result.from_cache = True, from_cache
+        result.grasp_count = len(grasp_list.grasps)
+        result.message = (f'{result.grasp_count} grasps for {req.object_id!r} '
+                          f'({"cached" if from_cache else "computed"})')
+        entry = server.store.entry(req.object_id)
+        server.topics.publish(
+            server.store.messages(req.object_id, grasp_list, server.topics.count,
+                                  server.now()),
+            entry.frame_id, req.object_id, 'compute_grasps',
+            grasp_list.stats.get('cache_key', ''), len(grasp_list.grasps), same_as_last=True)
+        goal_handle.succeed()
+    except PlanningStopped as exc:
+        result.success, result.message = False, f'canceled: {exc}'
+        goal_handle.canceled()
+    except (RequestError, PlannerInputError) as exc:
+        result.success, result.message = False, str(exc)
+        goal_handle.abort()
+    except JobFailed as exc:  # its job process died, or none was free: said as it is
+        if exc.kind == 'internal':
+            server.node.get_logger().error(f'compute_grasps failed: {exc}')
+        result.success, result.message = False, str(exc)
+        goal_handle.abort()
+    except Exception as exc:  # the node must survive any goal
+        server.node.get_logger().error(f'compute_grasps failed: {type(exc).__name__}: {exc}')
+        result.success = False
+        result.message = f'internal error: {type(exc).__name__}: {exc}'
+        goal_handle.abort()
+    result.seconds = time.monotonic() - start
+    server.record_answer('compute_grasps', req.object_id, result)
+    return result

@@ -1,0 +1,136 @@
+"""Online selection: a table removes grasps from below, a wall those from its side.
+
+The table check is independent of the selector: the checker's own FK and the lowest
+point of every link primitive, computed analytically.
+"""
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from grasp_planner_ros.core.base.errors import PlannerInputError
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.selection import selector as selection
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle, pose_matrix
+from grasp_planner_ros.core.selection.selector import GraspSelector
+
+from ...conftest import SHIPPED_OBJECTS
+from ...grasp_checker import link_poses, quat_matrix, read_robot
+
+
+@pytest.fixture(scope='module')
+def mug_list():
+    hand = load_hand('sah_right')
+    grasps = plan(hand, SHIPPED_OBJECTS / 'mug.obj', 1.0,
+                  PlannerParams(positions=30, orientations=40))
+    return hand, grasps, GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1)
+
+
+def lowest_point(robot, grasp, object_pose) -> float:
+    """Lowest z (m, world) of any hand collision primitive, by the checker's FK."""
+    base = np.eye(4)
+    base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
+    base[:3, 3] = grasp.palm_pose['position']
+    poses = link_poses(robot, dict(zip(grasp.joint_names, grasp.joint_positions)),
+                       object_pose @ base)
+    low = np.inf
+    for link, shapes in robot.shapes.items():
+        for kind, attrib, origin in shapes:
+            m = poses[link] @ origin
+            rz = m[2, :3]
+            if kind == 'sphere':
+                z = m[2, 3] - float(attrib['radius'])
+            elif kind == 'box':
+                h = np.array([float(v) for v in attrib['size'].split()]) / 2
+                z = m[2, 3] - np.abs(rz) @ h
+            else:
+                r, half = float(attrib['radius']), float(attrib['length']) / 2
+                z = m[2, 3] - abs(rz[2]) * half - r * np.sqrt(max(0.0, 1 - rz[2] ** 2))
+            low = min(low, z)
+    return low
+
+
+def test_table_removes_grasps_from_below(mug_list):
+    hand, grasps, selector = mug_list
+    robot = read_robot(Path(grasps.hand['urdf']))
+    pose = np.eye(4)                      # the mug stands on the table (its base at z = 0)
+    free = selector.select(pose, Environment([]))
+    table = selector.select(pose, Environment([Obstacle('plane', (0, 0, 1, 0))]))
+    assert len(free.grasps) == len(grasps.grasps)
+    assert 0 < len(table.grasps) < len(grasps.grasps)
+    below = [g for g in grasps.grasps if lowest_point(robot, g, pose) < -1e-6]
+    assert below, 'the list should hold grasps that reach under the table plane'
+    kept = {s.rank for s in table.grasps}
+    assert not kept & {g.rank for g in below}
+    for s in table.grasps:
+        assert lowest_point(robot, s.grasp, pose) >= -1e-6
+    assert [s.rank for s in table.grasps] == sorted(kept)
+
+
+def test_wall_removes_grasps_from_its_side_and_output_is_deterministic(mug_list):
+    _, grasps, selector = mug_list
+    wall = Environment([Obstacle('box', (0.02, 1.0, 1.0),
+                                 pose_matrix([0.11, 0, 0.05], [0, 0, 0, 1], 'wall'))])
+    shifted = pose_matrix([0.0, 0.0, 0.0], [0, 0, 0, 1], 'object')
+    a = selector.select(shifted, wall)
+    b = selector.select(shifted, wall)
+    assert [s.rank for s in a.grasps] == [s.rank for s in b.grasps]
+    assert 0 < len(a.grasps) < len(grasps.grasps)
+    palms = np.array([s.palm_pose[:3, 3] for s in a.grasps])
+    assert np.all(palms[:, 0] < 0.11)
+    assert a.rejected['grasp_collides'] + a.rejected['approach_collides'] == \
+        len(grasps.grasps) - len(a.grasps)
+
+
+def test_max_count_stops_early(mug_list):
+    _, _, selector = mug_list
+    result = selector.select(np.eye(4), Environment([]), max_count=2)
+    assert [s.rank for s in result.grasps] == [0, 1] and result.examined == 2
+
+
+def test_deadline_stops_the_search_with_what_was_found(mug_list, monkeypatch):
+    _, grasps, selector = mug_list
+    full = selector.select(np.eye(4), Environment([]))
+    assert not full.stopped_early and full.examined == len(grasps.grasps)
+    passed = selector.select(np.eye(4), Environment([]), deadline=time.monotonic() - 1.0)
+    assert passed.stopped_early and passed.examined == 0 and not passed.grasps
+    ticks = iter(range(10 ** 6))  # the selector's clock passes the deadline after 5 grasps
+    monkeypatch.setattr(selection, 'time', SimpleNamespace(monotonic=lambda: next(ticks)))
+    part = selector.select(np.eye(4), Environment([]), deadline=4.5)
+    assert part.stopped_early and 0 < part.examined < len(grasps.grasps)
+    assert [s.rank for s in part.grasps] == [s.rank for s in full.grasps][:len(part.grasps)]
+
+
+def test_object_pose_moves_the_grasps(mug_list):
+    _, grasps, selector = mug_list
+    pose = pose_matrix([1.0, 2.0, 0.5], [0, 0, np.sin(0.4), np.cos(0.4)], 'object')
+    s = selector.select(pose, Environment([]), max_count=1).grasps[0]
+    local = np.eye(4)
+    local[:3, :3] = quat_matrix(grasps.grasps[0].palm_pose['orientation'])
+    local[:3, 3] = grasps.grasps[0].palm_pose['position']
+    np.testing.assert_allclose(s.palm_pose, pose @ local, atol=1e-9)
+
+
+@pytest.mark.parametrize('doc,message', [
+    ({'obstacles': [{'type': 'box', 'size': [1, -1, 1]}]}, 'size'),
+    ({'obstacles': [{'type': 'sphere', 'radius': 0.1, 'orientation': [0, 0, 0, 2]}]},
+     'unit quaternion'),
+    ({'obstacles': [{'type': 'cone'}]}, 'unknown obstacle type'),
+    ({'obstacles': [{'type': 'sphere', 'radius': 0.1, 'position': [0, float('nan'), 0]}]},
+     'finite'),
+    ({'obstacles': 'box'}, "list 'obstacles'"),
+])
+def test_bad_obstacles(doc, message):
+    with pytest.raises(PlannerInputError, match=message):
+        Environment.from_dict(doc)
+
+
+def test_the_selection_checks_the_approach_the_list_states(mug_list):
+    """The selector's approach axis is the one each grasp of a default plan carries."""
+    hand, grasps, selector = mug_list
+    for g in grasps.grasps[:10]:
+        rot = quat_matrix(g.palm_pose['orientation'])
+        np.testing.assert_allclose(rot @ selector.axis, g.approach['direction'], atol=1e-9)
