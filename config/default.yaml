@@ -12,6 +12,7 @@
     orientations: 60
     friction: 0.5
     contact_model: reach               # or spheres: the paper's workspace model only
+    contacts: auto                     # or tips (the paper) or links (every finger closes)
     ranking: robust                    # or paper: the paper's curvature ranking alone
     physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
     workers: 1

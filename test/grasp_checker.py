@@ -5,7 +5,8 @@ meshes found by its own upward search and the pip prefixes), computes forward
 kinematics with numpy, measures penetration with analytic signed distances of the
 link primitives, and trimesh's signed distance for mesh shapes, against dense
 surface samples of the object, checks that each contact lies on the real collision
-geometry of its finger, and decides force closure with a convex hull (Qhull) of the
+geometry of the link it names (any phalanx for a closing-sweep contact), and decides
+force closure with a convex hull (Qhull) of the
 contact wrenches, where the planner solves a linear program.
 """
 from __future__ import annotations
@@ -256,6 +257,8 @@ class GraspChecker:
         self.surface_tree = cKDTree(self.surface)
         self.radius = {f['name']: f['tip_radius'] for f in doc.hand['fingers']}
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
+        # Fingers whose contacts the list says a closing sweep found (no tip model).
+        self.sweeping = {f['name'] for f in doc.hand['fingers'] if f.get('contacts') == 'sweep'}
         self.min_radius = min(self.radius.values())
         description = yaml.safe_load(Path(doc.hand['description']).read_text())
         self.description = {f['name']: f for f in description['fingers']}
@@ -311,21 +314,28 @@ class GraspChecker:
                 out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
         if self.force_angle_deg is not None:  # the force-direction filter, sign free
             for c, n in zip(grasp.contacts, mesh_normals):
-                axis = self.force_axis(values, base, c.finger)
-                angle = math.degrees(math.acos(min(1.0, abs(float(axis @ n)))))
+                if c.finger in self.sweeping:
+                    angle = self.sweep_force_angle(values, base, c, n)
+                else:
+                    axis = self.force_axis(values, base, c.finger)
+                    angle = math.degrees(math.acos(min(1.0, abs(float(axis @ n)))))
                 if angle > self.force_angle_deg + 0.5:
                     out.append(f'{c.finger} force axis is {angle:.0f} deg off the normal')
         for c, d in zip(grasp.contacts, dist):
-            centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]
-            gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
-            if abs(gap) > 1.5e-3:
-                out.append(f'{c.finger} tip is {gap * 1000:.2f} mm off its contact')
+            if c.finger not in self.sweeping:
+                centre = (poses[self.tip[c.finger]] @ self.tip_centre[c.finger])[:3]
+                gap = np.linalg.norm(centre - np.array(c.position)) - self.radius[c.finger]
+                if abs(gap) > 1.5e-3:
+                    out.append(f'{c.finger} tip is {gap * 1000:.2f} mm off its contact')
             if d > 1e-3:
                 out.append(f'{c.finger} contact is {d * 1000:.2f} mm off the mesh')
-            skin = self.finger_surface_distance(poses, c.position)
+            if c.link and c.link not in self.robot.shapes:
+                out.append(f'{c.finger} contact names link {c.link!r}, which has no geometry')
+                continue
+            skin = self.finger_surface_distance(poses, c.position, c.link or None)
             if skin > 1.5e-3:
-                out.append(f'{c.finger} contact is {skin * 1000:.2f} mm off the finger\'s '
-                           'collision geometry')
+                out.append(f'{c.finger} contact is {skin * 1000:.2f} mm off the collision '
+                           f'geometry of {c.link or "the hand"}')
         free = []  # shapes no surface sample is inside of: inside the object, or outside
         for link, shapes in self.robot.shapes.items():
             if link not in poses:
@@ -419,11 +429,39 @@ class GraspChecker:
         return bool(np.all(cos[same_side] >= math.cos(math.radians(5.0)))
                     and np.all(offsets <= 0.5e-3))
 
-    def finger_surface_distance(self, poses: dict, point) -> float:
-        """Distance (m) from a point to the nearest collision shape surface of the hand."""
+    def sweep_force_angle(self, values: dict, base: np.ndarray, contact, normal) -> float:
+        """Degrees between the normal and the motions the finger's flexion joints give the point.
+
+        The contact point, fixed to the link it names, moved by each flexion joint of
+        the description (mimic joints following) by finite differences of this module's
+        FK; the angle to the span of those motions (sign free when they span a line).
+        """
+        desc = self.description[contact.finger]
+        flex = [j for j in desc['joints'] if j != desc.get('abduction_joint')]
+        pose = link_poses(self.robot, values, base)[contact.link]
+        local = np.linalg.solve(pose, np.append(contact.position, 1.0))
+        cols = []
+        for j in flex:
+            moved = dict(values)
+            moved[j] += 1e-6
+            for name, joint in self.robot.joints.items():
+                if joint['mimic'] and joint['mimic'][0] == j:
+                    moved[name] = joint['mimic'][1] * moved[j] + joint['mimic'][2]
+            there = link_poses(self.robot, moved, base)[contact.link] @ local
+            cols.append((there[:3] - np.asarray(contact.position)) / 1e-6)
+        basis, sv, _ = np.linalg.svd(np.array(cols).T, full_matrices=False)
+        basis = basis[:, sv > 1e-9 * max(sv.max(), 1e-30)]
+        along = float(np.linalg.norm(basis.T @ normal))
+        return math.degrees(math.acos(min(1.0, along)))
+
+    def finger_surface_distance(self, poses: dict, point, only: str | None = None) -> float:
+        """Distance (m) from a point to the nearest collision shape surface of the hand.
+
+        ``only``: of that link alone.
+        """
         best = math.inf
         for link, shapes in self.robot.shapes.items():
-            if link not in poses:
+            if link not in poses or (only is not None and link != only):
                 continue
             for kind, attrib, origin in shapes:
                 m = poses[link] @ origin

@@ -54,7 +54,7 @@ def layer_graph() -> nx.DiGraph:
 
 
 def modules_of(layer: str) -> list[str]:
-    """The module names (last part) of one subpackage, for its box."""
+    """Return the module names (last part) of one subpackage, for its box."""
     folder = ROOT / 'grasp_planner_ros' / layer.replace('.', '/')
     return sorted(p.stem for p in folder.glob('*.py') if not p.stem.startswith('__'))
 

@@ -5,7 +5,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from ..core.base.options import CONTACT_MODELS, RANKINGS
+from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
 from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .arguments import (DEFAULT_CACHE, Command, non_negative_int, output_path, positive_float,
                         positive_int)
@@ -30,6 +30,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p.add_argument('--contact-model', choices=CONTACT_MODELS, default='reach',
                    help="finger workspace model of the contact search: 'reach' (default) or "
                         "the paper's sphere sets ('spheres')")
+    p.add_argument('--contacts', choices=CONTACT_SEARCHES, default='auto',
+                   help="where fingers touch: 'auto' (default: fingers with one or two motors "
+                        "close until they touch, on any phalanx; the others' tips by IK), "
+                        "'tips' (every tip by IK, the paper) or 'links' (every finger closes)")
     p.add_argument('--ranking', choices=RANKINGS, default='robust',
                    help="'robust' (default: curvature weighted by the force a 1 N load needs) "
                         "or the paper's curvature ranking ('paper')")
@@ -79,7 +83,8 @@ def plan_command(args: argparse.Namespace) -> int:
 
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
-                           contact_model=args.contact_model, physics_top=args.validate,
+                           contact_model=args.contact_model, contacts=args.contacts,
+                           physics_top=args.validate,
                            ranking=args.ranking)
     bar = None
 

@@ -17,6 +17,8 @@ uint8[] contact_fingers           # per contact: index into finger_names
 float64[] contact_positions       # 3 per contact: point on the object surface (m)
 float64[] contact_normals         # 3 per contact: outward unit surface normal
 float64[] curvature_scores        # per contact: 1 - normalised mean curvature, in [0, 1]
+string[] link_names               # the links that touch in these grasps, once
+uint16[] contact_links            # per contact: index into link_names (Contact.link)
 float64[] peak_forces             # per grasp: N per N of load (0: not computed)
 float64[] pre_grasp_positions     # len(joint_names) per grasp (empty: the list has none)
 float64[] squeeze_positions       # len(joint_names) per grasp (empty: the list has none)

@@ -92,6 +92,7 @@ class HandModel:
         self._check_joint_roles(where)
         self._check_couplings(where)
         self._link_frames = [(n, self.model.getFrameId(n)) for n in self.urdf.links]
+        self._frame_of = dict(self._link_frames)
         self.rest_q = self._configuration(self._angles(desc.rest, 'rest'), 'rest')
         self.open_q = self._configuration(self._angles(desc.open, 'open'), 'open')
         closing_signs.infer(self, where)
@@ -358,6 +359,19 @@ class HandModel:
         pin.forwardKinematics(self.model, self.data, q)
         placement = pin.updateFramePlacement(self.model, self.data, finger.tip_frame)
         return placement.translation, placement.rotation
+
+    def point_jacobian(self, q: np.ndarray, finger: Finger, link: str, point: np.ndarray
+                       ) -> np.ndarray:
+        """3 x k Jacobian of a point fixed to ``link`` (root frame, m) w.r.t. the finger's joints.
+
+        ``point`` is where it is at ``q``: a contact on a phalanx moves with that link,
+        v = v_origin + omega x (point - origin), mimic joints folded in (finger.select).
+        """
+        fid = self._frame_of[link]
+        jac = pin.computeFrameJacobian(self.model, self.data, q, fid, pin.LOCAL_WORLD_ALIGNED)
+        r = np.asarray(point, dtype=float) - self.data.oMf[fid].translation
+        cross = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
+        return (jac[:3] - cross @ jac[3:]) @ finger.select
 
     def link_poses(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """4x4 pose (root frame, m) of every link at configuration ``q``."""

@@ -5,7 +5,8 @@ targets lie past the contact posture. The squeeze posture is the grasp posture p
 every finger with a contact, dq = J^T (-n) F / kp: the joint offset whose servo torque
 makes the fingertip push with ``force`` newtons along the inverted contact normal n (J
 the tip Jacobian of the finger's actuated joints, root frame; n turned into the root
-frame by the palm rotation). Measured on the SAH and the mug, this equal push per
+frame by the palm rotation). A contact on another phalanx (a closing sweep's) uses the
+Jacobian of its point on that link instead. Measured on the SAH and the mug, this equal push per
 contact holds more grasps than contact forces balanced by an LP (21 vs 19 of 30).
 The pre-grasp is the mirror image, ``2 * grasp - squeeze`` (DexGraspBench's relation
 between the three), clipped to the joint limits: the fingers open by the same offset,
@@ -27,21 +28,22 @@ APPROACH_MIN_DISTANCE = 0.05  # m
 
 
 def squeeze_and_pre_grasp(hand: HandModel, q: np.ndarray, palm_rotation: np.ndarray,
-                          contacts: list[tuple[str, np.ndarray]],
+                          contacts: list[tuple],
                           force: float = SQUEEZE_FORCE, gain: float = SERVO_GAIN
                           ) -> tuple[np.ndarray, np.ndarray]:
     """(squeeze, pre-grasp) configurations of grasp ``q`` (module doc).
 
     ``contacts``: (finger name, unit push direction in the object frame: the inverted
-    outward normal) per contact; ``palm_rotation``: the palm's 3x3 rotation in the
-    object frame.
+    outward normal) per fingertip contact, (name, push, link, point (root frame, m)) per
+    contact elsewhere; ``palm_rotation``: the palm's 3x3 rotation in the object frame.
     """
     pre, tight = q.copy(), q.copy()
     by_name = {f.name: f for f in hand.fingers}
-    for name, push_obj in contacts:
+    for name, push_obj, *where in contacts:
         f = by_name[name]
         push = palm_rotation.T @ np.asarray(push_obj, float)  # root frame
-        offset = hand.tip_jacobian(q, f).T @ push * (force / gain)
+        jac = hand.point_jacobian(q, f, *where) if where else hand.tip_jacobian(q, f)
+        offset = jac.T @ push * (force / gain)
         tight[f.cols] = q[f.cols] + offset
         pre[f.cols] = np.clip(q[f.cols] - offset, f.lower, f.upper)
     hand.apply_mimic(pre)

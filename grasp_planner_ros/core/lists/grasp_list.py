@@ -1,8 +1,9 @@
 """The grasp list file: the contract other tools read (docs/grasp_list_format.md).
 
-JSON, ``format: grasp_planner_ros/grasp_list``, ``version: 2`` (version 1, without the
-executable postures, is still read). Units: metres; positions and vectors in the object
-mesh frame after scaling; ``palm_pose`` is the hand root link pose in that frame;
+JSON, ``format: grasp_planner_ros/grasp_list``, ``version: 3`` (versions 1, without the
+executable postures, and 2, without each contact's ``link``, are still read). Units:
+metres; positions and vectors in the object mesh frame after scaling; ``palm_pose`` is
+the hand root link pose in that frame;
 quaternions (x, y, z, w); joint values in radians for every non-fixed URDF joint, mimic
 joints included, in ``joint_names`` order (the pre-grasp and squeeze postures too).
 Best grasp first.
@@ -21,8 +22,8 @@ from typing import Any
 from ..base.errors import PlannerInputError
 
 FORMAT = 'grasp_planner_ros/grasp_list'
-VERSION = 2
-READ_VERSIONS = (1, 2)
+VERSION = 3
+READ_VERSIONS = (1, 2, 3)
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)  # read once, at import, while nothing else runs
 _FILE_MODE = 0o666 & ~_UMASK
@@ -30,12 +31,18 @@ _FILE_MODE = 0o666 & ~_UMASK
 
 @dataclass
 class Contact:
-    """A fingertip contact: finger name, point and outward unit normal (object frame)."""
+    """A contact: finger name, point and outward unit normal (object frame), the link touching.
+
+    ``link``: the hand link whose collision geometry touches the object there (the
+    finger's pad link for a fingertip contact, any phalanx for a sweep contact); empty
+    when read from a list of version 1 or 2, which had fingertip contacts only.
+    """
 
     finger: str
     position: list[float]
     normal: list[float]
     curvature_score: float
+    link: str = ''
 
 
 @dataclass
@@ -63,8 +70,8 @@ class Grasp:
             'joint_names': list(self.joint_names),
             'joint_positions': list(self.joint_positions),
             'contacts': [{'finger': c.finger, 'position': list(c.position),
-                          'normal': list(c.normal), 'curvature_score': c.curvature_score}
-                         for c in self.contacts],
+                          'normal': list(c.normal), 'curvature_score': c.curvature_score,
+                          'link': c.link} for c in self.contacts],
             'quality': self.quality,
             'physics': copy.deepcopy(self.physics),
             'pre_grasp_positions': _copied(self.pre_grasp_positions),
@@ -121,7 +128,8 @@ def from_dict(doc: Any, where: str = 'grasp list') -> GraspList:
             names = [str(n) for n in g['joint_names']]
             _finite_list(g['joint_positions'], len(names), gw + '.joint_positions')
             contacts = [Contact(str(c['finger']), _finite_list(c['position'], 3, gw),
-                                _finite_list(c['normal'], 3, gw), float(c['curvature_score']))
+                                _finite_list(c['normal'], 3, gw), float(c['curvature_score']),
+                                str(c.get('link', '')))
                         for c in g['contacts']]
             physics = g.get('physics')
             if physics is not None and not isinstance(physics, dict):

@@ -40,12 +40,14 @@ OBJECT_MASS = 0.1          # kg
 class SimModel:
     """MJCF text and the names the validation reads: actuated joints, fingertip geoms.
 
-    ``finger_geoms``: per finger, the geoms of its pad link (fingertip).
+    ``finger_geoms``: per finger, the geoms of its pad link (fingertip); ``link_geoms``:
+    per hand link with collision geometry, its geoms (a contact names its link).
     """
 
     xml: str
     actuated: list[str]
     finger_geoms: dict[str, list[str]]
+    link_geoms: dict[str, list[str]]
 
 
 def _vec(values) -> str:
@@ -147,10 +149,12 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     ET.SubElement(world, 'body', name='wrist', mocap='true')
     tip_links = {f.pad_link: f.name for f in hand.fingers}
     finger_geoms: dict[str, list[str]] = {f.name: [] for f in hand.fingers}
+    link_geoms: dict[str, list[str]] = {}
 
     def add_link(parent: ET.Element, link: str) -> None:
         for i, shape in enumerate(hand.urdf.shapes.get(link, [])):
             names = _geom(parent, assets, shape, f'{link}__{i}', pieces.get((link, i)))
+            link_geoms.setdefault(link, []).extend(names)
             if link in tip_links:
                 finger_geoms[tip_links[link]].extend(names)
         for joint in joints_of.get(link, []):
@@ -199,4 +203,4 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     actuated = [j for f in hand.fingers for j in f.joints]
     for name in actuated:
         ET.SubElement(actuators, 'position', name=f'act_{name}', joint=name, kp=str(HAND_KP))
-    return SimModel(ET.tostring(root, encoding='unicode'), actuated, finger_geoms)
+    return SimModel(ET.tostring(root, encoding='unicode'), actuated, finger_geoms, link_geoms)

@@ -9,8 +9,9 @@ mass in newtons along the direction for 10 x 50 steps. The grasp
 holds in that direction when the object's centre of mass moved less than 5 cm and it
 turned less than 15 degrees. A grasp succeeds when it holds in all six. A grasp whose
 hand penetrates the object by more than 1 cm at the grasp posture fails outright.
-Also measured: how many of the listed contacts have a MuJoCo contact between that
-finger's tip and the object within 5 mm of the listed point after the squeeze. The
+Also measured: how many of the listed contacts have a MuJoCo contact between the link
+the contact names (the finger's tip for a version 2 list) and the object within 5 mm of
+the listed point after the squeeze. The
 simulator never sees the planner's contact model: hand from the URDF's collision
 geometry, object from its convex decomposition (mjcf.py, convex.py).
 """
@@ -93,6 +94,8 @@ class PhysicsValidator:
         self._object_geoms = {m.geom(f'object__{i}').id for i in range(n_parts)}
         self._tip_geoms = {f: {m.geom(g).id for g in names}
                            for f, names in sim.finger_geoms.items()}
+        self._link_geoms = {link: {m.geom(g).id for g in names}
+                            for link, names in sim.link_geoms.items()}
         self._hand_geoms = set(range(m.ngeom)) - self._object_geoms
 
     def _reset(self, q: np.ndarray, palm: np.ndarray) -> None:
@@ -137,7 +140,8 @@ class PhysicsValidator:
         found = 0
         for contact in grasp.contacts:
             listed = pose[:3, :3] @ np.asarray(contact.position) + pose[:3, 3]
-            tips = self._tip_geoms.get(contact.finger, set())
+            tips = (self._link_geoms.get(contact.link, set()) if contact.link else
+                    self._tip_geoms.get(contact.finger, set()))  # a version 2 list: tips
             for c in d.contact[:d.ncon]:
                 pair = {int(c.geom1), int(c.geom2)}
                 if pair & tips and pair & self._object_geoms and \

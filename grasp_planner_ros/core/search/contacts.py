@@ -9,6 +9,9 @@ at the IK solution. The first that passes becomes the contact.
 A finger without contact takes the first of the hand's free postures (rest, open,
 then curling in, then opened wide: HandModel.free_postures) that hits nothing.
 Frames whose pools already rule out three contacts are dropped before the palm test.
+Fingers that sweep (link_contacts.py: one or two motors, or every finger with contacts
+``links``) take instead the first contact of their closing motion, on any phalanx; the
+thumb tries its columns (rotations) in the order they touch.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped, and so is a grasp with a finger link wholly inside a closed part of
 the object (no surface crossed, its centre in the enclosed space): tested once for the
@@ -31,6 +34,7 @@ from ..objects.model import ObjectModel
 from ..quality.filters import force_axis, force_direction_ok
 from .candidates import CandidateFinder
 from .collision import HandCollider
+from .link_contacts import SweepContacts
 from .pools import FramePools, Pool
 from .workspace import FingerWorkspace
 
@@ -41,12 +45,14 @@ class FrameGrasp:
 
     Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), and contacts
     as (finger index, surface sample index); every contact passed the filters.
+    ``links``: the link touching at each contact.
     """
 
     frame: int
     palm_pose: np.ndarray
     q: np.ndarray
     contacts: list[tuple[int, int]]
+    links: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -66,8 +72,12 @@ class ContactSearch:
                  collider: HandCollider, max_candidates: int = 8,
                  max_axis_angle_deg: float = 80.0, clear: np.ndarray | None = None,
                  model: str = 'reach', centre: np.ndarray | None = None,
-                 force_angle_deg: float = 180.0) -> None:
+                 force_angle_deg: float = 180.0, sweeps: SweepContacts | None = None
+                 ) -> None:
+        """``sweeps``: the first-touch search of the fingers that sweep (None: none do)."""
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
+        self.sweeps = sweeps
+        self.sweeping = set(sweeps.sweeps) if sweeps is not None else set()
         self.finder = CandidateFinder(hand, obj, workspaces, max_candidates,
                                       max_axis_angle_deg, clear, model, centre)
         self.force_angle_deg = force_angle_deg
@@ -155,44 +165,81 @@ class ContactSearch:
         ``batch``: the pools of a batch of frames at this position (frame_pools), this
         frame being its ``k``-th; computed for this frame alone when None.
         """
+        return next(self.grasps(frame, palm_pose, batch, k), None)
+
+    def grasps(self, frame: int, palm_pose: np.ndarray, batch: FramePools | None = None,
+               k: int = 0) -> Iterator[FrameGrasp]:
+        """Yield the frame's grasps, one per thumb contact tried (search).
+
+        A thumb placed by IK gives at most one; a sweeping thumb one per column that
+        touches, so that the planner can take the first whose contacts close.
+        """
         hand, col = self.hand, self.collider
         outcomes = self.stats.outcomes
         if batch is None:
             batch, k = self.finder.frame_pools([palm_pose]), 0
         # The candidate counts first: they cost nothing, the palm test a C++ call.
         counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
+        touches: dict[int, list[tuple[int, int]]] = {}
+        if self.sweeps is not None:
+            touches = self.sweeps.first_touches(palm_pose)
+            for fi, columns in touches.items():
+                counts[fi] = len(columns)
         if not counts[0]:
             outcomes['no_thumb_contact'] += 1
-            return None
+            return
         # Fingers that can still make a contact, from each finger on.
         possible = list(itertools.accumulate(c > 0 for c in reversed(counts)))[::-1]
         if possible[0] < 3:
             outcomes['fewer_than_3_contacts'] += 1
-            return None
+            return
         pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
         if col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
-            return None
-        for fi, pool in enumerate(pools):
+            return
+        for fi in range(len(pools)):
             # A finger without candidates must take a free posture clear of object and palm
             # (the placed fingers can only add hits): else the frame fails, known now.
-            if not len(pool.samples) and not self._can_stay_free(palm_pose, fi):
+            if not counts[fi] and not self._can_stay_free(palm_pose, fi):
                 outcomes['free_finger_collides'] += 1
-                return None
-        thumb = next(self._contacts(0, palm_pose, hand.rest_q, pools[0], self.fingers_push, []),
-                     None)
-        if thumb is None:
-            outcomes['no_thumb_contact'] += 1
-            return None
-        q, contacts, reason = self._complete(palm_pose, thumb, pools, possible)
-        if contacts is None:
+                return
+        thumbs = self._placements(0, palm_pose, hand.rest_q, pools[0], touches,
+                                  self.fingers_push, [])
+        if 0 not in self.sweeping:
+            thumbs = itertools.islice(thumbs, 1)
+        reason = 'no_thumb_contact'
+        for thumb in thumbs:
+            q, contacts, links, reason = self._complete(palm_pose, thumb, pools, touches,
+                                                        possible)
+            if contacts is None:
+                continue
+            if col.fingers_inside(palm_pose, q):  # a link wholly inside a closed part
+                reason = 'finger_inside_object'
+                continue
+            outcomes['contacts_found'] += 1
+            yield FrameGrasp(frame, palm_pose, q, contacts, links)
+            reason = ''
+        if reason:
             outcomes[reason] += 1
-            return None
-        if col.fingers_inside(palm_pose, q):  # a link wholly inside a closed part
-            outcomes['finger_inside_object'] += 1
-            return None
-        outcomes['contacts_found'] += 1
-        return FrameGrasp(frame, palm_pose, q, contacts)
+
+    def _placements(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
+                    touches: dict[int, list[tuple[int, int]]], push: np.ndarray | None,
+                    placed: list[int]) -> Iterator[tuple[np.ndarray, int, str]]:
+        """Yield the finger's contacts (joint vector, sample, link), best first.
+
+        A sweeping finger's come from its columns in the order they touch; the others'
+        from the fingertip search (_contacts).
+        """
+        if fi in self.sweeping:
+            assert self.sweeps is not None
+            for column, step in touches[fi]:
+                touch = self.sweeps.touch(palm_pose, q, fi, column, step, placed)
+                if touch is not None:
+                    yield touch.q, touch.sample, touch.link
+            return
+        link = self.hand.fingers[fi].pad_link
+        for trial, sample in self._contacts(fi, palm_pose, q, pool, push, placed):
+            yield trial, sample, link
 
     def _contacts(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
                   push: np.ndarray | None, placed: list[int]
@@ -216,27 +263,31 @@ class ContactSearch:
                                   self.force_angle_deg):
                 yield trial, s
 
-    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int],
-                  pools: list[Pool], possible: list[int]
-                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, str]:
-        """Place the other fingers after the thumb's contact: (q, contacts or None, why not).
+    def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int, str],
+                  pools: list[Pool], touches: dict[int, list[tuple[int, int]]],
+                  possible: list[int]
+                  ) -> tuple[np.ndarray, list[tuple[int, int]] | None, list[str], str]:
+        """Place the other fingers after the thumb's: (q, contacts or None, links, why not).
 
         Each finger takes its first placement opposing the thumb's push, else the first
         free posture that hits nothing.
         """
         hand, rot = self.hand, palm_pose[:3, :3]
-        q, sample = thumb
+        q, sample, link = thumb
         contacts = [(0, sample)]
+        links = [link]
         placed = [0]
         push = -(self.obj.samples.normals[sample] @ rot)
         for fi in range(1, len(hand.fingers)):
             finger = hand.fingers[fi]
             if len(contacts) + possible[fi] < 3:
-                return q, None, 'fewer_than_3_contacts'
-            found = next(self._contacts(fi, palm_pose, q, pools[fi], push, placed), None)
+                return q, None, links, 'fewer_than_3_contacts'
+            found = next(self._placements(fi, palm_pose, q, pools[fi], touches, push, placed),
+                         None)
             if found is not None:
                 q = found[0]
                 contacts.append((fi, found[1]))
+                links.append(found[2])
             else:
                 for fallback in hand.free_postures:
                     trial = hand.with_finger(q, finger, fallback[finger.cols])
@@ -245,8 +296,8 @@ class ContactSearch:
                         q = trial
                         break
                 else:
-                    return q, None, 'free_finger_collides'
+                    return q, None, links, 'free_finger_collides'
             placed.append(fi)
         if len(contacts) < 3:
-            return q, None, 'fewer_than_3_contacts'
-        return q, contacts, ''
+            return q, None, links, 'fewer_than_3_contacts'
+        return q, contacts, links, ''

@@ -19,7 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
-from ..base.options import CONTACT_MODELS, RANKINGS
+from ..base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
 from ..hand.model import HandModel, load_hand, resolve_hand_path
 from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from ..lists.cache import GraspCache, cache_key
@@ -31,10 +31,12 @@ from ..quality.stability import closes, peak_force_of, primitive_wrenches
 from .results import Candidate, Progress
 from .collision import HandCollider
 from .contacts import ContactSearch, FrameGrasp
+from .link_contacts import SweepContacts
+from .sweeps import FingerSweep
 from .frame_workers import run_frames
 from .frames import GraspFrames
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
-from .workspace_cache import load_hand_models
+from .workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
@@ -55,6 +57,10 @@ class PlannerParams:
     description's ``joint_margin`` (the SAH and Allegro have 0.1; measured in MuJoCo,
     best 30 holding, SAH: horse 27 -> 30, mug 25 -> 29 at 0.1 against 0, for half the
     grasps; the tri_finger keeps 0: its grasps need the ends of its ranges).
+    ``contacts``: where fingers touch (options.CONTACT_SEARCHES): 'auto' (default)
+    sweeps the fingers with fewer than three actuated joints (link_contacts.py) and
+    places the other tips by IK (the paper), 'tips' places every tip, 'links' sweeps
+    every finger (contacts on any phalanx).
     ``physics_top``: how many of the best grasps to replay in MuJoCo (validation.py)
     before the list is returned and cached (0: none). ``ranking``: 'robust' (default:
     the paper's curvature quality weighted by the force needed to resist a 1 N load,
@@ -73,6 +79,7 @@ class PlannerParams:
     contact_tolerance: float = 1e-3
     max_grasps: int | None = None
     contact_model: str = 'reach'
+    contacts: str = 'auto'
     joint_margin: float | None = None
     physics_top: int = 0
     ranking: str = 'robust'
@@ -107,6 +114,9 @@ class PlannerParams:
         if self.ranking not in RANKINGS:
             raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
                                     f'{self.ranking!r}')
+        if self.contacts not in CONTACT_SEARCHES:
+            raise PlannerInputError('contacts', f'must be one of {", ".join(CONTACT_SEARCHES)}'
+                                    f', got {self.contacts!r}')
         if self.contact_model not in CONTACT_MODELS:
             raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
                                     f', got {self.contact_model!r}')
@@ -120,8 +130,13 @@ class Planner:
     """A hand, an object and the parameters, with every model built once."""
 
     def __init__(self, hand: HandModel, obj: ObjectModel, params: PlannerParams,
-                 workspaces: list[FingerWorkspace], centre: np.ndarray | None = None) -> None:
-        """Build the models; ``centre``: the hand's grasp centre (m, root frame) if known."""
+                 workspaces: list[FingerWorkspace], centre: np.ndarray | None = None,
+                 sweeps: dict[int, FingerSweep] | None = None) -> None:
+        """Build the models.
+
+        ``centre``: the hand's grasp centre (m, root frame) if known; ``sweeps``: the
+        closing sweeps of the fingers that sweep (sweeping_fingers).
+        """
         self.hand, self.obj, self.params, self.workspaces = hand, obj, params, workspaces
         self.centre = grasp_centre(workspaces) if centre is None else centre
         lower, upper = obj.mesh.bounds
@@ -136,10 +151,14 @@ class Planner:
         self.clear = clear_of_sharp_edges(obj.samples.sharp_distance,
                                           obj.flat_patches(self.sharp_distance),
                                           self.sharp_distance)
+        self.sweeping = set(sweeps or ())
+        finder_smooth = self.clear & obj.samples.outer
+        sweep_search = (SweepContacts(hand, obj, sweeps, self.collider, finder_smooth,
+                                      params.force_angle_deg) if sweeps else None)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
                                     self.clear, params.contact_model, self.centre,
-                                    params.force_angle_deg)
+                                    params.force_angle_deg, sweep_search)
         self.stages: Counter = Counter()
         # Primitive wrenches of every sample the search may choose (_wrenches).
         self._wrench_blocks: np.ndarray | None = None
@@ -175,7 +194,7 @@ class Planner:
         if self.params.ranking == 'robust':
             peak = peak_force_of(wrenches, len(idx), self.params.friction)
         return Candidate(grasp.frame, grasp.palm_pose, grasp.q, grasp.contacts,
-                         [float(s.curvature_score[i]) for i in idx], peak)
+                         [float(s.curvature_score[i]) for i in idx], peak, list(grasp.links))
 
     def _wrenches(self, samples: list[int]) -> np.ndarray:
         """Return the primitive wrenches (6 x contacts * cone edges) of contacts at samples.
@@ -212,11 +231,11 @@ class Planner:
             for k, (i, pose) in enumerate(zip(indices, poses)):
                 if should_stop is not None and n % 25 == 0 and should_stop():
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
-                found = self.search.search(i, pose, batch, k)
-                if found is not None:
+                for found in self.search.grasps(i, pose, batch, k):
                     cand = self.evaluate(found)
-                    if cand is not None:
+                    if cand is not None:  # the frame's first grasp that closes
                         out.append(cand)
+                        break
                 n += 1
                 if progress is not None and n % 100 == 0:
                     progress(n, len(frames), len(out))
@@ -246,12 +265,17 @@ class Planner:
         for rank, c in enumerate(ordered):
             rot = c.palm_pose[:3, :3]
             quat = Rotation.from_matrix(rot).as_quat()
+            links = c.links or [hand.fingers[fi].pad_link for fi, _ in c.contacts]
             contacts = [Contact(hand.fingers[fi].name, s.points[si].tolist(),
-                                s.normals[si].tolist(), float(s.curvature_score[si]))
-                        for fi, si in c.contacts]
-            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, [(hand.fingers[fi].name,
-                                                                 -s.normals[si])
-                                                                for fi, si in c.contacts])
+                                s.normals[si].tolist(), float(s.curvature_score[si]), link)
+                        for (fi, si), link in zip(c.contacts, links)]
+            # A fingertip contact pushes with the tip centre's motion, a sweep contact
+            # with its point's on its link (root frame).
+            pushes = [(hand.fingers[fi].name, -s.normals[si]) if fi not in self.sweeping else
+                      (hand.fingers[fi].name, -s.normals[si], link,
+                       rot.T @ (s.points[si] - c.palm_pose[:3, 3]))
+                      for (fi, si), link in zip(c.contacts, links)]
+            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, pushes)
             grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
                                        'orientation': quat.tolist()},
                                 list(hand.joint_names), c.q.tolist(), contacts,
@@ -267,7 +291,9 @@ class Planner:
                     'fingers': [{'name': f.name, 'tip_link': f.tip_link,
                                  'tip_radius': f.tip_radius,
                                  'tip_centre': f.tip.centre.tolist(),
-                                 'tip_source': f.tip.source} for f in hand.fingers]}
+                                 'tip_source': f.tip.source,
+                                 'contacts': 'sweep' if i in self.sweeping else 'tip'}
+                                for i, f in enumerate(hand.fingers)]}
         obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
         return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
 
@@ -297,6 +323,8 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     min_radius = min(f.tip_radius for f in hand_model.fingers)
     step = params.sample_step or 0.3 * min_radius
     workspaces, centre = load_hand_models(hand_model, params.workspace, cache_dir)
+    sweeping = sweeping_fingers(hand_model, params.contacts)
+    sweeps = load_sweeps(hand_model, sweeping, cache_dir) if sweeping else None
     mesh_model = load_mesh(mesh, scale, *mesh_limits)
     allc = np.vstack([w.centres for w in workspaces])
     hand_span = float(np.max(allc.max(axis=0) - allc.min(axis=0))) + 0.05
@@ -307,7 +335,14 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     sharp = params.sharp_edge_distance or min_radius  # the filter's distance (Planner)
     obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
                       params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
-    return Planner(hand_model, obj, params, workspaces, centre)
+    return Planner(hand_model, obj, params, workspaces, centre, sweeps)
+
+
+def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
+    """Return the fingers (indices) whose contacts the closing sweep finds (``contacts``)."""
+    if contacts == 'tips':
+        return []
+    return [i for i, f in enumerate(hand.fingers) if contacts == 'links' or f.low_dof]
 
 
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:

@@ -6,7 +6,7 @@ below it.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -17,7 +17,11 @@ Progress = Callable[[int, int, int], None]  # (frames done, frames total, grasps
 
 @dataclass
 class Candidate:
-    """A grasp that passed every stage: frame, palm pose, q, kept contacts, scores."""
+    """A grasp that passed every stage: frame, palm pose, q, kept contacts, scores.
+
+    ``contacts``: (finger index, surface sample) per contact; ``links``: the link touching
+    at each (the finger's pad link for a fingertip contact).
+    """
 
     frame: int
     palm_pose: np.ndarray
@@ -25,6 +29,7 @@ class Candidate:
     contacts: list[tuple[int, int]]
     scores: list[float]
     peak_force: float = float('inf')
+    links: list[str] = field(default_factory=list)
 
     def quality(self, ranking_name: str) -> float:
         """Return the ranking quality of this candidate (ranking.py), 'robust' or 'paper'."""

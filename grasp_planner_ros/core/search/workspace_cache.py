@@ -1,9 +1,11 @@
-"""The finger workspaces of a hand (Algorithm 1 and the reach map), computed once, cached.
+"""A hand's models, computed once and cached: finger workspaces, reach maps, sweeps.
 
-With them the hand's grasp centre (workspace.grasp_centre, where frames are centred).
-Entries live in ``<cache>/workspaces/<key>.npz`` (array_cache.py: checked by a SHA-256,
-confined to their folder); the key covers the hand's files, its model fingerprint and
-the workspace parameters.
+The finger workspaces (Algorithm 1 and the reach map), with them the hand's grasp
+centre (workspace.grasp_centre, where frames are centred), and, for the fingers that
+sweep, their closing sweeps (sweeps.py). Entries live in ``<cache>/workspaces/`` and
+``<cache>/sweeps/``, ``<key>.npz`` (array_cache.py: checked by a SHA-256, confined to
+their folder); the key covers the hand's files, its model fingerprint and the
+parameters.
 """
 from __future__ import annotations
 
@@ -12,10 +14,12 @@ import logging
 from pathlib import Path
 
 import numpy as np
+from scipy.spatial import cKDTree
 
 from ..hand.model import HandModel
 from ..lists.array_cache import load_arrays, store_arrays
 from ..lists.cache import cache_key
+from .sweeps import SWEEP_COLUMNS, SWEEP_STEPS, SWEEP_VOXEL, FingerSweep, build_sweep
 from .workspace import FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre, hand_workspaces
 
 FORMAT = 'spheres+reach-map/6'  # change when the cached arrays change
@@ -68,3 +72,48 @@ def load_workspaces(hand: HandModel, params: WorkspaceParams,
                     cache_dir: Path | None) -> list[FingerWorkspace]:
     """Algorithm 1 for every finger, computed once per hand and cached (load_hand_models)."""
     return load_hand_models(hand, params, cache_dir)[0]
+
+
+SWEEP_FORMAT = 'first-touch-maps/1'  # change when the cached sweep arrays change
+
+
+def load_sweeps(hand: HandModel, fingers: list[int], cache_dir: Path | None
+                ) -> dict[int, FingerSweep]:
+    """Return the closing sweeps (first-touch maps, sweeps.py) of ``fingers``, cached (npz).
+
+    Built once per hand (about a second a finger); keyed like the workspaces.
+    """
+    key = cache_key(hand.source_files(), {'format': SWEEP_FORMAT, 'model': hand.fingerprint(),
+                                          'fingers': list(fingers),
+                                          'sweep': [SWEEP_STEPS, SWEEP_COLUMNS, SWEEP_VOXEL]})
+    path = cache_dir / 'sweeps' / f'{key[:32]}.npz' if cache_dir else None
+    arrays = load_arrays(path, 'sweep cache')
+    if arrays is not None:
+        try:
+            return {i: _sweep(arrays, i) for i in fingers}
+        except KeyError:
+            _log.warning('recomputing sweep cache %s: arrays missing', path)
+    sweeps = {i: build_sweep(hand, i) for i in fingers}
+    arrays = {}
+    for i, s in sweeps.items():
+        arrays.update({f'{i}_links': np.array(s.links), f'{i}_origin': s.origin,
+                       f'{i}_voxel': np.array(s.voxel), f'{i}_columns': np.array(len(s.configs))})
+        for c in range(len(s.configs)):
+            arrays.update({f'{i}_{c}_configs': s.configs[c], f'{i}_{c}_direction': s.direction[c],
+                           f'{i}_{c}_first': s.first[c], f'{i}_{c}_link': s.link[c]})
+        for k, surface in enumerate(s.surfaces):
+            arrays[f'{i}_surface{k}'] = surface
+    store_arrays(path, arrays)
+    return sweeps
+
+
+def _sweep(arrays: dict[str, np.ndarray], i: int) -> FingerSweep:
+    links = tuple(str(n) for n in arrays[f'{i}_links'])
+    columns = range(int(arrays[f'{i}_columns']))
+    surfaces = [arrays[f'{i}_surface{k}'] for k in range(len(links))]
+    return FingerSweep(i, links, [arrays[f'{i}_{c}_configs'] for c in columns],
+                       [arrays[f'{i}_{c}_direction'] for c in columns],
+                       [arrays[f'{i}_{c}_first'] for c in columns],
+                       [arrays[f'{i}_{c}_link'] for c in columns],
+                       arrays[f'{i}_origin'], float(arrays[f'{i}_voxel']), surfaces,
+                       [cKDTree(p) for p in surfaces])

@@ -49,7 +49,7 @@ def grasp_msgs(grasps: GraspList, object_id: str, frame_id: str, stamp: Time,
         msg.palm_pose = PoseStamped(header=header, pose=_pose(g))
         msg.joint_state = JointState(header=header, name=list(g.joint_names),
                                      position=list(g.joint_positions))
-        msg.contacts = [Contact(finger=c.finger,
+        msg.contacts = [Contact(finger=c.finger, link=c.link,
                                 position=Point(x=c.position[0], y=c.position[1],
                                                z=c.position[2]),
                                 normal=Vector3(x=c.normal[0], y=c.normal[1], z=c.normal[2]),

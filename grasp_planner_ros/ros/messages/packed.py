@@ -40,6 +40,8 @@ class PackedList:
     contact_positions: np.ndarray  # (C, 3) object frame (m)
     contact_normals: np.ndarray    # (C, 3) outward unit normals
     curvature_scores: np.ndarray   # (C,)
+    link_names: list[str]          # the links that touch, once (first appearance order)
+    contact_links: np.ndarray      # (C,) uint16 index into link_names
     peak_forces: np.ndarray        # (N,) N per N of load, 0: not computed
     pre_grasp: np.ndarray          # (N, J) rad, or (0, J) when the list has no postures
     squeeze: np.ndarray            # (N, J) rad, or (0, J)
@@ -62,6 +64,7 @@ def pack_list(grasps: GraspList) -> PackedList:
     if unknown or len(fingers) > 255:
         raise PlannerInputError('grasp list', f'contacts of fingers not in the hand: {unknown}')
     starts = np.concatenate([[0], np.cumsum([len(g.contacts) for g in gs])])
+    link_index = {name: i for i, name in enumerate(dict.fromkeys(c.link for c in contacts))}
     executable = bool(gs) and all(g.pre_grasp_positions is not None and
                                   g.squeeze_positions is not None and g.approach for g in gs)
     rows = gs if executable else []
@@ -79,6 +82,8 @@ def pack_list(grasps: GraspList) -> PackedList:
         contact_positions=np.array([c.position for c in contacts], dtype=float).reshape(-1, 3),
         contact_normals=np.array([c.normal for c in contacts], dtype=float).reshape(-1, 3),
         curvature_scores=np.array([c.curvature_score for c in contacts], dtype=float),
+        link_names=list(link_index),
+        contact_links=np.array([link_index[c.link] for c in contacts], dtype=np.uint16),
         peak_forces=np.array([g.peak_force or 0.0 for g in gs], dtype=float),
         pre_grasp=np.array([g.pre_grasp_positions for g in rows],
                            dtype=float).reshape(len(rows), len(names)),
@@ -96,7 +101,8 @@ def pack_list(grasps: GraspList) -> PackedList:
 
 
 def _flat(values: np.ndarray, code: str) -> array.array:
-    dtype = {'d': np.float64, 'I': np.uint32, 'B': np.uint8, 'b': np.int8}[code]
+    dtype = {'d': np.float64, 'I': np.uint32, 'H': np.uint16, 'B': np.uint8,
+             'b': np.int8}[code]
     return array.array(code, np.ascontiguousarray(values, dtype=dtype).tobytes())
 
 
@@ -116,6 +122,8 @@ def packed_msg(packed: PackedList, count: int, frame_id: str, stamp: Time,
         contact_positions=_flat(packed.contact_positions[:c], 'd'),
         contact_normals=_flat(packed.contact_normals[:c], 'd'),
         curvature_scores=_flat(packed.curvature_scores[:c], 'd'),
+        link_names=list(packed.link_names),
+        contact_links=_flat(packed.contact_links[:c], 'H'),
         peak_forces=_flat(packed.peak_forces[:n], 'd'),
         pre_grasp_positions=_flat(packed.pre_grasp[:n], 'd'),
         squeeze_positions=_flat(packed.squeeze[:n], 'd'),
@@ -138,6 +146,8 @@ def unpack_grasps(msg: PackedGrasps) -> list[Grasp]:
             or len(msg.joint_positions) != j * n or len(starts) != n + 1
             or len(msg.contact_fingers) != c or len(msg.contact_positions) != 3 * c
             or len(msg.contact_normals) != 3 * c or len(msg.curvature_scores) != c
+            or len(msg.contact_links) != c
+            or any(k >= len(msg.link_names) for k in msg.contact_links)
             or len(msg.peak_forces) != n or len(msg.physics_success) != n
             or any(len(getattr(msg, f'physics_{k}')) != n for k in _PHYSICS)
             or len(msg.pre_grasp_positions) not in (0, j * n)
@@ -153,6 +163,7 @@ def unpack_grasps(msg: PackedGrasps) -> list[Grasp]:
         pose = Pose(position=Point(x=p[0], y=p[1], z=p[2]),
                     orientation=Quaternion(x=p[3], y=p[4], z=p[5], w=p[6]))
         contacts = [Contact(finger=msg.finger_names[msg.contact_fingers[k]],
+                            link=msg.link_names[msg.contact_links[k]],
                             position=Point(x=msg.contact_positions[3 * k],
                                            y=msg.contact_positions[3 * k + 1],
                                            z=msg.contact_positions[3 * k + 2]),

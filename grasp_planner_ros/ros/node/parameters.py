@@ -53,6 +53,9 @@ PARAMETERS: dict[str, Spec] = {
                      0.0, 0.5),
     'contact_model': Spec('reach', "finger workspace model of the contact search: 'reach' "
                           "(the reach map) or the paper's sphere sets ('spheres')"),
+    'contacts': Spec('auto', "where fingers touch: 'auto' (fingers with one or two motors "
+                     "close until they touch, on any phalanx; the others' tips by IK), 'tips' "
+                     "(every tip by IK, the paper) or 'links' (every finger closes)"),
     'ranking': Spec('robust', "grasp ranking: 'robust' (curvature weighted by the force a "
                     "1 N load needs) or the paper's curvature ranking ('paper')"),
     'physics_top': Spec(0, 'best grasps of each computed list to replay in MuJoCo (0: none)',
@@ -106,8 +109,8 @@ PARAMETERS: dict[str, Spec] = {
 }
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.
-PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'ranking',
-                  'physics_top')
+PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'contacts',
+                  'ranking', 'physics_top')
 ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
 
 
@@ -199,6 +202,7 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
                            orientations=int(get('orientations')),
                            friction=float(get('friction')),
                            contact_model=str(get('contact_model')),
+                           contacts=str(get('contacts')),
                            ranking=str(get('ranking')),
                            physics_top=int(get('physics_top')))
     try:

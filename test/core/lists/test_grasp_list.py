@@ -15,7 +15,7 @@ from grasp_planner_ros.core.lists.grasp_list import (Contact, Grasp, GraspList, 
 def sample_list() -> GraspList:
     g = Grasp(0, {'position': [0.1, 0.2, 0.3], 'orientation': [0.0, 0.0, 0.0, 1.0]},
               ['a', 'b'], [0.1, -0.2],
-              [Contact('thumb', [0.0, 0.0, 0.01], [0.0, 0.0, 1.0], 0.9)], 0.9)
+              [Contact('thumb', [0.0, 0.0, 0.01], [0.0, 0.0, 1.0], 0.9, 'thumb_distal')], 0.9)
     return GraspList({'name': 'h', 'urdf': '/h.urdf', 'root_link': 'palm', 'fingers': []},
                      {'name': 'o', 'mesh': '/o.stl', 'scale': 1.0}, 0.5, [g], {'frames': 1})
 
@@ -35,8 +35,9 @@ def test_round_trip(tmp_path):
     path = tmp_path / 'list.json'
     write_grasp_list(executable_list(), path)
     doc = json.loads(path.read_text())
-    assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 2
+    assert doc['format'] == 'grasp_planner_ros/grasp_list' and doc['version'] == 3
     assert doc['grasps'][0]['squeeze_positions'] == [0.2, -0.3]
+    assert doc['grasps'][0]['contacts'][0]['link'] == 'thumb_distal'
     assert read_grasp_list(path) == executable_list()
 
 
@@ -45,7 +46,7 @@ def test_document_is_the_dataclass_fields_and_one_line_per_grasp(tmp_path):
     grasps = executable_list()
     grasps.grasps.append(sample_list().grasps[0])
     doc = grasps.to_dict()
-    assert doc == {'format': 'grasp_planner_ros/grasp_list', 'version': 2, **asdict(grasps)}
+    assert doc == {'format': 'grasp_planner_ros/grasp_list', 'version': 3, **asdict(grasps)}
     assert list(doc['grasps'][0]) == list(asdict(grasps.grasps[0]))
     doc['grasps'][0]['approach']['distance'] = 9.0  # a copy: the list is unchanged
     doc['grasps'][0]['contacts'][0]['position'][0] = 9.0
@@ -63,9 +64,28 @@ def test_version_1_lists_are_still_read(tmp_path):
     doc['version'] = 1
     for key in ('pre_grasp_positions', 'squeeze_positions', 'approach', 'physics'):
         del doc['grasps'][0][key]
+    del doc['grasps'][0]['contacts'][0]['link']
     path = tmp_path / 'v1.json'
     path.write_text(json.dumps(doc))
-    assert read_grasp_list(path) == sample_list()
+    expected = sample_list()
+    expected.grasps[0].contacts[0].link = ''
+    assert read_grasp_list(path) == expected
+
+
+def test_version_2_lists_are_read_with_contacts_naming_no_link(tmp_path):
+    """Version 2 had fingertip contacts only, without ``link``: read, the link empty."""
+    doc = executable_list().to_dict()
+    doc['version'] = 2
+    del doc['grasps'][0]['contacts'][0]['link']
+    path = tmp_path / 'v2.json'
+    path.write_text(json.dumps(doc))
+    read = read_grasp_list(path)
+    assert read.grasps[0].contacts[0].link == ''
+    assert read.grasps[0].squeeze_positions == [0.2, -0.3]
+    doc['version'] = 4
+    path.write_text(json.dumps(doc))
+    with pytest.raises(PlannerInputError, match='unsupported grasp list version 4'):
+        read_grasp_list(path)
 
 
 def test_postures_must_name_every_joint(tmp_path):

@@ -21,7 +21,7 @@ def _list(executable: bool = True) -> GraspList:
     grasps = []
     for rank in range(5):
         contacts = [Contact(finger, [0.01 * rank, 0.02 * k, -0.03], [0.0, 0.6, 0.8],
-                            0.9 - 0.1 * k)
+                            0.9 - 0.1 * k, f'{finger}_{"proximal" if rank == k else "distal"}')
                     for k, finger in enumerate(['thumb', 'first', 'middle'][:3 - rank % 2])]
         grasp = Grasp(rank, {'position': [0.1, 0.2 * rank, 0.3],
                              'orientation': [0.0, 0.0, 0.6, 0.8]},
@@ -61,6 +61,10 @@ def test_packed_round_trip_equals_grasp_messages():
     assert g.pre_grasp_approach.direction.header.frame_id == 'obj'
     assert g.physics.validated and not g.physics.success and g.physics.directions_held == 1
     assert not got[3].physics.validated and got[0].peak_force == 1.5
+    # Each contact names its link in both forms (list format 3).
+    assert [c.link for c in got[1].contacts] == ['thumb_distal', 'first_proximal']
+    assert sorted(wire.link_names) == sorted(f'{f}_{p}' for f in ('thumb', 'first', 'middle')
+                                             for p in ('proximal', 'distal'))
 
 
 def test_version_1_lists_travel_without_postures():

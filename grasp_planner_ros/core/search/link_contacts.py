@@ -1,0 +1,178 @@
+"""Contacts where a closing finger first meets the object, on whichever phalanx meets it.
+
+For the fingers that sweep (sweeps.py: those with fewer than three actuated joints, or
+every finger with ``contacts: links``), a frame's object samples are looked up in each
+column's first-touch map: the smallest step is where the finger, closing from its open
+posture, first touches the object. That estimate (one step and one voxel coarse) is
+made exact with the collision test the rest of the search uses (collision.py): close
+on or back off until the finger goes from clear to hitting within one step, then bisect
+until the closing motion left is 1/64 of a step. At the clear end the contact is the
+surface sample nearest the finger's real geometry (its links' surface points, sweeps.py),
+on the link it is nearest to, within ``reach`` (m; else the finger met the palm or
+another finger first and has no contact on that column). It is kept when that sample
+passes the sharp-edge filter and the force-direction filter holds there: the point's
+velocity under the closing motion (the only way such a finger can push) within
+``force_angle_deg`` of the inward normal. Lengths in metres, poses 4x4: the palm in
+the object frame, points in the root frame unless named.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..hand.model import HandModel
+from ..objects.model import ObjectModel
+from .collision import HandCollider
+from .sweeps import FingerSweep
+
+_BISECTIONS = 6      # halvings of the last step: the motion left is 1/64 of a step
+_BACK_OFF = 4        # steps the search steps back (or on) from the map's estimate
+_MIN_COS_SPEED = 1e-9
+
+
+@dataclass
+class Touch:
+    """A sweep contact: joint vector (rad), surface sample, the link touching it."""
+
+    q: np.ndarray
+    sample: int
+    link: str
+
+
+class SweepContacts:
+    """First-touch contacts of the sweeping fingers of one hand on one object."""
+
+    def __init__(self, hand: HandModel, obj: ObjectModel, sweeps: dict[int, FingerSweep],
+                 collider: HandCollider, smooth: np.ndarray, force_angle_deg: float,
+                 reach: float = 1.5e-3) -> None:
+        self.hand, self.obj, self.sweeps, self.collider = hand, obj, sweeps, collider
+        self.smooth = smooth
+        self.min_cos = float(np.cos(np.radians(force_angle_deg)))
+        self.reach = reach
+        # Root-frame ball holding every sweep's box: one tree query per frame position.
+        corners = []
+        for s in sweeps.values():
+            top = s.origin + np.array(s.first[0].shape) * s.voxel
+            corners += [s.origin, top]
+        box = np.array(corners)
+        self.centre = 0.5 * (box.min(axis=0) + box.max(axis=0))
+        self.radius = float(0.5 * np.linalg.norm(box.max(axis=0) - box.min(axis=0)))
+        self._near_at: tuple[bytes, np.ndarray] | None = None
+        # The last frame's samples: indices, root-frame points, steps per (finger, column).
+        self._frame: tuple[np.ndarray, np.ndarray, dict[tuple[int, int], np.ndarray]] | None
+        self._frame = None
+
+    def _near(self, palm_pose: np.ndarray) -> np.ndarray:
+        """Return the indices of the samples within the sweeps' ball about the frame."""
+        centre = palm_pose[:3, :3] @ self.centre + palm_pose[:3, 3]
+        key = np.round(centre, 9).tobytes()
+        if self._near_at is None or self._near_at[0] != key:
+            near = self.obj.tree(0.0).query_ball_point(centre, self.radius)
+            self._near_at = (key, np.asarray(near, dtype=np.intp))
+        return self._near_at[1]
+
+    def first_touches(self, palm_pose: np.ndarray) -> dict[int, list[tuple[int, int]]]:
+        """Per sweeping finger: (column, first step) of each column that meets the object.
+
+        Sorted by step (the column that closes least before touching first).
+        """
+        near = self._near(palm_pose)
+        rot, trans = palm_pose[:3, :3], palm_pose[:3, 3]
+        local = (self.obj.samples.points[near] - trans) @ rot  # root frame
+        out: dict[int, list[tuple[int, int]]] = {}
+        steps_of: dict[tuple[int, int], np.ndarray] = {}
+        for fi, sweep in self.sweeps.items():
+            found = []
+            for column in range(len(sweep.configs)):
+                steps = steps_of[(fi, column)] = sweep.first_touch(column, local)
+                hit = steps[steps >= 0]
+                if len(hit):
+                    found.append((int(hit.min()), column))
+            out[fi] = [(c, s) for s, c in sorted(found)]
+        self._frame = (near, local, steps_of)
+        return out
+
+    def touch(self, palm_pose: np.ndarray, q: np.ndarray, fi: int, column: int, step: int,
+              placed: list[int]) -> Touch | None:
+        """Close finger ``fi`` along ``column`` until it touches, from the map's ``step``.
+
+        ``q``: the hand's joint vector so far (the ``placed`` fingers set); the frame's
+        samples are those of the last first_touches call (this ``palm_pose``). None when
+        the finger meets something else first, is blocked from the start, or the contact
+        fails a filter (module doc).
+        """
+        sweep, hand, col = self.sweeps[fi], self.hand, self.collider
+        finger = hand.fingers[fi]
+
+        def at(t: float) -> np.ndarray:
+            return hand.with_finger(q, finger, sweep.config(column, t))
+
+        def hits(t: float) -> bool:
+            return col.finger_collides(palm_pose, at(t), fi, placed, inside=False)
+
+        last = len(sweep.configs[column]) - 1
+        hi = float(step)
+        if not hits(hi):  # the map's voxels are coarse: close on to the first hit
+            for _ in range(_BACK_OFF):
+                hi += 1.0
+                if hi > last:
+                    return None
+                if hits(hi):
+                    break
+            else:
+                return None
+        lo = hi - 1.0
+        while lo >= 0.0 and hits(lo):
+            hi, lo = lo, lo - 1.0
+            if hi <= step - _BACK_OFF:
+                return None
+        if lo < 0.0:
+            return None  # blocked in the open posture
+        for _ in range(_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if hits(mid):
+                hi = mid
+            else:
+                lo = mid
+        trial = at(lo)
+        found = self._nearest(sweep, fi, column, trial, hi)
+        if found is None:
+            return None  # it met the palm or another finger first
+        sample, link, point = found
+        if not self.smooth[sample]:
+            return None
+        inward = -(self.obj.samples.normals[sample] @ palm_pose[:3, :3])  # root frame
+        speed = hand.point_jacobian(trial, finger, link, point) @ sweep.direction[column]
+        size = float(np.linalg.norm(speed))
+        if size < _MIN_COS_SPEED or float(speed @ inward) < self.min_cos * size:
+            return None
+        return Touch(trial, sample, link)
+
+    def _nearest(self, sweep: FingerSweep, fi: int, column: int, q: np.ndarray, t: float
+                 ) -> tuple[int, str, np.ndarray] | None:
+        """Return (sample, link, root-frame point) of the sample nearest the finger at ``q``.
+
+        Within ``reach`` of the finger's real geometry, among the samples the map says it
+        covers by step ``t`` + 1; None when there is none.
+        """
+        assert self._frame is not None
+        near, local, steps_of = self._frame
+        steps = steps_of[(fi, column)]
+        chosen = np.flatnonzero((steps >= 0) & (steps <= int(np.ceil(t)) + 1))
+        if not len(chosen):
+            return None
+        points = local[chosen]
+        poses = self.hand.link_poses(q)
+        best = (np.inf, -1, -1)
+        for k, (name, tree) in enumerate(zip(sweep.links, sweep.trees)):
+            pose = poses[name]
+            dist, _ = tree.query((points - pose[:3, 3]) @ pose[:3, :3],
+                                 distance_upper_bound=self.reach)
+            i = int(np.argmin(dist))
+            if dist[i] < best[0]:
+                best = (float(dist[i]), i, k)
+        if not best[0] <= self.reach:
+            return None
+        i, k = best[1], best[2]
+        return int(near[chosen[i]]), sweep.links[k], points[i]
