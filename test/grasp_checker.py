@@ -259,6 +259,7 @@ class GraspChecker:
         self.tip = {f['name']: f['tip_link'] for f in doc.hand['fingers']}
         # Fingers whose contacts the list says a closing sweep found (no tip model).
         self.sweeping = {f['name'] for f in doc.hand['fingers'] if f.get('contacts') == 'sweep'}
+        self.sweeping.add('palm')  # a power grasp's palm contact: no tip model either
         self.min_radius = min(self.radius.values())
         description = yaml.safe_load(Path(doc.hand['description']).read_text())
         self.description = {f['name']: f for f in description['fingers']}
@@ -314,6 +315,8 @@ class GraspChecker:
                 out.append(f'{c.finger} contact is {edge * 1000:.2f} mm from a sharp edge')
         if self.force_angle_deg is not None:  # the force-direction filter, sign free
             for c, n in zip(grasp.contacts, mesh_normals):
+                if c.finger == 'palm':
+                    continue  # the arm holds the palm: it pushes back whichever way
                 if c.finger in self.sweeping:
                     angle = self.sweep_force_angle(values, base, c, n)
                 else:

@@ -41,10 +41,10 @@ def describe(hand: HandModel) -> str:
                      f'{tip.source} of {f.pad_link}; agrees {cap}'
                      + (f' (max gap {tip.max_error * 1000:.2f} mm)' if tip.max_error else ''))
         if f.low_dof:
-            lines.append(f'  contacts: touch ({len(f.cols)} actuated joint'
-                         f'{"s" if len(f.cols) > 1 else ""}: the tip runs on a '
-                         f'{"surface" if len(f.cols) == 2 else "curve"}; a contact is where '
-                         'its sphere meets the surface within 0.5 mm)')
+            lines.append(f'  contacts: closing sweep ({len(f.cols)} actuated joint'
+                         f'{"s" if len(f.cols) > 1 else ""}: the finger closes from its open '
+                         'posture until a phalanx meets the object, the contact on that '
+                         'link; --contacts tips places the tip by IK instead)')
     for name, mim in sorted(hand.mimic.items()):
         lines.append(f'coupling: {name} = {mim.multiplier:g} * {mim.joint} {mim.offset:+g}')
     for name, value in sorted(hand.fixed_joints.items()):

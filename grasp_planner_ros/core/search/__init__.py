@@ -3,8 +3,10 @@
 ``so3_grid`` and ``frames`` (grasp frames: positions in the object's box times an
 incremental SO(3) grid), ``workspace`` and ``workspace_cache`` (each finger's sphere set
 and reach map, cached), ``candidates`` and ``pools`` (each finger's candidate contacts
-per frame), ``collision`` (the hand against the object, FCL), ``contacts`` (Algorithm
-2), ``results`` (what the search hands on), ``frame_workers`` (frames over forked
-processes), ``planner`` (``plan``: the whole pipeline, cached). May import ``base``,
-``lists``, ``hand``, ``objects``, ``quality`` and ``physics``.
+per frame), ``sweeps`` and ``link_contacts`` (fingers that close until a phalanx
+touches: one-motor fingers, power grasps), ``collision`` (the hand against the object,
+FCL), ``contacts`` (Algorithm 2), ``results`` (what the search hands on),
+``frame_workers`` (frames over forked processes), ``planner`` (``plan``: the whole
+pipeline, cached). May import ``base``, ``lists``, ``hand``, ``objects``, ``quality``
+and ``physics``.
 """

@@ -34,7 +34,7 @@ from ..objects.model import ObjectModel
 from ..quality.filters import force_axis, force_direction_ok
 from .candidates import CandidateFinder
 from .collision import HandCollider
-from .link_contacts import SweepContacts
+from .link_contacts import SweepContacts, Touch
 from .pools import FramePools, Pool
 from .workspace import FingerWorkspace
 
@@ -44,8 +44,8 @@ class FrameGrasp:
     """A grasp found for one frame.
 
     Palm pose (4x4, object frame, m), full joint vector ``q`` (rad), and contacts
-    as (finger index, surface sample index); every contact passed the filters.
-    ``links``: the link touching at each contact.
+    as (finger index, surface sample index; PALM for the palm's contact of a power
+    grasp); every contact passed the filters. ``links``: the link touching at each.
     """
 
     frame: int
@@ -62,6 +62,7 @@ class SearchStats:
     outcomes: Counter = field(default_factory=Counter)
 
 
+PALM = -1  # the finger index of a palm contact (FrameGrasp.contacts)
 TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
 
 
@@ -78,6 +79,9 @@ class ContactSearch:
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
         self.sweeps = sweeps
         self.sweeping = set(sweeps.sweeps) if sweeps is not None else set()
+        # Power grasps (palm approach, link_contacts.py) when every finger sweeps.
+        self.power = (sweeps is not None and sweeps.palm is not None
+                      and len(self.sweeping) == len(hand.fingers))
         self.finder = CandidateFinder(hand, obj, workspaces, max_candidates,
                                       max_axis_angle_deg, clear, model, centre)
         self.force_angle_deg = force_angle_deg
@@ -174,8 +178,7 @@ class ContactSearch:
         A thumb placed by IK gives at most one; a sweeping thumb one per column that
         touches, so that the planner can take the first whose contacts close.
         """
-        hand, col = self.hand, self.collider
-        outcomes = self.stats.outcomes
+        hand = self.hand
         if batch is None:
             batch, k = self.finder.frame_pools([palm_pose]), 0
         # The candidate counts first: they cost nothing, the palm test a C++ call.
@@ -185,16 +188,33 @@ class ContactSearch:
             touches = self.sweeps.first_touches(palm_pose)
             for fi, columns in touches.items():
                 counts[fi] = len(columns)
+        yield from self._frame_grasps(frame, palm_pose, batch, k, counts, touches, None)
+        if self.power:
+            assert self.sweeps is not None
+            found = self.sweeps.approach(palm_pose)  # the frame's samples: first_touches above
+            if found is not None:
+                pose, palm = found
+                touches = self.sweeps.first_touches(pose)
+                counts = [len(touches[fi]) for fi in range(len(hand.fingers))]
+                yield from self._frame_grasps(frame, pose, batch, k, counts, touches, palm)
+
+    def _frame_grasps(self, frame: int, palm_pose: np.ndarray, batch: FramePools, k: int,
+                      counts: list[int], touches: dict[int, list[tuple[int, int]]],
+                      palm: Touch | None) -> Iterator[FrameGrasp]:
+        """Yield the grasps of one palm pose (grasps); ``palm``: its palm contact, if any."""
+        hand, col = self.hand, self.collider
+        outcomes = self.stats.outcomes
+        extra = int(palm is not None)
         if not counts[0]:
             outcomes['no_thumb_contact'] += 1
             return
         # Fingers that can still make a contact, from each finger on.
         possible = list(itertools.accumulate(c > 0 for c in reversed(counts)))[::-1]
-        if possible[0] < 3:
+        if possible[0] + extra < 3:
             outcomes['fewer_than_3_contacts'] += 1
             return
         pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
-        if col.palm_collides(palm_pose, hand.rest_q):
+        if palm is None and col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return
         for fi in range(len(pools)):
@@ -210,9 +230,12 @@ class ContactSearch:
         reason = 'no_thumb_contact'
         for thumb in thumbs:
             q, contacts, links, reason = self._complete(palm_pose, thumb, pools, touches,
-                                                        possible)
+                                                        possible, extra)
             if contacts is None:
                 continue
+            if palm is not None:
+                contacts.append((PALM, palm.sample))
+                links.append(palm.link)
             if col.fingers_inside(palm_pose, q):  # a link wholly inside a closed part
                 reason = 'finger_inside_object'
                 continue
@@ -265,12 +288,13 @@ class ContactSearch:
 
     def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int, str],
                   pools: list[Pool], touches: dict[int, list[tuple[int, int]]],
-                  possible: list[int]
+                  possible: list[int], extra: int = 0
                   ) -> tuple[np.ndarray, list[tuple[int, int]] | None, list[str], str]:
         """Place the other fingers after the thumb's: (q, contacts or None, links, why not).
 
         Each finger takes its first placement opposing the thumb's push, else the first
-        free posture that hits nothing.
+        free posture that hits nothing. ``extra``: contacts the grasp has besides the
+        fingers' (the palm's).
         """
         hand, rot = self.hand, palm_pose[:3, :3]
         q, sample, link = thumb
@@ -280,7 +304,7 @@ class ContactSearch:
         push = -(self.obj.samples.normals[sample] @ rot)
         for fi in range(1, len(hand.fingers)):
             finger = hand.fingers[fi]
-            if len(contacts) + possible[fi] < 3:
+            if len(contacts) + extra + possible[fi] < 3:
                 return q, None, links, 'fewer_than_3_contacts'
             found = next(self._placements(fi, palm_pose, q, pools[fi], touches, push, placed),
                          None)
@@ -298,6 +322,6 @@ class ContactSearch:
                 else:
                     return q, None, links, 'free_finger_collides'
             placed.append(fi)
-        if len(contacts) < 3:
+        if len(contacts) + extra < 3:
             return q, None, links, 'fewer_than_3_contacts'
         return q, contacts, links, ''

@@ -12,11 +12,16 @@ on the link it is nearest to, within ``reach`` (m; else the finger met the palm 
 another finger first and has no contact on that column). It is kept when that sample
 passes the sharp-edge filter and the force-direction filter holds there: the point's
 velocity under the closing motion (the only way such a finger can push) within
-``force_angle_deg`` of the inward normal. Lengths in metres, poses 4x4: the palm in
+``force_angle_deg`` of the inward normal.
+Power grasps: when every finger sweeps, a frame may also start with the palm moved along
+its approach axis (back or forth, up to 4 cm) until it touches the object (approach);
+that touch is a contact too, on the palm link (the arm holds the palm: no force-direction
+filter), and the fingers close from there. Lengths in metres, poses 4x4: the palm in
 the object frame, points in the root frame unless named.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -28,7 +33,7 @@ from .sweeps import FingerSweep
 
 _BISECTIONS = 6      # halvings of the last step: the motion left is 1/64 of a step
 _BACK_OFF = 4        # steps the search steps back (or on) from the map's estimate
-_MIN_COS_SPEED = 1e-9
+_MIN_SPEED = 1e-9
 
 
 @dataclass
@@ -45,14 +50,19 @@ class SweepContacts:
 
     def __init__(self, hand: HandModel, obj: ObjectModel, sweeps: dict[int, FingerSweep],
                  collider: HandCollider, smooth: np.ndarray, force_angle_deg: float,
-                 reach: float = 1.5e-3) -> None:
+                 reach: float = 1.5e-3, palm: FingerSweep | None = None,
+                 axis: np.ndarray | None = None) -> None:
+        """``palm``: the palm's approach along ``axis`` (root frame), for power grasps."""
         self.hand, self.obj, self.sweeps, self.collider = hand, obj, sweeps, collider
         self.smooth = smooth
         self.min_cos = float(np.cos(np.radians(force_angle_deg)))
         self.reach = reach
+        self.palm = palm
+        self.axis = None if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
+        self._rest_poses = {k: v.copy() for k, v in hand.link_poses(hand.rest_q).items()}
         # Root-frame ball holding every sweep's box: one tree query per frame position.
         corners = []
-        for s in sweeps.values():
+        for s in list(sweeps.values()) + ([palm] if palm is not None else []):
             top = s.origin + np.array(s.first[0].shape) * s.voxel
             corners += [s.origin, top]
         box = np.array(corners)
@@ -90,6 +100,8 @@ class SweepContacts:
                 if len(hit):
                     found.append((int(hit.min()), column))
             out[fi] = [(c, s) for s, c in sorted(found)]
+        if self.palm is not None:
+            steps_of[(-1, 0)] = self.palm.first_touch(0, local)
         self._frame = (near, local, steps_of)
         return out
 
@@ -111,59 +123,86 @@ class SweepContacts:
         def hits(t: float) -> bool:
             return col.finger_collides(palm_pose, at(t), fi, placed, inside=False)
 
-        last = len(sweep.configs[column]) - 1
-        hi = float(step)
-        if not hits(hi):  # the map's voxels are coarse: close on to the first hit
-            for _ in range(_BACK_OFF):
-                hi += 1.0
-                if hi > last:
-                    return None
-                if hits(hi):
-                    break
-            else:
-                return None
-        lo = hi - 1.0
-        while lo >= 0.0 and hits(lo):
-            hi, lo = lo, lo - 1.0
-            if hi <= step - _BACK_OFF:
-                return None
-        if lo < 0.0:
-            return None  # blocked in the open posture
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            if hits(mid):
-                hi = mid
-            else:
-                lo = mid
-        trial = at(lo)
-        found = self._nearest(sweep, fi, column, trial, hi)
+        found = _bracket(hits, step, len(sweep.configs[column]) - 1)
         if found is None:
+            return None
+        lo, hi = found
+        trial = at(lo)
+        assert self._frame is not None
+        _, local, steps_of = self._frame
+        nearest = self._nearest(sweep, steps_of[(fi, column)], local, hand.link_poses(trial), hi)
+        if nearest is None:
             return None  # it met the palm or another finger first
-        sample, link, point = found
+        sample, link, point = nearest
         if not self.smooth[sample]:
             return None
-        inward = -(self.obj.samples.normals[sample] @ palm_pose[:3, :3])  # root frame
         speed = hand.point_jacobian(trial, finger, link, point) @ sweep.direction[column]
-        size = float(np.linalg.norm(speed))
-        if size < _MIN_COS_SPEED or float(speed @ inward) < self.min_cos * size:
+        if not self._pushes(speed, sample, palm_pose):
             return None
         return Touch(trial, sample, link)
 
-    def _nearest(self, sweep: FingerSweep, fi: int, column: int, q: np.ndarray, t: float
-                 ) -> tuple[int, str, np.ndarray] | None:
-        """Return (sample, link, root-frame point) of the sample nearest the finger at ``q``.
+    def approach(self, palm_pose: np.ndarray) -> tuple[np.ndarray, Touch] | None:
+        """Move the palm along its approach axis until it touches: (moved pose, palm contact).
 
-        Within ``reach`` of the finger's real geometry, among the samples the map says it
-        covers by step ``t`` + 1; None when there is none.
+        A power grasp's start: from ``PALM_REACH`` behind the frame forward (sweeps.
+        build_palm_approach), the first touch refined with the palm collision test, the
+        fingers open (rest posture). The contact, on the palm link nearest the object,
+        must pass the sharp-edge filter; no force-direction filter: the arm holds the
+        palm, which pushes back whichever way the object presses. The samples are those
+        of the last first_touches call (this ``palm_pose``); None when the palm meets
+        nothing within reach, is inside the object from the start, or the contact fails
+        a filter.
+        """
+        palm, hand = self.palm, self.hand
+        if palm is None or self._frame is None:
+            return None
+        _, local, steps_of = self._frame
+        steps = steps_of[(-1, 0)]
+        hit = steps[steps >= 0]
+        if not len(hit):
+            return None
+
+        def moved(t: float) -> np.ndarray:
+            pose = palm_pose.copy()
+            pose[:3, 3] += palm_pose[:3, :3] @ (self.axis * float(palm.config(0, t)[0]))
+            return pose
+
+        found = _bracket(lambda t: self.collider.palm_collides(moved(t), hand.rest_q),
+                         int(hit.min()), len(palm.configs[0]) - 1)
+        if found is None:
+            return None
+        lo, hi = found
+        shift = self.axis * float(palm.config(0, lo)[0])
+        nearest = self._nearest(palm, steps, local - shift, self._rest_poses, hi)
+        if nearest is None:
+            return None
+        sample, link, _ = nearest
+        pose = moved(lo)
+        if not self.smooth[sample]:
+            return None
+        return pose, Touch(hand.rest_q.copy(), sample, link)
+
+    def _pushes(self, motion: np.ndarray, sample: int, palm_pose: np.ndarray) -> bool:
+        """Whether ``motion`` (root frame) is within the force angle of the inward normal."""
+        inward = -(self.obj.samples.normals[sample] @ palm_pose[:3, :3])  # root frame
+        size = float(np.linalg.norm(motion))
+        return size >= _MIN_SPEED and float(motion @ inward) >= self.min_cos * size
+
+    def _nearest(self, sweep: FingerSweep, steps: np.ndarray, local: np.ndarray,
+                 poses: dict[str, np.ndarray], t: float
+                 ) -> tuple[int, str, np.ndarray] | None:
+        """Return (sample, link, root-frame point) of the sample nearest the swept links.
+
+        Within ``reach`` of their real geometry (links at ``poses``; ``local``: the
+        frame's samples in the root frame), among the samples the map (``steps``) says
+        they cover by step ``t`` + 1; None when there is none.
         """
         assert self._frame is not None
-        near, local, steps_of = self._frame
-        steps = steps_of[(fi, column)]
+        near = self._frame[0]
         chosen = np.flatnonzero((steps >= 0) & (steps <= int(np.ceil(t)) + 1))
         if not len(chosen):
             return None
         points = local[chosen]
-        poses = self.hand.link_poses(q)
         best = (np.inf, -1, -1)
         for k, (name, tree) in enumerate(zip(sweep.links, sweep.trees)):
             pose = poses[name]
@@ -176,3 +215,37 @@ class SweepContacts:
             return None
         i, k = best[1], best[2]
         return int(near[chosen[i]]), sweep.links[k], points[i]
+
+
+def _bracket(hits: Callable[[float], bool], step: int, last: int
+             ) -> tuple[float, float] | None:
+    """Clear and hitting steps 1/64 of a step apart about the first hit near ``step``.
+
+    ``hits(t)``: whether the swept links collide at continuous step t in [0, last]. From
+    the map's estimate, close on (at most _BACK_OFF steps) to a hit, back off to a clear
+    step, then bisect. None when nothing is hit, or step 0 is not clear.
+    """
+    hi = float(step)
+    if not hits(hi):  # the map's voxels are coarse: close on to the first hit
+        for _ in range(_BACK_OFF):
+            hi += 1.0
+            if hi > last:
+                return None
+            if hits(hi):
+                break
+        else:
+            return None
+    lo = hi - 1.0
+    while lo >= 0.0 and hits(lo):
+        hi, lo = lo, lo - 1.0
+        if hi <= step - _BACK_OFF:
+            return None
+    if lo < 0.0:
+        return None  # blocked from the start
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        if hits(mid):
+            hi = mid
+        else:
+            lo = mid
+    return lo, hi

@@ -30,15 +30,16 @@ from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
 from ..quality.stability import closes, peak_force_of, primitive_wrenches
 from .results import Candidate, Progress
 from .collision import HandCollider
-from .contacts import ContactSearch, FrameGrasp
+from .contacts import PALM, ContactSearch, FrameGrasp
 from .link_contacts import SweepContacts
-from .sweeps import FingerSweep
+from .sweeps import FingerSweep, build_palm_approach
 from .frame_workers import run_frames
 from .frames import GraspFrames
 from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
 from .workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
+PALM_NAME = 'palm'  # the "finger" of a palm contact in a list (power grasps)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
 
 
@@ -153,8 +154,13 @@ class Planner:
                                           self.sharp_distance)
         self.sweeping = set(sweeps or ())
         finder_smooth = self.clear & obj.samples.outer
+        palm = None
+        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
+        if sweeps and len(sweeps) == len(hand.fingers):  # power grasps: the palm approaches
+            palm = build_palm_approach(hand, self.collider.palm_links, axis)
         sweep_search = (SweepContacts(hand, obj, sweeps, self.collider, finder_smooth,
-                                      params.force_angle_deg) if sweeps else None)
+                                      params.force_angle_deg, palm=palm, axis=axis)
+                        if sweeps else None)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
                                     self.clear, params.contact_model, self.centre,
@@ -266,15 +272,16 @@ class Planner:
             rot = c.palm_pose[:3, :3]
             quat = Rotation.from_matrix(rot).as_quat()
             links = c.links or [hand.fingers[fi].pad_link for fi, _ in c.contacts]
-            contacts = [Contact(hand.fingers[fi].name, s.points[si].tolist(),
-                                s.normals[si].tolist(), float(s.curvature_score[si]), link)
+            contacts = [Contact(PALM_NAME if fi == PALM else hand.fingers[fi].name,
+                                s.points[si].tolist(), s.normals[si].tolist(),
+                                float(s.curvature_score[si]), link)
                         for (fi, si), link in zip(c.contacts, links)]
             # A fingertip contact pushes with the tip centre's motion, a sweep contact
-            # with its point's on its link (root frame).
+            # with its point's on its link (root frame); the palm has no joints.
             pushes = [(hand.fingers[fi].name, -s.normals[si]) if fi not in self.sweeping else
                       (hand.fingers[fi].name, -s.normals[si], link,
                        rot.T @ (s.points[si] - c.palm_pose[:3, 3]))
-                      for (fi, si), link in zip(c.contacts, links)]
+                      for (fi, si), link in zip(c.contacts, links) if fi != PALM]
             tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, pushes)
             grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
                                        'orientation': quat.tolist()},

@@ -30,6 +30,8 @@ from ..hand.urdf import shape_mesh
 SWEEP_STEPS = 48     # closing steps per column
 SWEEP_COLUMNS = 9    # values of the abduction joint (a thumb's rotation), when there is one
 SWEEP_VOXEL = 1.5e-3  # m
+PALM_REACH = 0.04    # m: the palm's approach goes this far back and forth from the frame
+PALM_STEP = 1.0e-3   # m
 
 
 @dataclass
@@ -120,18 +122,51 @@ def build_sweep(hand: HandModel, index: int, steps: int = SWEEP_STEPS,
     surfaces = [surface for surface, _ in parts]
     local = [np.vstack([surface, inside]) for surface, inside in parts]
     configs = column_configs(hand, finger, steps, columns)
-    placed = []  # per column, per step: (points root frame, link index per point)
-    lo, hi = np.full(3, np.inf), np.full(3, -np.inf)
+    placed = []  # per column, per step: the points in the root frame
     for column in configs:
         per_step = []
         for values in column:
             poses = hand.link_poses(hand.with_finger(hand.rest_q, finger, values))
-            pts = np.vstack([p @ poses[n][:3, :3].T + poses[n][:3, 3]
-                             for n, p in zip(links, local)])
-            per_step.append(pts)
-            lo, hi = np.minimum(lo, pts.min(axis=0)), np.maximum(hi, pts.max(axis=0))
+            per_step.append(np.vstack([p @ poses[n][:3, :3].T + poses[n][:3, 3]
+                                       for n, p in zip(links, local)]))
         placed.append(per_step)
     owner = np.concatenate([np.full(len(p), i, dtype=np.int8) for i, p in enumerate(local)])
+    first, link, origin = _maps(placed, owner, voxel)
+    direction = [(c[-1] - c[0]) / max(len(c) - 1, 1) for c in configs]
+    return FingerSweep(index, links, configs, direction, first, link, origin, float(voxel),
+                       surfaces, [cKDTree(p) for p in surfaces])
+
+
+def build_palm_approach(hand: HandModel, links: list[str], axis: np.ndarray,
+                        reach: float = PALM_REACH, step: float = PALM_STEP,
+                        voxel: float = SWEEP_VOXEL) -> FingerSweep:
+    """Return the palm's straight approach as a sweep: where the palm links first meet what.
+
+    The links (those no finger moves, at rest) move along ``axis`` (unit, root frame)
+    from ``-reach`` to ``+reach`` m in steps of ``step``: step k puts the palm
+    ``-reach + k * step`` m ahead of the frame. One column; ``configs[0]`` holds that
+    offset per step (m), ``direction[0]`` the offset per step; ``finger`` is -1.
+    """
+    links = [n for n in links if hand.urdf.shapes.get(n)]
+    parts = [link_points(hand, n, 0.5 * voxel) for n in links]
+    surfaces = [surface for surface, _ in parts]
+    poses = hand.link_poses(hand.rest_q)
+    at_rest = np.vstack([np.vstack([s, i]) @ poses[n][:3, :3].T + poses[n][:3, 3]
+                         for n, (s, i) in zip(links, parts)])
+    owner = np.concatenate([np.full(len(s) + len(i), k, dtype=np.int8)
+                            for k, (s, i) in enumerate(parts)])
+    offsets = np.arange(-reach, reach + 0.5 * step, step)
+    unit = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
+    first, link, origin = _maps([[at_rest + t * unit for t in offsets]], owner, voxel)
+    return FingerSweep(-1, tuple(links), [offsets[:, None]], [np.array([step])], first, link,
+                       origin, float(voxel), surfaces, [cKDTree(p) for p in surfaces])
+
+
+def _maps(placed: list[list[np.ndarray]], owner: np.ndarray, voxel: float
+          ) -> tuple[list[np.ndarray], list[np.ndarray], np.ndarray]:
+    """First-touch and link grids of point clouds per column and step, in one box."""
+    lo = np.min([pts.min(axis=0) for column in placed for pts in column], axis=0)
+    hi = np.max([pts.max(axis=0) for column in placed for pts in column], axis=0)
     origin = lo - 2 * voxel  # a border of "never" cells on every side
     shape = tuple(np.ceil((hi - origin) / voxel).astype(int) + 2)
     first, link = [], []
@@ -147,6 +182,4 @@ def build_sweep(hand: HandModel, index: int, steps: int = SWEEP_STEPS,
             flat_owner[idx[new]] = owner[new]
         first.append(f)
         link.append(owner_grid)
-    direction = [(c[-1] - c[0]) / max(len(c) - 1, 1) for c in configs]
-    return FingerSweep(index, links, configs, direction, first, link, origin, float(voxel),
-                       surfaces, [cKDTree(p) for p in surfaces])
+    return first, link, origin
