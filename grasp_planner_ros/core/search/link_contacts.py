@@ -28,6 +28,7 @@ import numpy as np
 
 from ..hand.model import HandModel
 from ..objects.model import ObjectModel
+from ..base.voxels import voxel_values
 from .collision import HandCollider
 from .sweeps import FingerSweep
 
@@ -61,13 +62,29 @@ class SweepContacts:
         self.axis = None if axis is None else np.asarray(axis, float) / np.linalg.norm(axis)
         self._rest_poses = {k: v.copy() for k, v in hand.link_poses(hand.rest_q).items()}
         # Root-frame ball holding every sweep's box: one tree query per frame position.
+        every = list(sweeps.values()) + ([palm] if palm is not None else [])
         corners = []
-        for s in list(sweeps.values()) + ([palm] if palm is not None else []):
+        for s in every:
             top = s.origin + np.array(s.first[0].shape) * s.voxel
             corners += [s.origin, top]
         box = np.array(corners)
         self.centre = 0.5 * (box.min(axis=0) + box.max(axis=0))
         self.radius = float(0.5 * np.linalg.norm(box.max(axis=0) - box.min(axis=0)))
+        # Where any sweep ever reaches (one look-up a sample drops the rest at once): each
+        # covered cell marks the union cells holding its corners (every union cell it
+        # overlaps: the union's cells are no smaller), so no sample a sweep covers is lost.
+        voxel = max(s.voxel for s in every)
+        self._union_origin = box.min(axis=0) - voxel
+        shape = tuple(np.ceil((box.max(axis=0) - self._union_origin) / voxel).astype(int) + 2)
+        self._union = np.zeros(shape, dtype=bool)
+        self._union_voxel = voxel
+        for s in every:
+            for first in s.first:
+                cells = np.argwhere(first >= 0)
+                for corner in np.array(np.meshgrid(*[[1e-3, 1 - 1e-3]] * 3)).reshape(3, -1).T:
+                    points = s.origin + (cells + corner) * s.voxel
+                    index = ((points - self._union_origin) / voxel).astype(np.intp)
+                    self._union[tuple(index.T)] = True
         self._near_at: tuple[bytes, np.ndarray] | None = None
         # The last frame's samples: indices, root-frame points, steps per (finger, column).
         self._frame: tuple[np.ndarray, np.ndarray, dict[tuple[int, int], np.ndarray]] | None
@@ -90,6 +107,9 @@ class SweepContacts:
         near = self._near(palm_pose)
         rot, trans = palm_pose[:3, :3], palm_pose[:3, 3]
         local = (self.obj.samples.points[near] - trans) @ rot  # root frame
+        reached = np.flatnonzero(voxel_values(self._union, self._union_origin,
+                                              self._union_voxel, local))
+        near, local = near[reached], local[reached]
         out: dict[int, list[tuple[int, int]]] = {}
         steps_of: dict[tuple[int, int], np.ndarray] = {}
         for fi, sweep in self.sweeps.items():

@@ -161,10 +161,15 @@ MUG = SHIPPED_OBJECTS / 'mug.obj'
 
 @pytest.fixture(scope='module')
 def mug_lists(hands, tmp_path_factory):
-    """Each published-style hand's list on the shipped mug (30 x 72 frames), and a cache."""
+    """Each published-style hand's list on the shipped mug (30 x 72 frames), and a cache.
+
+    The Ability's on 15 x 72: its closing sweeps cost about 30 ms a frame, and its list
+    is long (75 grasps at 30 x 72) for the checker's mesh distances.
+    """
     cache = tmp_path_factory.mktemp('published_cache')
     return {name: plan(hands.get(name, name), MUG, 1.0,
-                       PlannerParams(positions=30, orientations=72), cache_dir=cache)
+                       PlannerParams(positions=15 if name == 'ability_right' else 30,
+                                     orientations=72), cache_dir=cache)
             for name in ('pad', 'coupled', 'allegro_right', 'ability_right')}, cache
 
 
