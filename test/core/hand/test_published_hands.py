@@ -13,6 +13,8 @@ from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.hand.report import describe
 from grasp_planner_ros.core.hand.urdf_source import normalised_urdf, resolve_uri
 from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.physics.convex import convex_parts
+from grasp_planner_ros.core.physics.protocol import PhysicsValidator
 from grasp_planner_ros.core.physics.validation import validate_list
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
@@ -201,6 +203,29 @@ def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
     share = 0.5 if any(f.get('contacts') == 'sweep' for f in result.hand['fingers']) else 0.8
     assert sum(g.physics['tips_touching'] for g in checked) >= \
         share * sum(g.physics['contacts'] for g in checked)
+
+
+def test_one_motor_hand_grasps_hold_touching_on_the_links_they_name(mug_lists):
+    """Ability (one motor a finger): sweep contacts on any phalanx, held in MuJoCo.
+
+    The validator counts a contact touched only where the MuJoCo geoms of the link the
+    contact names meet the object within 5 mm of the listed point.
+    """
+    lists, cache = mug_lists  # the Ability's convex parts are cached there already
+    result = lists['ability_right']
+    hand = load_hand('ability_right')
+    validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache))
+    best = result.grasps[:5]
+    assert len(best) == 5
+    outcomes = [validator.validate(g) for g in best]
+    assert sum(o.success for o in outcomes) >= 4
+    assert sum(o.tips_touching for o in outcomes) >= 0.5 * sum(o.contacts for o in outcomes)
+    # Named on another finger's link, the same contacts are not found touching.
+    wrong = {f.name: f.pad_link for f in hand.fingers}
+    shifted = [dataclasses.replace(g, contacts=[dataclasses.replace(
+        c, link=wrong['thumb' if c.finger != 'thumb' else 'index']) for c in g.contacts])
+        for g in best[:2]]
+    assert sum(validator.validate(g).tips_touching for g in shifted) == 0
 
 
 def test_checker_sees_mesh_fingertips_pushed_into_the_object(hands):

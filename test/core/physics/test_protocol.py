@@ -107,26 +107,3 @@ def test_validate_list_stores_results_and_summary(allegro, cache):
     assert set(doc.grasps[0].physics) == {'success', 'directions_held', 'max_shift',
                                           'max_turn_deg', 'penetration', 'tips_touching',
                                           'contacts'}
-
-
-def test_one_motor_hand_grasps_hold_touching_on_the_links_they_name(cache):
-    """Ability (one motor a finger): sweep contacts on any phalanx, held in MuJoCo.
-
-    The validator counts a contact touched only where the MuJoCo geoms of the link the
-    contact names meet the object within 5 mm of the listed point.
-    """
-    result = plan('ability_right', MUG, 1.0, PlannerParams(positions=10, orientations=72),
-                  cache_dir=cache)
-    hand = load_hand('ability_right')
-    validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache))
-    best = result.grasps[:5]
-    assert len(best) == 5
-    outcomes = [validator.validate(g) for g in best]
-    assert sum(o.success for o in outcomes) >= 4
-    assert sum(o.tips_touching for o in outcomes) >= 0.5 * sum(o.contacts for o in outcomes)
-    # Named on another finger's link, the same contacts are not found touching.
-    wrong = {f.name: f.pad_link for f in hand.fingers}
-    shifted = [dataclasses.replace(g, contacts=[dataclasses.replace(
-        c, link=wrong['thumb' if c.finger != 'thumb' else 'index']) for c in g.contacts])
-        for g in best[:2]]
-    assert sum(validator.validate(g).tips_touching for g in shifted) == 0
