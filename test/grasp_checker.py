@@ -388,22 +388,28 @@ class GraspChecker:
         description (its joints less the abduction joint) moved by 1e-6 rad, with the
         mimic joints that follow it.
         """
-        desc = self.description[finger]
-        flex = [j for j in desc['joints'] if j != desc.get('abduction_joint')]
-
         def tip(vals: dict) -> np.ndarray:
             return (link_poses(self.robot, vals, base)[self.tip[finger]]
                     @ self.tip_centre[finger])[:3]
-        here = tip(values)
+        return np.linalg.svd(self.flex_motions(values, finger, tip))[0][:, 0]
+
+    def flex_motions(self, values: dict, finger: str, point) -> np.ndarray:
+        """3 x k motions of ``point(values)`` per flexion joint of the finger's description.
+
+        Finite differences of this module's FK: each joint (its joints less the abduction
+        joint) moved by 1e-6 rad, with the mimic joints that follow it.
+        """
+        desc = self.description[finger]
+        here = point(values)
         cols = []
-        for j in flex:
+        for j in (j for j in desc['joints'] if j != desc.get('abduction_joint')):
             moved = dict(values)
             moved[j] += 1e-6
             for name, joint in self.robot.joints.items():
                 if joint['mimic'] and joint['mimic'][0] == j:
                     moved[name] = joint['mimic'][1] * moved[j] + joint['mimic'][2]
-            cols.append((tip(moved) - here) / 1e-6)
-        return np.linalg.svd(np.array(cols).T)[0][:, 0]
+            cols.append((point(moved) - here) / 1e-6)
+        return np.array(cols).T
 
     def sharp_distance(self, point) -> float:
         """Distance (m) from a point to the nearest sharp edge of the mesh (brute force)."""
@@ -439,20 +445,13 @@ class GraspChecker:
         the description (mimic joints following) by finite differences of this module's
         FK; the angle to the span of those motions (sign free when they span a line).
         """
-        desc = self.description[contact.finger]
-        flex = [j for j in desc['joints'] if j != desc.get('abduction_joint')]
         pose = link_poses(self.robot, values, base)[contact.link]
         local = np.linalg.solve(pose, np.append(contact.position, 1.0))
-        cols = []
-        for j in flex:
-            moved = dict(values)
-            moved[j] += 1e-6
-            for name, joint in self.robot.joints.items():
-                if joint['mimic'] and joint['mimic'][0] == j:
-                    moved[name] = joint['mimic'][1] * moved[j] + joint['mimic'][2]
-            there = link_poses(self.robot, moved, base)[contact.link] @ local
-            cols.append((there[:3] - np.asarray(contact.position)) / 1e-6)
-        basis, sv, _ = np.linalg.svd(np.array(cols).T, full_matrices=False)
+
+        def attached(vals: dict) -> np.ndarray:
+            return (link_poses(self.robot, vals, base)[contact.link] @ local)[:3]
+        motions = self.flex_motions(values, contact.finger, attached)
+        basis, sv, _ = np.linalg.svd(motions, full_matrices=False)
         basis = basis[:, sv > 1e-9 * max(sv.max(), 1e-30)]
         along = float(np.linalg.norm(basis.T @ normal))
         return math.degrees(math.acos(min(1.0, along)))
