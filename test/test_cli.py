@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import trimesh
 from PIL import Image
@@ -178,6 +179,34 @@ def test_validate_replays_grasps_and_stores_results(tmp_path):
     assert 'physics' not in json.loads(listed.read_text())['stats']  # -o leaves the input
 
 
+def test_pick_sim_lifts_the_box_and_reports_each_trial(tmp_path):
+    listed, cache = tmp_path / 'list.json', str(tmp_path / 'cache')
+    r = run('plan', '--hand', 'allegro_right', '--object', 'box', '--positions', '30',
+            '--orientations', '40', '--cache-dir', cache, '-o', str(listed))
+    assert r.returncode == 0, r.stderr
+    strip, report = tmp_path / 'phases.png', tmp_path / 'trials.json'
+    r = run('pick-sim', str(listed), '--trials', '2', '--seed', '4', '--cache-dir', cache,
+            '--strip', str(strip), '--json', str(report))
+    assert r.returncode == 0, r.stderr
+    lines = r.stdout.splitlines()
+    assert [line.split()[:2] for line in lines[:2]] == [['trial', '0'], ['trial', '1']]
+    assert 'picked at the first try in 2 of 2 trials (100%)' in r.stdout
+    assert 'trial/s' in r.stderr  # the progress bar
+    doc = json.loads(report.read_text())
+    assert doc['summary']['first_try'] == 2 and len(doc['trials']) == 2
+    for trial in doc['trials']:
+        assert trial['first_try'] and trial['outcomes'][0]['rise'] > 0.08
+        assert abs(trial['rest_position'][2]) < 0.05  # on the table at z = 0
+    with Image.open(strip) as image:  # pre-grasp, approach, close, lift, hold
+        assert image.size == (5 * 320, 260)
+        assert len(np.unique(np.asarray(image.convert('L')))) > 20  # a picture, not a blank
+    bad = run('pick-sim', str(listed), '--plane', '1', '0', '0', '0', '--cache-dir', cache,
+              '--json', str(tmp_path / 'bad.json'))
+    assert bad.returncode == 2 and len(bad.stderr.strip().splitlines()) == 1
+    assert '--plane' in bad.stderr and 'face up' in bad.stderr
+    assert not (tmp_path / 'bad.json').exists()
+
+
 HEAVY = ('numpy', 'scipy', 'trimesh', 'networkx', 'pinocchio', 'coal', 'fcl', 'mujoco',
          'ray', 'rclpy', 'matplotlib', 'yaml')
 IMPORTS = '''
@@ -194,9 +223,10 @@ print(code, sorted(m for m in sys.modules if m.split('.')[0] in {heavy}))
 @pytest.mark.parametrize('args', [['--help'], ['plan', '--help'], ['plan'],
                                   ['plan', '--hand', 'h', '--object', 'o', '--positions', '0',
                                    '-o', 'x.json'],
-                                  ['render', 'list.json', '-o', 'x.jpg'], ['batch', '--help']],
+                                  ['render', 'list.json', '-o', 'x.jpg'], ['batch', '--help'],
+                                  ['pick-sim', 'list.json', '--strip', 'x.jpg']],
                          ids=['help', 'plan-help', 'plan-missing', 'plan-zero', 'render-suffix',
-                              'batch-help'])
+                              'batch-help', 'pick-sim-suffix'])
 def test_help_and_argument_errors_import_nothing_heavy(args, tmp_path):
     probe = subprocess.run([sys.executable, '-c', IMPORTS.format(heavy=set(HEAVY)), *args],
                            capture_output=True, text=True, cwd=tmp_path, timeout=120)

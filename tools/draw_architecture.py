@@ -30,6 +30,7 @@ ROWS = [
     ['core.quality', 'core.physics'],
     ['core.search'],
     ['core.selection', 'core.pictures'],
+    ['core.picking'],
     ['jobs', 'batch', 'ros.messages', 'ros.bags', 'ros.clients'],
     ['ros.node', 'cli'],
 ]

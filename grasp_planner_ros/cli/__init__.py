@@ -1,8 +1,9 @@
 """``grasp-planner``: the command line over the planner API.
 
 Commands, one module per family: planning.py (plan, show, validate, hand), selection.py
-(select), pictures.py (render, render-curvature, render-workspace, export), recordings.py
-(replay, recover) and batch/command.py (batch); arguments.py holds what they share.
+(select), picking.py (pick-sim), pictures.py (render, render-curvature, render-workspace,
+export), recordings.py (replay, recover) and batch/command.py (batch); arguments.py holds
+what they share.
 
 User errors print one line ``grasp-planner: error: <thing>: <problem>`` and exit 2,
 with no traceback and nothing written. The parser needs nothing heavy: each command
@@ -18,7 +19,7 @@ import sys
 
 from ..batch import command as batch_command
 from ..core.base.errors import PlannerInputError
-from . import pictures, planning, recordings, selection
+from . import picking, pictures, planning, recordings, selection
 from .arguments import DEFAULT_CACHE, Command, positive_int
 
 
@@ -27,7 +28,7 @@ def parser() -> tuple[argparse.ArgumentParser, dict[str, Command]]:
     top = argparse.ArgumentParser(prog='grasp-planner', description=__doc__.split('\n')[0])
     sub = top.add_subparsers(dest='command', required=True)
     commands: dict[str, Command] = {}
-    for family in (planning, selection, pictures, recordings):
+    for family in (planning, selection, picking, pictures, recordings):
         commands.update(family.add_parsers(sub))
     batch_command.add_parser(sub, str(DEFAULT_CACHE), positive_int)
     commands['batch'] = batch_command.run

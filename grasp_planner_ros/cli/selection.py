@@ -36,12 +36,13 @@ def select_command(args: argparse.Namespace) -> int:
     from ..core.selection.environment import Environment, Obstacle, pose_matrix
     from ..core.selection.selector import GraspSelector
 
-    grasp_list, hand, _ = list_parts(args.list)
+    grasp_list, hand, mesh = list_parts(args.list)
     env = Environment.from_yaml(args.obstacles) if args.obstacles else Environment([])
     if args.plane:
         env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
     pose = pose_matrix(args.object_pose[:3], args.object_pose[3:], '--object-pose')
-    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), args.approach)
+    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), args.approach,
+                             object_mesh=mesh)
     arm, bases = None, None
     if args.arm:
         from ..core.selection.arm import ArmModel, ring_bases

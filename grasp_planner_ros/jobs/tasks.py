@@ -20,7 +20,7 @@ from ..core.search.results import Progress
 from ..core.search.planner import PlannerParams, hand_grasp_centre, plan
 from ..core.selection.arm import ArmModel
 from ..core.selection.environment import Environment, Obstacle
-from ..core.selection.selector import GraspSelector, Selection
+from ..core.selection.selector import GraspSelector, Selection, list_object_mesh
 
 
 @dataclass(frozen=True)
@@ -137,7 +137,8 @@ class WorkerState:
         if selector is None or selector.distance != distance:
             if self._centre is None:
                 self._centre = hand_grasp_centre(self.hand, self.cache_dir)
-            selector = GraspSelector(self.hand, self.lists[key], self._centre, distance)
+            selector = GraspSelector(self.hand, self.lists[key], self._centre, distance,
+                                     object_mesh=list_object_mesh(self.lists[key]))
             self.selectors[key] = selector
         return selector
 

@@ -18,6 +18,7 @@ import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
@@ -204,3 +205,30 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     for name in actuated:
         ET.SubElement(actuators, 'position', name=f'act_{name}', joint=name, kp=str(HAND_KP))
     return SimModel(ET.tostring(root, encoding='unicode'), actuated, finger_geoms, link_geoms)
+
+
+def touching_pairs(xml: str, hand: HandModel, postures: list[np.ndarray]) -> set[tuple[str, str]]:
+    """Pairs of hand bodies (links) whose geoms touch in any of ``postures`` (rad).
+
+    The hand's free root is moved 1 km away, clear of the object and of anything fixed
+    in the world; the pairs found are those to exclude from collision (touching by
+    design, as the planner's collider has it).
+    """
+    model = mujoco.MjModel.from_xml_string(xml)
+    data = mujoco.MjData(model)
+    qadr = np.array([model.jnt_qposadr[model.joint(n).id] for n in hand.joint_names])
+    root = model.jnt_qposadr[model.joint('hand_root').id]
+    object_body = model.body('object').id
+    out: set[tuple[str, str]] = set()
+    for q in postures:
+        mujoco.mj_resetData(model, data)
+        data.qpos[root:root + 7] = (1e3, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0)
+        data.qpos[qadr] = q
+        mujoco.mj_forward(model, data)
+        for c in data.contact[:data.ncon]:
+            bodies = [int(model.geom_bodyid[g]) for g in (c.geom1, c.geom2)]
+            if 0 in bodies or object_body in bodies:
+                continue
+            a, b = (model.body(i).name for i in bodies)
+            out.add((min(a, b), max(a, b)))
+    return out

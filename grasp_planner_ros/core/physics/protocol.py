@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 from ..hand.model import HandModel
 from ..hand.postures import squeeze_and_pre_grasp
 from ..lists.grasp_list import Grasp
-from .mjcf import OBJECT_MASS, SimModel, hand_and_object, mesh_pieces
+from .mjcf import OBJECT_MASS, SimModel, hand_and_object, mesh_pieces, touching_pairs
 
 DIRECTIONS = ((-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1))
 LOAD_PER_KG = 10.0        # N per kg of object mass
@@ -69,16 +69,10 @@ class PhysicsValidator:
         self.hand, self.mass = hand, mass
         pieces = mesh_pieces(hand, cache_dir)
         sim = hand_and_object(hand, parts, mass, pieces=pieces)
-        self._load(sim, len(parts))
-        far = np.eye(4)
-        far[:3, 3] = (1e3, 0.0, 0.0)  # the object out of the way
-        touching: set[tuple[str, str]] = set()
-        for q in (hand.rest_q, hand.open_q):
-            self._reset(q, far)
-            touching |= self._hand_pairs()
+        touching = touching_pairs(sim.xml, hand, [hand.rest_q, hand.open_q])
         if touching:
             sim = hand_and_object(hand, parts, mass, touching, pieces)
-            self._load(sim, len(parts))
+        self._load(sim, len(parts))
 
     def _load(self, sim: SimModel, n_parts: int) -> None:
         """Compile ``sim`` and index its joints, bodies and geoms."""
@@ -109,15 +103,6 @@ class PhysicsValidator:
         d.qpos[self._qadr] = q
         d.ctrl[:] = q[self._act]
         mujoco.mj_forward(self.model, d)
-
-    def _hand_pairs(self) -> set[tuple[str, str]]:
-        """Body name pairs of the hand in contact with each other now."""
-        m, d, out = self.model, self.data, set()
-        for c in d.contact[:d.ncon]:
-            if {int(c.geom1), int(c.geom2)} <= self._hand_geoms:
-                a, b = (m.body(m.geom_bodyid[g]).name for g in (c.geom1, c.geom2))
-                out.add((min(a, b), max(a, b)))
-        return out
 
     def _drive(self, start: np.ndarray, end: np.ndarray) -> None:
         for k in range(1, _STAGE + 1):

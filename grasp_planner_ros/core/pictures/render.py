@@ -174,3 +174,23 @@ def render_workspaces(hand: HandModel, workspaces: list[FingerWorkspace], path: 
     ax.set_title(f'{hand.name}: workspace spheres per finger ({names}; '
                  f'biggest {max_spheres} drawn)', fontsize=10)
     _save(fig, path)
+
+
+def render_meshes_image(meshes: list[tuple[trimesh.Trimesh, tuple]], title: str,
+                        size: tuple[int, int] = (320, 260), elev: float = 25.0,
+                        azim: float = -50.0) -> np.ndarray:
+    """RGB image (height x width x 3, uint8) of coloured meshes (world frame), titled.
+
+    For pictures assembled by the caller (the pick phases' strip, picking/strip.py).
+    """
+    fig = _figure(size)
+    parts = _Parts()
+    for mesh, rgba in meshes:
+        parts.add(mesh, rgba)
+    ax = fig.add_subplot(1, 1, 1, projection='3d')
+    parts.draw(ax, elev, azim)
+    ax.set_title(title, fontsize=10)
+    fig.subplots_adjust(left=0, right=1, bottom=0, top=0.92)
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba())[:, :, :3].copy()

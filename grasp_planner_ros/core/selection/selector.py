@@ -5,23 +5,28 @@ pose, the hand is collision-free with the environment in the grasp configuration
 along the straight pre-grasp approach: fingers in their open configuration, the palm
 retreated by ``approach_distance`` (m) along the approach direction (palm origin
 towards the grasp centre, in the palm frame) and moved back in ``approach_steps``
-steps; with an arm, when the arm's IK reaches the palm pose from one of the candidate
-base poses and the arm is collision-free (arm.py). Output poses are in the world
-frame. Deterministic.
+steps, the last at the grasp pose itself; given the object's mesh, that approach must
+also be clear of the object (the open hand must not sweep through it: a property of
+the grasp alone, computed once per grasp, in the object frame); with an arm, when the
+arm's IK reaches the palm pose from one of the candidate base poses and the arm is
+collision-free (arm.py). Output poses are in the world frame. Deterministic.
 """
 from __future__ import annotations
 
 import time
 from collections import Counter
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import fcl
 import numpy as np
+import trimesh
 
 from ..hand.model import HandModel
 from ..lists.grasp_list import Grasp, GraspList
 from ..lists.poses import grasp_palm_pose
-from ..search.collision import LinkBody
+from ..objects.model import load_mesh
+from ..search.collision import LinkBody, fcl_mesh
 from .arm import ArmModel, Reach
 from .environment import Environment
 
@@ -50,11 +55,20 @@ class Selection:
     stopped_early: bool = False
 
 
+def list_object_mesh(grasp_list: GraspList, base: Path | None = None) -> trimesh.Trimesh:
+    """Load the object mesh a list names, at its scale (a relative path: from ``base``)."""
+    path = Path(grasp_list.object.get('mesh', ''))
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    return load_mesh(path, float(grasp_list.object.get('scale', 1.0)))
+
+
 class GraspSelector:
     """Checks the grasps of one list for one hand against environments."""
 
     def __init__(self, hand: HandModel, grasp_list: GraspList, approach_axis: np.ndarray,
-                 approach_distance: float = 0.10, approach_steps: int = 8) -> None:
+                 approach_distance: float = 0.10, approach_steps: int = 8,
+                 object_mesh: trimesh.Trimesh | None = None) -> None:
         self.hand, self.list = hand, grasp_list
         axis = np.asarray(approach_axis, dtype=float)
         self.axis = axis / np.linalg.norm(axis)
@@ -63,6 +77,10 @@ class GraspSelector:
                        if hand.urdf.shapes.get(n)]
         self.open_poses = hand.link_poses(hand.open_q)
         self._request = fcl.CollisionRequest()
+        self._object = (fcl.CollisionObject(fcl_mesh(object_mesh.vertices, object_mesh.faces),
+                                            fcl.Transform())
+                        if object_mesh is not None else None)
+        self._clear_of_object: dict[int, bool] = {}
         # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
         # their bounding spheres: a selection then costs one product per shape, and one
         # vectorised pass settles most grasps without fcl.
@@ -118,14 +136,32 @@ class GraspSelector:
                     return True
         return False
 
-    def _hits(self, palm: np.ndarray, poses: dict[str, np.ndarray], env: Environment) -> bool:
+    def _hits(self, palm: np.ndarray, poses: dict[str, np.ndarray],
+              others: list[fcl.CollisionObject]) -> bool:
         for body in self.bodies:
             body.place(palm @ poses[body.name])
             for o in body.objects:
-                for e in env.objects:
+                for e in others:
                     if fcl.collide(o, e, self._request, fcl.CollisionResult()):
                         return True
         return False
+
+    def _retreat(self, k: int) -> np.ndarray:
+        """Palm-frame offset of approach step ``k`` (``steps``: the pre-grasp, 0: the grasp)."""
+        back = np.eye(4)
+        back[:3, 3] = -self.axis * self.distance * k / self.steps
+        return back
+
+    def approach_clear_of_object(self, i: int) -> bool:
+        """Whether grasp ``i``'s open-hand approach misses the object (True without a mesh)."""
+        if self._object is None:
+            return True
+        if i not in self._clear_of_object:
+            palm = self._palms[i]
+            self._clear_of_object[i] = not any(
+                self._hits(palm @ self._retreat(k), self.open_poses, [self._object])
+                for k in range(self.steps, -1, -1))
+        return self._clear_of_object[i]
 
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
                arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
@@ -151,15 +187,12 @@ class GraspSelector:
             if not certain_free[i] and self._grasp_hits(i, object_pose, env):
                 out.rejected['grasp_collides'] += 1
                 continue
-            blocked = False
-            for k in range(self.steps, -1, -1):
-                back = np.eye(4)
-                back[:3, 3] = -self.axis * self.distance * k / self.steps
-                if self._hits(palm @ back, self.open_poses, env):
-                    blocked = True
-                    break
-            if blocked:
+            if any(self._hits(palm @ self._retreat(k), self.open_poses, env.objects)
+                   for k in range(self.steps, -1, -1)):
                 out.rejected['approach_collides'] += 1
+                continue
+            if not self.approach_clear_of_object(i):
+                out.rejected['approach_hits_object'] += 1
                 continue
             reach = None
             if arm is not None:

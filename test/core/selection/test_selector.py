@@ -9,16 +9,19 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+import trimesh
+from scipy.spatial import cKDTree
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection import selector as selection
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle, pose_matrix
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
 from ...conftest import SHIPPED_OBJECTS
-from ...grasp_checker import link_poses, quat_matrix, read_robot
+from ...grasp_checker import link_poses, primitive_reach, primitive_sdf, quat_matrix, read_robot
 
 
 @pytest.fixture(scope='module')
@@ -134,3 +137,51 @@ def test_the_selection_checks_the_approach_the_list_states(mug_list):
     for g in grasps.grasps[:10]:
         rot = quat_matrix(g.palm_pose['orientation'])
         np.testing.assert_allclose(rot @ selector.axis, g.approach['direction'], atol=1e-9)
+
+
+def _approach_clearance(robot, grasp, values, axis, mesh, surface, tree) -> float:
+    """Least signed distance (m; negative: overlap) between the mug and the hand's
+    primitives at the 9 open-hand approach steps of a grasp, by the checker's own FK and
+    exact primitive distances to surface samples (a primitive wholly inside: -1)."""
+    palm = np.eye(4)
+    palm[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
+    palm[:3, 3] = grasp.palm_pose['position']
+    least = np.inf
+    for k in range(9):
+        back = np.eye(4)
+        back[:3, 3] = -axis * 0.1 * k / 8
+        poses = link_poses(robot, values, palm @ back)
+        for link, shapes in robot.shapes.items():
+            for kind, attrib, origin in shapes:
+                m = poses[link] @ origin
+                near = tree.query_ball_point(m[:3, 3], primitive_reach(kind, attrib) + 0.002)
+                if near:
+                    local = (surface[near] - m[:3, 3]) @ m[:3, :3]
+                    least = min(least, float(primitive_sdf(kind, attrib, local).min()))
+                elif mesh.contains([m[:3, 3]])[0]:
+                    return -1.0
+    return least
+
+
+def test_approaches_through_the_object_are_rejected(mug_list):
+    """With the mug's mesh, a grasp whose open hand sweeps through the mug on its way in
+    is rejected ('approach_hits_object'); checked by the checker's geometry: every kept
+    grasp's approach clears the mug (no surface sample 1 mm inside a hand primitive), every
+    rejected one comes within 1 mm of it."""
+    hand, grasps, _ = mug_list
+    mesh = load_mesh(SHIPPED_OBJECTS / 'mug.obj')
+    selector = GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1, object_mesh=mesh)
+    result = selector.select(np.eye(4), Environment([]))
+    kept = {s.rank for s in result.grasps}
+    assert result.rejected == {'approach_hits_object': len(grasps.grasps) - len(kept)}
+    assert 0 < len(kept) < len(grasps.grasps)
+    robot = read_robot(Path(grasps.hand['urdf']))
+    values = dict(zip(hand.joint_names, hand.open_q))
+    surface = np.vstack([trimesh.sample.sample_surface(mesh, 40000, seed=3)[0], mesh.vertices])
+    tree = cKDTree(surface)
+    for g in grasps.grasps:
+        clearance = _approach_clearance(robot, g, values, selector.axis, mesh, surface, tree)
+        if g.rank in kept:
+            assert clearance > -1e-3, (g.rank, clearance)
+        else:
+            assert clearance < 1e-3, (g.rank, clearance)

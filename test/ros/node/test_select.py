@@ -37,7 +37,11 @@ def test_table_removes_grasps_and_poses_are_in_the_request_frame(node):
     _, client_node, get, select = node
     full = call(client_node, get, GetGrasps.Request(object_id='box', max_count=1000))
     free = call(client_node, select, request(table=False))
-    assert free.success and len(free.grasps) == min(200, full.total_count)
+    # Without obstacles only open-hand approaches through the box itself are rejected.
+    assert free.success and free.grasps
+    assert "rejected: none" in free.message or \
+        "rejected: {'approach_hits_object'" in free.message, free.message
+    assert len(free.grasps) == 200 or free.examined == full.total_count
     on_table = call(client_node, select, request())
     assert on_table.success, on_table.message
     assert 0 < len(on_table.grasps) < len(free.grasps)

@@ -1,0 +1,143 @@
+#!/usr/bin/env python3
+"""Pick benchmark: does the first selected grasp pick the object off a table in MuJoCo?
+
+For each hand and each of the six objects (the shipped mug, box and can, and the
+horse, bottle and teapot of shared/objects; lists planned with the defaults, horse
+70 x 72 frames, the others 60 x 60, cached), seeded placements on a table (z = 0):
+``--upright`` standing on its base (a random yaw each), ``--lying`` turned 90 degrees
+onto its side first, ``--wall`` upright with a wall 8 cm beyond its widest reach on
+one side. Each placement settles in the simulation, the selection picks the grasps
+and the first (then up to three) is executed: approach, close, lift 10 cm, hold 2 s
+(core/picking). Prints a markdown table (first-try and within-three picks, first
+failures by phase, seconds) and writes out/bench_pick.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from grasp_planner_ros.core.base.resources import SHIPPED_OBJECTS
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.physics.convex import convex_parts
+from grasp_planner_ros.core.picking.scene import build_scene
+from grasp_planner_ros.core.picking.trials import run_trials
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle
+from grasp_planner_ros.core.selection.selector import GraspSelector
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = ROOT.parent / 'shared' / 'objects'
+# name, mesh, scale, frames (positions, orientations), the object axis that stands up
+OBJECTS = [('mug', SHIPPED_OBJECTS / 'mug.obj', 1.0, 60, 60, 'z'),
+           ('box', SHIPPED_OBJECTS / 'box.stl', 1.0, 60, 60, 'z'),
+           ('can', SHIPPED_OBJECTS / 'can.stl', 1.0, 60, 60, 'z'),
+           ('horse', SHARED / 'horse.off', 1.0, 70, 72, 'y'),
+           ('bottle', SHARED / 'bottle.off', 0.001, 60, 60, 'y'),
+           ('teapot', SHARED / 'teapot.off', 0.001, 60, 60, 'z')]
+HANDS = ['sah_right', 'allegro_right', 'ability_right']
+WALL_GAP = 0.08  # m
+TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
+
+
+def upright(axis: str) -> np.ndarray:
+    """The object's pose with its ``axis`` pointing up (world z)."""
+    pose = np.eye(4)
+    if axis == 'y':
+        pose[:3, :3] = Rotation.from_euler('x', 90, degrees=True).as_matrix()
+    elif axis == 'x':
+        pose[:3, :3] = Rotation.from_euler('y', -90, degrees=True).as_matrix()
+    return pose
+
+
+def lying(axis: str) -> np.ndarray:
+    """The upright pose turned 90 degrees about the world x axis (onto its side)."""
+    pose = upright(axis)
+    pose[:3, :3] = Rotation.from_euler('x', 90, degrees=True).as_matrix() @ pose[:3, :3]
+    return pose
+
+
+def wall(vertices: np.ndarray, pose: np.ndarray) -> Obstacle:
+    """A wall 8 cm beyond the object's horizontal reach (any yaw), facing -x."""
+    reach = float(np.max(np.linalg.norm((vertices @ pose[:3, :3].T)[:, :2], axis=1)))
+    wall_pose = np.eye(4)
+    wall_pose[:3, 3] = (reach + WALL_GAP + 0.01, 0.0, 0.15)
+    return Obstacle('box', (0.02, 0.5, 0.3), wall_pose)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--hands', nargs='*', default=HANDS)
+    parser.add_argument('--objects', nargs='*', default=[o[0] for o in OBJECTS])
+    parser.add_argument('--upright', type=int, default=20)
+    parser.add_argument('--lying', type=int, default=10)
+    parser.add_argument('--wall', type=int, default=10)
+    parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
+    parser.add_argument('--verbose', action='store_true', help='a line per trial')
+    args = parser.parse_args()
+    cache = Path(args.cache_dir)
+    rows = []
+    print('| hand | object | trials | first try | within 3 | first-try failures | s |')
+    print('|---|---|---|---|---|---|---|')
+    for hand_name in args.hands:
+        hand = load_hand(hand_name)
+        centre = hand_grasp_centre(hand, cache)
+        totals = Counter()
+        for name, path, scale, positions, orientations, axis in OBJECTS:
+            if name not in args.objects:
+                continue
+            grasps = plan(hand_name, path, scale,
+                          PlannerParams(positions=positions, orientations=orientations),
+                          cache_dir=cache)
+            mesh = load_mesh(path, scale)
+            parts = convex_parts(mesh, cache)
+            selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
+            start = time.perf_counter()
+            counts, failures, details = Counter(), Counter(), {}
+            for kind, count, pose in (('upright', args.upright, upright(axis)),
+                                      ('lying', args.lying, lying(axis)),
+                                      ('wall', args.wall, upright(axis))):
+                if not count:
+                    continue
+                obstacles = [TABLE] + ([wall(mesh.vertices, pose)] if kind == 'wall' else [])
+                env = Environment(obstacles)
+                scene = build_scene(hand, parts, env, cache_dir=cache)
+                report = run_trials(scene, selector, env, pose, mesh.vertices, count,
+                                    args.seed)
+                summary = report.summary()
+                if args.verbose:
+                    for trial in report.trials:
+                        print(f'  {kind}: {json.dumps(trial.to_dict())}', flush=True)
+                details[kind] = summary
+                counts['trials'] += summary['trials']
+                counts['first'] += summary['first_try']
+                counts['within'] += summary['within_tries']
+                failures.update(summary['first_failures'])
+            seconds = time.perf_counter() - start
+            totals.update(counts)
+            n = max(counts['trials'], 1)
+            rows.append({'hand': hand_name, 'object': name, 'grasps': len(grasps.grasps),
+                         'placements': details, 'seconds': round(seconds, 1)})
+            fail_text = ', '.join(f'{k} {v}' for k, v in sorted(failures.items())) or '-'
+            print(f"| {hand_name} | {name} | {counts['trials']} | "
+                  f"{counts['first']} ({counts['first'] / n:.0%}) | "
+                  f"{counts['within']} ({counts['within'] / n:.0%}) | {fail_text} | "
+                  f'{seconds:.0f} |', flush=True)
+        n = max(totals['trials'], 1)
+        print(f"| {hand_name} | all | {totals['trials']} | {totals['first']} "
+              f"({totals['first'] / n:.0%}) | {totals['within']} ({totals['within'] / n:.0%})"
+              ' | | |', flush=True)
+    out = ROOT / 'out' / 'bench_pick.json'
+    out.parent.mkdir(exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == '__main__':
+    main()

@@ -1,0 +1,162 @@
+"""A MuJoCo pick scene: the validation's hand and object (physics/mjcf.py) on a table.
+
+What a selection sees, made solid: the support plane becomes a table top (a box 1.2 m
+square and 4 cm thick whose top face is the plane), every obstacle of the environment a
+geom at its world pose (boxes, cylinders and spheres as themselves, meshes as their
+convex parts, further planes as MuJoCo planes). Gravity is on (-z of the world, 9.81 m/s^2);
+the hand is gravity-compensated (``gravcomp``: an arm holds it and its servos hold its
+fingers' weight), the object is a free body of ``mass`` kg. The wrist is the
+validation's mocap body, here moved along the execution's path (execution.py).
+Lengths in metres.
+"""
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from ..base.errors import PlannerInputError
+from ..hand.model import HandModel
+from ..physics.convex import convex_parts
+from ..physics.mjcf import hand_and_object, mesh_pieces, touching_pairs
+from ..selection.environment import Environment, Obstacle
+
+GRAVITY = 9.81            # m/s^2
+TABLE_HALF = (0.6, 0.6, 0.02)  # m: half sizes of the table top
+PICK_MASS = 0.2           # kg: the object's default mass (a filled mug, a can)
+MIN_UPRIGHT = 0.7         # the support normal's least z component (gravity is -z)
+
+
+def _vec(values) -> str:
+    return ' '.join(f'{float(v):.9g}' for v in values)
+
+
+def _quat(rotation: np.ndarray) -> str:
+    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
+    return _vec((w, x, y, z))
+
+
+def support_plane(env: Environment) -> Obstacle:
+    """Return the environment's support: its first plane, which must face up."""
+    planes = [o for o in env.obstacles if o.kind == 'plane']
+    if not planes:
+        raise PlannerInputError('--plane', 'a pick needs a support plane (the table)')
+    n = np.asarray(planes[0].params[:3], float)
+    if n[2] / np.linalg.norm(n) < MIN_UPRIGHT:
+        raise PlannerInputError('--plane', f'the support plane must face up (gravity is -z): '
+                                f'normal {n.tolist()}')
+    return planes[0]
+
+
+def plane_frame(plane: Obstacle) -> np.ndarray:
+    """World pose of the plane: origin the point of the plane nearest the world origin, z up."""
+    n = np.asarray(plane.params[:3], float)
+    n /= np.linalg.norm(n)
+    pose = np.eye(4)
+    x = np.cross([0.0, 1.0, 0.0], n)
+    x /= np.linalg.norm(x)
+    pose[:3, :3] = np.column_stack([x, np.cross(n, x), n])
+    pose[:3, 3] = n * float(plane.params[3]) / np.linalg.norm(plane.params[:3])
+    return pose
+
+
+@dataclass
+class PickScene:
+    """The compiled scene and the indices the execution reads (module doc)."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    hand: HandModel
+    qadr: np.ndarray          # qpos address of each hand joint (configuration order)
+    act: np.ndarray           # configuration index of each actuator's joint
+    root: int                 # qpos address of the hand's free joint
+    object_q: int             # qpos address of the object's free joint
+    object_body: int
+    palm_body: int
+    object_geoms: frozenset
+    hand_geoms: frozenset
+    table_geoms: frozenset
+    mass: float
+    support: Obstacle
+
+
+def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
+                   cache_dir: Path | None) -> list[str]:
+    """Add the table and the obstacles to the MJCF ``root``; return the table's geom names."""
+    world, assets = root.find('worldbody'), root.find('asset')
+    top = plane_frame(support)
+    centre = top[:3, 3] - top[:3, 2] * TABLE_HALF[2]
+    ET.SubElement(world, 'geom', name='table', type='box', size=_vec(TABLE_HALF),
+                  pos=_vec(centre), quat=_quat(top[:3, :3]), rgba='0.6 0.45 0.3 1')
+    for i, obstacle in enumerate(env.obstacles):
+        if obstacle is support:
+            continue
+        pose, name = obstacle.pose, f'obstacle{i}'
+        attrs = {'name': name, 'pos': _vec(pose[:3, 3]), 'quat': _quat(pose[:3, :3]),
+                 'rgba': '0.5 0.5 0.55 1'}
+        if obstacle.kind == 'plane':
+            frame = plane_frame(obstacle)
+            ET.SubElement(world, 'geom', name=name, type='plane', size='0 0 1',
+                          pos=_vec(frame[:3, 3]), quat=_quat(frame[:3, :3]))
+        elif obstacle.kind == 'box':
+            ET.SubElement(world, 'geom', attrs, type='box',
+                          size=_vec(np.asarray(obstacle.params) / 2))
+        elif obstacle.kind == 'cylinder':
+            ET.SubElement(world, 'geom', attrs, type='cylinder',
+                          size=_vec((obstacle.params[0], obstacle.params[1] / 2)))
+        elif obstacle.kind == 'sphere':
+            ET.SubElement(world, 'geom', attrs, type='sphere', size=_vec(obstacle.params))
+        else:
+            for k, part in enumerate(convex_parts(obstacle.mesh, cache_dir)):
+                ET.SubElement(assets, 'mesh', name=f'{name}_{k}_mesh',
+                              vertex=_vec(part.vertices.ravel()),
+                              face=' '.join(str(int(f)) for f in part.faces.ravel()))
+                ET.SubElement(world, 'geom', {**attrs, 'name': f'{name}_{k}'}, type='mesh',
+                              mesh=f'{name}_{k}_mesh')
+    return ['table']
+
+
+def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
+                mass: float = PICK_MASS, cache_dir: Path | None = None) -> PickScene:
+    """Compile the pick scene of ``hand``, an object of convex ``parts`` and ``env``.
+
+    ``env`` must hold the support plane (support_plane); ``mass`` in kg.
+    """
+    if not (np.isfinite(mass) and mass > 0):
+        raise PlannerInputError('--mass', f'must be a positive number of kg, got {mass}')
+    support = support_plane(env)
+    pieces = mesh_pieces(hand, cache_dir)
+    sim = hand_and_object(hand, parts, mass, pieces=pieces)
+    touching = touching_pairs(sim.xml, hand, [hand.rest_q, hand.open_q])
+    if touching:
+        sim = hand_and_object(hand, parts, mass, touching, pieces)
+    root = ET.fromstring(sim.xml)
+    root.find('option').set('gravity', _vec((0.0, 0.0, -GRAVITY)))
+    for body in root.find('worldbody').iter('body'):
+        if body.get('name') not in ('wrist', 'object'):
+            body.set('gravcomp', '1')
+    table = _add_obstacles(root, env, support, cache_dir)
+    visual = ET.SubElement(root, 'visual')  # for the strip's pictures (strip.py)
+    ET.SubElement(visual, 'headlight', ambient='0.45 0.45 0.45', diffuse='0.7 0.7 0.7',
+                  specular='0.1 0.1 0.1')
+    ET.SubElement(visual, 'rgba', haze='1 1 1 1')
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding='unicode'))
+    m = model
+    object_body = m.body('object').id
+    object_geoms = frozenset(i for i in range(m.ngeom) if m.geom_bodyid[i] == object_body)
+    hand_geoms = frozenset(i for i in range(m.ngeom)
+                           if m.geom_bodyid[i] not in (0, object_body))
+    return PickScene(
+        model, mujoco.MjData(model), hand,
+        qadr=np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]),
+        act=np.array([hand.joint_names.index(n) for n in sim.actuated]),
+        root=int(m.jnt_qposadr[m.joint('hand_root').id]),
+        object_q=int(m.jnt_qposadr[m.joint('object_root').id]), object_body=object_body,
+        palm_body=m.body(hand.desc.root_link).id, object_geoms=object_geoms,
+        hand_geoms=hand_geoms, table_geoms=frozenset(m.geom(n).id for n in table),
+        mass=float(mass), support=support)
