@@ -14,3 +14,14 @@ def shared_objects() -> Path:
     if not SHARED_OBJECTS.is_dir():
         pytest.fail(f'shared test meshes missing at {SHARED_OBJECTS}')
     return SHARED_OBJECTS
+
+
+@pytest.fixture(scope='session')
+def shared_cache(tmp_path_factory) -> Path:
+    """One cache folder for the test modules that plan the same hands and objects.
+
+    Hand models (the Ability's closing sweeps: tens of seconds), CoACD parts of hand
+    meshes and of the mug (about half a minute each) are built once for the session.
+    Tests of the caches themselves use their own folders.
+    """
+    return tmp_path_factory.mktemp('shared_cache')

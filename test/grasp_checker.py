@@ -349,7 +349,10 @@ class GraspChecker:
                 near = self.surface_tree.query_ball_point(m[:3, 3],
                                                           primitive_reach(kind, attrib))
                 local = (self.surface[near] - m[:3, 3]) @ m[:3, :3]
-                depth = -float(primitive_sdf(kind, attrib, local).min()) if near else -1.0
+                if kind == 'mesh':  # only samples in the mesh's box can be inside it
+                    lo, hi = attrib['mesh'].bounds
+                    local = local[np.all((local >= lo) & (local <= hi), axis=1)]
+                depth = -float(primitive_sdf(kind, attrib, local).min()) if len(local) else -1.0
                 if depth > 2e-3:
                     out.append(f'link {link} penetrates the object by {depth * 1000:.2f} mm')
                 if depth <= 0:

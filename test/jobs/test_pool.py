@@ -23,7 +23,7 @@ from grasp_planner_ros.core.base.errors import PlannerInputError, PlanningStoppe
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan, plan_key
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
-from grasp_planner_ros.core.selection.selector import GraspSelector
+from grasp_planner_ros.core.selection.selector import GraspSelector, list_object_mesh
 from grasp_planner_ros.jobs.pool import JobFailed, JobPool
 from grasp_planner_ros.jobs.tasks import PlanJob, SelectJob, WarmJob, WorkerSetup
 
@@ -97,9 +97,12 @@ def test_a_selection_in_a_job_process_is_the_selection_of_this_process(pool, cac
         assert [s.rank for s in again.selection.grasps] == \
             [s.rank for s in first.selection.grasps]
     hand = load_hand('sah_right')
-    local = GraspSelector(hand, grasps, hand_grasp_centre(hand, cache), 0.1).select(
+    local = GraspSelector(hand, grasps, hand_grasp_centre(hand, cache), 0.1,
+                          object_mesh=list_object_mesh(grasps)).select(
         pose, Environment(table), 1000)
     assert [s.rank for s in first.selection.grasps] == [s.rank for s in local.grasps]
+    assert [s.grasp.pre_grasp_positions for s in first.selection.grasps] == \
+        [s.grasp.pre_grasp_positions for s in local.grasps]  # the postures checked
     assert 0 < len(local.grasps) < len(grasps.grasps)  # the table rules some out
     assert dict(first.selection.rejected) == dict(local.rejected)
     assert pool.run_everywhere(WarmJob(key, grasps)) == ['', '']  # arm6 loads

@@ -1,11 +1,11 @@
 """One selected grasp executed in a pick scene (scene.py): approach, close, lift, hold.
 
 The phases, with the wrist (mocap) moving the hand and the object resting on the table:
-1. approach: the hand in its open posture (the posture the selection checks the
-   approach with) from the pre-grasp pose, ``distance`` back along the approach axis,
+1. approach: the hand in the selected grasp's pre-grasp posture (the one the selection
+   checked the approach with) from the pre-grasp pose, ``distance`` back along the approach axis,
    straight to the grasp pose (1 s for 0.1 m, a minimum-jerk profile as an arm's
    trajectory has: no jolt at start or stop); then the arm stops for 0.1 s.
-2. close: the fingers driven from the open to the grasp posture (20 x 10 steps), then
+2. close: the fingers driven from the pre-grasp to the grasp posture (20 x 10 steps), then
    to the list's squeeze posture (10 x 10 steps).
 3. lift: the wrist rises 0.10 m along the support's normal in 1 s (minimum jerk).
 4. hold: 2 s at the top.
@@ -122,7 +122,7 @@ def minimum_jerk(t: float) -> float:
 
 
 def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
-            approach_axis: np.ndarray, distance: float, q_open: np.ndarray,
+            approach_axis: np.ndarray, distance: float, q_pre: np.ndarray,
             q_grasp: np.ndarray, q_squeeze: np.ndarray,
             on_phase: PhaseHook | None = None) -> PickOutcome:
     """Execute one grasp (module doc) on the object resting at ``object_pose``.
@@ -136,7 +136,7 @@ def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
     axis = np.asarray(approach_axis, float) / np.linalg.norm(approach_axis)
     start = palm.copy()
     start[:3, 3] = palm[:3, 3] - palm[:3, :3] @ axis * distance
-    set_state(scene, object_pose, start, q_open)
+    set_state(scene, object_pose, start, q_pre)
     body = scene.object_body
     com0 = d.xipos[body].copy()
     deepest = 0.0
@@ -165,7 +165,7 @@ def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
     if pushed > MAX_PUSH:
         return outcome('approach', pushed=pushed)
     com1 = d.xipos[body].copy()
-    for begin, end, stages in ((q_open, q_grasp, _CLOSE), (q_grasp, q_squeeze, _SQUEEZE)):
+    for begin, end, stages in ((q_pre, q_grasp, _CLOSE), (q_grasp, q_squeeze, _SQUEEZE)):
         for k in range(1, stages + 1):
             d.ctrl[:] = (begin + (end - begin) * k / stages)[scene.act]
             mujoco.mj_step(m, d, nstep=_STAGE_STEPS)

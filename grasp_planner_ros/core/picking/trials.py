@@ -153,10 +153,10 @@ def run_trials(scene: PickScene, selector: GraspSelector, env: Environment,
         selection = selector.select(rest, env, tries)
         trial = Trial(yaw, rest, settled, rejected=dict(selection.rejected))
         for i, chosen in enumerate(selection.grasps):
-            q_grasp, q_open, q_squeeze = grasp_postures(hand, chosen.grasp)
+            q_grasp, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
             hook = on_phase if (t == 0 and i == 0) else None
             outcome = execute(scene, rest, chosen.palm_pose, selector.axis, selector.distance,
-                              q_open, q_grasp, q_squeeze, hook)
+                              q_pre, q_grasp, q_squeeze, hook)
             trial.ranks.append(chosen.rank)
             trial.outcomes.append(outcome)
             if outcome.success:
@@ -168,12 +168,15 @@ def run_trials(scene: PickScene, selector: GraspSelector, env: Environment,
 
 
 def grasp_postures(hand: HandModel, grasp: Grasp) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(grasp, open, squeeze) configurations of a listed grasp (rad, configuration order).
+    """(grasp, pre-grasp, squeeze) configurations of a grasp (rad, configuration order).
 
-    Open: the hand's open posture, as the selection checks the approach with; the
-    squeeze: the list's (a version 1 list without one: the grasp posture).
+    The pre-grasp: the grasp's (a selected grasp carries the one its approach was checked
+    with), else the hand's open posture; the squeeze: the list's, else the grasp posture
+    (a version 1 list).
     """
     q = hand.configuration(grasp.joint_names, grasp.joint_positions)
     tight = (hand.configuration(grasp.joint_names, grasp.squeeze_positions)
              if grasp.squeeze_positions is not None else q)
-    return q, hand.open_q.copy(), tight
+    pre = (hand.configuration(grasp.joint_names, grasp.pre_grasp_positions)
+           if grasp.pre_grasp_positions is not None else hand.open_q.copy())
+    return q, pre, tight

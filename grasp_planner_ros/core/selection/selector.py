@@ -2,17 +2,26 @@
 
 The list is parsed best to worst. A grasp is kept when, with the object at its world
 pose, the hand is collision-free with the environment in the grasp configuration and
-along the straight pre-grasp approach: fingers in their open configuration, the palm
+along the straight pre-grasp approach: fingers in the pre-grasp posture, the palm
 retreated by ``approach_distance`` (m) along the approach direction (palm origin
 towards the grasp centre, in the palm frame) and moved back in ``approach_steps``
-steps, the last at the grasp pose itself; given the object's mesh, that approach must
-also be clear of the object (the open hand must not sweep through it: a property of
-the grasp alone, computed once per grasp, in the object frame); with an arm, when the
-arm's IK reaches the palm pose from one of the candidate base poses and the arm is
-collision-free (arm.py). Output poses are in the world frame. Deterministic.
+steps, the last at the grasp pose itself, then the fingers closing to the grasp
+posture (checked half way); with an arm, when the arm's IK reaches the palm pose from
+one of the candidate base poses and the arm is collision-free (arm.py).
+
+The pre-grasp posture: without the object's mesh, the hand's open posture. Given the
+mesh, the least opening whose approach and closing are clear of the object itself,
+among the list's pre-grasp posture and the postures 1/4, 1/2, 3/4 and all the way from
+it to the open one (a property of the grasp alone, found once per grasp in the object
+frame); a grasp with none is rejected ('approach_hits_object'). The least opening
+because the pick simulation (picking/) showed fingers closing from wide open pushing
+the object along the table before the others arrive. A selected grasp carries the
+posture it was checked with as its ``pre_grasp_positions``. Output poses are in the
+world frame. Deterministic.
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections import Counter
 from dataclasses import dataclass, field
@@ -29,6 +38,8 @@ from ..objects.model import load_mesh
 from ..search.collision import LinkBody, fcl_mesh
 from .arm import ArmModel, Reach
 from .environment import Environment
+
+OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 
 
 @dataclass
@@ -75,12 +86,14 @@ class GraspSelector:
         self.distance, self.steps = float(approach_distance), int(approach_steps)
         self.bodies = [LinkBody(n, hand.urdf.shapes[n], 0.0) for n in hand.urdf.links
                        if hand.urdf.shapes.get(n)]
-        self.open_poses = hand.link_poses(hand.open_q)
         self._request = fcl.CollisionRequest()
         self._object = (fcl.CollisionObject(fcl_mesh(object_mesh.vertices, object_mesh.faces),
                                             fcl.Transform())
                         if object_mesh is not None else None)
-        self._clear_of_object: dict[int, bool] = {}
+        self._pre_grasps: dict[int, np.ndarray | None] = {}
+        self._retreats = np.array([self._retreat(k) for k in range(self.steps, -1, -1)])
+        self._object_box = (np.asarray(object_mesh.bounds, dtype=float)
+                            if object_mesh is not None else None)
         # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
         # their bounding spheres: a selection then costs one product per shape, and one
         # vectorised pass settles most grasps without fcl.
@@ -107,24 +120,42 @@ class GraspSelector:
             return hit, free
         world = self._centres @ object_pose[:3, :3].T + object_pose[:3, 3]
         for obstacle in env.obstacles:
+            free &= ~np.any(self._near(world, obstacle), axis=1)
             if obstacle.kind == 'plane':
                 n = np.asarray(obstacle.params[:3], float)
-                n /= np.linalg.norm(n)
-                d = world @ n - obstacle.params[3]
+                d = world @ (n / np.linalg.norm(n)) - obstacle.params[3]
                 hit |= np.any(d < -self._radii, axis=1)
-                free &= np.all(d > self._radii, axis=1)
             elif obstacle.kind == 'box':
                 local = (world - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
                 half = np.asarray(obstacle.params) / 2
-                outside = np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=2)
-                free &= np.all(outside > self._radii, axis=1)
                 inside = np.all(np.abs(local) <= half - self._radii[..., None], axis=2)
                 hit |= np.any(inside, axis=1)
-            else:
-                centre, radius = obstacle.pose[:3, 3], obstacle.bounding_radius()
-                gap = np.linalg.norm(world - centre, axis=2) - radius
-                free &= np.all(gap > self._radii, axis=1)
         return hit, free
+
+    def _near(self, centres: np.ndarray, obstacle) -> np.ndarray:
+        """Which shapes (centres (..., S, 3), world) may touch ``obstacle``: their bounding
+        sphere meets its solid (a plane's), its box or its bounding sphere."""
+        if obstacle.kind == 'plane':
+            n = np.asarray(obstacle.params[:3], float)
+            return centres @ (n / np.linalg.norm(n)) - obstacle.params[3] <= self._radii
+        if obstacle.kind == 'box':
+            local = (centres - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
+            half = np.asarray(obstacle.params) / 2
+            return np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=-1) <= self._radii
+        gap = np.linalg.norm(centres - obstacle.pose[:3, 3], axis=-1) - \
+            obstacle.bounding_radius()
+        return gap <= self._radii
+
+    def _meets_env(self, placed: np.ndarray, env: Environment) -> bool:
+        """Whether any hand shape at the poses ``placed`` (N,S,4,4; world) meets an
+        obstacle; only the shapes _near it are tested with fcl."""
+        for obstacle, target in zip(env.obstacles, env.objects):
+            for n, k in zip(*np.nonzero(self._near(placed[..., :3, 3], obstacle))):
+                m, obj = placed[n, k], self._objects[k]
+                obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+                if fcl.collide(obj, target, self._request, fcl.CollisionResult()):
+                    return True
+        return False
 
     def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
         """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
@@ -136,32 +167,59 @@ class GraspSelector:
                     return True
         return False
 
-    def _hits(self, palm: np.ndarray, poses: dict[str, np.ndarray],
-              others: list[fcl.CollisionObject]) -> bool:
-        for body in self.bodies:
-            body.place(palm @ poses[body.name])
-            for o in body.objects:
-                for e in others:
-                    if fcl.collide(o, e, self._request, fcl.CollisionResult()):
-                        return True
-        return False
-
     def _retreat(self, k: int) -> np.ndarray:
         """Palm-frame offset of approach step ``k`` (``steps``: the pre-grasp, 0: the grasp)."""
         back = np.eye(4)
         back[:3, 3] = -self.axis * self.distance * k / self.steps
         return back
 
-    def approach_clear_of_object(self, i: int) -> bool:
-        """Whether grasp ``i``'s open-hand approach misses the object (True without a mesh)."""
+    def _meets_object(self, placed: np.ndarray) -> bool:
+        """Whether any hand shape at the poses ``placed`` (N,S,4,4; object frame) meets the
+        object; shapes whose bounding sphere misses the object's box are not tested."""
+        lo, hi = self._object_box
+        centres = placed[..., :3, 3]
+        gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
+        for n, k in zip(*np.nonzero(gap <= self._radii)):
+            m, obj = placed[n, k], self._objects[k]
+            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+            if fcl.collide(obj, self._object, self._request, fcl.CollisionResult()):
+                return True
+        return False
+
+    def _shape_poses(self, q: np.ndarray) -> np.ndarray:
+        """Pose (S,4,4; palm frame) of every collision shape of the hand in posture ``q``."""
+        poses = self.hand.link_poses(q)
+        return np.array([poses[b.name] @ o for b in self.bodies for o in b.origins])
+
+    def _path_hits(self, palm: np.ndarray, q: np.ndarray, pre: np.ndarray,
+                   env: Environment | None) -> bool:
+        """Whether the approach in posture ``pre`` or the closing to ``q`` meets the
+        obstacles of ``env`` (world ``palm``), or the object when ``env`` is None."""
+        if env is not None and not env.obstacles:
+            return False
+        steps = palm @ self._retreats
+        placed = np.concatenate([steps[:, None] @ self._shape_poses(pre)[None],
+                                 (palm @ self._shape_poses((q + pre) / 2))[None]])
+        return self._meets_object(placed) if env is None else self._meets_env(placed, env)
+
+    def pre_grasp(self, i: int) -> np.ndarray | None:
+        """Pre-grasp configuration of grasp ``i`` (module doc; rad), None if none is clear."""
         if self._object is None:
-            return True
-        if i not in self._clear_of_object:
-            palm = self._palms[i]
-            self._clear_of_object[i] = not any(
-                self._hits(palm @ self._retreat(k), self.open_poses, [self._object])
-                for k in range(self.steps, -1, -1))
-        return self._clear_of_object[i]
+            return self.hand.open_q
+        if i not in self._pre_grasps:
+            g = self.list.grasps[i]
+            q = self.hand.configuration(g.joint_names, g.joint_positions)
+            listed = (self.hand.configuration(g.joint_names, g.pre_grasp_positions)
+                      if g.pre_grasp_positions is not None else q)
+            self._pre_grasps[i] = next(
+                (pre for pre in (listed + t * (self.hand.open_q - listed) for t in OPENINGS)
+                 if not self._path_hits(self._palms[i], q, pre, None)), None)
+        return self._pre_grasps[i]
+
+    def _with_pre_grasp(self, g: Grasp, pre: np.ndarray) -> Grasp:
+        """A copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
+        index = [self.hand.joint_names.index(n) for n in g.joint_names]
+        return dataclasses.replace(g, pre_grasp_positions=[float(pre[k]) for k in index])
 
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
                arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
@@ -187,12 +245,13 @@ class GraspSelector:
             if not certain_free[i] and self._grasp_hits(i, object_pose, env):
                 out.rejected['grasp_collides'] += 1
                 continue
-            if any(self._hits(palm @ self._retreat(k), self.open_poses, env.objects)
-                   for k in range(self.steps, -1, -1)):
-                out.rejected['approach_collides'] += 1
-                continue
-            if not self.approach_clear_of_object(i):
+            pre = self.pre_grasp(i)
+            if pre is None:
                 out.rejected['approach_hits_object'] += 1
+                continue
+            q = self.hand.configuration(g.joint_names, g.joint_positions)
+            if self._path_hits(palm, q, pre, env):
+                out.rejected['approach_collides'] += 1
                 continue
             reach = None
             if arm is not None:
@@ -203,5 +262,6 @@ class GraspSelector:
                 if reach is None:
                     out.rejected['arm_unreachable'] += 1
                     continue
-            out.grasps.append(SelectedGrasp(g.rank, palm, g, reach))
+            chosen = self._with_pre_grasp(g, pre)
+            out.grasps.append(SelectedGrasp(g.rank, palm, chosen, reach))
         return out

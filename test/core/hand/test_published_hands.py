@@ -162,13 +162,13 @@ MUG = SHIPPED_OBJECTS / 'mug.obj'
 
 
 @pytest.fixture(scope='module')
-def mug_lists(hands, tmp_path_factory):
+def mug_lists(hands, shared_cache):
     """Each published-style hand's list on the shipped mug (30 x 72 frames), and a cache.
 
     The Ability's on 15 x 72: its closing sweeps cost about 30 ms a frame, and its list
     is long (75 grasps at 30 x 72) for the checker's mesh distances.
     """
-    cache = tmp_path_factory.mktemp('published_cache')
+    cache = shared_cache
     return {name: plan(hands.get(name, name), MUG, 1.0,
                        PlannerParams(positions=15 if name == 'ability_right' else 30,
                                      orientations=72), cache_dir=cache)
@@ -214,7 +214,7 @@ def test_one_motor_hand_grasps_hold_touching_on_the_links_they_name(mug_lists):
     lists, cache = mug_lists  # the Ability's convex parts are cached there already
     result = lists['ability_right']
     hand = load_hand('ability_right')
-    validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache))
+    validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache), cache_dir=cache)
     best = result.grasps[:5]
     assert len(best) == 5
     outcomes = [validator.validate(g) for g in best]

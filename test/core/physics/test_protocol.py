@@ -42,16 +42,24 @@ def test_convex_parts_are_cached_and_cover_the_object(cache):
     assert len(entries) == 1 and len(first) >= 2
     again = convex_parts(mesh, cache)
     assert [p.vertices.tolist() for p in again] == [p.vertices.tolist() for p in first]
-    data = entries[0].read_bytes()
-    entries[0].write_bytes(data[:len(data) // 2])  # a damaged entry: recomputed, not a crash
-    mended = convex_parts(mesh, cache)
-    assert [p.vertices.tolist() for p in mended] == [p.vertices.tolist() for p in first]
-    assert entries[0].read_bytes() != data[:len(data) // 2]
     # Every surface sample of the mug lies within 3 mm of some part (the parts are a cover).
     samples = mesh.sample(2000, seed=4)
     outside = np.min([np.maximum(-p.nearest.signed_distance(samples), 0.0) for p in first],
                      axis=0)  # trimesh: signed distance positive inside
     assert np.percentile(outside, 99) < 3e-3
+
+
+def test_a_damaged_convex_cache_entry_is_recomputed(tmp_path):
+    """A torn entry is recomputed, not a crash (a ring: concave, quick to decompose)."""
+    ring = trimesh.creation.annulus(r_min=0.02, r_max=0.04, height=0.02, sections=24)
+    first = convex_parts(ring, tmp_path)
+    assert len(first) >= 2
+    entry, = (tmp_path / 'convex').glob('*.npz')
+    data = entry.read_bytes()
+    entry.write_bytes(data[:len(data) // 2])
+    mended = convex_parts(ring, tmp_path)
+    assert [p.vertices.tolist() for p in mended] == [p.vertices.tolist() for p in first]
+    assert entry.read_bytes() != data[:len(data) // 2]
 
 
 def test_mjcf_model_of_a_coupled_hand(tmp_path):

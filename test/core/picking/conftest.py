@@ -19,10 +19,10 @@ TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
 
 
 @pytest.fixture(scope='package')
-def sah_mug(tmp_path_factory):
+def sah_mug(shared_cache):
     """SAH, the shipped mug (30 x 40 frames), its scene on a table at z = 0, its selector,
     and the mug's resting pose (upright) there."""
-    cache = tmp_path_factory.mktemp('pick_cache')
+    cache = shared_cache
     hand = load_hand('sah_right')
     path = SHIPPED_OBJECTS / 'mug.obj'
     grasps = plan(hand, path, 1.0, PlannerParams(positions=30, orientations=40),

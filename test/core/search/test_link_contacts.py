@@ -18,10 +18,10 @@ PARAMS = PlannerParams(positions=8, orientations=72)
 
 
 @pytest.fixture(scope='module')
-def ability(tmp_path_factory):
-    cache = tmp_path_factory.mktemp('ability')
+def ability(shared_cache):
     return {mode: plan('ability_right', MUG, 1.0, dataclasses.replace(PARAMS, contacts=mode),
-                       cache_dir=cache, cache_lists=False) for mode in ('auto', 'tips')}
+                       cache_dir=shared_cache, cache_lists=False)
+            for mode in ('auto', 'tips')}
 
 
 def test_one_motor_fingers_touch_where_they_first_meet_the_object(ability):

@@ -139,18 +139,21 @@ def test_the_selection_checks_the_approach_the_list_states(mug_list):
         np.testing.assert_allclose(rot @ selector.axis, g.approach['direction'], atol=1e-9)
 
 
-def _approach_clearance(robot, grasp, values, axis, mesh, surface, tree) -> float:
+def _path_clearance(robot, grasp, values, axis, mesh, surface, tree) -> float:
     """Least signed distance (m; negative: overlap) between the mug and the hand's
-    primitives at the 9 open-hand approach steps of a grasp, by the checker's own FK and
-    exact primitive distances to surface samples (a primitive wholly inside: -1)."""
+    primitives along a grasp's approach in the posture ``values`` (9 steps) and half way
+    closed to the grasp posture, by the checker's own FK and exact primitive distances to
+    surface samples (a primitive wholly inside: -1)."""
     palm = np.eye(4)
     palm[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
     palm[:3, 3] = grasp.palm_pose['position']
+    grasped = dict(zip(grasp.joint_names, grasp.joint_positions))
+    half = {name: (v + grasped[name]) / 2 for name, v in values.items()}
     least = np.inf
-    for k in range(9):
+    for k, posture in [(k, values) for k in range(9)] + [(0, half)]:
         back = np.eye(4)
         back[:3, 3] = -axis * 0.1 * k / 8
-        poses = link_poses(robot, values, palm @ back)
+        poses = link_poses(robot, posture, palm @ back)
         for link, shapes in robot.shapes.items():
             for kind, attrib, origin in shapes:
                 m = poses[link] @ origin
@@ -163,25 +166,39 @@ def _approach_clearance(robot, grasp, values, axis, mesh, surface, tree) -> floa
     return least
 
 
-def test_approaches_through_the_object_are_rejected(mug_list):
-    """With the mug's mesh, a grasp whose open hand sweeps through the mug on its way in
-    is rejected ('approach_hits_object'); checked by the checker's geometry: every kept
-    grasp's approach clears the mug (no surface sample 1 mm inside a hand primitive), every
-    rejected one comes within 1 mm of it."""
+def test_the_least_opening_clear_of_the_object_is_the_pre_grasp(mug_list):
+    """With the mug's mesh, each grasp's pre-grasp posture is the least opening (the
+    list's pre-grasp, then 1/4 ... all the way to the open posture) whose approach and
+    closing clear the mug; a grasp with none is rejected ('approach_hits_object').
+    Checked by the checker's geometry on the best 60: a selected grasp's pre-grasp
+    clears the mug (no surface sample 1 mm inside a hand primitive), each smaller
+    opening and, for a rejected grasp, every opening comes within 1 mm of it."""
     hand, grasps, _ = mug_list
     mesh = load_mesh(SHIPPED_OBJECTS / 'mug.obj')
     selector = GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1, object_mesh=mesh)
     result = selector.select(np.eye(4), Environment([]))
-    kept = {s.rank for s in result.grasps}
-    assert result.rejected == {'approach_hits_object': len(grasps.grasps) - len(kept)}
-    assert 0 < len(kept) < len(grasps.grasps)
+    chosen = {s.rank: s.grasp for s in result.grasps}
+    assert result.rejected == {'approach_hits_object': len(grasps.grasps) - len(chosen)}
+    assert 0 < len(chosen) < len(grasps.grasps)
     robot = read_robot(Path(grasps.hand['urdf']))
-    values = dict(zip(hand.joint_names, hand.open_q))
     surface = np.vstack([trimesh.sample.sample_surface(mesh, 40000, seed=3)[0], mesh.vertices])
     tree = cKDTree(surface)
-    for g in grasps.grasps:
-        clearance = _approach_clearance(robot, g, values, selector.axis, mesh, surface, tree)
-        if g.rank in kept:
-            assert clearance > -1e-3, (g.rank, clearance)
+    opened = dict(zip(hand.joint_names, hand.open_q))
+    openings_used = set()
+    for g in grasps.grasps[:60]:
+        listed = dict(zip(g.joint_names, g.pre_grasp_positions))
+        openings = [{n: v + t * (opened[n] - v) for n, v in listed.items()}
+                    for t in (0.0, 0.25, 0.5, 0.75, 1.0)]
+        if g.rank in chosen:
+            pre = dict(zip(g.joint_names, chosen[g.rank].pre_grasp_positions))
+            t = next(i for i, o in enumerate(openings)
+                     if all(abs(o[n] - pre[n]) < 1e-9 for n in o))
+            openings_used.add(t)
+            assert _path_clearance(robot, g, pre, selector.axis, mesh, surface, tree) > -1e-3
+            blocked = openings[:t]
         else:
-            assert clearance < 1e-3, (g.rank, clearance)
+            blocked = openings
+        for posture in blocked:
+            assert _path_clearance(robot, g, posture, selector.axis, mesh, surface, tree) \
+                < 1e-3, g.rank
+    assert len(openings_used) >= 2  # the rule picks different openings for different grasps
