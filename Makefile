@@ -61,6 +61,7 @@ bench: setup
 	$(PY) benchmarks/bench_selection.py
 	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_physics.py
+	$(PY) benchmarks/bench_pick.py
 	$(PY) benchmarks/bench_batch.py
 
 lint: setup

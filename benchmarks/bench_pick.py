@@ -4,12 +4,15 @@
 For each hand and each of the six objects (the shipped mug, box and can, and the
 horse, bottle and teapot of shared/objects; lists planned with the defaults, horse
 70 x 72 frames, the others 60 x 60, cached), seeded placements on a table (z = 0):
-``--upright`` standing on its base (a random yaw each), ``--lying`` turned 90 degrees
-onto its side first, ``--wall`` upright with a wall 8 cm beyond its widest reach on
-one side. Each placement settles in the simulation, the selection picks the grasps
-and the first (then up to three) is executed: approach, close, lift 10 cm, hold 2 s
-(core/picking). Prints a markdown table (first-try and within-three picks, first
-failures by phase, seconds) and writes out/bench_pick.json.
+``--upright`` standing on its base (a random yaw each), ``--lying`` spun by a random
+angle about its upright axis, then turned 90 degrees onto its side (so it comes to rest
+on different sides), ``--wall`` upright with a wall 8 cm beyond its widest reach on
+one side (the yaw decides which side of the object faces it). Each placement settles
+in the simulation, the selection picks the grasps and the first (then up to three) is
+executed: approach, close, lift 10 cm, hold 2 s (core/picking). On the bare table the
+answer does not depend on the yaw (table and selection turn with the object). Prints a
+markdown table (first-try and within-three picks, first failures by phase, seconds) and
+writes out/bench_pick.json.
 """
 from __future__ import annotations
 
@@ -27,7 +30,7 @@ from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.scene import build_scene
-from grasp_planner_ros.core.picking.trials import run_trials
+from grasp_planner_ros.core.picking.trials import PickReport, run_trials
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
@@ -56,10 +59,12 @@ def upright(axis: str) -> np.ndarray:
     return pose
 
 
-def lying(axis: str) -> np.ndarray:
-    """The upright pose turned 90 degrees about the world x axis (onto its side)."""
+def lying(axis: str, spin: float = 0.0) -> np.ndarray:
+    """The upright pose spun by ``spin`` (rad) about the world z axis, then turned 90
+    degrees about the world x axis (onto its side)."""
     pose = upright(axis)
-    pose[:3, :3] = Rotation.from_euler('x', 90, degrees=True).as_matrix() @ pose[:3, :3]
+    pose[:3, :3] = Rotation.from_euler('zx', [spin, np.pi / 2], degrees=False).as_matrix() \
+        @ pose[:3, :3]
     return pose
 
 
@@ -101,16 +106,23 @@ def main() -> None:
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
             start = time.perf_counter()
             counts, failures, details = Counter(), Counter(), {}
-            for kind, count, pose in (('upright', args.upright, upright(axis)),
-                                      ('lying', args.lying, lying(axis)),
-                                      ('wall', args.wall, upright(axis))):
+            spins = np.random.default_rng(args.seed).uniform(0, 2 * np.pi, args.lying)
+            for kind, count in (('upright', args.upright), ('lying', args.lying),
+                                ('wall', args.wall)):
                 if not count:
                     continue
+                pose = upright(axis)
                 obstacles = [TABLE] + ([wall(mesh.vertices, pose)] if kind == 'wall' else [])
                 env = Environment(obstacles)
                 scene = build_scene(hand, parts, env, cache_dir=cache)
-                report = run_trials(scene, selector, env, pose, mesh.vertices, count,
-                                    args.seed)
+                if kind == 'lying':  # one trial per spin, each with its own yaw
+                    report = PickReport([], 3)
+                    for k, spin in enumerate(spins):
+                        report.trials += run_trials(scene, selector, env, lying(axis, spin),
+                                                    mesh.vertices, 1, args.seed + k).trials
+                else:
+                    report = run_trials(scene, selector, env, pose, mesh.vertices, count,
+                                        args.seed)
                 summary = report.summary()
                 if args.verbose:
                     for trial in report.trials:
