@@ -133,8 +133,11 @@ class GraspSelector:
         return hit, free
 
     def _near(self, centres: np.ndarray, obstacle) -> np.ndarray:
-        """Which shapes (centres (..., S, 3), world) may touch ``obstacle``: their bounding
-        sphere meets its solid (a plane's), its box or its bounding sphere."""
+        """Return which shapes (centres (..., S, 3), world) may touch ``obstacle``.
+
+        Those whose bounding sphere meets its solid (a plane's), its box or its bounding
+        sphere.
+        """
         if obstacle.kind == 'plane':
             n = np.asarray(obstacle.params[:3], float)
             return centres @ (n / np.linalg.norm(n)) - obstacle.params[3] <= self._radii
@@ -147,8 +150,10 @@ class GraspSelector:
         return gap <= self._radii
 
     def _meets_env(self, placed: np.ndarray, env: Environment) -> bool:
-        """Whether any hand shape at the poses ``placed`` (N,S,4,4; world) meets an
-        obstacle; only the shapes _near it are tested with fcl."""
+        """Return whether a hand shape at the poses ``placed`` (N,S,4,4; world) meets an obstacle.
+
+        Only the shapes _near it are tested with fcl.
+        """
         for obstacle, target in zip(env.obstacles, env.objects):
             for n, k in zip(*np.nonzero(self._near(placed[..., :3, 3], obstacle))):
                 m, obj = placed[n, k], self._objects[k]
@@ -174,8 +179,10 @@ class GraspSelector:
         return back
 
     def _meets_object(self, placed: np.ndarray) -> bool:
-        """Whether any hand shape at the poses ``placed`` (N,S,4,4; object frame) meets the
-        object; shapes whose bounding sphere misses the object's box are not tested."""
+        """Return whether a hand shape at the poses ``placed`` (N,S,4,4; object frame) meets it.
+
+        Shapes whose bounding sphere misses the object's box are not tested.
+        """
         lo, hi = self._object_box
         centres = placed[..., :3, 3]
         gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
@@ -193,8 +200,11 @@ class GraspSelector:
 
     def _path_hits(self, palm: np.ndarray, q: np.ndarray, pre: np.ndarray,
                    env: Environment | None) -> bool:
-        """Whether the approach in posture ``pre`` or the closing to ``q`` meets the
-        obstacles of ``env`` (world ``palm``), or the object when ``env`` is None."""
+        """Return whether the approach in ``pre`` or the closing to ``q`` meets something.
+
+        The obstacles of ``env`` (``palm`` in the world), or the object when ``env`` is
+        None (``palm`` in the object frame).
+        """
         if env is not None and not env.obstacles:
             return False
         steps = palm @ self._retreats
@@ -217,7 +227,7 @@ class GraspSelector:
         return self._pre_grasps[i]
 
     def _with_pre_grasp(self, g: Grasp, pre: np.ndarray) -> Grasp:
-        """A copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
+        """Return a copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
         index = [self.hand.joint_names.index(n) for n in g.joint_names]
         return dataclasses.replace(g, pre_grasp_positions=[float(pre[k]) for k in index])
 
