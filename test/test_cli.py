@@ -162,6 +162,20 @@ def test_hand_report_and_picture(tmp_path):
     assert "package 'no_such_pkg'" in r.stderr and 'Traceback' not in r.stderr
 
 
+def test_hand_picture_draws_the_closing_sweeps_of_one_motor_fingers(tmp_path, shared_cache):
+    png = tmp_path / 'ability.png'
+    r = run('hand', 'ability_right', '--cache-dir', str(shared_cache), '-o', str(png))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.count('contacts: closing sweep') == 5
+    image = np.asarray(Image.open(png).convert('RGB')).astype(int)
+    assert image.shape == (800, 2000, 3)  # a second view beside the workspaces
+    sweeps = image[:, 1000:]
+    r, g, b = sweeps[..., 0], sweeps[..., 1], sweeps[..., 2]
+    orange = (r - b > 80) & (r > g + 30)  # the index finger's colour, shaded and blended
+    green = (g - r > 30) & (g - b > 30)   # the middle finger's
+    assert orange.sum() > 500 and green.sum() > 500
+
+
 def test_validate_replays_grasps_and_stores_results(tmp_path):
     listed = tmp_path / 'list.json'
     r = run('plan', '--hand', 'allegro_right', '--object', 'mug', '--positions', '15',

@@ -21,6 +21,7 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from ..base.errors import PlannerInputError
 from ..hand.model import HandModel
 from ..lists.grasp_list import GraspList, atomic_write_bytes
+from ..search.sweeps import column_configs
 from ..search.workspace import FingerWorkspace
 from .scene import GraspScene, grasp_scene, placed_shapes, shape_mesh
 
@@ -148,9 +149,16 @@ def render_workspaces(hand: HandModel, workspaces: list[FingerWorkspace], path: 
                       tips: bool = False) -> None:
     """PNG of the hand at rest and each finger's workspace spheres (root frame).
 
-    ``tips``: also draw each fingertip model (the planner's contact sphere) in red.
+    ``tips``: also draw each fingertip model (the planner's contact sphere) in red. A
+    hand with one-motor fingers (fewer than three actuated joints: their contacts come
+    from closing sweeps, search/sweeps.py) gets a second view: each such finger at six
+    steps of its sweep from the open posture to its closing limits (the middle value of
+    an abduction joint), lighter to darker, the rest of the hand at rest.
     """
     cmap = matplotlib.colormaps['tab10']
+    sweeping = [i for i, f in enumerate(hand.fingers) if f.low_dof]
+    if sweeping:
+        size = (size[0] * 2, size[1])
     fig = _figure(size)
     parts = _Parts()
     for s in placed_shapes(hand, hand.rest_q, np.eye(4)):
@@ -166,14 +174,43 @@ def render_workspaces(hand: HandModel, workspaces: list[FingerWorkspace], path: 
             ball = trimesh.creation.icosphere(subdivisions=1, radius=float(radius))
             ball.apply_translation(centre)
             parts.add(ball, (*cmap(i % 10)[:3], 0.35))
-    ax = fig.add_subplot(1, 1, 1, projection='3d')
+    ax = fig.add_subplot(1, 2 if sweeping else 1, 1, projection='3d')
     parts.draw(ax, 20.0, -50.0)
     ax.legend(handles=[Patch(color=cmap(i % 10), label=f.name)
                        for i, f in enumerate(hand.fingers)], loc='lower left')
     names = ', '.join(f'{f.name}: {len(w.radii)}' for f, w in zip(hand.fingers, workspaces))
     ax.set_title(f'{hand.name}: workspace spheres per finger ({names}; '
                  f'biggest {max_spheres} drawn)', fontsize=10)
+    if sweeping:
+        ax = fig.add_subplot(1, 2, 2, projection='3d')
+        _sweep_parts(hand, sweeping, cmap).draw(ax, 20.0, -50.0)
+        ax.set_title(f'closing sweeps of the one-motor fingers '
+                     f'({", ".join(hand.fingers[i].name for i in sweeping)}): '
+                     f'{SWEEP_PICTURES} steps each', fontsize=10)
     _save(fig, path)
+
+
+SWEEP_PICTURES = 6  # postures drawn per sweeping finger
+
+
+def _sweep_parts(hand: HandModel, fingers: list[int], cmap) -> _Parts:
+    """The hand at rest (grey) and each of ``fingers`` along its closing sweep."""
+    parts = _Parts()
+    moving = {n for i in fingers for n in hand.fingers[i].links}
+    for s in placed_shapes(hand, hand.rest_q, np.eye(4)):
+        if s.link not in moving:
+            parts.add(shape_mesh(s.shape, s.pose), (0.55, 0.55, 0.6))
+    for i in fingers:
+        finger = hand.fingers[i]
+        columns = column_configs(hand, finger)
+        column = columns[len(columns) // 2]
+        for k, step in enumerate(np.linspace(0, len(column) - 1, SWEEP_PICTURES).round()):
+            q = hand.with_finger(hand.rest_q, finger, column[int(step)])
+            alpha = 0.15 + 0.75 * k / (SWEEP_PICTURES - 1)
+            for s in placed_shapes(hand, q, np.eye(4)):
+                if s.link in finger.links:
+                    parts.add(shape_mesh(s.shape, s.pose), (*cmap(i % 10)[:3], alpha))
+    return parts
 
 
 def render_meshes_image(meshes: list[tuple[trimesh.Trimesh, tuple]], title: str,
