@@ -194,7 +194,7 @@ SWEEP_PICTURES = 6  # postures drawn per sweeping finger
 
 
 def _sweep_parts(hand: HandModel, fingers: list[int], cmap) -> _Parts:
-    """The hand at rest (grey) and each of ``fingers`` along its closing sweep."""
+    """Gather the hand at rest (grey) and each of ``fingers`` along its closing sweep."""
     parts = _Parts()
     moving = {n for i in fingers for n in hand.fingers[i].links}
     for s in placed_shapes(hand, hand.rest_q, np.eye(4)):
