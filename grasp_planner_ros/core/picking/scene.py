@@ -86,8 +86,8 @@ class PickScene:
 
 
 def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
-                   cache_dir: Path | None) -> list[str]:
-    """Add the table and the obstacles to the MJCF ``root``; return the table's geom names."""
+                   cache_dir: Path | None) -> None:
+    """Add the table (geom 'table') and the obstacles (geoms 'obstacle<i>') to ``root``."""
     world, assets = root.find('worldbody'), root.find('asset')
     top = plane_frame(support)
     centre = top[:3, 3] - top[:3, 2] * TABLE_HALF[2]
@@ -118,7 +118,6 @@ def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
                               face=' '.join(str(int(f)) for f in part.faces.ravel()))
                 ET.SubElement(world, 'geom', {**attrs, 'name': f'{name}_{k}'}, type='mesh',
                               mesh=f'{name}_{k}_mesh')
-    return ['table']
 
 
 def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
@@ -140,7 +139,7 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
     for body in root.find('worldbody').iter('body'):
         if body.get('name') not in ('wrist', 'object'):
             body.set('gravcomp', '1')
-    table = _add_obstacles(root, env, support, cache_dir)
+    _add_obstacles(root, env, support, cache_dir)
     visual = ET.SubElement(root, 'visual')  # for the strip's pictures (strip.py)
     ET.SubElement(visual, 'headlight', ambient='0.45 0.45 0.45', diffuse='0.7 0.7 0.7',
                   specular='0.1 0.1 0.1')
@@ -158,5 +157,5 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
         root=int(m.jnt_qposadr[m.joint('hand_root').id]),
         object_q=int(m.jnt_qposadr[m.joint('object_root').id]), object_body=object_body,
         palm_body=m.body(hand.desc.root_link).id, object_geoms=object_geoms,
-        hand_geoms=hand_geoms, table_geoms=frozenset(m.geom(n).id for n in table),
+        hand_geoms=hand_geoms, table_geoms=frozenset({m.geom('table').id}),
         mass=float(mass), support=support)
