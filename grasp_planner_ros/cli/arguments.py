@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -49,6 +50,34 @@ def positive_float(text: str) -> float:
     if not value > 0 or value == float('inf'):
         raise argparse.ArgumentTypeError(f'must be a positive number, got {text}')
     return value
+
+
+class ProgressBar:
+    """A tqdm bar on stderr, made (and tqdm imported) at the first report; a Progress.
+
+    Called with (done, total, value): ``value`` shows as ``label=value``. Use as a context
+    manager so that the bar is closed however the work ends.
+    """
+
+    def __init__(self, unit: str, label: str) -> None:
+        self.unit, self.label = unit, label
+        self._bar: Any = None
+
+    def __call__(self, done: int, total: int, value: int) -> None:
+        """Show ``done`` of ``total`` and the value."""
+        if self._bar is None:
+            from tqdm import tqdm
+            self._bar = tqdm(total=total, unit=self.unit, file=sys.stderr, leave=False)
+        self._bar.n = done
+        self._bar.set_postfix({self.label: value}, refresh=False)
+        self._bar.refresh()
+
+    def __enter__(self) -> 'ProgressBar':
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._bar is not None:
+            self._bar.close()
 
 
 def list_parts(path: str) -> tuple[GraspList, Any, Any]:

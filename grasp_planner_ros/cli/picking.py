@@ -4,11 +4,10 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import sys
 from pathlib import Path
 
-from .arguments import DEFAULT_CACHE, Command, list_parts, output_path, positive_float, \
-    positive_int
+from .arguments import DEFAULT_CACHE, Command, ProgressBar, list_parts, output_path, \
+    positive_float, positive_int
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
@@ -69,21 +68,9 @@ def pick_command(args: argparse.Namespace) -> int:
     selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand, cache), args.approach,
                              object_mesh=mesh)
     strip = PhaseStrip(scene, mesh) if args.strip else None
-    bar = None
-
-    def show(done: int, total: int, picked: int) -> None:
-        nonlocal bar
-        if bar is None:
-            from tqdm import tqdm
-            bar = tqdm(total=total, unit='trial', file=sys.stderr, leave=False)
-        bar.n = done
-        bar.set_postfix(first_try=picked, refresh=False)
-        bar.refresh()
-
-    report = run_trials(scene, selector, env, pose, mesh.vertices, args.trials, args.seed,
-                        args.tries, None if args.no_progress else show, strip)
-    if bar is not None:
-        bar.close()
+    with ProgressBar('trial', 'first_try') as bar:
+        report = run_trials(scene, selector, env, pose, mesh.vertices, args.trials,
+                            args.seed, args.tries, None if args.no_progress else bar, strip)
     for k, trial in enumerate(report.trials):
         tried = ', '.join(f"rank {r}: {o.failure or 'picked'}"
                           for r, o in zip(trial.ranks, trial.outcomes)) or \

@@ -2,13 +2,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
 from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
-from .arguments import (DEFAULT_CACHE, Command, non_negative_int, output_path, positive_float,
-                        positive_int)
+from .arguments import (DEFAULT_CACHE, Command, ProgressBar, non_negative_int, output_path,
+                        positive_float, positive_int)
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
@@ -86,26 +85,11 @@ def plan_command(args: argparse.Namespace) -> int:
                            contact_model=args.contact_model, contacts=args.contacts,
                            physics_top=args.validate,
                            ranking=args.ranking)
-    bar = None
-
-    def show_progress(done: int, total: int, found: int) -> None:
-        nonlocal bar
-        if bar is None:
-            from tqdm import tqdm
-            bar = tqdm(total=total, unit='frame', file=sys.stderr, leave=False)
-        bar.n = done
-        bar.set_postfix(grasps=found, refresh=False)
-        bar.refresh()
-
-    progress = None if args.no_progress else show_progress
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
-    try:
+    with ProgressBar('frame', 'grasps') as bar:
         result = plan(args.hand, resolve_object(args.object), args.scale, params,
-                      workers=args.workers,
-                      cache_dir=None if args.no_cache else args.cache_dir, progress=progress)
-    finally:
-        if bar is not None:
-            bar.close()
+                      workers=args.workers, cache_dir=None if args.no_cache else args.cache_dir,
+                      progress=None if args.no_progress else bar)
     write_grasp_list(result, args.output)
     print(summary(result))
     print(f'wrote {args.output}')
@@ -127,19 +111,13 @@ def show_command(args: argparse.Namespace) -> int:
 
 def validate_command(args: argparse.Namespace) -> int:
     """Replay the best grasps in MuJoCo and write the results into the list."""
-    from tqdm import tqdm
-
     from ..core.physics.validation import validate_list
 
     out = args.output or args.list
     grasp_list = read_grasp_list(args.list)
     count = min(args.top, len(grasp_list.grasps))
-    with tqdm(total=count, unit='grasp', file=sys.stderr, leave=False) as bar:
-        def show(done: int, total: int, held: int) -> None:
-            bar.n = done
-            bar.set_postfix(held=held, refresh=False)
-            bar.refresh()
-        summary = validate_list(grasp_list, count, Path(args.cache_dir), show)
+    with ProgressBar('grasp', 'held') as bar:
+        summary = validate_list(grasp_list, count, Path(args.cache_dir), bar)
     write_grasp_list(grasp_list, out)
     print(f"physics: {summary['held']} of {summary['validated']} grasps hold "
           f"({summary['success_rate']:.0%}); {summary['grasps_per_second']} grasps/s, "

@@ -51,13 +51,24 @@ class SimModel:
     link_geoms: dict[str, list[str]]
 
 
-def _vec(values) -> str:
+def vec_text(values) -> str:
+    """Write numbers as an MJCF attribute ('x y z')."""
     return ' '.join(f'{float(v):.9g}' for v in values)
 
 
-def _quat(rotation: np.ndarray) -> str:
+def quat_text(rotation: np.ndarray) -> str:
+    """Write a 3x3 rotation as an MJCF quaternion attribute (w x y z)."""
     x, y, z, w = Rotation.from_matrix(rotation).as_quat()
-    return _vec((w, x, y, z))
+    return vec_text((w, x, y, z))
+
+
+def primitive_size(kind: str, params) -> str:
+    """MJCF ``size`` of a box (full sizes), cylinder (radius, length) or sphere (radius)."""
+    if kind == 'box':
+        return vec_text(np.asarray(params) / 2)
+    if kind == 'cylinder':
+        return vec_text((params[0], params[1] / 2))
+    return vec_text(params)
 
 
 def _origin(elem: ET.Element | None) -> tuple[str, str]:
@@ -65,7 +76,7 @@ def _origin(elem: ET.Element | None) -> tuple[str, str]:
         return '0 0 0', '1 0 0 0'
     rpy = [float(v) for v in elem.get('rpy', '0 0 0').split()]
     xyz = [float(v) for v in elem.get('xyz', '0 0 0').split()]
-    return _vec(xyz), _quat(Rotation.from_euler('xyz', rpy).as_matrix())
+    return vec_text(xyz), quat_text(Rotation.from_euler('xyz', rpy).as_matrix())
 
 
 CONVEX_ENOUGH = 0.9  # a watertight mesh with this share of its hull's volume is its hull
@@ -97,21 +108,18 @@ def mesh_pieces(hand: HandModel, cache_dir: Path | None = None) -> Pieces:
 def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: str,
           pieces: list[trimesh.Trimesh] | None) -> list[str]:
     """Add the geoms of one collision shape (a mesh: its ``pieces``); return their names."""
-    attrs = {'name': name, 'pos': _vec(shape.origin[:3, 3]), 'quat': _quat(shape.origin[:3, :3]),
-             'solref': _vec(HAND_SOLREF), 'solimp': _vec(HAND_SOLIMP)}
-    if shape.kind == 'box':
-        attrs.update(type='box', size=_vec(np.asarray(shape.params) / 2))
-    elif shape.kind == 'cylinder':
-        attrs.update(type='cylinder', size=_vec((shape.params[0], shape.params[1] / 2)))
-    elif shape.kind == 'sphere':
-        attrs.update(type='sphere', size=_vec(shape.params))
+    attrs = {'name': name, 'pos': vec_text(shape.origin[:3, 3]),
+             'quat': quat_text(shape.origin[:3, :3]),
+             'solref': vec_text(HAND_SOLREF), 'solimp': vec_text(HAND_SOLIMP)}
+    if shape.kind in ('box', 'cylinder', 'sphere'):
+        attrs.update(type=shape.kind, size=primitive_size(shape.kind, shape.params))
     else:
         assert pieces is not None
         names = []
         for k, piece in enumerate(pieces):
             piece_name = name if len(pieces) == 1 else f'{name}_{k}'
             ET.SubElement(assets, 'mesh', name=f'{piece_name}_mesh',
-                          vertex=_vec(piece.vertices.ravel()),
+                          vertex=vec_text(piece.vertices.ravel()),
                           face=' '.join(str(int(i)) for i in piece.faces.ravel()))
             ET.SubElement(parent, 'geom', {**attrs, 'name': piece_name, 'type': 'mesh',
                                            'mesh': f'{piece_name}_mesh'})
@@ -144,7 +152,7 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     ET.SubElement(root, 'option', timestep=str(TIMESTEP), integrator='implicitfast',
                   gravity='0 0 0', cone='elliptic', noslip_iterations='2', impratio='10')
     ET.SubElement(root, 'default').append(ET.Element(
-        'geom', condim='4', friction=_vec(FRICTION)))
+        'geom', condim='4', friction=vec_text(FRICTION)))
     assets = ET.SubElement(root, 'asset')
     world = ET.SubElement(root, 'worldbody')
     ET.SubElement(world, 'body', name='wrist', mocap='true')
@@ -169,7 +177,7 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
                 ET.SubElement(body, 'joint', name=joint.get('name'),
                               type='hinge' if kind == 'revolute' else 'slide',
                               axis=axis.get('xyz', '1 0 0') if axis is not None else '1 0 0',
-                              range=_vec((lo, hi)), damping=str(JOINT_DAMPING),
+                              range=vec_text((lo, hi)), damping=str(JOINT_DAMPING),
                               armature=str(ARMATURE))
             add_link(body, child)
 
@@ -181,11 +189,12 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     whole = trimesh.util.concatenate(parts)
     centre = whole.convex_hull.center_mass
     inertia = whole.convex_hull.moment_inertia * (mass / max(whole.convex_hull.mass, 1e-12))
-    ET.SubElement(obj, 'inertial', pos=_vec(centre), mass=str(mass),
-                  fullinertia=_vec((inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                                    inertia[0, 1], inertia[0, 2], inertia[1, 2])))
+    ET.SubElement(obj, 'inertial', pos=vec_text(centre), mass=str(mass),
+                  fullinertia=vec_text((inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                                        inertia[0, 1], inertia[0, 2], inertia[1, 2])))
     for i, part in enumerate(parts):
-        ET.SubElement(assets, 'mesh', name=f'object_part{i}', vertex=_vec(part.vertices.ravel()),
+        ET.SubElement(assets, 'mesh', name=f'object_part{i}',
+                      vertex=vec_text(part.vertices.ravel()),
                       face=' '.join(str(int(k)) for k in part.faces.ravel()))
         ET.SubElement(obj, 'geom', name=f'object__{i}', type='mesh', mesh=f'object_part{i}',
                       mass='0')
@@ -197,9 +206,9 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     ET.SubElement(equality, 'weld', body1='wrist', body2=hand.desc.root_link)
     for name, mim in hand.mimic.items():
         ET.SubElement(equality, 'joint', joint1=name, joint2=mim.joint,
-                      polycoef=_vec((mim.offset, mim.multiplier, 0, 0, 0)))
+                      polycoef=vec_text((mim.offset, mim.multiplier, 0, 0, 0)))
     for name, value in hand.fixed_joints.items():
-        ET.SubElement(equality, 'joint', joint1=name, polycoef=_vec((value, 0, 0, 0, 0)))
+        ET.SubElement(equality, 'joint', joint1=name, polycoef=vec_text((value, 0, 0, 0, 0)))
     actuators = ET.SubElement(root, 'actuator')
     actuated = [j for f in hand.fingers for j in f.joints]
     for name in actuated:
@@ -232,3 +241,16 @@ def touching_pairs(xml: str, hand: HandModel, postures: list[np.ndarray]) -> set
             a, b = (model.body(i).name for i in bodies)
             out.add((min(a, b), max(a, b)))
     return out
+
+
+def validation_model(hand: HandModel, parts: list[trimesh.Trimesh], mass: float = OBJECT_MASS,
+                     cache_dir: Path | None = None) -> SimModel:
+    """Build the hand-and-object model (hand_and_object), the hand's self-contacts excluded.
+
+    The link pairs touching in the rest or open posture (touching_pairs) never collide;
+    ``cache_dir`` caches the CoACD parts of concave hand meshes (mesh_pieces).
+    """
+    pieces = mesh_pieces(hand, cache_dir)
+    sim = hand_and_object(hand, parts, mass, pieces=pieces)
+    touching = touching_pairs(sim.xml, hand, [hand.rest_q, hand.open_q])
+    return hand_and_object(hand, parts, mass, touching, pieces) if touching else sim

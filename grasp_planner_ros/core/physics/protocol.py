@@ -29,7 +29,7 @@ from scipy.spatial.transform import Rotation
 from ..hand.model import HandModel
 from ..hand.postures import squeeze_and_pre_grasp
 from ..lists.grasp_list import Grasp
-from .mjcf import OBJECT_MASS, SimModel, hand_and_object, mesh_pieces, touching_pairs
+from .mjcf import OBJECT_MASS, SimModel, validation_model
 
 DIRECTIONS = ((-1, 0, 0), (1, 0, 0), (0, -1, 0), (0, 1, 0), (0, 0, -1), (0, 0, 1))
 LOAD_PER_KG = 10.0        # N per kg of object mass
@@ -67,12 +67,7 @@ class PhysicsValidator:
     def __init__(self, hand: HandModel, parts: list[trimesh.Trimesh],
                  mass: float = OBJECT_MASS, cache_dir: Path | None = None) -> None:
         self.hand, self.mass = hand, mass
-        pieces = mesh_pieces(hand, cache_dir)
-        sim = hand_and_object(hand, parts, mass, pieces=pieces)
-        touching = touching_pairs(sim.xml, hand, [hand.rest_q, hand.open_q])
-        if touching:
-            sim = hand_and_object(hand, parts, mass, touching, pieces)
-        self._load(sim, len(parts))
+        self._load(validation_model(hand, parts, mass, cache_dir), len(parts))
 
     def _load(self, sim: SimModel, n_parts: int) -> None:
         """Compile ``sim`` and index its joints, bodies and geoms."""

@@ -18,27 +18,17 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import trimesh
-from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError
 from ..hand.model import HandModel
 from ..physics.convex import convex_parts
-from ..physics.mjcf import hand_and_object, mesh_pieces, touching_pairs
+from ..physics.mjcf import primitive_size, quat_text, validation_model, vec_text
 from ..selection.environment import Environment, Obstacle
 
 GRAVITY = 9.81            # m/s^2
 TABLE_HALF = (0.6, 0.6, 0.02)  # m: half sizes of the table top
 PICK_MASS = 0.2           # kg: the object's default mass (a filled mug, a can)
 MIN_UPRIGHT = 0.7         # the support normal's least z component (gravity is -z)
-
-
-def _vec(values) -> str:
-    return ' '.join(f'{float(v):.9g}' for v in values)
-
-
-def _quat(rotation: np.ndarray) -> str:
-    x, y, z, w = Rotation.from_matrix(rotation).as_quat()
-    return _vec((w, x, y, z))
 
 
 def support_plane(env: Environment) -> Obstacle:
@@ -91,30 +81,25 @@ def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
     world, assets = root.find('worldbody'), root.find('asset')
     top = plane_frame(support)
     centre = top[:3, 3] - top[:3, 2] * TABLE_HALF[2]
-    ET.SubElement(world, 'geom', name='table', type='box', size=_vec(TABLE_HALF),
-                  pos=_vec(centre), quat=_quat(top[:3, :3]), rgba='0.6 0.45 0.3 1')
+    ET.SubElement(world, 'geom', name='table', type='box', size=vec_text(TABLE_HALF),
+                  pos=vec_text(centre), quat=quat_text(top[:3, :3]), rgba='0.6 0.45 0.3 1')
     for i, obstacle in enumerate(env.obstacles):
         if obstacle is support:
             continue
         pose, name = obstacle.pose, f'obstacle{i}'
-        attrs = {'name': name, 'pos': _vec(pose[:3, 3]), 'quat': _quat(pose[:3, :3]),
+        attrs = {'name': name, 'pos': vec_text(pose[:3, 3]), 'quat': quat_text(pose[:3, :3]),
                  'rgba': '0.5 0.5 0.55 1'}
         if obstacle.kind == 'plane':
             frame = plane_frame(obstacle)
             ET.SubElement(world, 'geom', name=name, type='plane', size='0 0 1',
-                          pos=_vec(frame[:3, 3]), quat=_quat(frame[:3, :3]))
-        elif obstacle.kind == 'box':
-            ET.SubElement(world, 'geom', attrs, type='box',
-                          size=_vec(np.asarray(obstacle.params) / 2))
-        elif obstacle.kind == 'cylinder':
-            ET.SubElement(world, 'geom', attrs, type='cylinder',
-                          size=_vec((obstacle.params[0], obstacle.params[1] / 2)))
-        elif obstacle.kind == 'sphere':
-            ET.SubElement(world, 'geom', attrs, type='sphere', size=_vec(obstacle.params))
+                          pos=vec_text(frame[:3, 3]), quat=quat_text(frame[:3, :3]))
+        elif obstacle.kind in ('box', 'cylinder', 'sphere'):
+            ET.SubElement(world, 'geom', attrs, type=obstacle.kind,
+                          size=primitive_size(obstacle.kind, obstacle.params))
         else:
             for k, part in enumerate(convex_parts(obstacle.mesh, cache_dir)):
                 ET.SubElement(assets, 'mesh', name=f'{name}_{k}_mesh',
-                              vertex=_vec(part.vertices.ravel()),
+                              vertex=vec_text(part.vertices.ravel()),
                               face=' '.join(str(int(f)) for f in part.faces.ravel()))
                 ET.SubElement(world, 'geom', {**attrs, 'name': f'{name}_{k}'}, type='mesh',
                               mesh=f'{name}_{k}_mesh')
@@ -129,13 +114,9 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
     if not (np.isfinite(mass) and mass > 0):
         raise PlannerInputError('--mass', f'must be a positive number of kg, got {mass}')
     support = support_plane(env)
-    pieces = mesh_pieces(hand, cache_dir)
-    sim = hand_and_object(hand, parts, mass, pieces=pieces)
-    touching = touching_pairs(sim.xml, hand, [hand.rest_q, hand.open_q])
-    if touching:
-        sim = hand_and_object(hand, parts, mass, touching, pieces)
+    sim = validation_model(hand, parts, mass, cache_dir)
     root = ET.fromstring(sim.xml)
-    root.find('option').set('gravity', _vec((0.0, 0.0, -GRAVITY)))
+    root.find('option').set('gravity', vec_text((0.0, 0.0, -GRAVITY)))
     for body in root.find('worldbody').iter('body'):
         if body.get('name') not in ('wrist', 'object'):
             body.set('gravcomp', '1')

@@ -54,8 +54,7 @@ class PhaseStrip:
 
     def _render_own(self, name: str, scene: PickScene) -> np.ndarray:
         hand = scene.hand
-        q = hand.rest_q.copy()
-        q[:] = scene.data.qpos[scene.qadr]
+        q = scene.data.qpos[scene.qadr].copy()
         palm = body_pose(scene, scene.palm_body)
         meshes = [(shape_mesh(s.shape, s.pose), (0.30, 0.50, 0.86, 0.6))
                   for s in placed_shapes(hand, q, palm)]

@@ -154,23 +154,25 @@ class GraspSelector:
 
         Only the shapes _near it are tested with fcl.
         """
-        for obstacle, target in zip(env.obstacles, env.objects):
-            for n, k in zip(*np.nonzero(self._near(placed[..., :3, 3], obstacle))):
-                m, obj = placed[n, k], self._objects[k]
-                obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
-                if fcl.collide(obj, target, self._request, fcl.CollisionResult()):
-                    return True
+        return any(self._collides(placed, self._near(placed[..., :3, 3], obstacle), target)
+                   for obstacle, target in zip(env.obstacles, env.objects))
+
+    def _collides(self, placed: np.ndarray, tested: np.ndarray,
+                  target: fcl.CollisionObject) -> bool:
+        """Return whether a hand shape at ``placed`` (N,S,4,4) meets ``target`` (fcl).
+
+        Only the shapes marked in ``tested`` (N,S) are tested.
+        """
+        for n, k in zip(*np.nonzero(tested)):
+            m, obj = placed[n, k], self._objects[k]
+            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
+            if fcl.collide(obj, target, self._request, fcl.CollisionResult()):
+                return True
         return False
 
     def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
         """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
-        for obj, shape in zip(self._objects, self._shapes[i]):
-            m = object_pose @ shape
-            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
-            for e in env.objects:
-                if fcl.collide(obj, e, self._request, fcl.CollisionResult()):
-                    return True
-        return False
+        return self._meets_env((object_pose @ self._shapes[i])[None], env)
 
     def _retreat(self, k: int) -> np.ndarray:
         """Palm-frame offset of approach step ``k`` (``steps``: the pre-grasp, 0: the grasp)."""
@@ -186,12 +188,7 @@ class GraspSelector:
         lo, hi = self._object_box
         centres = placed[..., :3, 3]
         gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
-        for n, k in zip(*np.nonzero(gap <= self._radii)):
-            m, obj = placed[n, k], self._objects[k]
-            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
-            if fcl.collide(obj, self._object, self._request, fcl.CollisionResult()):
-                return True
-        return False
+        return self._collides(placed, gap <= self._radii, self._object)
 
     def _shape_poses(self, q: np.ndarray) -> np.ndarray:
         """Pose (S,4,4; palm frame) of every collision shape of the hand in posture ``q``."""
