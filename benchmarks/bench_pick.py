@@ -84,6 +84,8 @@ def main() -> None:
     parser.add_argument('--lying', type=int, default=10)
     parser.add_argument('--wall', type=int, default=10)
     parser.add_argument('--seed', type=int, default=0)
+    parser.add_argument('--supports', type=int, default=4,
+                        help="resting poses the lists are planned for (PlannerParams.supports)")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
     args = parser.parse_args()
@@ -99,7 +101,8 @@ def main() -> None:
             if name not in args.objects:
                 continue
             grasps = plan(hand_name, path, scale,
-                          PlannerParams(positions=positions, orientations=orientations),
+                          PlannerParams(positions=positions, orientations=orientations,
+                                        supports=args.supports),
                           cache_dir=cache)
             mesh = load_mesh(path, scale)
             parts = convex_parts(mesh, cache)

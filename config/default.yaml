@@ -15,6 +15,7 @@
     contacts: auto                     # or tips (the paper) or links (every finger closes)
     ranking: robust                    # or paper: the paper's curvature ranking alone
     physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
+    supports: 0                        # resting poses on a table planned for too (picks: 4)
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

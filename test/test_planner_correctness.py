@@ -98,3 +98,37 @@ def test_paper_ranking_is_still_selectable():
     assert [key(g) for g in robust.grasps] != [key(g) for g in paper.grasps]
     weak = [g for g in robust.grasps if g.peak_force > 2.0]
     assert weak and all(g.quality < max(c.curvature_score for c in g.contacts) for g in weak)
+
+
+@pytest.mark.parametrize('hand', ['allegro_right', 'ability_right'])
+def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_cache):
+    """``supports``: the free list unchanged, and each added grasp clear of a table.
+
+    The added grasps are found with the table of one of the mug's resting poses as an
+    obstacle (raised by the planner's 3 mm clearance): the checker's own kinematics and
+    shapes put the lowest point of the hand above one of those tables, and every added
+    grasp passes the checker. Ability: its sweeping fingers and power grasps too.
+    """
+    mesh_path = SHIPPED_OBJECTS / 'mug.obj'
+    base = PlannerParams(positions=20, orientations=24)
+    free = plan(hand, mesh_path, 1.0, base, cache_dir=shared_cache)
+    both = plan(hand, mesh_path, 1.0, dataclasses.replace(base, supports=2),
+                cache_dir=shared_cache)
+
+    def key(g) -> tuple:
+        return tuple(np.round(g.joint_positions + g.palm_pose['position'], 9))
+    kept = {key(g) for g in free.grasps}
+    assert kept <= {key(g) for g in both.grasps}
+    added = [g for g in both.grasps if key(g) not in kept]
+    assert len(added) == both.stats['stages']['support_grasps'] > 0
+    supports = both.stats['supports']
+    assert len(supports) == 2 and 'supports' not in free.stats
+    checker = GraspChecker(both, load_mesh(mesh_path, 1.0))
+    for g in added:
+        above = max(checker.lowest(g, s['up']) - s['height'] for s in supports)
+        assert above >= 0.003 - 1e-6, f'grasp {g.rank} cuts every table ({above:.4f} m)'
+        assert checker.problems(g) == [], g.rank
+    # Most free grasps cut each table: the added ones are what a pick from it can use.
+    for s in supports:
+        clear = sum(checker.lowest(g, s['up']) - s['height'] > 0 for g in free.grasps)
+        assert clear < len(free.grasps)

@@ -36,6 +36,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p.add_argument('--ranking', choices=RANKINGS, default='robust',
                    help="'robust' (default: curvature weighted by the force a 1 N load needs) "
                         "or the paper's curvature ranking ('paper')")
+    p.add_argument('--supports', type=non_negative_int, default=0, metavar='N',
+                   help="also plan for the object's N most probable resting poses on a "
+                        "table: grasps clear of it, for picks (default 0: the paper's list)")
     p.add_argument('--validate', type=non_negative_int, default=0, metavar='N',
                    help='replay the best N grasps in MuJoCo (see validate) before writing')
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
@@ -71,7 +74,8 @@ def summary(result: GraspList) -> str:
     mesh = f"object: {mesh_summary(st['object'])}\n" if 'object' in st else ''
     return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 filtered contacts: "
             f"{stages.get('contacts_found', 0)}  force closure: {stages.get('force_closure', 0)}"
-            f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
+            + (f"  on supports: {stages.get('support_grasps', 0)}" if 'supports' in st else '')
+            + f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
 
 
 def plan_command(args: argparse.Namespace) -> int:
@@ -83,7 +87,7 @@ def plan_command(args: argparse.Namespace) -> int:
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
                            contact_model=args.contact_model, contacts=args.contacts,
-                           physics_top=args.validate,
+                           physics_top=args.validate, supports=args.supports,
                            ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     with ProgressBar('frame', 'grasps') as bar:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import itertools
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import coal
@@ -28,6 +28,7 @@ import trimesh
 
 from ..hand.model import HandModel
 from ..hand.urdf import CollisionShape
+from ..objects.supports import Support
 
 
 def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:
@@ -142,16 +143,25 @@ class HandCollider:
     inside the object crosses none, so with ``enclosed`` (points (N,3), object frame ->
     (N,) bool: inside a closed part) a link clear of the surface whose shape centre is
     enclosed is a hit too.
+    ``supports``: tables the object may rest on (objects/supports.py), each a solid
+    half-space fixed to the object, raised by ``clearance`` (m); while ``support`` is the
+    index of one, every query also tests each of its links against that table.
     """
 
     def __init__(self, hand: HandModel, mesh: trimesh.Trimesh, contact_tolerance: float = 1e-3,
-                 enclosed: Callable[[np.ndarray], np.ndarray] | None = None) -> None:
+                 enclosed: Callable[[np.ndarray], np.ndarray] | None = None,
+                 supports: Sequence[Support] = (), clearance: float = 0.0) -> None:
         self.hand, self.enclosed = hand, enclosed
+        self.support: int | None = None
         model, urdf = hand.model, hand.urdf
         tips = {f.pad_link for f in hand.fingers}
         self.geometry = pin.GeometryModel()
         self.object = self.geometry.addGeometryObject(pin.GeometryObject(
             'object', 0, 0, pin.SE3.Identity(), coal_mesh(mesh.vertices, mesh.faces)))
+        self.tables = [self.geometry.addGeometryObject(pin.GeometryObject(
+            f'support/{k}', 0, 0, pin.SE3.Identity(),
+            coal.Halfspace(np.asarray(s.up, dtype=float), s.height + clearance)))
+            for k, s in enumerate(supports)]
         self.shapes_of: dict[str, list[int]] = {}
         for name in urdf.links:
             if not urdf.shapes.get(name):
@@ -175,6 +185,8 @@ class HandCollider:
         for name in self.shapes_of:  # object pairs first: computeCollisions goes in order
             for g in self.shapes_of[name]:
                 self._pair(g, self.object)
+                for table in self.tables:
+                    self._pair(g, table)
         for a, b in itertools.combinations(self.shapes_of, 2):
             if frozenset((a, b)) not in self.adjacent:
                 for ga in self.shapes_of[a]:
@@ -182,8 +194,7 @@ class HandCollider:
                         self._pair(ga, gb)
         self.data = model.createData()
         self.ignored = self._touching_pairs() | self.adjacent
-        self._queries: dict[tuple[int, tuple[int, ...]], tuple[pin.GeometryData, list[int]]] = {}
-        self._palm_query = self._query(self.palm_links, [])
+        self._queries: dict[tuple, tuple[pin.GeometryData, list[int]]] = {}
         self._all_fingers = self._query([n for links in self.finger_links for n in links], [])
         self._object_at = b''
 
@@ -196,8 +207,9 @@ class HandCollider:
         ignored = set()
         geometry = _fresh_guesses(self.geometry.createData())
         far = np.eye(4)
-        far[:3, 3] = 1e6  # the object out of the way
-        self.geometry.geometryObjects[self.object].placement = pin.SE3(far)
+        far[:3, 3] = 1e6  # the object and the tables out of the way
+        for g in [self.object] + self.tables:
+            self.geometry.geometryObjects[g].placement = pin.SE3(far)
         for q in (self.hand.rest_q, self.hand.open_q):
             pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, geometry, q)
             for a, b in itertools.combinations(self.shapes_of, 2):
@@ -208,12 +220,13 @@ class HandCollider:
                     ignored.add(frozenset((a, b)))
         return ignored
 
-    def _query(self, links: list[str], partners: list[str]
+    def _query(self, links: list[str], partners: list[str], support: int | None = None
                ) -> tuple[pin.GeometryData, list[int]]:
         """Geometry data with the pairs of ``links`` against the object and ``partners``.
 
-        Also returns the shapes of ``links`` (for the enclosed-space test). A link's
-        partners exclude the ignored pairs and, within ``links``, each pair is tested once.
+        And against table ``support`` (None: none). Also returns the shapes of ``links``
+        (for the enclosed-space test). A link's partners exclude the ignored pairs and,
+        within ``links``, each pair is tested once.
         """
         data = _fresh_guesses(self.geometry.createData())
         data.deactivateAllCollisionPairs()
@@ -223,6 +236,8 @@ class HandCollider:
                       if frozenset((name, o)) not in self.ignored]
             for g in self.shapes_of[name]:
                 data.activateCollisionPair(self._pair_index[(g, self.object)])
+                if support is not None:
+                    data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
                 for o in others:
                     for h in self.shapes_of[o]:
                         data.activateCollisionPair(self._pair_index[(min(g, h), max(g, h))])
@@ -235,7 +250,9 @@ class HandCollider:
         if key != self._object_at:
             self._object_at = key
             rot, trans = pose[:3, :3], pose[:3, 3]
-            self.geometry.geometryObjects[self.object].placement = pin.SE3(rot.T, -rot.T @ trans)
+            placement = pin.SE3(rot.T, -rot.T @ trans)
+            for g in [self.object] + self.tables:
+                self.geometry.geometryObjects[g].placement = placement
 
     def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
                   query: tuple[pin.GeometryData, list[int]], inside: bool = True) -> bool:
@@ -257,8 +274,34 @@ class HandCollider:
         """Whether a link that no finger moves hits the object (hand at ``palm_pose``).
 
         ``q``: the hand's joint vector (rad; the palm links do not depend on the fingers').
+        With a ``support`` set, a palm link in its table is a hit too.
         """
-        return self._collides(palm_pose, q, self._palm_query)
+        key = ('palm', self.support)
+        query = self._queries.get(key)
+        if query is None:
+            query = self._queries[key] = self._query(self.palm_links, [], self.support)
+        return self._collides(palm_pose, q, query)
+
+    def clears_support(self, palm_pose: np.ndarray, q: np.ndarray, support: int) -> bool:
+        """Tell whether every link of the hand at ``q`` (rad, ``palm_pose``) misses a table.
+
+        ``support``: the table's index among the collider's supports.
+        """
+        key = ('clear', support)
+        query = self._queries.get(key)
+        if query is None:
+            links = self.palm_links + [n for f in self.finger_links for n in f]
+            query = self._queries[key] = self._query_table(links, support)
+        return not self._collides(palm_pose, q, query, inside=False)
+
+    def _query_table(self, links: list[str], support: int) -> tuple[pin.GeometryData, list[int]]:
+        """Geometry data with only the pairs of ``links`` against table ``support``."""
+        data = _fresh_guesses(self.geometry.createData())
+        data.deactivateAllCollisionPairs()
+        shapes = [g for n in links for g in self.shapes_of[n]]
+        for g in shapes:
+            data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
+        return data, shapes
 
     def finger_collides(self, palm_pose: np.ndarray, q: np.ndarray, finger: int,
                         placed: list[int], inside: bool = True) -> bool:
@@ -270,13 +313,14 @@ class HandCollider:
         surface crossed); the contact search leaves that to fingers_inside, once per
         grasp.
         """
-        key = (finger, tuple(placed))
+        key = (finger, tuple(placed), self.support)
         query = self._queries.get(key)
         if query is None:
             partners = list(self.palm_links)
             for p in placed:
                 partners += self.finger_links[p]
-            query = self._queries[key] = self._query(self.finger_links[finger], partners)
+            query = self._queries[key] = self._query(self.finger_links[finger], partners,
+                                                     self.support)
         return self._collides(palm_pose, q, query, inside)
 
     def fingers_inside(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:

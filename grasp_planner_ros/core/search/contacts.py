@@ -12,6 +12,9 @@ Frames whose pools already rule out three contacts are dropped before the palm t
 Fingers that sweep (link_contacts.py: one or two motors, or every finger with contacts
 ``links``) take instead the first contact of their closing motion, on any phalanx; the
 thumb tries its columns (rotations) in the order they touch.
+With a support set (use_support: a table the object rests on, objects/supports.py),
+every collision test includes that table and samples less than half the smallest
+fingertip radius above it are no candidates.
 Frames with fewer than three contacts, or no thumb contact (no stable grasp without
 it), are dropped, and so is a grasp with a finger link wholly inside a closed part of
 the object (no surface crossed, its centre in the enclosed space): tested once for the
@@ -22,7 +25,7 @@ from __future__ import annotations
 
 import itertools
 from collections import Counter
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -31,6 +34,7 @@ from ..hand.finger import Finger
 from ..hand.kinematics import FingerBatch
 from ..hand.model import IK_TOLERANCE, HandModel
 from ..objects.model import ObjectModel
+from ..objects.supports import Support
 from ..quality.filters import force_axis, force_direction_ok
 from .candidates import CandidateFinder
 from .collision import HandCollider
@@ -57,9 +61,10 @@ class FrameGrasp:
 
 @dataclass
 class SearchStats:
-    """Why frames were dropped, counted per reason."""
+    """Why frames were dropped, counted per reason (searches with a support apart)."""
 
     outcomes: Counter = field(default_factory=Counter)
+    support_outcomes: Counter = field(default_factory=Counter)
 
 
 PALM = -1  # the finger index of a palm contact (FrameGrasp.contacts)
@@ -73,10 +78,17 @@ class ContactSearch:
                  collider: HandCollider, max_candidates: int = 8,
                  max_axis_angle_deg: float = 80.0, clear: np.ndarray | None = None,
                  model: str = 'reach', centre: np.ndarray | None = None,
-                 force_angle_deg: float = 180.0, sweeps: SweepContacts | None = None
-                 ) -> None:
-        """``sweeps``: the first-touch search of the fingers that sweep (None: none do)."""
+                 force_angle_deg: float = 180.0, sweeps: SweepContacts | None = None,
+                 supports: Sequence[Support] = ()) -> None:
+        """Build the candidate finder and the IK step matrices.
+
+        ``sweeps``: the first-touch search of the fingers that sweep (None: none do);
+        ``supports``: the collider's tables (use_support).
+        """
         self.hand, self.obj, self.ws, self.collider = hand, obj, workspaces, collider
+        low = 0.5 * min(f.tip_radius for f in hand.fingers)
+        self._low = [s.heights(obj.samples.points) < low for s in supports]
+        self.support: int | None = None
         self.sweeps = sweeps
         self.sweeping = set(sweeps.sweeps) if sweeps is not None else set()
         # Power grasps (palm approach, link_contacts.py) when every finger sweeps.
@@ -96,6 +108,10 @@ class ContactSearch:
         axes = [w.reach.axes[w.reach.nearest(centre)] for w in workspaces[1:]]
         self.fingers_push = np.mean(axes, axis=0)
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
+
+    def use_support(self, support: int | None) -> None:
+        """Search with table ``support`` (an index into the supports) from now on; None: none."""
+        self.support = self.collider.support = support
 
     def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
                    samples: np.ndarray, rot: np.ndarray) -> Iterator[np.ndarray | None]:
@@ -182,13 +198,20 @@ class ContactSearch:
         if batch is None:
             batch, k = self.finder.frame_pools([palm_pose]), 0
         # The candidate counts first: they cost nothing, the palm test a C++ call.
-        counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
+        pools: list[Pool] | None = None
+        if self.support is None:
+            counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
+        else:
+            low = self._low[self.support]
+            pools = [p.where(~low[p.samples])
+                     for p in (batch.pool(k, fi) for fi in range(len(hand.fingers)))]
+            counts = [len(p.samples) for p in pools]
         touches: dict[int, list[tuple[int, int]]] = {}
         if self.sweeps is not None:
             touches = self.sweeps.first_touches(palm_pose)
             for fi, columns in touches.items():
                 counts[fi] = len(columns)
-        yield from self._frame_grasps(frame, palm_pose, batch, k, counts, touches, None)
+        yield from self._frame_grasps(frame, palm_pose, batch, k, counts, touches, None, pools)
         if self.power:
             assert self.sweeps is not None
             found = self.sweeps.approach(palm_pose)  # the frame's samples: first_touches above
@@ -196,14 +219,20 @@ class ContactSearch:
                 pose, palm = found
                 touches = self.sweeps.first_touches(pose)
                 counts = [len(touches[fi]) for fi in range(len(hand.fingers))]
-                yield from self._frame_grasps(frame, pose, batch, k, counts, touches, palm)
+                yield from self._frame_grasps(frame, pose, batch, k, counts, touches, palm,
+                                              pools)
 
     def _frame_grasps(self, frame: int, palm_pose: np.ndarray, batch: FramePools, k: int,
                       counts: list[int], touches: dict[int, list[tuple[int, int]]],
-                      palm: Touch | None) -> Iterator[FrameGrasp]:
-        """Yield the grasps of one palm pose (grasps); ``palm``: its palm contact, if any."""
+                      palm: Touch | None, pools: list[Pool] | None = None
+                      ) -> Iterator[FrameGrasp]:
+        """Yield the grasps of one palm pose (grasps); ``palm``: its palm contact, if any.
+
+        ``pools``: the fingers' candidates, when already taken from ``batch``.
+        """
         hand, col = self.hand, self.collider
-        outcomes = self.stats.outcomes
+        outcomes = (self.stats.outcomes if self.support is None
+                    else self.stats.support_outcomes)
         extra = int(palm is not None)
         if not counts[0]:
             outcomes['no_thumb_contact'] += 1
@@ -213,7 +242,8 @@ class ContactSearch:
         if possible[0] + extra < 3:
             outcomes['fewer_than_3_contacts'] += 1
             return
-        pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
+        if pools is None:
+            pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
         if palm is None and col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return

@@ -25,6 +25,7 @@ from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_an
 from ..lists.cache import GraspCache, cache_key
 from ..lists.grasp_list import Contact, Grasp, GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
+from ..objects.supports import MAX_SUPPORTS, stable_supports
 from ..quality import ranking
 from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
 from ..quality.stability import closes, peak_force_of, primitive_wrenches
@@ -32,6 +33,7 @@ from .results import Candidate, Progress
 from .collision import HandCollider
 from .contacts import PALM, ContactSearch, FrameGrasp
 from .link_contacts import SweepContacts
+from .pools import FramePools
 from .sweeps import FingerSweep, build_palm_approach
 from .frame_workers import run_frames
 from .frames import GraspFrames
@@ -41,6 +43,7 @@ from .workspace_cache import load_hand_models, load_sweeps
 _log = logging.getLogger(__name__)
 PALM_NAME = 'palm'  # the "finger" of a palm contact in a list (power grasps)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
+SUPPORT_CLEARANCE = 0.003  # m the hand keeps above a support's table (PlannerParams.supports)
 
 
 @dataclass(frozen=True)
@@ -65,7 +68,12 @@ class PlannerParams:
     ``physics_top``: how many of the best grasps to replay in MuJoCo (validation.py)
     before the list is returned and cached (0: none). ``ranking``: 'robust' (default:
     the paper's curvature quality weighted by the force needed to resist a 1 N load,
-    ranking.py) or 'paper'.
+    ranking.py) or 'paper'. ``supports``: how many of the object's most probable resting
+    poses on a table (objects/supports.py) to plan for as well: a frame whose grasp cuts
+    one's table plane (raised by SUPPORT_CLEARANCE), or that has none, is searched again
+    with that table as an obstacle, and the grasp found joins the list (a pick from a
+    table then finds grasps clear of it: picking/); 0 (default): the paper's
+    free-floating list alone.
     """
 
     positions: int = 100
@@ -84,6 +92,7 @@ class PlannerParams:
     joint_margin: float | None = None
     physics_top: int = 0
     ranking: str = 'robust'
+    supports: int = 0
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -112,6 +121,10 @@ class PlannerParams:
                 and 0 <= self.joint_margin < 0.5):
             raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
                                     f'{self.joint_margin!r}')
+        if not isinstance(self.supports, int) or isinstance(self.supports, bool) \
+                or not 0 <= self.supports <= MAX_SUPPORTS:
+            raise PlannerInputError('supports', f'must be an integer in 0..{MAX_SUPPORTS}, '
+                                    f'got {self.supports!r}')
         if self.ranking not in RANKINGS:
             raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
                                     f'{self.ranking!r}')
@@ -143,8 +156,9 @@ class Planner:
         lower, upper = obj.mesh.bounds
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.centre)
+        self.supports = stable_supports(obj.mesh, params.supports)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
-                                     obj.enclosed)
+                                     obj.enclosed, self.supports, SUPPORT_CLEARANCE)
         min_radius = min(f.tip_radius for f in hand.fingers)
         self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
                                else min_radius)
@@ -164,7 +178,7 @@ class Planner:
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
                                     self.clear, params.contact_model, self.centre,
-                                    params.force_angle_deg, sweep_search)
+                                    params.force_angle_deg, sweep_search, self.supports)
         self.stages: Counter = Counter()
         # Primitive wrenches of every sample the search may choose (_wrenches).
         self._wrench_blocks: np.ndarray | None = None
@@ -184,6 +198,32 @@ class Planner:
                 'candidates': int(np.sum(self.clear & s.outer)),
                 'flat_candidates': int(np.sum(self.clear & s.outer & ~full))}
 
+    def _first_closing(self, frame: int, pose: np.ndarray, batch: FramePools, k: int
+                       ) -> Candidate | None:
+        """Return the frame's first grasp whose contacts close (the current support's)."""
+        for found in self.search.grasps(frame, pose, batch, k):
+            cand = self.evaluate(found)
+            if cand is not None:
+                return cand
+        return None
+
+    def _on_supports(self, frame: int, pose: np.ndarray, batch: FramePools, k: int,
+                     found: list[Candidate]) -> list[Candidate]:
+        """Return the frame's grasps for the tables that the grasps ``found`` so far cut."""
+        out: list[Candidate] = []
+        for s in range(len(self.supports)):
+            if any(self.collider.clears_support(c.palm_pose, c.q, s) for c in found + out):
+                continue
+            self.search.use_support(s)
+            try:
+                cand = self._first_closing(frame, pose, batch, k)
+            finally:
+                self.search.use_support(None)
+            if cand is not None:
+                self.stages['support_grasps'] += 1
+                out.append(cand)
+        return out
+
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
         """Force closure and the peak force of a grasp whose contacts passed the filters.
 
@@ -195,7 +235,8 @@ class Planner:
         wrenches = self._wrenches(idx)
         if not closes(wrenches):
             return None
-        self.stages['force_closure'] += 1
+        if self.search.support is None:
+            self.stages['force_closure'] += 1
         peak = float('inf')
         if self.params.ranking == 'robust':
             peak = peak_force_of(wrenches, len(idx), self.params.friction)
@@ -225,7 +266,8 @@ class Planner:
         """Algorithm 2 and the filters over ``frames`` (indices), in order.
 
         Consecutive frames at one position (the grid's orientations) share one batch
-        of candidate pools (ContactSearch.frame_pools).
+        of candidate pools (ContactSearch.frame_pools). A frame gives its first grasp
+        that closes, then one per support that this grasp cuts (_on_supports).
         """
         out: list[Candidate] = []
         per_position = len(self.frames.quaternions)
@@ -237,11 +279,11 @@ class Planner:
             for k, (i, pose) in enumerate(zip(indices, poses)):
                 if should_stop is not None and n % 25 == 0 and should_stop():
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
-                for found in self.search.grasps(i, pose, batch, k):
-                    cand = self.evaluate(found)
-                    if cand is not None:  # the frame's first grasp that closes
-                        out.append(cand)
-                        break
+                cand = self._first_closing(i, pose, batch, k)
+                found = [] if cand is None else [cand]
+                if self.supports:
+                    found += self._on_supports(i, pose, batch, k, found)
+                out += found
                 n += 1
                 if progress is not None and n % 100 == 0:
                     progress(n, len(frames), len(out))
@@ -250,12 +292,14 @@ class Planner:
     def counts(self) -> dict[str, int]:
         """Frames and grasps per stage so far (this process)."""
         out = dict(self.search.stats.outcomes)
+        out.update({f'support_{k}': v for k, v in self.search.stats.support_outcomes.items()})
         out.update(self.stages)
         return out
 
     def reset_counts(self) -> None:
         """Forget the counts so far (a frame worker counts each chunk apart)."""
         self.search.stats.outcomes.clear()
+        self.search.stats.support_outcomes.clear()
         self.stages.clear()
 
     def to_grasp_list(self, candidates: list[Candidate], stats: dict) -> GraspList:
@@ -354,8 +398,11 @@ def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
 
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
     """Cache key of a computation (all inputs and parameters)."""
+    fields = dataclasses.asdict(params)
+    if not params.supports:  # the keys of lists planned before the option existed
+        del fields['supports']
     return cache_key(hand.source_files() + [Path(mesh)],
-                     {'scale': float(scale), 'params': dataclasses.asdict(params),
+                     {'scale': float(scale), 'params': fields,
                       'hand_model': hand.fingerprint()})
 
 
@@ -418,6 +465,8 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
              'ranking': params.ranking, 'cache_key': key, 'cached': False,
              'object': {**planner.obj.report, **planner.edge_report()}}
+    if planner.supports:
+        stats['supports'] = [s.to_dict() for s in planner.supports]
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:

@@ -32,6 +32,12 @@ class Pool:
     cos: np.ndarray
     sphere: np.ndarray | None
 
+    def where(self, keep: np.ndarray) -> Pool:
+        """Return the candidates where ``keep`` (n, bool) holds."""
+        return Pool(self.samples[keep], self.targets[keep], self.seeds[keep],
+                    self.inverted[keep], self.cos[keep],
+                    None if self.sphere is None else self.sphere[keep])
+
 
 class FramePools:
     """Every finger's pools for a batch of frames at one position (ContactSearch.frame_pools).

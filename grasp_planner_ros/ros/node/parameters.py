@@ -60,6 +60,9 @@ PARAMETERS: dict[str, Spec] = {
                     "1 N load needs) or the paper's curvature ranking ('paper')"),
     'physics_top': Spec(0, 'best grasps of each computed list to replay in MuJoCo (0: none)',
                         0, 100_000),
+    'supports': Spec(0, "the object's most probable resting poses on a table to plan grasps "
+                     "clear of the table for as well (0: the paper's free-floating list)",
+                     0, 20),
     'workers': Spec(1, 'processes per computation', 1, 256),
     'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
                           'selections, physics), started with the node and replaced when '
@@ -110,7 +113,7 @@ PARAMETERS: dict[str, Spec] = {
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.
 PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'contacts',
-                  'ranking', 'physics_top')
+                  'ranking', 'physics_top', 'supports')
 ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
 
 
@@ -204,7 +207,8 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
                            contact_model=str(get('contact_model')),
                            contacts=str(get('contacts')),
                            ranking=str(get('ranking')),
-                           physics_top=int(get('physics_top')))
+                           physics_top=int(get('physics_top')),
+                           supports=int(get('supports')))
     try:
         params.validate()
     except PlannerInputError as exc:

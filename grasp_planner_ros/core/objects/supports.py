@@ -1,0 +1,75 @@
+"""Resting poses of an object on a flat support: where a table cuts the grasps.
+
+An object standing on a table leaves the hand only the half-space above the table's
+plane. The planner (search/planner.py, ``PlannerParams.supports``) searches again,
+with that plane as an obstacle, every frame whose grasp would cut it, so that a list
+holds grasps for picks from a table as well as the paper's free-floating ones.
+
+A Support is one resting pose, given by the plane it rests on in the object frame:
+``up`` the unit normal pointing away from the table into the object, ``height`` (m)
+the plane's offset along it (the object's lowest point along ``up``): the table is
+the solid {x : x . up <= height}. The poses are trimesh's stable poses (the convex
+hull's faces on which the centre of mass projects inside), with the probability of
+coming to rest on each when dropped in a random orientation (quasi-static).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+from trimesh import poses
+
+from ..base.errors import PlannerInputError
+
+MAX_SUPPORTS = 20  # more poses than any object needs; bounds the planner's extra passes
+
+
+@dataclass(frozen=True)
+class Support:
+    """A resting pose: its support plane and the probability of resting there.
+
+    ``up``: the plane's unit normal (object frame), ``height``: its offset (m) along it.
+    """
+
+    up: np.ndarray
+    height: float
+    probability: float
+
+    def heights(self, points: np.ndarray) -> np.ndarray:
+        """Height (m) of each point (N,3; object frame) above the support plane."""
+        return np.asarray(points) @ self.up - self.height
+
+    def to_dict(self) -> dict:
+        """JSON-ready fields (the list's stats)."""
+        return {'up': [round(float(v), 6) for v in self.up], 'height': round(self.height, 6),
+                'probability': round(self.probability, 4)}
+
+
+def centre_of_mass(mesh: trimesh.Trimesh) -> np.ndarray:
+    """Return the centre of mass (m, object frame) at uniform density.
+
+    A mesh that is not watertight has no volume of its own: its convex hull's centre
+    (an open bottle, a teapot whose lid is a separate shell).
+    """
+    return np.asarray(mesh.center_mass if mesh.is_watertight else mesh.convex_hull.center_mass)
+
+
+def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
+    """Return the ``count`` most probable resting poses of ``mesh`` (m), most probable first.
+
+    Fewer when the object has fewer; deterministic (no sampling noise).
+    """
+    if not isinstance(count, int) or isinstance(count, bool) or not 0 <= count <= MAX_SUPPORTS:
+        raise PlannerInputError('supports', f'must be an integer in 0..{MAX_SUPPORTS}, '
+                                f'got {count!r}')
+    if count == 0:
+        return []
+    transforms, probabilities = poses.compute_stable_poses(
+        mesh, center_mass=centre_of_mass(mesh), sigma=0.0, n_samples=1, threshold=0.0)
+    out = []
+    for transform, probability in zip(transforms[:count], probabilities[:count]):
+        up = np.asarray(transform)[2, :3]  # world z in the object frame
+        up = up / np.linalg.norm(up)
+        out.append(Support(up, float(np.min(mesh.vertices @ up)), float(probability)))
+    return out
