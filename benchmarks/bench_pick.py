@@ -84,7 +84,7 @@ def main() -> None:
     parser.add_argument('--lying', type=int, default=10)
     parser.add_argument('--wall', type=int, default=10)
     parser.add_argument('--seed', type=int, default=0)
-    parser.add_argument('--supports', type=int, default=4,
+    parser.add_argument('--supports', type=int, default=0,
                         help="resting poses the lists are planned for (PlannerParams.supports)")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')

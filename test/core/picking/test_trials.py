@@ -5,6 +5,7 @@ from scipy.spatial.transform import Rotation
 
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.objects.supports import stable_supports
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.scene import build_scene
 from grasp_planner_ros.core.picking.trials import run_trials
@@ -12,7 +13,7 @@ from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_cent
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
-from ...conftest import SHIPPED_OBJECTS
+from ...conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
 from .conftest import TABLE
 
 
@@ -82,3 +83,39 @@ def test_allegro_picks_the_box(tmp_path_factory, kind):
     for trial in report.trials:
         up = trial.rest_pose[:3, :3].T @ (0, 0, 1)  # the box's axis that points up
         assert abs(up[2 if kind == 'upright' else 1]) > 0.99
+
+
+def test_the_teapot_lying_is_picked_with_grasps_planned_for_its_supports(shared_cache):
+    """SAH, the teapot resting on either side (30 x 30 frames): the free list holds no
+    grasp clear of the table; planned for its four most probable resting poses, the first
+    selected grasp lifts it in both (issue 29's flat objects lying). The teapot's body in
+    MuJoCo: its convex hull (its CoACD parts take over a minute). Its most probable pose,
+    upright, is the dome that the SAH's grasps from above do not lift (docs/physics.md).
+    """
+    hand = load_hand('sah_right')
+    path = SHARED_OBJECTS / 'teapot.off'
+    mesh = load_mesh(path, 0.001)
+    env = Environment([TABLE])
+    scene = build_scene(hand, [mesh.convex_hull], env, cache_dir=shared_cache)
+    centre = hand_grasp_centre(hand, shared_cache)
+    rests = []  # its second and third resting poses (its sides), up turned to world z
+    for s in stable_supports(mesh, 3)[1:]:
+        pose = np.eye(4)
+        pose[:3, :3] = Rotation.align_vectors([(0.0, 0.0, 1.0)], [s.up])[0].as_matrix()
+        rests.append(pose)
+    outcomes = {}
+    for supports in (0, 4):
+        grasps = plan('sah_right', path, 0.001, PlannerParams(positions=30, orientations=30,
+                                                              supports=supports),
+                      cache_dir=shared_cache)
+        selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
+        for k, pose in enumerate(rests):
+            trial = run_trials(scene, selector, env, pose, mesh.vertices, 1, seed=0,
+                               tries=1).trials[0]
+            outcomes[supports, k] = trial
+            assert trial.settled
+    for k in range(len(rests)):
+        assert outcomes[0, k].first_failure == 'no grasp'
+        picked = outcomes[4, k]
+        assert picked.first_try, picked.to_dict()
+        assert picked.outcomes[0].rise > 0.08 and picked.outcomes[0].slip < 0.02
