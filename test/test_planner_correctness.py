@@ -132,3 +132,36 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     for s in supports:
         clear = sum(checker.lowest(g, s['up']) - s['height'] > 0 for g in free.grasps)
         assert clear < len(free.grasps)
+
+
+def test_an_under_actuated_hand_of_our_own(tmp_path, shared_cache):
+    """chain_hand (test/underactuated_hands.py): one motor per finger through mimic chains,
+    a two-motor thumb, a ring finger whose bent tip cannot touch a flat face.
+
+    The chains are composed (the distal joint follows the motor at 0.8 x 1.0), the box
+    (30 x 72 frames) gets grasps that all pass the checker, the ring finger touches it
+    only with a phalanx other than its tip, and the best grasps hold in MuJoCo.
+    """
+    from grasp_planner_ros.core.hand.model import load_hand
+    from grasp_planner_ros.core.physics.validation import validate_list
+
+    from .underactuated_hands import write_chain_hand
+
+    desc = write_chain_hand(tmp_path)
+    hand = load_hand(desc)
+    assert len(hand.mimic) == 7
+    assert (hand.mimic['index_dist'].joint, hand.mimic['index_dist'].multiplier) == \
+        ('index_prox', pytest.approx(0.8))
+    assert [len(f.cols) for f in hand.fingers] == [2, 1, 1, 1]
+    box = SHIPPED_OBJECTS / 'box.stl'
+    result = plan(desc, box, 1.0, PlannerParams(positions=30, orientations=72),
+                  cache_dir=shared_cache)
+    assert len(result.grasps) >= 5
+    checker = GraspChecker(result, load_mesh(box, 1.0))
+    assert {g.rank: p for g in result.grasps if (p := checker.problems(g))} == {}
+    ring = [c.link for g in result.grasps for c in g.contacts if c.finger == 'ring']
+    assert ring and 'ring_dist_link' not in ring
+    tips = {f.tip_link for f in hand.fingers}
+    assert any(c.link not in tips for g in result.grasps for c in g.contacts)
+    validate_list(result, 3, shared_cache)
+    assert [g.physics['success'] for g in result.grasps[:3]] == [True] * 3
