@@ -11,7 +11,8 @@ that fingertip cannot touch a flat face, only the finger's middle and proximal
 phalanges can.
 
 Fingers stand on the palm face (+z) and close about x; the fingers at y = -0.05 close
-towards +y, the thumb at y = +0.06 towards -y (11 cm apart: the mug is 8 cm wide). Lengths in metres, angles in radians.
+towards +y, the thumb at y = +0.06 towards -y (11 cm apart: the mug is 8 cm
+wide). Lengths in metres, angles in radians.
 """
 from __future__ import annotations
 
