@@ -67,6 +67,7 @@ def test_descriptors_carry_ranges_and_read_only(clients):
     ('ranking', 'best', 'ranking'),
     ('hand_description', 'tri_finger', 'read-only'),
     ('orientations', 1_000_000, 'max_frames'),
+    ('supports', 21, ''),
 ])
 def test_bad_values_are_refused_with_the_reason(clients, name, bad, reason):
     result = set_one(clients, name, bad)
@@ -89,6 +90,15 @@ def test_an_accepted_change_applies_to_the_next_list(clients):
     assert set_one(clients, 'ranking', 'robust').successful
     back = call(node, get, GetGrasps.Request(object_id='box', max_count=3))
     assert key(back) == key(before) and back.from_cache
+    # supports: a list with the grasps for the box's resting poses, under its own key
+    assert set_one(clients, 'supports', 2).successful
+    tables = call(node, get, GetGrasps.Request(object_id='box', max_count=10000))
+    assert tables.success, tables.message
+    assert key(tables) != key(before)
+    assert set_one(clients, 'supports', 0).successful
+    free = call(node, get, GetGrasps.Request(object_id='box', max_count=10000))
+    assert key(free) == key(before) and free.from_cache
+    assert len(tables.grasps) > len(free.grasps)
 
 
 def test_shipped_config_serves_two_hands_in_two_namespaces(ros, tmp_path, spawned):
