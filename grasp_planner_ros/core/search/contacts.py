@@ -89,6 +89,9 @@ class ContactSearch:
         low = 0.5 * min(f.tip_radius for f in hand.fingers)
         self._low = [s.heights(obj.samples.points) < low for s in supports]
         self.support: int | None = None
+        # Whether the last grasps() call got past the frame's early checks to placing a
+        # thumb: a frame that did not cannot succeed with a table either (use_support).
+        self.placed_thumb = False
         self.sweeps = sweeps
         self.sweeping = set(sweeps.sweeps) if sweeps is not None else set()
         # Power grasps (palm approach, link_contacts.py) when every finger sweeps.
@@ -110,7 +113,14 @@ class ContactSearch:
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
     def use_support(self, support: int | None) -> None:
-        """Search with table ``support`` (an index into the supports) from now on; None: none."""
+        """Search with table ``support`` (an index into the supports) from now on; None: none.
+
+        A table only takes candidates away (the pools lose the samples near it, the
+        sweeps' first touches stay) and adds an obstacle, so a frame that failed its
+        early checks without it (no thumb candidate, fewer than three fingers with one,
+        the palm in the object, a finger with no candidate and no clear free posture,
+        no palm approach) fails them with it: ``placed_thumb`` tells the planner.
+        """
         self.support = self.collider.support = support
 
     def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
@@ -195,6 +205,7 @@ class ContactSearch:
         touches, so that the planner can take the first whose contacts close.
         """
         hand = self.hand
+        self.placed_thumb = False
         if batch is None:
             batch, k = self.finder.frame_pools([palm_pose]), 0
         # The candidate counts first: they cost nothing, the palm test a C++ call.
@@ -253,6 +264,7 @@ class ContactSearch:
             if not counts[fi] and not self._can_stay_free(palm_pose, fi):
                 outcomes['free_finger_collides'] += 1
                 return
+        self.placed_thumb = True
         thumbs = self._placements(0, palm_pose, hand.rest_q, pools[0], touches,
                                   self.fingers_push, [])
         if 0 not in self.sweeping:

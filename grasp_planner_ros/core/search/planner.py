@@ -267,7 +267,9 @@ class Planner:
 
         Consecutive frames at one position (the grid's orientations) share one batch
         of candidate pools (ContactSearch.frame_pools). A frame gives its first grasp
-        that closes, then one per support that this grasp cuts (_on_supports).
+        that closes, then one per support that this grasp cuts (_on_supports); a frame
+        without one is searched with the supports only if it got as far as placing a
+        thumb (ContactSearch.use_support).
         """
         out: list[Candidate] = []
         per_position = len(self.frames.quaternions)
@@ -281,7 +283,7 @@ class Planner:
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
                 cand = self._first_closing(i, pose, batch, k)
                 found = [] if cand is None else [cand]
-                if self.supports:
+                if self.supports and (found or self.search.placed_thumb):
                     found += self._on_supports(i, pose, batch, k, found)
                 out += found
                 n += 1
