@@ -86,6 +86,8 @@ def main() -> None:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--supports', type=int, default=0,
                         help="resting poses the lists are planned for (PlannerParams.supports)")
+    parser.add_argument('--squeeze-force', type=float, default=5.0,
+                        help='N per contact of the lists\' squeeze postures')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
     args = parser.parse_args()
@@ -102,7 +104,8 @@ def main() -> None:
                 continue
             grasps = plan(hand_name, path, scale,
                           PlannerParams(positions=positions, orientations=orientations,
-                                        supports=args.supports),
+                                        supports=args.supports,
+                                        squeeze_force=args.squeeze_force),
                           cache_dir=cache)
             mesh = load_mesh(path, scale)
             parts = convex_parts(mesh, cache)

@@ -39,6 +39,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p.add_argument('--supports', type=non_negative_int, default=0, metavar='N',
                    help="also plan for the object's N most probable resting poses on a "
                         "table: grasps clear of it, for picks (default 0: the paper's list)")
+    p.add_argument('--squeeze-force', type=positive_float, default=5.0, metavar='N',
+                   help='newtons per contact the squeeze posture pushes with (default 5; '
+                        'the pick benchmark lifts 0.2 kg objects more often at 10)')
     p.add_argument('--validate', type=non_negative_int, default=0, metavar='N',
                    help='replay the best N grasps in MuJoCo (see validate) before writing')
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
@@ -88,6 +91,7 @@ def plan_command(args: argparse.Namespace) -> int:
                            friction=args.friction, max_grasps=args.max_grasps,
                            contact_model=args.contact_model, contacts=args.contacts,
                            physics_top=args.validate, supports=args.supports,
+                           squeeze_force=args.squeeze_force,
                            ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     with ProgressBar('frame', 'grasps') as bar:

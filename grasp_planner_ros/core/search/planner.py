@@ -21,7 +21,8 @@ from scipy.spatial.transform import Rotation
 from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
 from ..base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
 from ..hand.model import HandModel, load_hand, resolve_hand_path
-from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
+from ..hand.postures import (APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, SQUEEZE_FORCE,
+                             squeeze_and_pre_grasp)
 from ..lists.cache import GraspCache, cache_key
 from ..lists.grasp_list import Contact, Grasp, GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
@@ -44,6 +45,7 @@ _log = logging.getLogger(__name__)
 PALM_NAME = 'palm'  # the "finger" of a palm contact in a list (power grasps)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
 SUPPORT_CLEARANCE = 0.003  # m the hand keeps above a support's table (PlannerParams.supports)
+MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
 
 
 @dataclass(frozen=True)
@@ -73,7 +75,9 @@ class PlannerParams:
     one's table plane (raised by SUPPORT_CLEARANCE), or that has none, is searched again
     with that table as an obstacle, and the grasp found joins the list (a pick from a
     table then finds grasps clear of it: picking/); 0 (default): the paper's
-    free-floating list alone.
+    free-floating list alone. ``squeeze_force``: newtons per contact that each grasp's
+    squeeze posture pushes with (hand/postures.py; default 5, the DexGraspBench-style
+    replay's; the pick benchmark's 0.2 kg objects lift more often at 10).
     """
 
     positions: int = 100
@@ -93,6 +97,7 @@ class PlannerParams:
     physics_top: int = 0
     ranking: str = 'robust'
     supports: int = 0
+    squeeze_force: float = SQUEEZE_FORCE
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -112,6 +117,11 @@ class PlannerParams:
         if not (isinstance(self.friction, (int, float)) and math.isfinite(self.friction)
                 and 0 < self.friction <= 0.5):
             raise PlannerInputError('friction', f'must be in (0, 0.5], got {self.friction!r}')
+        if not (isinstance(self.squeeze_force, (int, float)) and not isinstance(
+                self.squeeze_force, bool) and math.isfinite(self.squeeze_force)
+                and 0 < self.squeeze_force <= MAX_SQUEEZE_FORCE):
+            raise PlannerInputError('squeeze_force', f'must be in (0, {MAX_SQUEEZE_FORCE:g}] N, '
+                                    f'got {self.squeeze_force!r}')
         for name in ('force_angle_deg', 'sharp_angle_deg', 'contact_tolerance'):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -328,7 +338,8 @@ class Planner:
                       (hand.fingers[fi].name, -s.normals[si], link,
                        rot.T @ (s.points[si] - c.palm_pose[:3, 3]))
                       for (fi, si), link in zip(c.contacts, links) if fi != PALM]
-            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, pushes)
+            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, pushes,
+                                               self.params.squeeze_force)
             grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
                                        'orientation': quat.tolist()},
                                 list(hand.joint_names), c.q.tolist(), contacts,
@@ -401,8 +412,11 @@ def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
     """Cache key of a computation (all inputs and parameters)."""
     fields = dataclasses.asdict(params)
-    if not params.supports:  # the keys of lists planned before the option existed
+    # Options at their defaults leave the keys of lists planned before they existed.
+    if not params.supports:
         del fields['supports']
+    if params.squeeze_force == SQUEEZE_FORCE:
+        del fields['squeeze_force']
     return cache_key(hand.source_files() + [Path(mesh)],
                      {'scale': float(scale), 'params': fields,
                       'hand_model': hand.fingerprint()})

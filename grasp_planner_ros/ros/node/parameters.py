@@ -63,6 +63,8 @@ PARAMETERS: dict[str, Spec] = {
     'supports': Spec(0, "the object's most probable resting poses on a table to plan grasps "
                      "clear of the table for as well (0: the paper's free-floating list)",
                      0, 20),
+    'squeeze_force': Spec(5.0, 'newtons per contact that the squeeze posture of each grasp '
+                          'pushes with', 0.1, 100.0),
     'workers': Spec(1, 'processes per computation', 1, 256),
     'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
                           'selections, physics), started with the node and replaced when '
@@ -113,7 +115,7 @@ PARAMETERS: dict[str, Spec] = {
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.
 PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'contacts',
-                  'ranking', 'physics_top', 'supports')
+                  'ranking', 'physics_top', 'supports', 'squeeze_force')
 ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
 
 
@@ -208,7 +210,8 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
                            contacts=str(get('contacts')),
                            ranking=str(get('ranking')),
                            physics_top=int(get('physics_top')),
-                           supports=int(get('supports')))
+                           supports=int(get('supports')),
+                           squeeze_force=float(get('squeeze_force')))
     try:
         params.validate()
     except PlannerInputError as exc:

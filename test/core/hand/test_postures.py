@@ -1,7 +1,11 @@
 """Executable grasps: pre-grasp, squeeze and approach as the planner lists them."""
+import dataclasses
+
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
+from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.hand.postures import SERVO_GAIN, SQUEEZE_FORCE
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
@@ -59,3 +63,24 @@ def test_joint_margin_from_the_description_keeps_fingers_off_their_limits():
                     worst = min(worst, float(np.min(np.minimum(q[f.cols] - f.lower,
                                                                f.upper - q[f.cols]) / span)))
         assert (worst >= 0.1 - 1e-9) == inside, (margin, worst)
+
+
+def test_a_harder_squeeze_presses_harder_and_opens_no_further():
+    """squeeze_force 10: the same grasps, the squeeze offset doubled, the pre-grasp kept."""
+    params = PlannerParams(positions=20, orientations=40)
+    base = plan('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0, params)
+    hard = plan('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
+                dataclasses.replace(params, squeeze_force=2 * SQUEEZE_FORCE))
+    assert hard.stats['cache_key'] != base.stats['cache_key']
+    assert len(hard.grasps) == len(base.grasps) > 0
+    for a, b in zip(base.grasps, hard.grasps):
+        assert a.joint_positions == b.joint_positions
+        assert a.pre_grasp_positions == b.pre_grasp_positions
+        q = np.array(a.joint_positions)
+        np.testing.assert_allclose(np.array(b.squeeze_positions) - q,
+                                   2 * (np.array(a.squeeze_positions) - q), atol=1e-12)
+    assert any(x != y for x, y in zip(base.grasps[0].squeeze_positions,
+                                      hard.grasps[0].squeeze_positions))
+    for bad in (0.0, -1.0, 101.0, float('nan')):
+        with pytest.raises(PlannerInputError, match='squeeze_force'):
+            dataclasses.replace(params, squeeze_force=bad).validate()
