@@ -68,6 +68,7 @@ def test_descriptors_carry_ranges_and_read_only(clients):
     ('hand_description', 'tri_finger', 'read-only'),
     ('orientations', 1_000_000, 'max_frames'),
     ('supports', 21, ''),
+    ('squeeze_force', 0.0, ''),
 ])
 def test_bad_values_are_refused_with_the_reason(clients, name, bad, reason):
     result = set_one(clients, name, bad)
