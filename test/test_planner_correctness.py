@@ -105,7 +105,7 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     """``supports``: the free list unchanged, and each added grasp clear of a table.
 
     The added grasps are found with the table of one of the mug's resting poses as an
-    obstacle (raised by the planner's 3 mm clearance): the checker's own kinematics and
+    obstacle (raised by the planner's clearance): the checker's own kinematics and
     shapes put the lowest point of the hand above one of those tables, and every added
     grasp passes the checker. Ability: its sweeping fingers and power grasps too.
     """
@@ -123,10 +123,14 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     assert len(added) == both.stats['stages']['support_grasps'] > 0
     supports = both.stats['supports']
     assert len(supports) == 2 and 'supports' not in free.stats
-    checker = GraspChecker(both, load_mesh(mesh_path, 1.0))
+    mesh = load_mesh(mesh_path, 1.0)
+    checker = GraspChecker(both, mesh)
+    # 3 mm, less the 1 mm the collider's fingertip shapes are shrunk by
+    clearance = both.stats['support_clearance'] - 0.001
+    assert clearance == pytest.approx(0.002)
     for g in added:
         above = max(checker.lowest(g, s['up']) - s['height'] for s in supports)
-        assert above >= 0.003 - 1e-6, f'grasp {g.rank} cuts every table ({above:.4f} m)'
+        assert above >= clearance - 1e-6, f'grasp {g.rank} cuts every table ({above:.4f} m)'
         assert checker.problems(g) == [], g.rank
     # Most free grasps cut each table: the added ones are what a pick from it can use.
     for s in supports:

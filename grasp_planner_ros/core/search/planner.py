@@ -44,7 +44,11 @@ from .workspace_cache import load_hand_models, load_sweeps
 _log = logging.getLogger(__name__)
 PALM_NAME = 'palm'  # the "finger" of a palm contact in a list (power grasps)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
-SUPPORT_CLEARANCE = 0.003  # m the hand keeps above a support's table (PlannerParams.supports)
+# What the hand keeps above a support's table (PlannerParams.supports). Raised by what a
+# 1 degree tilt lifts across the object (an object settles up to about that far off its
+# quasi-static pose), the pick benchmark's SAH lifted the lying bottle less often
+# (bottle 37 -> 32 of 40), for no teapot pose gained.
+SUPPORT_CLEARANCE = 0.003  # m
 MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
 
 
@@ -415,6 +419,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
     # Options at their defaults leave the keys of lists planned before they existed.
     if not params.supports:
         del fields['supports']
+    else:  # how the support grasps are found is part of what a list is
+        fields['support_clearance'] = SUPPORT_CLEARANCE
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
     return cache_key(hand.source_files() + [Path(mesh)],
@@ -483,6 +489,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
              'object': {**planner.obj.report, **planner.edge_report()}}
     if planner.supports:
         stats['supports'] = [s.to_dict() for s in planner.supports]
+        stats['support_clearance'] = SUPPORT_CLEARANCE
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:
