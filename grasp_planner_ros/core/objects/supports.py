@@ -55,14 +55,19 @@ def centre_of_mass(mesh: trimesh.Trimesh) -> np.ndarray:
     return np.asarray(mesh.center_mass if mesh.is_watertight else mesh.convex_hull.center_mass)
 
 
+def check_count(count: object) -> None:
+    """Raise PlannerInputError ('supports') unless ``count`` is an integer in 0..MAX_SUPPORTS."""
+    if not isinstance(count, int) or isinstance(count, bool) or not 0 <= count <= MAX_SUPPORTS:
+        raise PlannerInputError('supports', f'must be an integer in 0..{MAX_SUPPORTS}, '
+                                f'got {count!r}')
+
+
 def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
     """Return the ``count`` most probable resting poses of ``mesh`` (m), most probable first.
 
     Fewer when the object has fewer; deterministic (no sampling noise).
     """
-    if not isinstance(count, int) or isinstance(count, bool) or not 0 <= count <= MAX_SUPPORTS:
-        raise PlannerInputError('supports', f'must be an integer in 0..{MAX_SUPPORTS}, '
-                                f'got {count!r}')
+    check_count(count)
     if count == 0:
         return []
     transforms, probabilities = poses.compute_stable_poses(

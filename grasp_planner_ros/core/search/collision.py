@@ -228,9 +228,7 @@ class HandCollider:
         (for the enclosed-space test). A link's partners exclude the ignored pairs and,
         within ``links``, each pair is tested once.
         """
-        data = _fresh_guesses(self.geometry.createData())
-        data.deactivateAllCollisionPairs()
-        shapes = [g for n in links for g in self.shapes_of[n]]
+        data, shapes = self._no_pairs(links)
         for i, name in enumerate(links):
             others = [o for o in partners + links[i + 1:]
                       if frozenset((name, o)) not in self.ignored]
@@ -294,11 +292,15 @@ class HandCollider:
             query = self._queries[key] = self._query_table(links, support)
         return not self._collides(palm_pose, q, query, inside=False)
 
-    def _query_table(self, links: list[str], support: int) -> tuple[pin.GeometryData, list[int]]:
-        """Geometry data with only the pairs of ``links`` against table ``support``."""
+    def _no_pairs(self, links: list[str]) -> tuple[pin.GeometryData, list[int]]:
+        """Fresh geometry data with every pair inactive, and the shapes of ``links``."""
         data = _fresh_guesses(self.geometry.createData())
         data.deactivateAllCollisionPairs()
-        shapes = [g for n in links for g in self.shapes_of[n]]
+        return data, [g for n in links for g in self.shapes_of[n]]
+
+    def _query_table(self, links: list[str], support: int) -> tuple[pin.GeometryData, list[int]]:
+        """Geometry data with only the pairs of ``links`` against table ``support``."""
+        data, shapes = self._no_pairs(links)
         for g in shapes:
             data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
         return data, shapes

@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 from ..base.errors import PlannerInputError
 from ..base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
 from ..hand.postures import SQUEEZE_FORCE
-from ..objects.supports import MAX_SUPPORTS
+from ..objects.supports import check_count as check_support_count
 from .workspace import WorkspaceParams
 
 MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
@@ -101,10 +101,7 @@ class PlannerParams:
                 and 0 <= self.joint_margin < 0.5):
             raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
                                     f'{self.joint_margin!r}')
-        if not isinstance(self.supports, int) or isinstance(self.supports, bool) \
-                or not 0 <= self.supports <= MAX_SUPPORTS:
-            raise PlannerInputError('supports', f'must be an integer in 0..{MAX_SUPPORTS}, '
-                                    f'got {self.supports!r}')
+        check_support_count(self.supports)
         if self.ranking not in RANKINGS:
             raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
                                     f'{self.ranking!r}')
