@@ -26,6 +26,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
 
 BIN = Path(sys.executable).parent
+BUSY = ('is computing', 'computation(s) already running')  # answers of a busy node
 
 
 def write_params(path: Path, node_name: str = 'grasp_planner', **overrides) -> Path:
@@ -142,7 +143,8 @@ def call(client_node, client, request, timeout: float = 120.0, resend: bool = Tr
     one). A test that asserts what the *first* request answers (a time budget running
     out) must not resend: on a loaded machine the second request can answer first,
     with "still computing". ``wait_computing``: while the answer says the list is
-    computing (the node's cold start runs in the background), ask again every 0.5 s.
+    computing, or that another list is (the node's cold start, and its recompute after a
+    planner parameter changes, run in the background), ask again every 0.5 s.
     """
     deadline = time.monotonic() + timeout
     while True:
@@ -157,7 +159,7 @@ def call(client_node, client, request, timeout: float = 120.0, resend: bool = Tr
             executor.shutdown()
         assert answer is not None, 'no answer in time'
         if not (wait_computing and not getattr(answer, 'success', True)
-                and 'is computing' in getattr(answer, 'message', '')
+                and any(m in getattr(answer, 'message', '') for m in BUSY)
                 and time.monotonic() < deadline):
             return answer
         time.sleep(0.5)
