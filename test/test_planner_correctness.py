@@ -110,7 +110,10 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     grasp passes the checker. Ability: its sweeping fingers and power grasps too.
     """
     mesh_path = SHIPPED_OBJECTS / 'mug.obj'
-    base = PlannerParams(positions=20 if hand == 'allegro_right' else 12, orientations=24)
+    # Ability: each frame gives every closing thumb column, so that fewer frames cut
+    # both tables: 48 orientations for a few grasps with them.
+    base = PlannerParams(positions=20 if hand == 'allegro_right' else 12,
+                         orientations=24 if hand == 'allegro_right' else 48)
     free = plan(hand, mesh_path, 1.0, base, cache_dir=shared_cache)
     both = plan(hand, mesh_path, 1.0, dataclasses.replace(base, supports=2),
                 cache_dir=shared_cache)

@@ -77,6 +77,9 @@ class Planner:
                                           obj.flat_patches(self.sharp_distance),
                                           self.sharp_distance)
         self.sweeping = set(sweeps or ())
+        # A sweeping thumb's columns (its rotation motor's values) are distinct postures:
+        # a frame then gives every one whose contacts close, not only the first.
+        self.every_closing = 0 in self.sweeping
         finder_smooth = self.clear & obj.samples.outer
         palm = None
         axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
@@ -108,14 +111,16 @@ class Planner:
                 'candidates': int(np.sum(self.clear & s.outer)),
                 'flat_candidates': int(np.sum(self.clear & s.outer & ~full))}
 
-    def _first_closing(self, frame: int, pose: np.ndarray, batch: FramePools, k: int
-                       ) -> Candidate | None:
-        """Return the frame's first grasp whose contacts close (the current support's)."""
-        for found in self.search.grasps(frame, pose, batch, k):
-            cand = self.evaluate(found)
-            if cand is not None:
-                return cand
-        return None
+    def _closing(self, frame: int, pose: np.ndarray, batch: FramePools, k: int
+                 ) -> list[Candidate]:
+        """Return the frame's grasps whose contacts close (with the current support's table).
+
+        The first (the paper: one grasp per frame), or, when the thumb sweeps
+        (every_closing), one per thumb column and palm pose (approach) that closes.
+        """
+        found = (self.evaluate(g) for g in self.search.grasps(frame, pose, batch, k))
+        closing = (c for c in found if c is not None)
+        return list(closing) if self.every_closing else list(itertools.islice(closing, 1))
 
     def _on_supports(self, frame: int, pose: np.ndarray, batch: FramePools, k: int,
                      found: list[Candidate]) -> list[Candidate]:
@@ -126,12 +131,11 @@ class Planner:
                 continue
             self.search.use_support(s)
             try:
-                cand = self._first_closing(frame, pose, batch, k)
+                cands = self._closing(frame, pose, batch, k)
             finally:
                 self.search.use_support(None)
-            if cand is not None:
-                self.stages['support_grasps'] += 1
-                out.append(cand)
+            self.stages['support_grasps'] += len(cands)
+            out += cands
         return out
 
     def evaluate(self, grasp: FrameGrasp) -> Candidate | None:
@@ -176,9 +180,9 @@ class Planner:
         """Algorithm 2 and the filters over ``frames`` (indices), in order.
 
         Consecutive frames at one position (the grid's orientations) share one batch
-        of candidate pools (ContactSearch.frame_pools). A frame gives its first grasp
-        that closes, then one per support that this grasp cuts (_on_supports); a frame
-        without one is searched with the supports only if it got as far as placing a
+        of candidate pools (ContactSearch.frame_pools). A frame gives its grasps
+        that close (_closing), then one per support that all of them cut (_on_supports);
+        a frame without one is searched with the supports only if it got as far as placing a
         thumb (ContactSearch.use_support).
         """
         out: list[Candidate] = []
@@ -191,8 +195,7 @@ class Planner:
             for k, (i, pose) in enumerate(zip(indices, poses)):
                 if should_stop is not None and n % 25 == 0 and should_stop():
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
-                cand = self._first_closing(i, pose, batch, k)
-                found = [] if cand is None else [cand]
+                found = self._closing(i, pose, batch, k)
                 if self.supports and (found or self.search.placed_thumb):
                     found += self._on_supports(i, pose, batch, k, found)
                 out += found
@@ -319,6 +322,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         fields['support_clearance'] = SUPPORT_CLEARANCE
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
+    if 0 in sweeping_fingers(hand, params.contacts):  # Planner.every_closing
+        fields['frame_grasps'] = 'every closing thumb column'
     return cache_key(hand.source_files() + [Path(mesh)],
                      {'scale': float(scale), 'params': fields,
                       'hand_model': hand.fingerprint()})
