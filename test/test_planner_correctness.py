@@ -1,5 +1,6 @@
 """Planner output checked by the independent checker, several objects, both hands."""
 import dataclasses
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -163,7 +164,11 @@ def test_an_under_actuated_hand_of_our_own(tmp_path, shared_cache):
     box = SHIPPED_OBJECTS / 'box.stl'
     result = plan(desc, box, 1.0, PlannerParams(positions=30, orientations=72),
                   cache_dir=shared_cache)
-    assert len(result.grasps) >= 5
+    assert len(result.grasps) >= 12  # 16 measured (8 with one grasp per frame)
+    # A frame gives every thumb rotation whose contacts close: palm poses repeat.
+    poses = Counter(tuple(np.round(g.palm_pose['position'] + g.palm_pose['orientation'], 9))
+                    for g in result.grasps)
+    assert max(poses.values()) >= 2
     checker = GraspChecker(result, load_mesh(box, 1.0))
     assert {g.rank: p for g in result.grasps if (p := checker.problems(g))} == {}
     ring = [c.link for g in result.grasps for c in g.contacts if c.finger == 'ring']
