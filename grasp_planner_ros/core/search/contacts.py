@@ -202,7 +202,8 @@ class ContactSearch:
         """Yield the frame's grasps, one per thumb contact tried (search).
 
         A thumb placed by IK gives at most one; a sweeping thumb one per column that
-        touches, so that the planner can take the first whose contacts close.
+        touches: the planner takes the first whose contacts close, or every one that
+        closes (Planner.every_closing).
         """
         hand = self.hand
         self.placed_thumb = False

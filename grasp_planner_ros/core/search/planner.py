@@ -180,10 +180,10 @@ class Planner:
         """Algorithm 2 and the filters over ``frames`` (indices), in order.
 
         Consecutive frames at one position (the grid's orientations) share one batch
-        of candidate pools (ContactSearch.frame_pools). A frame gives its grasps
-        that close (_closing), then one per support that all of them cut (_on_supports);
-        a frame without one is searched with the supports only if it got as far as placing a
-        thumb (ContactSearch.use_support).
+        of candidate pools (ContactSearch.frame_pools). A frame gives its grasps that
+        close (_closing), then those found with each support's table that all of them
+        cut (_on_supports); a frame without one is searched with the supports only if
+        it got as far as placing a thumb (ContactSearch.use_support).
         """
         out: list[Candidate] = []
         per_position = len(self.frames.quaternions)
