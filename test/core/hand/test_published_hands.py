@@ -193,8 +193,9 @@ def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
     """
     lists, cache = mug_lists
     # The fingers' contacts: a power grasp's palm contact (the palm's approach touch)
-    # comes off as the fingers close from the pre-grasp and shift the object by 2 to
-    # 10 mm (the hand stays put in the protocol; on the Ability's mug, 0 of 7 stay).
+    # comes off at once: MuJoCo's object (convex parts) is about 1.6 mm fatter than the
+    # mesh, so the palm, which stays put from the pre-grasp on, starts inside it and the
+    # solver pushes the free object 2 to 10 mm off (on the Ability's mug 0 of 7 stay).
     # The contacts a grasp lists play no part in its replay (its postures do).
     result = dataclasses.replace(lists[name], grasps=[dataclasses.replace(
         g, contacts=[c for c in g.contacts if c.finger != 'palm']) for g in lists[name].grasps])
