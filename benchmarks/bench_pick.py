@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from grasp_planner_ros.core.base.options import SQUEEZE_FORCE
 from grasp_planner_ros.core.base.resources import SHIPPED_OBJECTS
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.objects.model import load_mesh
@@ -86,7 +87,7 @@ def main() -> None:
     parser.add_argument('--seed', type=int, default=0)
     parser.add_argument('--supports', type=int, default=0,
                         help="resting poses the lists are planned for (PlannerParams.supports)")
-    parser.add_argument('--squeeze-force', type=float, default=5.0,
+    parser.add_argument('--squeeze-force', type=float, default=SQUEEZE_FORCE,
                         help='N per contact of the lists\' squeeze postures')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')

@@ -4,7 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
+from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS, SQUEEZE_FORCE
 from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .arguments import (DEFAULT_CACHE, Command, ProgressBar, non_negative_int, output_path,
                         positive_float, positive_int)
@@ -39,8 +39,9 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p.add_argument('--supports', type=non_negative_int, default=0, metavar='N',
                    help="also plan for the object's N most probable resting poses on a "
                         "table: grasps clear of it, for picks (default 0: the paper's list)")
-    p.add_argument('--squeeze-force', type=positive_float, default=5.0, metavar='N',
-                   help='newtons per contact the squeeze posture pushes with (default 5; '
+    p.add_argument('--squeeze-force', type=positive_float, default=SQUEEZE_FORCE, metavar='N',
+                   help='newtons per contact the squeeze posture pushes with (default '
+                        f'{SQUEEZE_FORCE:g}; '
                         'the pick benchmark lifts 0.2 kg objects more often at 10)')
     p.add_argument('--validate', type=non_negative_int, default=0, metavar='N',
                    help='replay the best N grasps in MuJoCo (see validate) before writing')

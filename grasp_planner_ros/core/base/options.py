@@ -1,4 +1,4 @@
-"""Names of the planner's choices: contact (workspace) models, contact searches, rankings.
+"""The planner's choices and bounds: contact models, contact searches, rankings, forces.
 
 Plain tuples in a module without numpy, so that the command line builds its parser (and
 answers ``--help`` or an argument error) without loading the planner.
@@ -10,3 +10,6 @@ CONTACT_MODELS = ('reach', 'spheres')  # the reach map (default) or the paper's 
 # sweeps every finger (contacts on any phalanx: wrap grasps).
 CONTACT_SEARCHES = ('auto', 'tips', 'links')
 RANKINGS = ('robust', 'paper')  # curvature weighted by the peak force, or curvature only
+SQUEEZE_FORCE = 5.0        # N per contact the squeeze posture pushes with, by default
+MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
+MAX_SUPPORTS = 20  # resting poses: more than any object needs; bounds the extra passes

@@ -22,9 +22,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..base.options import SQUEEZE_FORCE
 from .model import HandModel
 
-SQUEEZE_FORCE = 5.0  # N per contact
 SERVO_GAIN = 5.0     # N m / rad: the validation's position gain (DexGraspBench)
 APPROACH_DISTANCE = 0.10     # m: the palm's straight approach, as the online selection checks
 APPROACH_MIN_DISTANCE = 0.05  # m

@@ -21,8 +21,7 @@ import trimesh
 from trimesh import poses
 
 from ..base.errors import PlannerInputError
-
-MAX_SUPPORTS = 20  # more poses than any object needs; bounds the planner's extra passes
+from ..base.options import MAX_SUPPORTS
 
 
 @dataclass(frozen=True)

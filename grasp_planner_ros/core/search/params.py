@@ -9,12 +9,10 @@ import math
 from dataclasses import dataclass, field
 
 from ..base.errors import PlannerInputError
-from ..base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS
-from ..hand.postures import SQUEEZE_FORCE
+from ..base.options import (CONTACT_MODELS, CONTACT_SEARCHES, MAX_SQUEEZE_FORCE, RANKINGS,
+                            SQUEEZE_FORCE)
 from ..objects.supports import check_count as check_support_count
 from .workspace import WorkspaceParams
-
-MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
 
 
 @dataclass(frozen=True)

@@ -24,6 +24,7 @@ from rclpy.parameter import Parameter
 
 from ...batch.index import INDEX, is_done, read_index
 from ...core.base.errors import PlannerInputError
+from ...core.base.options import MAX_SQUEEZE_FORCE, MAX_SUPPORTS, SQUEEZE_FORCE
 from ...core.base.resources import resolve_object
 from ...core.hand.model import HandModel, load_hand
 from ...core.objects.model import MAX_FACES, MAX_MESH_BYTES, load_mesh
@@ -62,9 +63,9 @@ PARAMETERS: dict[str, Spec] = {
                         0, 100_000),
     'supports': Spec(0, "the object's most probable resting poses on a table to plan grasps "
                      "clear of the table for as well (0: the paper's free-floating list)",
-                     0, 20),
-    'squeeze_force': Spec(5.0, 'newtons per contact that the squeeze posture of each grasp '
-                          'pushes with', 0.1, 100.0),
+                     0, MAX_SUPPORTS),
+    'squeeze_force': Spec(SQUEEZE_FORCE, 'newtons per contact that the squeeze posture of '
+                          'each grasp pushes with', 0.1, MAX_SQUEEZE_FORCE),
     'workers': Spec(1, 'processes per computation', 1, 256),
     'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
                           'selections, physics), started with the node and replaced when '
