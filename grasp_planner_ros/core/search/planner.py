@@ -12,6 +12,7 @@ import logging
 import math
 import time
 from collections import Counter
+from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
@@ -77,9 +78,7 @@ class Planner:
                                           obj.flat_patches(self.sharp_distance),
                                           self.sharp_distance)
         self.sweeping = set(sweeps or ())
-        # A sweeping thumb's columns (its rotation motor's values) are distinct postures:
-        # a frame then gives every one whose contacts close, not only the first.
-        self.every_closing = 0 in self.sweeping
+        self.every_closing = every_closing(self.sweeping)
         finder_smooth = self.clear & obj.samples.outer
         palm = None
         axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
@@ -312,6 +311,16 @@ def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
     return [i for i, f in enumerate(hand.fingers) if contacts == 'links' or f.low_dof]
 
 
+def every_closing(sweeping: Collection[int]) -> bool:
+    """Whether a frame gives every grasp that closes, with these fingers sweeping.
+
+    When the thumb (finger 0) sweeps, its columns (its rotation motor's values) are
+    distinct postures, as the frame grid's orientations are: every one whose contacts
+    close is a grasp. A thumb placed by IK gives the paper's one grasp per frame.
+    """
+    return 0 in sweeping
+
+
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
     """Cache key of a computation (all inputs and parameters)."""
     fields = dataclasses.asdict(params)
@@ -322,7 +331,7 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         fields['support_clearance'] = SUPPORT_CLEARANCE
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
-    if 0 in sweeping_fingers(hand, params.contacts):  # Planner.every_closing
+    if every_closing(sweeping_fingers(hand, params.contacts)):
         fields['frame_grasps'] = 'every closing thumb column'
     return cache_key(hand.source_files() + [Path(mesh)],
                      {'scale': float(scale), 'params': fields,
