@@ -184,6 +184,19 @@ def test_published_hands_plan_correct_grasps_on_the_mug(mug_lists, name):
     assert {k: v for k, v in problems.items() if v} == {}
 
 
+def fingers_only(grasp):
+    """A copy of ``grasp`` listing its fingers' contacts only, for the touching counts.
+
+    A power grasp's palm contact (the palm's approach touch) comes off at once: MuJoCo's
+    object (convex parts) is about 1.6 mm fatter than the mesh, so the palm, which stays
+    put from the pre-grasp on, starts inside it and the solver pushes the free object 2
+    to 10 mm off (on the Ability's mug 0 of 7 stay). The contacts a grasp lists play no
+    part in its replay (its postures do).
+    """
+    return dataclasses.replace(grasp, contacts=[c for c in grasp.contacts
+                                                if c.finger != 'palm'])
+
+
 @pytest.mark.parametrize('name', ['pad', 'coupled', 'ability_right'])
 def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
     """MuJoCo (DexGraspBench protocol): most of the best grasps hold, tips touch as listed.
@@ -192,13 +205,8 @@ def test_published_style_hands_hold_the_mug_in_physics(mug_lists, name):
     concave: MuJoCo gets their convex parts (about 40 s of CoACD, once).
     """
     lists, cache = mug_lists
-    # The fingers' contacts: a power grasp's palm contact (the palm's approach touch)
-    # comes off at once: MuJoCo's object (convex parts) is about 1.6 mm fatter than the
-    # mesh, so the palm, which stays put from the pre-grasp on, starts inside it and the
-    # solver pushes the free object 2 to 10 mm off (on the Ability's mug 0 of 7 stay).
-    # The contacts a grasp lists play no part in its replay (its postures do).
-    result = dataclasses.replace(lists[name], grasps=[dataclasses.replace(
-        g, contacts=[c for c in g.contacts if c.finger != 'palm']) for g in lists[name].grasps])
+    result = dataclasses.replace(lists[name], grasps=[fingers_only(g)
+                                                      for g in lists[name].grasps])
     summary = validate_list(result, 10, cache_dir=cache)
     assert summary['held'] >= 8, [g.physics for g in result.grasps[:10]]
     checked = result.grasps[:10]
@@ -220,9 +228,7 @@ def test_one_motor_hand_grasps_hold_touching_on_the_links_they_name(mug_lists):
     result = lists['ability_right']
     hand = load_hand('ability_right')
     validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache), cache_dir=cache)
-    # The fingers' contacts (a palm contact comes off: the test above).
-    best = [dataclasses.replace(g, contacts=[c for c in g.contacts if c.finger != 'palm'])
-            for g in result.grasps[:5]]
+    best = [fingers_only(g) for g in result.grasps[:5]]
     assert len(best) == 5
     outcomes = [validator.validate(g) for g in best]
     assert sum(o.success for o in outcomes) >= 4
