@@ -34,8 +34,13 @@ def moveit_types() -> tuple[Any, Any]:
     return MoveItGrasp, GripperTranslation
 
 
-def to_moveit_grasps(grasps: list[Grasp], object_id: str) -> list[Any]:
-    """Convert ``grasps`` (same frames and stamps) to moveit_msgs/Grasp, in rank order."""
+def to_moveit_grasps(grasps: list[Grasp], object_id: str,
+                     squeeze_force: float = SQUEEZE_FORCE) -> list[Any]:
+    """Convert ``grasps`` (same frames and stamps) to moveit_msgs/Grasp, in rank order.
+
+    ``squeeze_force``: N per contact that the list's squeeze postures were computed for
+    (the planner's ``squeeze_force``, the node parameter of that name).
+    """
     moveit_grasp, translation = moveit_types()
     out = []
     for g in grasps:
@@ -46,6 +51,6 @@ def to_moveit_grasps(grasps: list[Grasp], object_id: str) -> list[Any]:
             pre_grasp_approach=translation(direction=a.direction,
                                            desired_distance=a.desired_distance,
                                            min_distance=a.min_distance),
-            max_contact_force=SQUEEZE_FORCE if has_postures(g) else 0.0,
+            max_contact_force=squeeze_force if has_postures(g) else 0.0,
             allowed_touch_objects=[object_id]))
     return out

@@ -64,6 +64,8 @@ def test_grasps_convert_to_moveit_msgs_field_by_field():
         assert abs(a.desired_distance - 0.1) < 1e-6 and abs(a.min_distance - 0.05) < 1e-6
         assert m.max_contact_force == 5.0 and list(m.allowed_touch_objects) == ['mug']
         assert m.post_grasp_retreat.desired_distance == 0.0  # the scene's to choose
+    # A list planned with another squeeze force states it.
+    assert {m.max_contact_force for m in to_moveit_grasps(ours, 'mug', 10.0)} == {10.0}
     old = conversions.grasp_msgs(_list(executable=False), 'mug', 'mug_frame', Time(), 'ab', 5)
     assert all(m.max_contact_force == 0.0 and not m.grasp_posture.points
                for m in to_moveit_grasps(old, 'mug'))
