@@ -176,13 +176,13 @@ def test_hand_picture_draws_the_closing_sweeps_of_one_motor_fingers(tmp_path, sh
     assert orange.sum() > 500 and green.sum() > 500
 
 
-def test_validate_replays_grasps_and_stores_results(tmp_path):
-    listed = tmp_path / 'list.json'
+def test_validate_replays_grasps_and_stores_results(tmp_path, shared_cache):
+    listed = tmp_path / 'list.json'  # the session's cache: the mug's convex parts
     r = run('plan', '--hand', 'allegro_right', '--object', 'mug', '--positions', '15',
-            '--orientations', '72', '--cache-dir', str(tmp_path / 'cache'), '-o', str(listed))
+            '--orientations', '72', '--cache-dir', str(shared_cache), '-o', str(listed))
     assert r.returncode == 0, r.stderr  # a shipped object by its bare name
     out = tmp_path / 'validated.json'
-    r = run('validate', str(listed), '--top', '3', '--cache-dir', str(tmp_path / 'cache'),
+    r = run('validate', str(listed), '--top', '3', '--cache-dir', str(shared_cache),
             '-o', str(out))
     assert r.returncode == 0, r.stderr
     assert 'grasps hold' in r.stdout and 'grasps/s' in r.stdout

@@ -24,6 +24,7 @@ from ..base.errors import PlannerInputError
 FORMAT = 'grasp_planner_ros/grasp_list'
 VERSION = 3
 READ_VERSIONS = (1, 2, 3)
+PALM_FINGER = 'palm'  # the ``finger`` of a power grasp's palm contact
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)  # read once, at import, while nothing else runs
 _FILE_MODE = 0o666 & ~_UMASK
@@ -61,6 +62,11 @@ class Grasp:
     approach: dict[str, Any] | None = None  # direction (unit, object frame), distance,
     #                                         min_distance (m): the palm's straight approach
     peak_force: float | None = None  # N per N of load (stability.peak_contact_force)
+
+    @property
+    def palm_touches(self) -> bool:
+        """Whether the palm is one of the contacts (a power grasp)."""
+        return any(c.finger == PALM_FINGER for c in self.contacts)
 
     def to_dict(self) -> dict[str, Any]:
         """Return the grasp's JSON object: what ``asdict`` gives, at a tenth of its cost."""

@@ -5,7 +5,14 @@ that order, stopping at the first failure): reset to the pre-grasp (hand at the 
 pose, fingers opened: the list's pre-grasp posture, postures.py), drive the position
 actuators to the grasp posture in 10 increments of 10 steps, then to the list's squeeze
 posture the same way (a stated force per contact), then push the object with 10 x its
-mass in newtons along the direction for 10 x 50 steps. The grasp
+mass in newtons along the direction for 10 x 50 steps. A power grasp (the palm is one
+of its contacts) starts with the palm ``PALM_BACK_OFF`` back along the grasp's approach
+and the wrist comes in with the fingers during the first stage: DexGraspBench's
+pre-grasp is a whole configuration, wrist included, and the opened fingers clear the
+object where the palm, which touches at the grasp pose, would not (the simulated object,
+its convex parts, is about 1.6 mm fatter than the mesh the planner touches, so a palm
+held there from the start pushes the free object off before the fingers close); it stays
+at the grasp pose where the hand would sit deeper in the object backed off. The grasp
 holds in that direction when the object's centre of mass moved less than 5 cm and it
 turned less than 15 degrees. A grasp succeeds when it holds in all six. A grasp whose
 hand penetrates the object by more than 1 cm at the grasp posture fails outright.
@@ -37,6 +44,7 @@ MAX_SHIFT = 0.05          # m
 MAX_TURN_DEG = 15.0
 MAX_PENETRATION = 0.01    # m
 TOUCH_DISTANCE = 0.005    # m, a listed contact counts as touched within this distance
+PALM_BACK_OFF = 0.01      # m, a power grasp's pre-grasp palm behind its grasp pose
 _STAGE, _STEPS, _LOAD_STEPS = 10, 10, 500
 
 
@@ -59,6 +67,19 @@ class GraspOutcome:
     def to_dict(self) -> dict:
         """JSON-ready fields (the grasp list's ``physics`` entry)."""
         return {k: (round(v, 6) if isinstance(v, float) else v) for k, v in asdict(self).items()}
+
+
+def pre_grasp_pose(grasp: Grasp, palm: np.ndarray) -> np.ndarray:
+    """Return the wrist's pose at the pre-grasp (4x4, object frame, m): ``palm`` (the grasp's).
+
+    A power grasp's is ``PALM_BACK_OFF`` back along its approach (module doc), a new
+    matrix; a list without approaches (version 1) keeps the palm pose.
+    """
+    if not grasp.palm_touches or grasp.approach is None:
+        return palm
+    start = palm.copy()
+    start[:3, 3] -= PALM_BACK_OFF * np.asarray(grasp.approach['direction'], float)
+    return start
 
 
 class PhysicsValidator:
@@ -99,10 +120,15 @@ class PhysicsValidator:
         d.ctrl[:] = q[self._act]
         mujoco.mj_forward(self.model, d)
 
-    def _drive(self, start: np.ndarray, end: np.ndarray) -> None:
+    def _drive(self, start: np.ndarray, end: np.ndarray,
+               wrist: tuple[np.ndarray, np.ndarray] | None = None) -> None:
+        """Drive the actuators from ``start`` to ``end``; ``wrist``: the mocap's (from, to)."""
+        d = self.data
         for k in range(1, _STAGE + 1):
-            self.data.ctrl[:] = (start + (end - start) * k / _STAGE)[self._act]
-            mujoco.mj_step(self.model, self.data, nstep=_STEPS)
+            d.ctrl[:] = (start + (end - start) * k / _STAGE)[self._act]
+            if wrist is not None:
+                d.mocap_pos[0] = wrist[0] + (wrist[1] - wrist[0]) * k / _STAGE
+            mujoco.mj_step(self.model, d, nstep=_STEPS)
 
     def _penetration(self) -> float:
         d, deepest = self.data, 0.0
@@ -130,6 +156,24 @@ class PhysicsValidator:
                     break
         return found
 
+    def _start(self, grasp: Grasp, pre: np.ndarray, palm: np.ndarray
+               ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
+        """Return the wrist's pre-grasp pose and its path to the grasp's (None: it stays).
+
+        pre_grasp_pose's, where the hand at the pre-grasp posture sits less deep in the
+        object there than at the grasp pose (an opened finger that the back-off pushes
+        into the object would fling it as the palm would have).
+        """
+        start = pre_grasp_pose(grasp, palm)
+        if start is palm:
+            return palm, None
+        self._reset(pre, start)
+        backed_off = self._penetration()
+        self._reset(pre, palm)
+        if backed_off >= self._penetration():
+            return palm, None
+        return start, (start[:3, 3], palm[:3, 3])
+
     def validate(self, grasp: Grasp) -> GraspOutcome:
         """Replay one grasp of a list (object frame) with the protocol of the module doc."""
         hand = self.hand
@@ -144,6 +188,7 @@ class PhysicsValidator:
             tight, pre = squeeze_and_pre_grasp(hand, q, palm[:3, :3],
                                                [(c.finger, -np.asarray(c.normal))
                                                 for c in grasp.contacts])
+        start, wrist = self._start(grasp, pre, palm)
         self._reset(q, palm)
         depth = self._penetration()
         if depth > MAX_PENETRATION:
@@ -151,8 +196,8 @@ class PhysicsValidator:
         held, worst_shift, worst_turn, touching = 0, 0.0, 0.0, 0
         force = LOAD_PER_KG * self.mass
         for k, direction in enumerate(DIRECTIONS):
-            self._reset(pre, palm)
-            self._drive(pre, q)
+            self._reset(pre, start)
+            self._drive(pre, q, wrist)
             self._drive(q, tight)
             if k == 0:
                 touching = self._touching(grasp)

@@ -23,7 +23,7 @@ from ..hand.model import HandModel, load_hand, resolve_hand_path
 from ..hand.postures import (APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, SQUEEZE_FORCE,
                              squeeze_and_pre_grasp)
 from ..lists.cache import GraspCache, cache_key
-from ..lists.grasp_list import Contact, Grasp, GraspList
+from ..lists.grasp_list import PALM_FINGER, Contact, Grasp, GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from ..objects.supports import stable_supports
 from ..quality import ranking
@@ -42,7 +42,6 @@ from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
 from .workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
-PALM_NAME = 'palm'  # the "finger" of a palm contact in a list (power grasps)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
 # What the hand keeps above a support's table (PlannerParams.supports). Raised by what a
 # 1 degree tilt lifts across the object (an object settles up to about that far off its
@@ -230,7 +229,7 @@ class Planner:
             rot = c.palm_pose[:3, :3]
             quat = Rotation.from_matrix(rot).as_quat()
             links = c.links or [hand.fingers[fi].pad_link for fi, _ in c.contacts]
-            contacts = [Contact(PALM_NAME if fi == PALM else hand.fingers[fi].name,
+            contacts = [Contact(PALM_FINGER if fi == PALM else hand.fingers[fi].name,
                                 s.points[si].tolist(), s.normals[si].tolist(),
                                 float(s.curvature_score[si]), link)
                         for (fi, si), link in zip(c.contacts, links)]

@@ -18,7 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Header
 
 from ...core.base.errors import PlannerInputError
-from ...core.lists.grasp_list import GraspList
+from ...core.lists.grasp_list import PALM_FINGER, GraspList
 from .executable import approach_msg, physics_msg, set_postures
 
 
@@ -56,8 +56,8 @@ def pack_list(grasps: GraspList) -> PackedList:
     """Flat arrays of a whole list (built once per list; ``packed_msg`` slices them)."""
     fingers = [f['name'] for f in grasps.hand.get('fingers', [])]
     gs = grasps.grasps
-    if any(c.finger == 'palm' for g in gs for c in g.contacts) and 'palm' not in fingers:
-        fingers.append('palm')  # power grasps' palm contacts
+    if any(g.palm_touches for g in gs) and PALM_FINGER not in fingers:
+        fingers.append(PALM_FINGER)  # power grasps' palm contacts
     names = list(gs[0].joint_names) if gs else []
     if any(list(g.joint_names) != names for g in gs):
         raise PlannerInputError('grasp list', 'grasps name different joints; cannot pack')

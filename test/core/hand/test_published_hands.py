@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.spatial.transform import Rotation
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.closing_signs import sign_from_limits
@@ -14,7 +15,7 @@ from grasp_planner_ros.core.hand.report import describe
 from grasp_planner_ros.core.hand.urdf_source import normalised_urdf, resolve_uri
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.physics.convex import convex_parts
-from grasp_planner_ros.core.physics.protocol import PhysicsValidator
+from grasp_planner_ros.core.physics.protocol import PhysicsValidator, pre_grasp_pose
 from grasp_planner_ros.core.physics.validation import validate_list
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
@@ -187,11 +188,11 @@ def test_published_hands_plan_correct_grasps_on_the_mug(mug_lists, name):
 def fingers_only(grasp):
     """A copy of ``grasp`` listing its fingers' contacts only, for the touching counts.
 
-    A power grasp's palm contact (the palm's approach touch) comes off at once: MuJoCo's
-    object (convex parts) is about 1.6 mm fatter than the mesh, so the palm, which stays
-    put from the pre-grasp on, starts inside it and the solver pushes the free object 2
-    to 10 mm off (on the Ability's mug 0 of 7 stay). The contacts a grasp lists play no
-    part in its replay (its postures do).
+    A power grasp's palm contact (the palm's approach touch) is not a MuJoCo contact
+    after the squeeze: the fingers hold the object 0.1 to 3 mm off the palm (the Ability
+    left's mug, 11 power grasps of the best 30, the palm brought in along the approach
+    as the protocol does). The contacts a grasp lists play no part in its replay (its
+    postures do).
     """
     return dataclasses.replace(grasp, contacts=[c for c in grasp.contacts
                                                 if c.finger != 'palm'])
@@ -239,6 +240,48 @@ def test_one_motor_hand_grasps_hold_touching_on_the_links_they_name(mug_lists):
         c, link=wrong['thumb' if c.finger != 'thumb' else 'index']) for c in g.contacts])
         for g in best[:2]]
     assert sum(validator.validate(g).tips_touching for g in shifted) == 0
+
+
+def test_a_power_grasp_replay_starts_with_the_palm_clear_of_the_object(mug_lists):
+    """The protocol's pre-grasp backs a power grasp's wrist off along its approach.
+
+    At the grasp pose the palm, exact on the mesh, sits inside MuJoCo's fatter convex
+    object (that pushed the free object off before the fingers closed); at the
+    pre-grasp pose, fingers opened, it is clear, and the replay starts there (unless an
+    opened finger would sit deeper in the fatter object there: then at the grasp pose).
+    """
+    lists, cache = mug_lists
+    result = lists['ability_right']
+    hand = load_hand('ability_right')
+    validator = PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache), cache_dir=cache)
+    power = [g for g in result.grasps[:10] if g.palm_touches]
+    assert len(power) >= 3
+    at_palm, at_start, backed_off = [], [], 0
+    for g in power:
+        palm = np.eye(4)
+        palm[:3, :3] = Rotation.from_quat(g.palm_pose['orientation']).as_matrix()
+        palm[:3, 3] = g.palm_pose['position']
+        pre = hand.configuration(g.joint_names, g.pre_grasp_positions)
+        start = pre_grasp_pose(g, palm)
+        assert np.allclose(np.linalg.norm(start[:3, 3] - palm[:3, 3]), 0.01)
+        replay_start, wrist = validator._start(g, pre, palm)
+        if wrist is not None:
+            backed_off += 1
+            assert np.array_equal(replay_start, start)
+            assert np.array_equal(wrist[1], palm[:3, 3])
+        link, = (c.link for c in g.contacts if c.finger == 'palm')
+        palm_geoms = validator._link_geoms[link]
+        for pose, out in ((palm, at_palm), (start, at_start)):
+            validator._reset(pre, pose)
+            d = validator.data
+            out.append(max([-float(c.dist) for c in d.contact[:d.ncon]
+                            if {int(c.geom1), int(c.geom2)} & palm_geoms
+                            and {int(c.geom1), int(c.geom2)} & validator._object_geoms],
+                           default=0.0))
+    assert max(at_palm) > 1e-3 and max(at_start) < 2e-4, (at_palm, at_start)
+    assert backed_off >= len(power) // 2
+    other = next(g for g in result.grasps if not g.palm_touches)
+    assert np.array_equal(pre_grasp_pose(other, np.eye(4)), np.eye(4))
 
 
 def test_checker_sees_mesh_fingertips_pushed_into_the_object(hands):

@@ -23,8 +23,8 @@ MUG = SHIPPED_OBJECTS / 'mug.obj'
 
 
 @pytest.fixture(scope='module')
-def cache(tmp_path_factory):
-    return tmp_path_factory.mktemp('physics_cache')
+def cache(shared_cache):
+    return shared_cache  # the mug's convex parts, built once for the session
 
 
 @pytest.fixture(scope='module')
@@ -35,13 +35,22 @@ def allegro(cache):
     return result, hand, PhysicsValidator(hand, convex_parts(load_mesh(MUG, 1.0), cache))
 
 
-def test_convex_parts_are_cached_and_cover_the_object(cache):
+def test_convex_parts_are_cached(tmp_path):
+    """Decomposed once: a second call reads the entry (a ring: concave, quick)."""
+    ring = trimesh.creation.annulus(r_min=0.02, r_max=0.04, height=0.02, sections=24)
+    first = convex_parts(ring, tmp_path)
+    entry, = (tmp_path / 'convex').glob('*.npz')
+    written = entry.stat().st_mtime_ns
+    again = convex_parts(ring, tmp_path)
+    assert len(first) >= 2
+    assert [p.vertices.tolist() for p in again] == [p.vertices.tolist() for p in first]
+    assert entry.stat().st_mtime_ns == written and len(list(entry.parent.iterdir())) == 1
+
+
+def test_convex_parts_cover_the_object(cache):
     mesh = load_mesh(MUG, 1.0)
     first = convex_parts(mesh, cache)
-    entries = list((cache / 'convex').glob('*.npz'))
-    assert len(entries) == 1 and len(first) >= 2
-    again = convex_parts(mesh, cache)
-    assert [p.vertices.tolist() for p in again] == [p.vertices.tolist() for p in first]
+    assert len(first) >= 2
     # Every surface sample of the mug lies within 3 mm of some part (the parts are a cover).
     samples = mesh.sample(2000, seed=4)
     outside = np.min([np.maximum(-p.nearest.signed_distance(samples), 0.0) for p in first],
