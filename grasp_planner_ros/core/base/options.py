@@ -13,3 +13,6 @@ RANKINGS = ('robust', 'paper')  # curvature weighted by the peak force, or curva
 SQUEEZE_FORCE = 5.0        # N per contact the squeeze posture pushes with, by default
 MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
 MAX_SUPPORTS = 20  # resting poses: more than any object needs; bounds the extra passes
+# The physics replay's revision (physics/protocol.py), part of the key of a list planned
+# with its validation: 2 brings a power grasp's wrist in from 1 cm back.
+REPLAY_REVISION = 2

@@ -19,6 +19,7 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
+from ..base.options import REPLAY_REVISION
 from ..hand.model import HandModel, load_hand, resolve_hand_path
 from ..hand.postures import (APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, SQUEEZE_FORCE,
                              squeeze_and_pre_grasp)
@@ -332,6 +333,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         del fields['squeeze_force']
     if every_closing(sweeping_fingers(hand, params.contacts)):
         fields['frame_grasps'] = 'every closing thumb column'
+    if params.physics_top:  # the stored physics results follow the replay
+        fields['replay_revision'] = REPLAY_REVISION
     return cache_key(hand.source_files() + [Path(mesh)],
                      {'scale': float(scale), 'params': fields,
                       'hand_model': hand.fingerprint()})

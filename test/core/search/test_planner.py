@@ -1,10 +1,15 @@
 """plan() with worker processes: the same list as one worker, whatever signal handlers the
-calling process installed (the node swallows SIGTERM: the pool's workers must not)."""
+calling process installed (the node swallows SIGTERM: the pool's workers must not); the
+cache key of a validated list."""
 from __future__ import annotations
 
+import dataclasses
 import subprocess
 import sys
 import textwrap
+
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.search import planner
 
 from ...conftest import SHIPPED_OBJECTS
 
@@ -33,3 +38,14 @@ def test_two_workers_finish_and_match_one_under_the_nodes_sigterm_handler():
     r = subprocess.run([sys.executable, '-c', SCRIPT, str(SHIPPED_OBJECTS / 'box.stl')],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 0 and 'ok' in r.stdout, r.stdout + r.stderr
+
+
+def test_a_validated_list_is_keyed_by_the_replay_revision(monkeypatch):
+    """Stored physics results follow the replay: a new revision is a new list; others stay."""
+    hand, box = load_hand('sah_right'), SHIPPED_OBJECTS / 'box.stl'
+    plain = planner.PlannerParams(positions=4, orientations=4)
+    checked = dataclasses.replace(plain, physics_top=3)
+    before = planner.plan_key(hand, box, 1.0, plain), planner.plan_key(hand, box, 1.0, checked)
+    monkeypatch.setattr(planner, 'REPLAY_REVISION', planner.REPLAY_REVISION + 1)
+    after = planner.plan_key(hand, box, 1.0, plain), planner.plan_key(hand, box, 1.0, checked)
+    assert before[0] == after[0] and before[1] != after[1]
