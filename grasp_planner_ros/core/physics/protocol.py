@@ -20,7 +20,8 @@ Also measured: how many of the listed contacts have a MuJoCo contact between the
 the contact names (the finger's tip for a version 2 list) and the object within 5 mm of
 the listed point after the squeeze. The
 simulator never sees the planner's contact model: hand from the URDF's collision
-geometry, object from its convex decomposition (mjcf.py, convex.py).
+geometry, object from its convex decomposition (mjcf.py, convex.py). A change to the
+replay bumps base/options.REPLAY_REVISION (validated lists are cached by it).
 """
 from __future__ import annotations
 
