@@ -21,7 +21,8 @@ import pytest
 
 from grasp_planner_ros.core.base.errors import PlannerInputError, PlanningStopped
 from grasp_planner_ros.core.hand.model import load_hand
-from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan, plan_key
+from grasp_planner_ros.core.search.plan_keys import plan_key
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector, list_object_mesh
 from grasp_planner_ros.jobs.pool import JobFailed, JobPool

@@ -6,7 +6,7 @@ and reach map, cached), ``candidates`` and ``pools`` (each finger's candidate co
 per frame), ``sweeps`` and ``link_contacts`` (fingers that close until a phalanx
 touches: one-motor fingers, power grasps), ``collision`` (the hand against the object,
 FCL), ``contacts`` (Algorithm 2), ``results`` (what the search hands on),
-``frame_workers`` (frames over forked processes), ``planner`` (``plan``: the whole
-pipeline, cached). May import ``base``, ``lists``, ``hand``, ``objects``, ``quality``
-and ``physics``.
+``frame_workers`` (frames over forked processes), ``plan_keys`` (a list's cache key and
+the search rules it names), ``planner`` (``plan``: the whole pipeline, cached). May
+import ``base``, ``lists``, ``hand``, ``objects``, ``quality`` and ``physics``.
 """

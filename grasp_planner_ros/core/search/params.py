@@ -39,7 +39,7 @@ class PlannerParams:
     the paper's curvature quality weighted by the force needed to resist a 1 N load,
     ranking.py) or 'paper'. ``supports``: how many of the object's most probable resting
     poses on a table (objects/supports.py) to plan for as well: a frame whose grasp cuts
-    one's table plane (raised by planner.SUPPORT_CLEARANCE), or that has none after
+    one's table plane (raised by plan_keys.SUPPORT_CLEARANCE), or that has none after
     placing a thumb, is searched again with that table as an obstacle, and the grasp
     found joins the list (a pick from a table then finds grasps clear of it: picking/);
     0 (default): the paper's

@@ -6,24 +6,20 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 """
 from __future__ import annotations
 
-import dataclasses
 import itertools
 import logging
 import math
 import time
 from collections import Counter
-from collections.abc import Collection
 from pathlib import Path
 
 import numpy as np
 from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
-from ..base.options import REPLAY_REVISION
 from ..hand.model import HandModel, load_hand, resolve_hand_path
-from ..hand.postures import (APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, SQUEEZE_FORCE,
-                             squeeze_and_pre_grasp)
-from ..lists.cache import GraspCache, cache_key
+from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
+from ..lists.cache import GraspCache
 from ..lists.grasp_list import PALM_FINGER, Contact, Grasp, GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from ..objects.supports import stable_supports
@@ -35,6 +31,7 @@ from .collision import HandCollider
 from .contacts import PALM, ContactSearch, FrameGrasp
 from .link_contacts import SweepContacts
 from .params import PlannerParams
+from .plan_keys import SUPPORT_CLEARANCE, every_closing, plan_key, sweeping_fingers
 from .pools import FramePools
 from .sweeps import FingerSweep, build_palm_approach
 from .frame_workers import run_frames
@@ -44,11 +41,6 @@ from .workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
-# What the hand keeps above a support's table (PlannerParams.supports). Raised by what a
-# 1 degree tilt lifts across the object (an object settles up to about that far off its
-# quasi-static pose), the pick benchmark's SAH lifted the lying bottle less often
-# (bottle 37 -> 32 of 40), for no teapot pose gained.
-SUPPORT_CLEARANCE = 0.003  # m
 
 
 class Planner:
@@ -302,42 +294,6 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
     obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
                       params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
     return Planner(hand_model, obj, params, workspaces, centre, sweeps)
-
-
-def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
-    """Return the fingers (indices) whose contacts the closing sweep finds (``contacts``)."""
-    if contacts == 'tips':
-        return []
-    return [i for i, f in enumerate(hand.fingers) if contacts == 'links' or f.low_dof]
-
-
-def every_closing(sweeping: Collection[int]) -> bool:
-    """Whether a frame gives every grasp that closes, with these fingers sweeping.
-
-    When the thumb (finger 0) sweeps, its columns (its rotation motor's values) are
-    distinct postures, as the frame grid's orientations are: every one whose contacts
-    close is a grasp. A thumb placed by IK gives the paper's one grasp per frame.
-    """
-    return 0 in sweeping
-
-
-def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
-    """Cache key of a computation (all inputs and parameters)."""
-    fields = dataclasses.asdict(params)
-    # Options at their defaults leave the keys of lists planned before they existed.
-    if not params.supports:
-        del fields['supports']
-    else:  # how the support grasps are found is part of what a list is
-        fields['support_clearance'] = SUPPORT_CLEARANCE
-    if params.squeeze_force == SQUEEZE_FORCE:
-        del fields['squeeze_force']
-    if every_closing(sweeping_fingers(hand, params.contacts)):
-        fields['frame_grasps'] = 'every closing thumb column'
-    if params.physics_top:  # the stored physics results follow the replay
-        fields['replay_revision'] = REPLAY_REVISION
-    return cache_key(hand.source_files() + [Path(mesh)],
-                     {'scale': float(scale), 'params': fields,
-                      'hand_model': hand.fingerprint()})
 
 
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,

@@ -18,7 +18,8 @@ from ...core.base.errors import PlannerInputError
 from ...core.hand.model import HandModel
 from ...core.lists.grasp_list import GraspList, read_grasp_list
 from ...core.objects.model import MAX_FACES, MAX_MESH_BYTES
-from ...core.search.planner import PlannerParams, PlanningStopped, load_cached, plan_key
+from ...core.search.plan_keys import plan_key
+from ...core.search.planner import PlannerParams, PlanningStopped, load_cached
 from ...jobs.pool import JobFailed, JobPool
 from ...jobs.tasks import PlanJob
 from ..messages import conversions

@@ -9,7 +9,8 @@ import sys
 import textwrap
 
 from grasp_planner_ros.core.hand.model import load_hand
-from grasp_planner_ros.core.search import planner
+from grasp_planner_ros.core.search import plan_keys
+from grasp_planner_ros.core.search.params import PlannerParams
 
 from ...conftest import SHIPPED_OBJECTS
 
@@ -43,9 +44,10 @@ def test_two_workers_finish_and_match_one_under_the_nodes_sigterm_handler():
 def test_a_validated_list_is_keyed_by_the_replay_revision(monkeypatch):
     """Stored physics results follow the replay: a new revision is a new list; others stay."""
     hand, box = load_hand('sah_right'), SHIPPED_OBJECTS / 'box.stl'
-    plain = planner.PlannerParams(positions=4, orientations=4)
+    plain = PlannerParams(positions=4, orientations=4)
     checked = dataclasses.replace(plain, physics_top=3)
-    before = planner.plan_key(hand, box, 1.0, plain), planner.plan_key(hand, box, 1.0, checked)
-    monkeypatch.setattr(planner, 'REPLAY_REVISION', planner.REPLAY_REVISION + 1)
-    after = planner.plan_key(hand, box, 1.0, plain), planner.plan_key(hand, box, 1.0, checked)
+    key = plan_keys.plan_key
+    before = key(hand, box, 1.0, plain), key(hand, box, 1.0, checked)
+    monkeypatch.setattr(plan_keys, 'REPLAY_REVISION', plan_keys.REPLAY_REVISION + 1)
+    after = key(hand, box, 1.0, plain), key(hand, box, 1.0, checked)
     assert before[0] == after[0] and before[1] != after[1]
