@@ -16,8 +16,12 @@ it to the open one (a property of the grasp alone, found once per grasp in the o
 frame); a grasp with none is rejected ('approach_hits_object'). The least opening
 because the pick simulation (picking/) showed fingers closing from wide open pushing
 the object along the table before the others arrive. A selected grasp carries the
-posture it was checked with as its ``pre_grasp_positions``. Output poses are in the
-world frame. Deterministic.
+posture it was checked with as its ``pre_grasp_positions``. Where that approach meets
+an obstacle, a lesser opening is tried too: the listed pre-grasp's opening (from the
+grasp posture) by half, then by a quarter, each clear of the object as above (the pick
+simulation: on the bottle lying on a table, the SAH's only grasp clear of the table
+was rejected because its pre-grasp fingertips reached into it at the grasp pose; the
+half-open hand picks it). Output poses are in the world frame. Deterministic.
 """
 from __future__ import annotations
 
@@ -40,6 +44,7 @@ from .arm import ArmModel, Reach
 from .environment import Environment
 
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
+LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
 
 
 @dataclass
@@ -91,6 +96,7 @@ class GraspSelector:
                                             fcl.Transform())
                         if object_mesh is not None else None)
         self._pre_grasps: dict[int, np.ndarray | None] = {}
+        self._lesser: dict[int, list[np.ndarray]] = {}
         self._retreats = np.array([self._retreat(k) for k in range(self.steps, -1, -1)])
         self._object_box = (np.asarray(object_mesh.bounds, dtype=float)
                             if object_mesh is not None else None)
@@ -223,6 +229,24 @@ class GraspSelector:
                  if not self._path_hits(self._palms[i], q, pre, None)), None)
         return self._pre_grasps[i]
 
+    def lesser_pre_grasps(self, i: int) -> list[np.ndarray]:
+        """Pre-grasp configurations (rad) of grasp ``i`` less open than the listed one.
+
+        Its opening from the grasp posture by each of LESSER_OPENINGS, those whose
+        approach and closing clear the object (with its mesh; without, all of them); none
+        for a grasp listed without a pre-grasp posture.
+        """
+        if i not in self._lesser:
+            g = self.list.grasps[i]
+            q = self.hand.configuration(g.joint_names, g.joint_positions)
+            listed = (self.hand.configuration(g.joint_names, g.pre_grasp_positions)
+                      if g.pre_grasp_positions is not None else q)
+            lesser = [q + t * (listed - q) for t in LESSER_OPENINGS] \
+                if g.pre_grasp_positions is not None else []
+            self._lesser[i] = [pre for pre in lesser if self._object is None
+                               or not self._path_hits(self._palms[i], q, pre, None)]
+        return self._lesser[i]
+
     def _with_pre_grasp(self, g: Grasp, pre: np.ndarray) -> Grasp:
         """Return a copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
         index = [self.hand.joint_names.index(n) for n in g.joint_names]
@@ -258,6 +282,9 @@ class GraspSelector:
                 continue
             q = self.hand.configuration(g.joint_names, g.joint_positions)
             if self._path_hits(palm, q, pre, env):
+                pre = next((p for p in self.lesser_pre_grasps(i)
+                            if not self._path_hits(palm, q, p, env)), None)
+            if pre is None:
                 out.rejected['approach_collides'] += 1
                 continue
             reach = None

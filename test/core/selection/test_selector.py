@@ -3,6 +3,7 @@
 The table check is independent of the selector: the checker's own FK and the lowest
 point of every link primitive, computed analytically.
 """
+import dataclasses
 import time
 from pathlib import Path
 from types import SimpleNamespace
@@ -202,3 +203,62 @@ def test_the_least_opening_clear_of_the_object_is_the_pre_grasp(mug_list):
             assert _path_clearance(robot, g, posture, selector.axis, mesh, surface, tree) \
                 < 1e-3, g.rank
     assert len(openings_used) >= 2  # the rule picks different openings for different grasps
+
+
+def test_a_lesser_opening_approaches_where_the_open_fingers_meet_the_table(mug_list):
+    """Where the pre-grasp fingers at the grasp pose reach into the table, the selection
+    approaches with half (or a quarter) of the listed opening, if that clears the mug.
+
+    A table is put, for a grasp approaching straight down onto it, between the lowest
+    point of the hand in the listed pre-grasp and in the half-open one at the grasp pose
+    (the checker's FK): the grasp is still selected, with a lesser opening, and its
+    approach and closing clear the table and the mug by the checker's geometry.
+    """
+    hand, grasps, _ = mug_list
+    mesh = load_mesh(SHIPPED_OBJECTS / 'mug.obj')
+    selector = GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1, object_mesh=mesh)
+    robot = read_robot(Path(grasps.hand['urdf']))
+    free = {s.rank: s.grasp for s in selector.select(np.eye(4), Environment([])).grasps}
+
+    def at(g, back: float, values: dict):
+        """``g`` with its palm ``back`` m back along its approach, in posture ``values``."""
+        position = np.asarray(g.palm_pose['position']) - back * np.asarray(
+            g.approach['direction'])
+        return dataclasses.replace(g, palm_pose={**g.palm_pose, 'position': position.tolist()},
+                                   joint_positions=[values[n] for n in g.joint_names])
+
+    def path_low(g, values: dict, pose) -> float:
+        grasped = dict(zip(g.joint_names, g.joint_positions))
+        half = {n: (v + grasped[n]) / 2 for n, v in values.items()}
+        return min([lowest_point(robot, at(g, 0.1 * k / 8, values), pose) for k in range(9)]
+                   + [lowest_point(robot, at(g, 0.0, half), pose)])
+
+    for g in grasps.grasps[:80]:
+        listed = dict(zip(g.joint_names, g.pre_grasp_positions))
+        if g.rank not in free or free[g.rank].pre_grasp_positions != g.pre_grasp_positions \
+                or not selector.lesser_pre_grasps(grasps.grasps.index(g)):
+            continue  # the listed opening is not the one clear of the mug, or the only one
+        # The world: the approach points straight down (-z), the table below.
+        down = -np.asarray(g.approach['direction'])
+        pose = np.eye(4)
+        pose[:3, :3] = trimesh.geometry.align_vectors(down, [0, 0, 1])[:3, :3]
+        grasped = dict(zip(g.joint_names, g.joint_positions))
+        half_open = {n: grasped[n] + 0.5 * (v - grasped[n]) for n, v in listed.items()}
+        height = path_low(g, half_open, pose) - 5e-4
+        if lowest_point(robot, at(g, 0.0, listed), pose) > height - 5e-4 or \
+                lowest_point(robot, g, pose) < height + 5e-4:
+            continue
+        break
+    else:
+        pytest.fail('no grasp of the best 80 whose open fingers reach below its half-open ones')
+    env = Environment([Obstacle('plane', (0, 0, 1, height))])
+    chosen = {s.rank: s.grasp for s in selector.select(pose, env).grasps}
+    assert g.rank in chosen  # rejected ('approach_collides') with the listed opening alone
+    pre = dict(zip(g.joint_names, chosen[g.rank].pre_grasp_positions))
+    t = [(pre[n] - grasped[n]) / (listed[n] - grasped[n]) for n in listed
+         if abs(listed[n] - grasped[n]) > 1e-6]
+    assert np.allclose(t, 0.5) or np.allclose(t, 0.25)
+    assert path_low(g, pre, pose) >= height - 1e-6
+    surface = np.vstack([trimesh.sample.sample_surface(mesh, 40000, seed=3)[0], mesh.vertices])
+    assert _path_clearance(robot, g, pre, selector.axis, mesh, surface, cKDTree(surface)) \
+        > -1e-3
