@@ -18,10 +18,13 @@ because the pick simulation (picking/) showed fingers closing from wide open pus
 the object along the table before the others arrive. A selected grasp carries the
 posture it was checked with as its ``pre_grasp_positions``. Where that approach meets
 an obstacle, a lesser opening is tried too: the listed pre-grasp's opening (from the
-grasp posture) by half, then by a quarter, each clear of the object as above (the pick
-simulation: on the bottle lying on a table, the SAH's only grasp clear of the table
-was rejected because its pre-grasp fingertips reached into it at the grasp pose; the
-half-open hand picks it). Output poses are in the world frame. Deterministic.
+grasp posture) by half, then by a quarter, each clear of the object as above; such
+grasps come after all the others (in rank order among themselves), since they leave
+less room for an error in the object's pose (the pick simulation: on the bottle lying
+on a table, the SAH's only grasp clear of the table was rejected because its pre-grasp
+fingertips reached into it at the grasp pose, and the half-open hand picks it; ranked
+among the others, such a grasp of the Allegro's teapot that does not lift took the
+third try of a grasp that does). Output poses are in the world frame. Deterministic.
 """
 from __future__ import annotations
 
@@ -255,12 +258,15 @@ class GraspSelector:
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
                arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
                deadline: float | None = None) -> Selection:
-        """Return the valid grasps in rank order for the object at ``object_pose`` (world).
+        """Return the valid grasps for the object at ``object_pose`` (world), best first.
+
+        In rank order, those approached with a lesser opening after the others (module doc).
 
         ``deadline`` (time.monotonic seconds) bounds the search: once it has passed, the
         grasps found so far are returned with ``stopped_early`` set.
         """
         out = Selection()
+        deferred: list[SelectedGrasp] = []  # selected with a lesser opening: after the others
         certain_hit, certain_free = self._broad_phase(object_pose, env)
         for i, g in enumerate(self.list.grasps):
             if max_count is not None and len(out.grasps) >= max_count:
@@ -281,7 +287,8 @@ class GraspSelector:
                 out.rejected['approach_hits_object'] += 1
                 continue
             q = self.hand.configuration(g.joint_names, g.joint_positions)
-            if self._path_hits(palm, q, pre, env):
+            full_opening = not self._path_hits(palm, q, pre, env)
+            if not full_opening:
                 pre = next((p for p in self.lesser_pre_grasps(i)
                             if not self._path_hits(palm, q, p, env)), None)
             if pre is None:
@@ -296,6 +303,8 @@ class GraspSelector:
                 if reach is None:
                     out.rejected['arm_unreachable'] += 1
                     continue
-            chosen = self._with_pre_grasp(g, pre)
-            out.grasps.append(SelectedGrasp(g.rank, palm, chosen, reach))
+            chosen = SelectedGrasp(g.rank, palm, self._with_pre_grasp(g, pre), reach)
+            (out.grasps if full_opening else deferred).append(chosen)
+        room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
+        out.grasps += deferred[:room]
         return out

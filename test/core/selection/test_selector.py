@@ -71,7 +71,13 @@ def test_table_removes_grasps_from_below(mug_list):
     assert not kept & {g.rank for g in below}
     for s in table.grasps:
         assert lowest_point(robot, s.grasp, pose) >= -1e-6
-    assert [s.rank for s in table.grasps] == sorted(kept)
+    # In rank order; those approached with less than the open posture (no mesh given:
+    # the pre-grasp is the open hand) after the others.
+    opened = [s.rank for s in table.grasps
+              if np.allclose(hand.configuration(s.grasp.joint_names,
+                                                s.grasp.pre_grasp_positions), hand.open_q)]
+    lesser = [s.rank for s in table.grasps if s.rank not in opened]
+    assert [s.rank for s in table.grasps] == sorted(opened) + sorted(lesser)
 
 
 def test_wall_removes_grasps_from_its_side_and_output_is_deterministic(mug_list):
@@ -207,7 +213,8 @@ def test_the_least_opening_clear_of_the_object_is_the_pre_grasp(mug_list):
 
 def test_a_lesser_opening_approaches_where_the_open_fingers_meet_the_table(mug_list):
     """Where the pre-grasp fingers at the grasp pose reach into the table, the selection
-    approaches with half (or a quarter) of the listed opening, if that clears the mug.
+    approaches with half (or a quarter) of the listed opening, if that clears the mug,
+    and answers such a grasp after those approached with their full opening.
 
     A table is put, for a grasp approaching straight down onto it, between the lowest
     point of the hand in the listed pre-grasp and in the half-open one at the grasp pose
@@ -252,8 +259,13 @@ def test_a_lesser_opening_approaches_where_the_open_fingers_meet_the_table(mug_l
     else:
         pytest.fail('no grasp of the best 80 whose open fingers reach below its half-open ones')
     env = Environment([Obstacle('plane', (0, 0, 1, height))])
-    chosen = {s.rank: s.grasp for s in selector.select(pose, env).grasps}
+    selected = selector.select(pose, env).grasps
+    chosen = {s.rank: s.grasp for s in selected}
     assert g.rank in chosen  # rejected ('approach_collides') with the listed opening alone
+    # After every grasp approached with the opening chosen clear of the mug.
+    full = [k for k, s in enumerate(selected)
+            if s.grasp.pre_grasp_positions == free[s.rank].pre_grasp_positions]
+    assert full and max(full) < [s.rank for s in selected].index(g.rank)
     pre = dict(zip(g.joint_names, chosen[g.rank].pre_grasp_positions))
     t = [(pre[n] - grasped[n]) / (listed[n] - grasped[n]) for n in listed
          if abs(listed[n] - grasped[n]) > 1e-6]
