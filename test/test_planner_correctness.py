@@ -11,7 +11,7 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
 from .conftest import SHARED_OBJECTS, SHIPPED_OBJECTS
-from .grasp_checker import GraspChecker
+from .grasp_checker import GraspChecker, link_poses, quat_matrix, read_robot
 
 
 def _primitive(tmp_path: Path, name: str) -> Path:
@@ -112,9 +112,8 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     """
     mesh_path = SHIPPED_OBJECTS / 'mug.obj'
     # Ability: each frame gives every closing thumb column, so that fewer frames cut
-    # both tables: 48 orientations for a few grasps with them.
-    base = PlannerParams(positions=20 if hand == 'allegro_right' else 12,
-                         orientations=24 if hand == 'allegro_right' else 48)
+    # both tables: 36 orientations for a few grasps with them (2 at 20 x 36).
+    base = PlannerParams(positions=20, orientations=24 if hand == 'allegro_right' else 36)
     free = plan(hand, mesh_path, 1.0, base, cache_dir=shared_cache)
     both = plan(hand, mesh_path, 1.0, dataclasses.replace(base, supports=2),
                 cache_dir=shared_cache)
@@ -148,12 +147,13 @@ def test_an_under_actuated_hand_of_our_own(tmp_path, shared_cache):
 
     The chains are composed (the distal joint follows the motor at 0.8 x 1.0), the box
     (30 x 72 frames) gets grasps that all pass the checker, the ring finger touches it
-    only with a phalanx other than its tip, and the best grasps hold in MuJoCo.
+    with its phalanges, never with its bent-back tip sphere (the checker's FK), and the
+    best grasps hold in MuJoCo.
     """
     from grasp_planner_ros.core.hand.model import load_hand
     from grasp_planner_ros.core.physics.validation import validate_list
 
-    from .underactuated_hands import write_chain_hand
+    from .underactuated_hands import PHALANGES, TIP_RADIUS, write_chain_hand
 
     desc = write_chain_hand(tmp_path)
     hand = load_hand(desc)
@@ -164,15 +164,24 @@ def test_an_under_actuated_hand_of_our_own(tmp_path, shared_cache):
     box = SHIPPED_OBJECTS / 'box.stl'
     result = plan(desc, box, 1.0, PlannerParams(positions=30, orientations=72),
                   cache_dir=shared_cache)
-    assert len(result.grasps) >= 12  # 16 measured (8 with one grasp per frame)
+    assert len(result.grasps) >= 40  # 56 measured (16 with the frames at the grasp centre)
     # A frame gives every thumb rotation whose contacts close: palm poses repeat.
     poses = Counter(tuple(np.round(g.palm_pose['position'] + g.palm_pose['orientation'], 9))
                     for g in result.grasps)
     assert max(poses.values()) >= 2
     checker = GraspChecker(result, load_mesh(box, 1.0))
     assert {g.rank: p for g in result.grasps if (p := checker.problems(g))} == {}
-    ring = [c.link for g in result.grasps for c in g.contacts if c.finger == 'ring']
-    assert ring and 'ring_dist_link' not in ring
+    ring = [(g, c) for g in result.grasps for c in g.contacts if c.finger == 'ring']
+    assert ring
+    robot = read_robot(desc.parent.parent / 'urdf' / 'chain_hand.urdf')
+    for g, c in ring:
+        palm = np.eye(4)
+        palm[:3, :3] = quat_matrix(g.palm_pose['orientation'])
+        palm[:3, 3] = g.palm_pose['position']
+        dist = link_poses(robot, dict(zip(g.joint_names, g.joint_positions)),
+                          palm)['ring_dist_link']
+        sphere = dist[:3, :3] @ [0.0, 0.002, PHALANGES[2][1]] + dist[:3, 3]  # on its back
+        assert np.linalg.norm(np.asarray(c.position) - sphere) > TIP_RADIUS + 1.5e-3, g.rank
     tips = {f.tip_link for f in hand.fingers}
     assert any(c.link not in tips for g in result.grasps for c in g.contacts)
     validate_list(result, 3, shared_cache)

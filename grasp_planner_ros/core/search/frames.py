@@ -1,7 +1,8 @@
 """Grasp frames (paper 3.1): a position grid in the object's AABB x the SO(3) grid.
 
 A grasp frame is the pose of the hand's grasp centre (the point nearest to all
-finger workspaces, see workspace.grasp_centre) in the object frame; the palm
+finger workspaces, see workspace.grasp_centre; for power grasps, the point between the
+thumb and the fingers, workspace.opposition_centre) in the object frame; the palm
 (root link) pose follows from it. Frame i is position i // M with orientation
 i % M (M orientations). Units: metres, object frame.
 """

@@ -40,6 +40,15 @@ def every_closing(sweeping: Collection[int]) -> bool:
     return 0 in sweeping
 
 
+def power_grasps(hand: HandModel, sweeping: Collection[int]) -> bool:
+    """Whether the palm approaches too (power grasps): when every finger sweeps.
+
+    Then the frames centre the point between the thumb and the fingers
+    (workspace.opposition_centre), not the paper's grasp centre, on their positions.
+    """
+    return len(set(sweeping)) == len(hand.fingers)
+
+
 def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerParams) -> str:
     """Cache key of a computation (all inputs and parameters)."""
     fields = dataclasses.asdict(params)
@@ -50,8 +59,11 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         fields['support_clearance'] = SUPPORT_CLEARANCE
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
-    if every_closing(sweeping_fingers(hand, params.contacts)):
+    sweeping = sweeping_fingers(hand, params.contacts)
+    if every_closing(sweeping):
         fields['frame_grasps'] = 'every closing thumb column'
+    if power_grasps(hand, sweeping):
+        fields['frame_centre'] = 'between the thumb and the fingers'
     if params.physics_top:  # the stored physics results follow the replay
         fields['replay_revision'] = REPLAY_REVISION
     return cache_key(hand.source_files() + [Path(mesh)],

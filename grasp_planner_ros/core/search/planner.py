@@ -31,12 +31,13 @@ from .collision import HandCollider
 from .contacts import PALM, ContactSearch, FrameGrasp
 from .link_contacts import SweepContacts
 from .params import PlannerParams
-from .plan_keys import SUPPORT_CLEARANCE, every_closing, plan_key, sweeping_fingers
+from .plan_keys import (SUPPORT_CLEARANCE, every_closing, plan_key, power_grasps,
+                        sweeping_fingers)
 from .pools import FramePools
 from .sweeps import FingerSweep, build_palm_approach
 from .frame_workers import run_frames
 from .frames import GraspFrames
-from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre
+from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, opposition_centre
 from .workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
@@ -56,9 +57,16 @@ class Planner:
         """
         self.hand, self.obj, self.params, self.workspaces = hand, obj, params, workspaces
         self.centre = grasp_centre(workspaces) if centre is None else centre
+        self.sweeping = set(sweeps or ())
+        # The point of the hand the frames put on their positions: the grasp centre, or
+        # for power grasps the point between the thumb and the fingers, where the object
+        # sits (the paper's centre is where every fingertip reaches: for one-motor
+        # fingers, near the fingers; the chain hand's test mug 53 -> 112 grasps).
+        self.frame_centre = (opposition_centre(workspaces)
+                             if power_grasps(hand, self.sweeping) else self.centre)
         lower, upper = obj.mesh.bounds
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
-                                  self.centre)
+                                  self.frame_centre)
         self.supports = stable_supports(obj.mesh, params.supports)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
                                      obj.enclosed, self.supports, SUPPORT_CLEARANCE)
@@ -69,19 +77,18 @@ class Planner:
         self.clear = clear_of_sharp_edges(obj.samples.sharp_distance,
                                           obj.flat_patches(self.sharp_distance),
                                           self.sharp_distance)
-        self.sweeping = set(sweeps or ())
         self.every_closing = every_closing(self.sweeping)
         finder_smooth = self.clear & obj.samples.outer
         palm = None
         axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
-        if sweeps and len(sweeps) == len(hand.fingers):  # power grasps: the palm approaches
+        if power_grasps(hand, self.sweeping):  # the palm approaches
             palm = build_palm_approach(hand, self.collider.palm_links, axis)
         sweep_search = (SweepContacts(hand, obj, sweeps, self.collider, finder_smooth,
                                       params.force_angle_deg, palm=palm, axis=axis)
                         if sweeps else None)
         self.search = ContactSearch(hand, obj, workspaces, self.collider, params.max_candidates,
                                     params.force_angle_deg + PRESCREEN_MARGIN_DEG,
-                                    self.clear, params.contact_model, self.centre,
+                                    self.clear, params.contact_model, self.frame_centre,
                                     params.force_angle_deg, sweep_search, self.supports)
         self.stages: Counter = Counter()
         # Primitive wrenches of every sample the search may choose (_wrenches).
@@ -298,7 +305,10 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
 
 def hand_grasp_centre(hand: HandModel, cache_dir: str | Path | None = None,
                       params: WorkspaceParams | None = None) -> np.ndarray:
-    """Return the hand grasp centre (m, root frame), where grasp frames are centred.
+    """Return the hand grasp centre (m, root frame): the direction of the approach axis.
+
+    Grasp frames are centred there too, except for power grasps (every finger sweeping:
+    workspace.opposition_centre).
 
     The planner's (the hand with its description's joint margin, planning_hand): the
     same hand models a plan with the defaults cached, so the online selection's approach

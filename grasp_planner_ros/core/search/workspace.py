@@ -264,6 +264,17 @@ def hand_workspaces(hand: HandModel, params: WorkspaceParams) -> list[FingerWork
     return [finger_workspace(hand, f, params) for f in hand.fingers]
 
 
+def opposition_centre(workspaces: list[FingerWorkspace]) -> np.ndarray:
+    """Return the midpoint (m, root frame) between the thumb's and the other fingers' reach.
+
+    The mean of the thumb's (finger 0) sphere centres and the mean of the other
+    fingers' means: where an object held between the thumb and the fingers it opposes
+    sits in a power grasp.
+    """
+    means = [w.centres.mean(axis=0) for w in workspaces]
+    return 0.5 * (means[0] + np.mean(means[1:], axis=0))
+
+
 def grasp_centre(workspaces: list[FingerWorkspace]) -> np.ndarray:
     """Return the point (m, root frame) nearest to all finger workspaces at once.
 

@@ -7,6 +7,7 @@ import pytest
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.lists.grasp_list import PALM_FINGER
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
@@ -65,6 +66,8 @@ def test_squeeze_closes_each_sweeping_finger_further(ability):
         q = dict(zip(g.joint_names, g.joint_positions))
         tight = dict(zip(g.joint_names, g.squeeze_positions))
         for c in g.contacts:
+            if c.finger == PALM_FINGER:
+                continue  # a power grasp's palm contact: no joint to close
             f = next(f for f in hand.fingers if f.name == c.finger)
             i = int(f.flex[0])
             joint = f.joints[i]
