@@ -62,6 +62,7 @@ bench: setup
 	$(PY) benchmarks/bench_load.py
 	$(PY) benchmarks/bench_physics.py
 	$(PY) benchmarks/bench_pick.py
+	$(PY) benchmarks/bench_pick.py --hands sah_right allegro_right --supports 4 --squeeze-force 10
 	$(PY) benchmarks/bench_batch.py
 
 lint: setup
