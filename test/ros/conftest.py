@@ -1,7 +1,14 @@
 """Fixtures: the node as a separate process from its console script, and a client node.
 
 Every test session uses its own ROS domain id, limited to localhost, so that parallel
-runs and other ROS graphs on the machine do not interfere.
+runs and other ROS graphs on the machine do not interfere. Before a node starts (and
+before the test process's own participant), Fast DDS's zombie shared-memory files are
+removed (``fastdds shm clean``: only those no live process holds): the suite kills nodes
+on purpose (SIGKILL), each leaves its port segment in /dev/shm, and a later participant
+that reuses a zombie port got a one-way link, discovered but never served (a cycle of
+test_shutdown.py saw its first request unanswered for 120 s, the node's log showing it
+up, in earlier sessions and in session 16). Fast DDS ignores FASTDDS_BUILTIN_TRANSPORTS
+under ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (measured: the SHM ports stay mapped).
 """
 from __future__ import annotations
 
@@ -49,6 +56,12 @@ def write_params(path: Path, node_name: str = 'grasp_planner', **overrides) -> P
     return path
 
 
+def clean_zombie_shm() -> None:
+    """Remove the shared-memory files of dead Fast DDS participants (module doc)."""
+    subprocess.run([str(BIN / 'fastdds'), 'shm', 'clean'], capture_output=True, timeout=60,
+                   check=True)
+
+
 class NodeProcess:
     """grasp_planner_node started from its console script."""
 
@@ -56,6 +69,7 @@ class NodeProcess:
 
     def __init__(self, params: Path, log: Path, name: str = 'grasp_planner') -> None:
         self.log = log
+        clean_zombie_shm()
         # A crash (a rare SIGSEGV at shutdown under load, issue 20) prints its Python stack
         # into the log, which the failing assertion shows.
         self.proc = subprocess.Popen(
@@ -88,6 +102,7 @@ class NodeProcess:
 @pytest.fixture(scope='session')
 def ros():
     """rclpy initialised once for the test process."""
+    clean_zombie_shm()
     rclpy.init()
     yield
     rclpy.try_shutdown()

@@ -131,6 +131,9 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
         assert wait_gone(workers) == set(), 'job processes left behind'
     except (AssertionError, TimeoutError) as exc:
         alive = proc.proc.poll() is None
+        if alive:  # the node's threads into its log (faulthandler on SIGUSR1): where it waits
+            proc.proc.send_signal(signal.SIGUSR1)
+            time.sleep(1.0)
         raise AssertionError(f'cycle {i} ({state}, signal {sig}): {exc}; node '
                              f'{"running" if alive else f"exited {proc.proc.returncode}"}'
                              f', its log:\n{proc.log.read_text()}') from exc
