@@ -218,15 +218,19 @@ class GraspSelector:
                                  (palm @ self._shape_poses((q + pre) / 2))[None]])
         return self._meets_object(placed) if env is None else self._meets_env(placed, env)
 
+    def _listed_postures(self, i: int) -> tuple[np.ndarray, np.ndarray]:
+        """Grasp ``i``'s grasp and listed pre-grasp configurations (rad; the grasp's if none)."""
+        g = self.list.grasps[i]
+        q = self.hand.configuration(g.joint_names, g.joint_positions)
+        return q, (self.hand.configuration(g.joint_names, g.pre_grasp_positions)
+                   if g.pre_grasp_positions is not None else q)
+
     def pre_grasp(self, i: int) -> np.ndarray | None:
         """Pre-grasp configuration of grasp ``i`` (module doc; rad), None if none is clear."""
         if self._object is None:
             return self.hand.open_q
         if i not in self._pre_grasps:
-            g = self.list.grasps[i]
-            q = self.hand.configuration(g.joint_names, g.joint_positions)
-            listed = (self.hand.configuration(g.joint_names, g.pre_grasp_positions)
-                      if g.pre_grasp_positions is not None else q)
+            q, listed = self._listed_postures(i)
             self._pre_grasps[i] = next(
                 (pre for pre in (listed + t * (self.hand.open_q - listed) for t in OPENINGS)
                  if not self._path_hits(self._palms[i], q, pre, None)), None)
@@ -240,12 +244,9 @@ class GraspSelector:
         for a grasp listed without a pre-grasp posture.
         """
         if i not in self._lesser:
-            g = self.list.grasps[i]
-            q = self.hand.configuration(g.joint_names, g.joint_positions)
-            listed = (self.hand.configuration(g.joint_names, g.pre_grasp_positions)
-                      if g.pre_grasp_positions is not None else q)
+            q, listed = self._listed_postures(i)
             lesser = [q + t * (listed - q) for t in LESSER_OPENINGS] \
-                if g.pre_grasp_positions is not None else []
+                if self.list.grasps[i].pre_grasp_positions is not None else []
             self._lesser[i] = [pre for pre in lesser if self._object is None
                                or not self._path_hits(self._palms[i], q, pre, None)]
         return self._lesser[i]
