@@ -18,15 +18,29 @@ def alive(pid: int) -> bool:
     return stat.rsplit(')', 1)[1].split()[0] != 'Z'
 
 
+def _parent(stat: str) -> int:
+    """The parent process id (field 4) of a /proc/PID/stat text."""
+    return int(stat.rsplit(')', 1)[1].split()[1])
+
+
 def children(pid: int) -> set[int]:
-    """The direct children of ``pid`` (every thread's)."""
+    """The live direct children of ``pid``, by each process's parent id in /proc.
+
+    Not /proc/PID/task/*/children: that lists each thread's own children, and a child
+    whose forking thread ends moves to another thread's list; a read in between misses
+    it (a job process started by the pool's reader thread, which ends right after).
+    """
     found: set[int] = set()
-    for task in Path(f'/proc/{pid}/task').glob('*'):
+    for entry in Path('/proc').iterdir():
+        if not entry.name.isdigit():
+            continue
         try:
-            found |= {int(k) for k in (task / 'children').read_text().split()}
+            stat = (entry / 'stat').read_text()
         except (FileNotFoundError, ProcessLookupError):
             continue
-    return {p for p in found if alive(p)}
+        if _parent(stat) == pid and stat.rsplit(')', 1)[1].split()[0] != 'Z':
+            found.add(int(entry.name))
+    return found
 
 
 def descendants(pid: int) -> set[int]:

@@ -6,8 +6,9 @@ job and waits for the answer in the calling thread: progress goes to ``progress`
 that thread, ``should_stop`` is polled every 0.1 s and sends a cancel once it turns
 True. The answer is returned; a worker's error is raised as the matching exception
 (PlanningStopped, PlannerInputError, or JobFailed with the detail). A worker that dies
-is replaced at once and the job it ran fails with JobFailed (kind 'died'): an error,
-never a hang. ``close`` ends every worker (and so their own frame workers).
+is replaced at once (a start that fails is logged and tried again at the next request)
+and the job it ran fails with JobFailed (kind 'died'): an error, never a hang.
+``close`` ends every worker (and so their own frame workers).
 """
 from __future__ import annotations
 
@@ -80,24 +81,32 @@ class _Worker:
                 pass
 
     def _read(self) -> None:
-        while True:
-            try:
-                message = self.conn.recv()
-            except (EOFError, OSError):
-                break
-            if message[0] == 'ready':
-                self.ready.set()
-            elif message[1] == self.job_id:
-                self.replies.put(message)
-        self.dead = True
-        self.conn.close()
+        """Sort the worker's messages until its socket ends, then report its death.
+
+        Whatever ends the loop (the socket's end, or a message that cannot be read),
+        the worker is ended, reaped and reported: a reader that stopped silently left a
+        killed worker unreplaced.
+        """
         try:
-            code = self.proc.wait(timeout=5.0)
-        except subprocess.TimeoutExpired:
-            self.proc.kill()
-            code = self.proc.wait()
-        self.replies.put(('died', self.job_id, code))
-        self._on_death(self)
+            while True:
+                try:
+                    message = self.conn.recv()
+                except (EOFError, OSError):
+                    break
+                if message[0] == 'ready':
+                    self.ready.set()
+                elif message[1] == self.job_id:
+                    self.replies.put(message)
+        finally:
+            self.dead = True
+            self.conn.close()
+            try:
+                code = self.proc.wait(timeout=5.0)
+            except subprocess.TimeoutExpired:
+                self.proc.kill()
+                code = self.proc.wait()
+            self.replies.put(('died', self.job_id, code))
+            self._on_death(self)
 
     def close(self) -> None:
         """Shut the socket down: the worker sees its end and ends with its group.
@@ -131,13 +140,26 @@ class JobPool:
         self._closing = False
         self._idle: list[_Worker] = []
         self.workers: list[_Worker] = []
-        for _ in range(size):
-            self._add()
+        self.size = size
+        with self._cond:
+            for _ in range(size):
+                self._start()
 
-    def _add(self) -> None:
+    def _start(self) -> None:
+        """Start a worker and count it idle (with ``_cond`` held)."""
         worker = _Worker(self.setup, self._died)
         self.workers.append(worker)
         self._idle.append(worker)
+
+    def _add(self) -> None:
+        """Start a worker (with ``_cond`` held); one that cannot start is logged, not raised.
+
+        The pool then has fewer workers until ``_take`` starts the missing one.
+        """
+        try:
+            self._start()
+        except (OSError, subprocess.SubprocessError) as exc:
+            self._log(f'could not start a job process ({exc}); the next request tries again')
 
     def _died(self, worker: _Worker) -> None:
         with self._cond:
@@ -147,10 +169,10 @@ class JobPool:
                 self._idle.remove(worker)
             if self._closing:
                 return
-            self._log(f'job process {worker.pid} ended (exit {worker.proc.returncode}); '
-                      'starting another')
             self._add()
             self._cond.notify_all()
+        self._log(f'job process {worker.pid} ended (exit {worker.proc.returncode}); '
+                  'replaced')
 
     @property
     def pids(self) -> list[int]:
@@ -170,6 +192,8 @@ class JobPool:
               on: _Worker | None) -> _Worker:
         deadline = None if wait is None else time.monotonic() + wait
         with self._cond:
+            if not self._closing and len(self.workers) < self.size:
+                self._add()  # a start that failed before: once per request
             while True:
                 if self._closing:
                     raise JobFailed('closed', 'the job processes are shutting down')

@@ -1,9 +1,9 @@
 """The job processes, ROS-free: real worker processes, real plans and selections.
 
 Each job's answer is compared with the same call made in this process; cancel, a past
-deadline, bad input, a worker killed mid-job, a full pool and the host's own death
-(SIGKILL) are each checked for what they must leave: an error, a replacement, no
-process behind.
+deadline, bad input, a worker killed mid-job, a replacement that cannot start, a full
+pool and the host's own death (SIGKILL) are each checked for what they must leave: an
+error, a replacement, no process behind.
 """
 from __future__ import annotations
 
@@ -123,6 +123,28 @@ def test_a_worker_killed_mid_job_fails_that_job_and_is_replaced(pool):
     assert err.value.kind == 'died'
     assert len(pool.pids) == 2 and set(pool.pids) != before
     assert pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps  # the pool serves on
+
+
+def test_a_replacement_that_cannot_start_is_started_by_the_next_request(cache, monkeypatch):
+    logged: list[str] = []
+    jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache), nice=5), 1, log=logged.append)
+    try:
+        first = jobs.pids[0]
+
+        def refuse(*args, **kwargs):
+            raise OSError(11, 'Resource temporarily unavailable')
+        monkeypatch.setattr(subprocess, 'Popen', refuse)  # as fork does at a process limit
+        os.kill(first, signal.SIGKILL)
+        deadline = time.monotonic() + 60
+        while not any('could not start' in m for m in logged) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        monkeypatch.undo()
+        assert jobs.pids == [], logged
+        assert any('Resource temporarily unavailable' in m for m in logged), logged
+        assert jobs.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps
+        assert len(jobs.pids) == 1 and jobs.pids[0] != first
+    finally:
+        jobs.close()
 
 
 def test_a_full_pool_refuses_after_its_wait(cache):
