@@ -6,8 +6,8 @@ job and waits for the answer in the calling thread: progress goes to ``progress`
 that thread, ``should_stop`` is polled every 0.1 s and sends a cancel once it turns
 True. The answer is returned; a worker's error is raised as the matching exception
 (PlanningStopped, PlannerInputError, or JobFailed with the detail). A worker that dies
-is replaced at once (a start that fails is logged and tried again at the next request)
-and the job it ran fails with JobFailed (kind 'died'): an error, never a hang.
+is replaced at once (a start that fails is logged and tried again, then at the next
+request) and the job it ran fails with JobFailed (kind 'died'): an error, never a hang.
 ``close`` ends every worker (and so their own frame workers).
 """
 from __future__ import annotations
@@ -17,6 +17,7 @@ import itertools
 import logging
 import os
 import queue
+import signal
 import socket
 import subprocess
 import sys
@@ -31,6 +32,8 @@ from .tasks import Progress, WorkerSetup
 
 _log = logging.getLogger(__name__)
 POLL_SECONDS = 0.1
+RESTART_DELAYS = (1.0, 3.0)  # seconds before each further try to replace a dead worker
+LIVENESS_SECONDS = 1.0  # how often a silent worker's process is checked (_Worker._read)
 
 
 class JobFailed(Exception):
@@ -81,15 +84,21 @@ class _Worker:
                 pass
 
     def _read(self) -> None:
-        """Sort the worker's messages until its socket ends, then report its death.
+        """Sort the worker's messages until it ends, then report its death.
 
-        Whatever ends the loop (the socket's end, or a message that cannot be read),
-        the worker is ended, reaped and reported: a reader that stopped silently left a
-        killed worker unreplaced.
+        It ends when its socket does, or when the process has exited though the socket
+        stays open (checked every LIVENESS_SECONDS: a process of its group that outlived
+        it holds the socket's other end), or on a message that cannot be read. Whatever
+        ends the loop, the worker's group is killed, the worker reaped and its death
+        reported: a reader that stopped silently left a killed worker unreplaced.
         """
         try:
             while True:
                 try:
+                    if not self.conn.poll(LIVENESS_SECONDS):
+                        if self._exited():
+                            break
+                        continue
                     message = self.conn.recv()
                 except (EOFError, OSError):
                     break
@@ -100,13 +109,34 @@ class _Worker:
         finally:
             self.dead = True
             self.conn.close()
+            self._kill_group()
             try:
                 code = self.proc.wait(timeout=5.0)
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 code = self.proc.wait()
+            self._on_death(self)  # replaced before its job's error answer: "try again"
             self.replies.put(('died', self.job_id, code))
-            self._on_death(self)
+
+    def _exited(self) -> bool:
+        """Whether the worker process has ended, without reaping it (its id stays taken)."""
+        try:
+            return os.waitid(os.P_PID, self.proc.pid,
+                             os.WEXITED | os.WNOHANG | os.WNOWAIT) is not None
+        except ChildProcessError:  # reaped already
+            return True
+
+    def _kill_group(self) -> None:
+        """Kill every process left in the worker's group (it leads one: the pool's session).
+
+        Before the worker is reaped, while the group's id cannot belong to anyone else.
+        """
+        if self.proc.returncode is not None:
+            return
+        try:
+            os.killpg(self.proc.pid, signal.SIGKILL)
+        except (ProcessLookupError, PermissionError):
+            pass
 
     def close(self) -> None:
         """Shut the socket down: the worker sees its end and ends with its group.
@@ -151,17 +181,25 @@ class JobPool:
         self.workers.append(worker)
         self._idle.append(worker)
 
-    def _add(self) -> None:
+    def _add(self) -> bool:
         """Start a worker (with ``_cond`` held); one that cannot start is logged, not raised.
 
-        The pool then has fewer workers until ``_take`` starts the missing one.
+        Returns whether it started. The pool has fewer workers until a later try
+        (``_died``'s, or the next request's in ``_take``) starts the missing one.
         """
         try:
             self._start()
         except (OSError, subprocess.SubprocessError) as exc:
-            self._log(f'could not start a job process ({exc}); the next request tries again')
+            self._log(f'could not start a job process ({exc})')
+            return False
+        return True
 
     def _died(self, worker: _Worker) -> None:
+        """Replace a worker that ended: at once, else after each of RESTART_DELAYS (s).
+
+        Called from the dead worker's reader thread (which waits out the delays) before
+        its job gets the error answer; after the last failed try the next request tries.
+        """
         with self._cond:
             if worker in self.workers:
                 self.workers.remove(worker)
@@ -169,10 +207,18 @@ class JobPool:
                 self._idle.remove(worker)
             if self._closing:
                 return
-            self._add()
+            started = self._add()
             self._cond.notify_all()
         self._log(f'job process {worker.pid} ended (exit {worker.proc.returncode}); '
-                  'replaced')
+                  + ('another started' if started else 'trying again'))
+        for delay in RESTART_DELAYS if not started else ():
+            time.sleep(delay)
+            with self._cond:
+                if self._closing or len(self.workers) >= self.size or self._add():
+                    self._cond.notify_all()
+                    return
+        if not started:
+            self._log('no job process started in its place; the next request tries again')
 
     @property
     def pids(self) -> list[int]:
@@ -267,9 +313,10 @@ class JobPool:
             elif kind == 'died':
                 if self._closing:
                     raise JobFailed('closed', 'the job processes are shutting down')
+                replaced = ('it was replaced, try again' if len(self.workers) >= self.size
+                            else 'none could be started in its place yet, try again later')
                 raise JobFailed('died', f'the job process running this request (pid '
-                                f'{worker.pid}) ended with exit {message[2]}; it was '
-                                'replaced, try again')
+                                f'{worker.pid}) ended with exit {message[2]}; {replaced}')
 
     @staticmethod
     def _raise(kind: str, detail: Any) -> None:

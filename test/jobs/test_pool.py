@@ -1,12 +1,14 @@
 """The job processes, ROS-free: real worker processes, real plans and selections.
 
 Each job's answer is compared with the same call made in this process; cancel, a past
-deadline, bad input, a worker killed mid-job, a replacement that cannot start, a full
-pool and the host's own death (SIGKILL) are each checked for what they must leave: an
-error, a replacement, no process behind.
+deadline, bad input, a worker killed mid-job, a replacement that cannot start, a dead
+worker whose socket another process holds open, a full pool and the host's own death
+(SIGKILL) are each checked for what they must leave: an error, a replacement, no
+process behind.
 """
 from __future__ import annotations
 
+import ctypes
 import dataclasses
 import os
 import signal
@@ -25,7 +27,7 @@ from grasp_planner_ros.core.search.plan_keys import plan_key
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector, list_object_mesh
-from grasp_planner_ros.jobs.pool import JobFailed, JobPool
+from grasp_planner_ros.jobs.pool import RESTART_DELAYS, JobFailed, JobPool
 from grasp_planner_ros.jobs.tasks import PlanJob, SelectJob, WarmJob, WorkerSetup
 
 from ..conftest import SHIPPED_OBJECTS
@@ -35,6 +37,7 @@ BOX = SHIPPED_OBJECTS / 'box.stl'
 SMALL = PlannerParams(positions=10, orientations=12)
 LONG = PlannerParams(positions=300, orientations=300)  # minutes: stopped long before
 LIMITS = (1_000_000, 1 << 30)
+PIDFD_GETFD = 438  # the system call's number on x86-64 and arm64
 
 
 @pytest.fixture(scope='module')
@@ -125,24 +128,81 @@ def test_a_worker_killed_mid_job_fails_that_job_and_is_replaced(pool):
     assert pool.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps  # the pool serves on
 
 
-def test_a_replacement_that_cannot_start_is_started_by_the_next_request(cache, monkeypatch):
+def _wait_for(condition, seconds: float = 60.0) -> bool:
+    deadline = time.monotonic() + seconds
+    while not condition() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    return condition()
+
+
+def test_a_replacement_that_cannot_start_is_tried_again(cache, monkeypatch):
+    """A start refused (as fork is at a process limit): tried again, then by the next request."""
     logged: list[str] = []
     jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache), nice=5), 1, log=logged.append)
-    try:
-        first = jobs.pids[0]
+    refused: list[int] = []
+    real = subprocess.Popen
 
-        def refuse(*args, **kwargs):
-            raise OSError(11, 'Resource temporarily unavailable')
-        monkeypatch.setattr(subprocess, 'Popen', refuse)  # as fork does at a process limit
+    def refuse(times: int):
+        def popen(*args, **kwargs):
+            if len(refused) < times:
+                refused.append(1)
+                raise OSError(11, 'Resource temporarily unavailable')
+            return real(*args, **kwargs)
+        return popen
+    try:
+        # Refused once: the dead worker's own retry starts another, no request needed.
+        first = jobs.pids[0]
+        monkeypatch.setattr(subprocess, 'Popen', refuse(1))
         os.kill(first, signal.SIGKILL)
-        deadline = time.monotonic() + 60
-        while not any('could not start' in m for m in logged) and time.monotonic() < deadline:
-            time.sleep(0.05)
+        assert _wait_for(lambda: len(jobs.pids) == 1 and jobs.pids[0] != first), logged
+        assert len(refused) == 1 and any('Resource temporarily' in m for m in logged), logged
+        # Refused every time: no worker, until the next request starts one.
+        second = jobs.pids[0]
+        refused.clear()
+        monkeypatch.setattr(subprocess, 'Popen', refuse(1000))
+        os.kill(second, signal.SIGKILL)
+        assert _wait_for(lambda: any('next request tries again' in m for m in logged)), logged
+        assert jobs.pids == [] and len(refused) == 1 + len(RESTART_DELAYS)
         monkeypatch.undo()
-        assert jobs.pids == [], logged
-        assert any('Resource temporarily unavailable' in m for m in logged), logged
         assert jobs.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps
-        assert len(jobs.pids) == 1 and jobs.pids[0] != first
+        assert len(jobs.pids) == 1 and jobs.pids[0] not in (first, second)
+    finally:
+        monkeypatch.undo()
+        jobs.close()
+
+
+def _hold_socket_of(pid: int) -> int:
+    """Copy the job worker's end of its socket into this process (pidfd_getfd, Linux 5.6).
+
+    A process that holds it, as an orphan of the worker's group would, keeps the host
+    from ever seeing the socket end when the worker dies.
+    """
+    libc = ctypes.CDLL(None, use_errno=True)
+    fd = int(Path(f'/proc/{pid}/cmdline').read_bytes().split(b'\0')[3])  # worker FD NICE
+    pidfd = os.pidfd_open(pid)
+    try:
+        copy = libc.syscall(PIDFD_GETFD, pidfd, fd, 0)
+    finally:
+        os.close(pidfd)
+    if copy < 0:
+        pytest.skip(f'pidfd_getfd refused here: {os.strerror(ctypes.get_errno())}')
+    return copy
+
+
+def test_a_dead_worker_whose_socket_stays_open_is_replaced(cache):
+    jobs = JobPool(WorkerSetup('sah_right', 'arm6', str(cache), nice=5), 1)
+    try:
+        assert jobs.wait_ready(120)
+        first = jobs.pids[0]
+        held = _hold_socket_of(first)
+        try:
+            os.kill(first, signal.SIGKILL)
+            # Noticed by the process check, not by the socket (held open here).
+            assert _wait_for(lambda: len(jobs.pids) == 1 and jobs.pids[0] != first, 30)
+            assert not alive(first)
+            assert jobs.run(PlanJob(str(BOX), 1.0, SMALL, 1, LIMITS)).grasps
+        finally:
+            os.close(held)
     finally:
         jobs.close()
 

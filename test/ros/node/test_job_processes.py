@@ -128,8 +128,8 @@ def test_a_job_process_killed_mid_selection_is_an_error_answer_and_is_replaced(b
     while len(children(proc.proc.pid)) < 4 and time.monotonic() < deadline:
         time.sleep(0.2)
     replaced = children(proc.proc.pid)
-    assert len(replaced) == 4 and not replaced & workers, (replaced, workers,
-                                                          proc.log.read_text()[-4000:])
+    log = proc.log.read_text()[-4000:]
+    assert len(replaced) == 4 and not replaced & workers, (replaced, workers, log)
     srv = wait_for_service(client, SelectGrasps, f'/{NAME}/select_grasps')
     plain = SelectGrasps.Request(object_id='mug', max_count=3)
     plain.object_pose.header.frame_id = 'world'
