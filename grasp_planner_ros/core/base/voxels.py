@@ -15,11 +15,21 @@ def voxel_values(grid: np.ndarray, origin: np.ndarray, voxel: float, points: np.
     points = np.atleast_2d(points)
     if len(points) <= _FEW:
         return _few_values(grid, origin, voxel, points)
+    return grid.ravel()[voxel_index(grid.shape, origin, voxel, points)]
+
+
+def voxel_index(shape: tuple[int, ...], origin: np.ndarray, voxel: float, points: np.ndarray
+                ) -> np.ndarray:
+    """Flat indices (N,) into C-ordered grids of ``shape`` of the cells holding points (N,3).
+
+    voxel_values' cells (clamped onto the border), for looking up several grids that
+    share one placement (a sweep's columns) with one index.
+    """
     cell = ((points - origin) * (1.0 / voxel)).astype(np.intp)
     np.maximum(cell, 0, out=cell)
-    np.minimum(cell, np.array(grid.shape) - 1, out=cell)
-    _, ny, nz = grid.shape
-    return grid.ravel()[(cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]]
+    np.minimum(cell, np.array(shape) - 1, out=cell)
+    _, ny, nz = shape
+    return (cell[:, 0] * ny + cell[:, 1]) * nz + cell[:, 2]
 
 
 _FEW = 24  # up to this many points, plain Python beats numpy's per-call overhead

@@ -114,8 +114,8 @@ class SweepContacts:
         steps_of: dict[tuple[int, int], np.ndarray] = {}
         for fi, sweep in self.sweeps.items():
             found = []
-            for column in range(len(sweep.configs)):
-                steps = steps_of[(fi, column)] = sweep.first_touch(column, local)
+            for column, steps in enumerate(sweep.first_touches(local)):
+                steps_of[(fi, column)] = steps
                 hit = steps[steps >= 0]
                 if len(hit):
                     found.append((int(hit.min()), column))

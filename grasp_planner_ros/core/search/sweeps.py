@@ -22,7 +22,7 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-from ..base.voxels import voxel_values
+from ..base.voxels import voxel_index, voxel_values
 from ..hand.finger import Finger
 from ..hand.model import HandModel
 from ..hand.urdf import shape_mesh
@@ -62,6 +62,12 @@ class FingerSweep:
     def first_touch(self, column: int, points: np.ndarray) -> np.ndarray:
         """First step (int; -1: never) at which the finger covers each point (N,3; root)."""
         return voxel_values(self.first[column], self.origin, self.voxel, points)
+
+    def first_touches(self, points: np.ndarray) -> list[np.ndarray]:
+        """first_touch of every column: the points' cells found once (the columns share them)."""
+        index = voxel_index(self.first[0].shape, self.origin, self.voxel,
+                            np.atleast_2d(points))
+        return [first.ravel()[index] for first in self.first]
 
     def config(self, column: int, t: float) -> np.ndarray:
         """Actuated values at continuous step ``t`` of a column (linear between steps)."""

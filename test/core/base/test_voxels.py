@@ -1,7 +1,7 @@
 """Voxel look-ups: a grid grown to hold a box answers as the clamped look-up does."""
 import numpy as np
 
-from grasp_planner_ros.core.base.voxels import CoveringGrid, voxel_values
+from grasp_planner_ros.core.base.voxels import CoveringGrid, voxel_index, voxel_values
 
 
 def test_covering_grid_answers_like_the_clamped_lookup_in_its_box():
@@ -40,3 +40,16 @@ def test_a_few_points_get_the_values_many_points_get():
                           for i in range(0, 400, 4)])
     assert few.dtype == many.dtype and np.array_equal(few, many)
     assert voxel_values(grid, origin, voxel, points[0]).shape == (1,)
+
+
+def test_one_index_looks_up_every_grid_of_one_placement():
+    """voxel_index: the cells voxel_values reads, inside, outside and on the border."""
+    rng = np.random.default_rng(5)
+    grids = [rng.integers(-1, 40, size=(5, 8, 6)).astype(np.int16) for _ in range(3)]
+    origin, voxel = np.array([-0.02, 0.0, 0.01]), 0.0025
+    points = origin - 0.005 + rng.random((3000, 3)) * (np.array((5, 8, 6)) * voxel + 0.01)
+    points[:4] = origin + np.array([[0, 0, 0], [5, 8, 6], [-1e-12, 0, 0], [4.999, 7.999, 5.999]]
+                                   ) * voxel
+    index = voxel_index(grids[0].shape, origin, voxel, points)
+    for grid in grids:
+        assert np.array_equal(grid.ravel()[index], voxel_values(grid, origin, voxel, points))

@@ -53,6 +53,23 @@ def test_first_touch_map_marks_where_the_finger_first_covers_space():
         assert distances[1] >= -slack, (cell, step, distances)
 
 
+def test_every_column_looked_up_at_once_answers_as_each_alone():
+    """FingerSweep.first_touches (one cell index for every column) against first_touch."""
+    hand = load_hand('ability_right')
+    sweep = build_sweep(hand, 0, steps=10, columns=3)  # the thumb: a column per rotation
+    rng = np.random.default_rng(6)
+    top = sweep.origin + np.array(sweep.first[0].shape) * sweep.voxel
+    points = sweep.origin - 0.01 + rng.random((5000, 3)) * (top - sweep.origin + 0.02)
+    together = sweep.first_touches(points)
+    assert len(together) == 3
+    for column, steps in enumerate(together):
+        alone = sweep.first_touch(column, points)
+        assert steps.dtype == alone.dtype and np.array_equal(steps, alone)
+        assert (alone >= 0).sum() > 50  # points the finger does cover, not only misses
+    few = sweep.first_touches(points[:3])
+    assert all(np.array_equal(f, sweep.first_touch(c, points[:3])) for c, f in enumerate(few))
+
+
 def test_columns_close_from_the_open_posture_and_hold_the_abduction():
     """The thumb of the Ability: its rotation held per column, its flexion closing."""
     hand = load_hand('ability_right')
