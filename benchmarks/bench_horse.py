@@ -57,8 +57,10 @@ def fresh_cache(tree: Path, root: Path) -> Path:
 def stages() -> dict[str, float]:
     """Wall seconds per stage of one in-process run (hand models cached)."""
     from grasp_planner_ros.core.hand import model as hand
-    from grasp_planner_ros.core.search import (candidates, collision, contacts, frame_workers,
-                                               planner)
+    from grasp_planner_ros.core.search import planner
+    from grasp_planner_ros.core.search.contact_search import candidates, contacts
+    from grasp_planner_ros.core.search.models import collision
+    from grasp_planner_ros.core.search.sampling import frame_workers
     totals: dict[str, float] = defaultdict(float)
 
     def timed(owner, name: str, label: str) -> None:

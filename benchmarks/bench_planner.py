@@ -29,7 +29,7 @@ import trimesh
 from grasp_planner_ros.core.quality.filters import force_axis, force_direction_ok
 from grasp_planner_ros.core.quality.stability import is_force_closure
 from grasp_planner_ros.core.search.planner import PlannerParams, build_planner, plan, planning_hand
-from grasp_planner_ros.core.search.workspace_cache import load_workspaces
+from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
 
 from baselines import BruteForce, CloseUntilContact, planner_contacts
 

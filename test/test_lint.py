@@ -69,7 +69,10 @@ def _layout_block() -> str:
 
 
 def test_readme_layout_lists_every_module():
-    """README's Layout names each subpackage of core/ and ros/ and every module in it."""
+    """README's Layout names each subpackage of core/ and ros/ and every module in it.
+
+    A subpackage's own subpackages (search's stages) by ``name/:``, their modules too.
+    """
     block = _layout_block()
     sections: dict[str, str] = {}
     current = None
@@ -88,10 +91,13 @@ def test_readme_layout_lists_every_module():
             listed = sections.get(folder.name, '')
             if not listed:
                 missing.append(f'{top}/{folder.name}/')
-            for module in sorted(folder.glob('*.py')):
-                if not module.stem.startswith('__') and module.stem not in listed.replace(
-                        ',', ' ').split():
-                    missing.append(f'{top}/{folder.name}/{module.name}')
+            words = listed.replace(',', ' ').split()
+            for sub in sorted(p for p in folder.iterdir() if (p / '__init__.py').exists()):
+                if f'{sub.name}/:' not in words:  # a stage of the layer: 'name/:' and its modules
+                    missing.append(f'{top}/{folder.name}/{sub.name}/')
+            for module in sorted(folder.rglob('*.py')):
+                if not module.stem.startswith('__') and module.stem not in words:
+                    missing.append(f'{top}/{folder.name}/{module.relative_to(folder)}')
     for folder in ('jobs', 'batch', 'cli'):
         for module in sorted((PACKAGE / folder).glob('*.py')):
             if not module.stem.startswith('__') and module.stem not in block:

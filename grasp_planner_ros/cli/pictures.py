@@ -67,8 +67,8 @@ def render_workspace_command(args: argparse.Namespace) -> int:
     out = output_path(args.output, '.png')
     from ..core.hand.model import load_hand
     from ..core.pictures.render import render_workspaces
-    from ..core.search.workspace import WorkspaceParams
-    from ..core.search.workspace_cache import load_workspaces
+    from ..core.search.models.workspace import WorkspaceParams
+    from ..core.search.models.workspace_cache import load_workspaces
 
     hand = load_hand(args.hand)
     workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))

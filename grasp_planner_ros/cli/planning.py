@@ -85,7 +85,7 @@ def summary(result: GraspList) -> str:
 def plan_command(args: argparse.Namespace) -> int:
     """Compute (or load) a list and write it, with a progress bar on stderr."""
     from ..core.base.resources import resolve_object
-    from ..core.search.frame_workers import one_blas_thread
+    from ..core.search.sampling.frame_workers import one_blas_thread
     from ..core.search.planner import PlannerParams, plan
 
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
@@ -145,8 +145,8 @@ def hand_command(args: argparse.Namespace) -> int:
     print(describe(hand))
     if out is not None:
         from ..core.pictures.render import render_workspaces
-        from ..core.search.workspace import WorkspaceParams
-        from ..core.search.workspace_cache import load_workspaces
+        from ..core.search.models.workspace import WorkspaceParams
+        from ..core.search.models.workspace_cache import load_workspaces
 
         workspaces = load_workspaces(hand, WorkspaceParams(), Path(args.cache_dir))
         render_workspaces(hand, workspaces, out, tips=True)

@@ -65,7 +65,7 @@ class _Inbox:
 
 def serve(conn: Connection) -> None:
     """Run jobs from ``conn`` until the host closes it (module doc)."""
-    from ..core.search.frame_workers import one_blas_thread
+    from ..core.search.sampling.frame_workers import one_blas_thread
     from .tasks import WorkerState  # after main() took its niceness: the imports are heavy
     setup: WorkerSetup = conn.recv()
     one_blas_thread()  # a process that only plans: the small products run best on one thread

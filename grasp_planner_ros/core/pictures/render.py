@@ -21,8 +21,8 @@ from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 from ..base.errors import PlannerInputError
 from ..hand.model import HandModel
 from ..lists.grasp_list import GraspList, atomic_write_bytes
-from ..search.sweeps import column_configs
-from ..search.workspace import FingerWorkspace
+from ..search.models.sweeps import column_configs
+from ..search.models.workspace import FingerWorkspace
 from .scene import GraspScene, grasp_scene, placed_shapes, shape_mesh
 
 matplotlib.use('Agg')

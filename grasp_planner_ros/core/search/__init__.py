@@ -1,12 +1,11 @@
 """The offline search (paper 3.4-3.5, Algorithms 1 and 2) and the planner that runs it.
 
-``so3_grid`` and ``frames`` (grasp frames: positions in the object's box times an
-incremental SO(3) grid), ``workspace`` and ``workspace_cache`` (each finger's sphere set
-and reach map, cached), ``candidates`` and ``pools`` (each finger's candidate contacts
-per frame), ``sweeps`` and ``link_contacts`` (fingers that close until a phalanx
-touches: one-motor fingers, power grasps), ``collision`` (the hand against the object,
-FCL), ``contacts`` (Algorithm 2), ``results`` (what the search hands on),
-``frame_workers`` (frames over forked processes), ``plan_keys`` (a list's cache key and
-the search rules it names), ``planner`` (``plan``: the whole pipeline, cached). May
+The pipeline, one subpackage a stage: ``sampling`` (grasp frames: positions in the
+object's box times an incremental SO(3) grid, and frames over processes), ``models``
+(each finger's sphere set, reach map and closing sweeps, cached; the collision model),
+``contact_search`` (each finger's candidates and Algorithm 2 per frame). Then
+``params`` (PlannerParams), ``results`` (what the search hands on), ``plan_keys`` (a
+list's cache key and the search rules it names) and ``planner`` (``plan``: the whole
+pipeline, cached). Imports run sampling, models -> contact_search -> planner. May
 import ``base``, ``lists``, ``hand``, ``objects``, ``quality`` and ``physics``.
 """

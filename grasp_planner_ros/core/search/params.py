@@ -12,7 +12,7 @@ from ..base.errors import PlannerInputError
 from ..base.options import (CONTACT_MODELS, CONTACT_SEARCHES, MAX_SQUEEZE_FORCE, RANKINGS,
                             SQUEEZE_FORCE)
 from ..objects.supports import check_count as check_support_count
-from .workspace import WorkspaceParams
+from .models.workspace import WorkspaceParams
 
 
 @dataclass(frozen=True)

@@ -27,18 +27,18 @@ from ..quality import ranking
 from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
 from ..quality.stability import closes, peak_force_of, primitive_wrenches
 from .results import Candidate, Progress
-from .collision import HandCollider
-from .contacts import PALM, ContactSearch, FrameGrasp
-from .link_contacts import SweepContacts
+from .models.collision import HandCollider
+from .contact_search.contacts import PALM, ContactSearch, FrameGrasp
+from .contact_search.link_contacts import SweepContacts
 from .params import PlannerParams
 from .plan_keys import (SUPPORT_CLEARANCE, every_closing, plan_key, power_grasps,
                         sweeping_fingers)
-from .pools import FramePools
-from .sweeps import FingerSweep, build_palm_approach
-from .frame_workers import run_frames
-from .frames import GraspFrames
-from .workspace import FingerWorkspace, WorkspaceParams, grasp_centre, opposition_centre
-from .workspace_cache import load_hand_models, load_sweeps
+from .contact_search.pools import FramePools
+from .models.sweeps import FingerSweep, build_palm_approach
+from .sampling.frame_workers import run_frames
+from .sampling.frames import GraspFrames
+from .models.workspace import FingerWorkspace, WorkspaceParams, grasp_centre, opposition_centre
+from .models.workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)

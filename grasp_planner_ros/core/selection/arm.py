@@ -24,7 +24,7 @@ from scipy.spatial.transform import Rotation
 from ..base.errors import PlannerInputError
 from ..base.resources import SHIPPED_ARMS, resolve_shipped
 from ..hand.urdf import read_urdf
-from ..search.collision import LinkBody
+from ..search.models.collision import LinkBody
 from .environment import Environment
 
 

@@ -19,7 +19,7 @@ from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError
 from ..objects.model import load_mesh
-from ..search.collision import bounding_radius, fcl_mesh
+from ..search.models.collision import bounding_radius, fcl_mesh
 
 
 def pose_matrix(position: Any, orientation: Any, where: str) -> np.ndarray:

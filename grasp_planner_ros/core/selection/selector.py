@@ -42,7 +42,7 @@ from ..hand.model import HandModel
 from ..lists.grasp_list import Grasp, GraspList
 from ..lists.poses import grasp_palm_pose
 from ..objects.model import load_mesh
-from ..search.collision import LinkBody, fcl_mesh
+from ..search.models.collision import LinkBody, fcl_mesh
 from .arm import ArmModel, Reach
 from .environment import Environment
 

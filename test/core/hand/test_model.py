@@ -136,7 +136,7 @@ def test_a_finger_folded_onto_itself_collides(tmp_path):
     """Audit item 5: links of one finger were never tested against each other."""
     import trimesh
 
-    from grasp_planner_ros.core.search.collision import HandCollider
+    from grasp_planner_ros.core.search.models.collision import HandCollider
     source = Path(__file__).parents[3] / 'grasp_planner_ros/resources/hands/tri_finger'
     urdf = (source / 'tri_finger.urdf').read_text()
     j3 = '<joint name="finger_a_j3"'

@@ -80,8 +80,8 @@ def test_symlinked_entry_is_refused_and_replaced_by_a_real_file(tmp_path, caplog
 def workspace_entry(tmp_path_factory):
     """A workspace cache entry of the tri_finger hand and its good bytes."""
     from grasp_planner_ros.core.hand.model import load_hand
-    from grasp_planner_ros.core.search.workspace import WorkspaceParams
-    from grasp_planner_ros.core.search.workspace_cache import load_workspaces
+    from grasp_planner_ros.core.search.models.workspace import WorkspaceParams
+    from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
     cache = tmp_path_factory.mktemp('ws')
     hand = load_hand('tri_finger')
     good = load_workspaces(hand, WorkspaceParams(), cache)
@@ -96,8 +96,8 @@ def test_damaged_workspace_entries_are_recomputed_never_used(workspace_entry, ca
 
     import numpy as np
 
-    from grasp_planner_ros.core.search.workspace import WorkspaceParams
-    from grasp_planner_ros.core.search.workspace_cache import load_workspaces
+    from grasp_planner_ros.core.search.models.workspace import WorkspaceParams
+    from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
     hand, cache, entry, data, good = workspace_entry
     if damage == 'truncate':
         entry.write_bytes(data[:len(data) // 2])
@@ -126,8 +126,8 @@ def test_damaged_workspace_entries_are_recomputed_never_used(workspace_entry, ca
 
 
 def test_symlinked_workspace_entry_is_refused_and_replaced(workspace_entry, tmp_path, caplog):
-    from grasp_planner_ros.core.search.workspace import WorkspaceParams
-    from grasp_planner_ros.core.search.workspace_cache import load_workspaces
+    from grasp_planner_ros.core.search.models.workspace import WorkspaceParams
+    from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
     hand, cache, entry, data, _ = workspace_entry
     outside = tmp_path / 'planted.npz'
     outside.write_bytes(data)

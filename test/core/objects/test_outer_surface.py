@@ -133,7 +133,7 @@ def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
     import trimesh
 
     from grasp_planner_ros.core.hand.model import load_hand
-    from grasp_planner_ros.core.search.collision import HandCollider
+    from grasp_planner_ros.core.search.models.collision import HandCollider
     sphere = trimesh.creation.icosphere(subdivisions=5, radius=0.2)
     keep = np.random.default_rng(1).random(len(sphere.faces)) >= 0.02  # 2 % missing
     scan = trimesh.Trimesh(sphere.vertices, sphere.faces[keep], process=False)

@@ -9,8 +9,8 @@ from grasp_planner_ros.core.objects.model import (load_mesh, normalised_curvatur
 from grasp_planner_ros.core.pictures.render import (render_curvature, render_grasps,
                                                     render_workspaces)
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
-from grasp_planner_ros.core.search.workspace import WorkspaceParams
-from grasp_planner_ros.core.search.workspace_cache import load_workspaces
+from grasp_planner_ros.core.search.models.workspace import WorkspaceParams
+from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
 
 from ...conftest import SHIPPED_OBJECTS
 

@@ -1,7 +1,7 @@
 """Candidate pools: a batch's entries come back frame by frame, in their order."""
 import numpy as np
 
-from grasp_planner_ros.core.search.pools import FramePools, Pool
+from grasp_planner_ros.core.search.contact_search.pools import FramePools, Pool
 
 
 def test_frame_pools_slice_each_frame_out():

@@ -15,8 +15,8 @@ from typing import Protocol
 import numpy  # noqa: F401  (its OpenBLAS is loaded before _BLAS looks for it)
 from threadpoolctl import ThreadpoolController
 
-from ..base.errors import PlanningStopped, StopCheck
-from .results import Candidate, Progress
+from ...base.errors import PlanningStopped, StopCheck
+from ..results import Candidate, Progress
 
 
 class FramePlanner(Protocol):

@@ -3,8 +3,8 @@ import numpy as np
 import pytest
 
 from grasp_planner_ros.core.hand.model import load_hand
-from grasp_planner_ros.core.search.workspace import (WorkspaceParams, finger_workspace,
-                                                     grasp_centre, hand_workspaces)
+from grasp_planner_ros.core.search.models.workspace import (WorkspaceParams, finger_workspace,
+                                                            grasp_centre, hand_workspaces)
 
 
 LAB = WorkspaceParams(range_margin=0.05, max_spheres=64, min_radius=0.004)

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from grasp_planner_ros.core.search.so3_grid import healpix_nest_centres, level_for, so3_grid
+from grasp_planner_ros.core.search.sampling.so3_grid import (healpix_nest_centres, level_for,
+                                                             so3_grid)
 
 RANDOM = Rotation.random(20000, random_state=3).as_quat()
 

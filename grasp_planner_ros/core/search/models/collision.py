@@ -26,9 +26,9 @@ import numpy as np
 import pinocchio as pin
 import trimesh
 
-from ..hand.model import HandModel
-from ..hand.urdf import CollisionShape
-from ..objects.supports import Support
+from ...hand.model import HandModel
+from ...hand.urdf import CollisionShape
+from ...objects.supports import Support
 
 
 def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:

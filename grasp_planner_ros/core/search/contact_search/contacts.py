@@ -30,17 +30,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..hand.finger import Finger
-from ..hand.kinematics import FingerBatch
-from ..hand.model import IK_TOLERANCE, HandModel
-from ..objects.model import ObjectModel
-from ..objects.supports import Support
-from ..quality.filters import force_axis, force_direction_ok
+from ...hand.finger import Finger
+from ...hand.kinematics import FingerBatch
+from ...hand.model import IK_TOLERANCE, HandModel
+from ...objects.model import ObjectModel
+from ...objects.supports import Support
+from ...quality.filters import force_axis, force_direction_ok
 from .candidates import CandidateFinder
-from .collision import HandCollider
+from ..models.collision import HandCollider
 from .link_contacts import SweepContacts, Touch
 from .pools import FramePools, Pool
-from .workspace import FingerWorkspace
+from ..models.workspace import FingerWorkspace
 
 
 @dataclass

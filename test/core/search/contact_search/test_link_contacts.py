@@ -11,8 +11,8 @@ from grasp_planner_ros.core.lists.grasp_list import PALM_FINGER
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
 
-from ...conftest import SHIPPED_OBJECTS
-from ...grasp_checker import GraspChecker
+from ....conftest import SHIPPED_OBJECTS
+from ....grasp_checker import GraspChecker
 
 MUG = SHIPPED_OBJECTS / 'mug.obj'
 PARAMS = PlannerParams(positions=8, orientations=72)

@@ -6,10 +6,10 @@ from pathlib import Path
 import numpy as np
 
 from grasp_planner_ros.core.hand.model import load_hand
-from grasp_planner_ros.core.search.sweeps import build_sweep, column_configs
-from grasp_planner_ros.core.search.workspace_cache import load_sweeps
+from grasp_planner_ros.core.search.models.sweeps import build_sweep, column_configs
+from grasp_planner_ros.core.search.models.workspace_cache import load_sweeps
 
-from ...grasp_checker import link_poses, primitive_sdf, read_robot
+from ....grasp_checker import link_poses, primitive_sdf, read_robot
 
 
 def _signed_distance(robot, poses, links, point) -> float:

@@ -6,7 +6,7 @@ from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import IK_TOLERANCE
 from grasp_planner_ros.core.search.planner import PlannerParams
 
-from ..conftest import frames_of
+from ...conftest import frames_of
 
 
 def test_placements_reach_their_targets_on_the_pad(planners):

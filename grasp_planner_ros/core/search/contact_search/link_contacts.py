@@ -26,11 +26,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..hand.model import HandModel
-from ..objects.model import ObjectModel
-from ..base.voxels import voxel_values
-from .collision import HandCollider
-from .sweeps import FingerSweep
+from ...hand.model import HandModel
+from ...objects.model import ObjectModel
+from ...base.voxels import voxel_values
+from ..models.collision import HandCollider
+from ..models.sweeps import FingerSweep
 
 _BISECTIONS = 6      # halvings of the last step: the motion left is 1/64 of a step
 _BACK_OFF = 4        # steps the search steps back (or on) from the map's estimate

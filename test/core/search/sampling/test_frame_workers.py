@@ -4,7 +4,7 @@ import multiprocessing
 import numpy as np
 from threadpoolctl import threadpool_info
 
-from grasp_planner_ros.core.search.frame_workers import _start_worker
+from grasp_planner_ros.core.search.sampling.frame_workers import _start_worker
 
 
 def _blas_threads(_: int) -> list[int]:

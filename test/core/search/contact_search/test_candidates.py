@@ -1,7 +1,7 @@
 """Candidates (Algorithm 2's queries): each workspace model's, best aligned first."""
 import numpy as np
 
-from ..conftest import PARAMS, frames_of
+from ...conftest import PARAMS, frames_of
 
 
 def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):

@@ -19,11 +19,11 @@ import numpy as np
 from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
 
-from ..base.voxels import voxel_values
-from ..hand.finger import Finger
-from ..hand.kinematics import FingerBatch
-from ..hand.model import HandModel
-from ..quality.filters import force_axes
+from ...base.voxels import voxel_values
+from ...hand.finger import Finger
+from ...hand.kinematics import FingerBatch
+from ...hand.model import HandModel
+from ...quality.filters import force_axes
 
 LOW_DOF_TUBE = 2  # voxels: a low-DOF finger's map holds the voxels this close to a sample
 

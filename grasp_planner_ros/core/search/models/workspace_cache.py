@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 from scipy.spatial import cKDTree
 
-from ..hand.model import HandModel
-from ..lists.array_cache import load_arrays, store_arrays
-from ..lists.cache import cache_key
+from ...hand.model import HandModel
+from ...lists.array_cache import load_arrays, store_arrays
+from ...lists.cache import cache_key
 from .sweeps import SWEEP_COLUMNS, SWEEP_STEPS, SWEEP_VOXEL, FingerSweep, build_sweep
 from .workspace import FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre, hand_workspaces
 

@@ -22,10 +22,10 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-from ..base.voxels import voxel_index, voxel_values
-from ..hand.finger import Finger
-from ..hand.model import HandModel
-from ..hand.urdf import shape_mesh
+from ...base.voxels import voxel_index, voxel_values
+from ...hand.finger import Finger
+from ...hand.model import HandModel
+from ...hand.urdf import shape_mesh
 
 SWEEP_STEPS = 48     # closing steps per column
 SWEEP_COLUMNS = 9    # values of the abduction joint (a thumb's rotation), when there is one

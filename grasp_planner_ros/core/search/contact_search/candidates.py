@@ -22,12 +22,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..base.options import CONTACT_MODELS
-from ..base.voxels import CoveringGrid
-from ..hand.model import HandModel
-from ..objects.model import ObjectModel
+from ...base.options import CONTACT_MODELS
+from ...base.voxels import CoveringGrid
+from ...hand.model import HandModel
+from ...objects.model import ObjectModel
 from .pools import FramePools, Near, Pool
-from .workspace import FingerWorkspace, reach_union
+from ..models.workspace import FingerWorkspace, reach_union
 
 _BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
 
