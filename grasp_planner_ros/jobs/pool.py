@@ -211,14 +211,15 @@ class JobPool:
             self._cond.notify_all()
         self._log(f'job process {worker.pid} ended (exit {worker.proc.returncode}); '
                   + ('another started' if started else 'trying again'))
-        for delay in RESTART_DELAYS if not started else ():
+        if started:
+            return
+        for delay in RESTART_DELAYS:
             time.sleep(delay)
             with self._cond:
                 if self._closing or len(self.workers) >= self.size or self._add():
                     self._cond.notify_all()
                     return
-        if not started:
-            self._log('no job process started in its place; the next request tries again')
+        self._log('no job process started in its place; the next request tries again')
 
     @property
     def pids(self) -> list[int]:
