@@ -17,6 +17,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 .PHONY: setup tools run test bench lint clean
 
 $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py setup.cfg \
+          grasp_planner_ros/core/search/contact_search/placer.cpp \
           msg_defs/CMakeLists.txt \
           msg_defs/package.xml $(INTERFACES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -26,7 +27,7 @@ $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py
 	  $(VENV)/bin/colcon --log-base log build --base-paths msg_defs --merge-install \
 	  --install-base $(AVENV) --build-base build \
 	  --cmake-args -DPython3_EXECUTABLE=$(AVENV)/bin/python -DBUILD_TESTING=OFF
-	$(PY) -m pip install --quiet --no-deps -e .
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation -e .
 	$(PY) tools/register_ament.py $(VENV)
 	touch $@
 

@@ -8,6 +8,11 @@
   <maintainer email="grasp-planner@example.com">grasp_planner_ros developers</maintainer>
   <license>Apache-2.0</license>
 
+  <!-- the compiled candidate loop (contact_search/placer.cpp, built by setup.py) -->
+  <build_depend>pinocchio</build_depend>
+  <build_depend>eigen</build_depend>
+  <build_depend>eigenpy</build_depend>
+
   <!-- ROS packages the node imports or starts -->
   <exec_depend>rclpy</exec_depend>
   <exec_depend>grasp_planner_interfaces</exec_depend>

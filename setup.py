@@ -1,14 +1,76 @@
-"""ament_python package setup for grasp_planner_ros (pip in a venv, or colcon)."""
-from glob import glob
+"""ament_python package setup for grasp_planner_ros (pip in a venv, or colcon).
 
-from setuptools import find_packages, setup
+One compiled module: the contact search's per-candidate loop (placer.cpp), built against
+the pinocchio, coal, eigenpy and boost.python that the Python ``pinocchio`` package was
+built with: the ``pin`` wheel's cmeel prefix in a venv (headers and libraries included;
+Eigen's headers from the ``cmeel-eigen`` wheel, requirements-build.txt), or a ROS install's
+prefix (ros-jazzy-pinocchio; Eigen from /usr/include/eigen3). Build it without pip's build
+isolation (``pip install --no-build-isolation``), so that it sees that pinocchio.
+"""
+import importlib.util
+import sys
+from glob import glob
+from pathlib import Path
+
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = 'grasp_planner_ros'
+
+
+def pinocchio_prefix() -> Path:
+    """Return the importable pinocchio's install prefix (PREFIX/lib/pythonX.Y/site-packages)."""
+    spec = importlib.util.find_spec('pinocchio')
+    if spec is None or spec.origin is None:
+        raise SystemExit('setup.py: the placer extension needs pinocchio importable (pip '
+                         'install pin, or a ROS install with ros-jazzy-pinocchio sourced), '
+                         'and pip run with --no-build-isolation')
+    return Path(spec.origin).resolve().parents[4]
+
+
+def coal_definitions(lib: Path) -> list[tuple[str, str | None]]:
+    """Return the -D flags of coal's pkg-config file (lib/pkgconfig/coal.pc), as macros."""
+    pc = lib / 'pkgconfig' / 'coal.pc'
+    flags = next((line.split(':', 1)[1].split() for line in pc.read_text().splitlines()
+                  if line.startswith('Cflags:')), []) if pc.exists() else []
+    return [tuple(f[2:].split('=', 1)) if '=' in f else (f[2:], None)
+            for f in flags if f.startswith('-D')]
+
+
+def placer_extension() -> Extension:
+    """Return the contact search's compiled per-candidate loop (contact_search/placer.cpp)."""
+    import numpy
+    prefix = pinocchio_prefix()
+    eigen = [d for d in (prefix / 'include' / 'eigen3', Path('/usr/include/eigen3'))
+             if (d / 'Eigen' / 'Core').exists()]
+    if not eigen:
+        raise SystemExit(f'setup.py: no Eigen headers in {prefix}/include/eigen3 or '
+                         '/usr/include/eigen3 (pip install cmeel-eigen, or apt libeigen3-dev)')
+    lib = prefix / 'lib'
+    python = f'{sys.version_info.major}{sys.version_info.minor}'
+    return Extension(
+        f'{PACKAGE}.core.search.contact_search._placer',
+        sources=[f'{PACKAGE}/core/search/contact_search/placer.cpp'],
+        include_dirs=[str(prefix / 'include'), str(eigen[0]), numpy.get_include()],
+        library_dirs=[str(lib)], runtime_library_dirs=[str(lib)],
+        libraries=['pinocchio_default', 'pinocchio_collision', 'coal', 'eigenpy',
+                   f'boost_python{python}'],
+        # The definitions pinocchio's CMake targets export, and coal's (its pkg-config
+        # file): the layouts of Model, GeometryData and coal's requests depend on them.
+        define_macros=[('PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION', None),
+                       ('PINOCCHIO_WITH_COLLISION', None), ('PINOCCHIO_WITH_HPP_FCL', None),
+                       ('BOOST_MPL_LIMIT_LIST_SIZE', '30'), ('BOOST_MPL_LIMIT_VECTOR_SIZE', '30'),
+                       ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
+                       ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
+        # No fused multiply-adds: the loop's arithmetic rounds as the Python code's does.
+        extra_compile_args=['-std=c++17', '-O2', '-ffp-contract=off', '-w'],
+        language='c++')
+
 
 setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
+    ext_modules=[placer_extension()],
     package_data={PACKAGE: ['resources/hands/*/*', 'resources/arms/*/*', 'resources/objects/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),

@@ -29,7 +29,8 @@ from .urdf import CollisionShape, UrdfInfo, read_urdf
 
 IK_DAMPING = 1e-6 * np.eye(3)  # damped least squares (m^2): steps stay finite at singularities
 IK_TOLERANCE = 5e-4  # m, largest tip-centre error of an IK solution
-_STALL = 0.95 ** 2  # IK gives up when a step leaves more than 95 % of the error
+IK_STALL = 0.95 ** 2  # IK gives up when a step leaves more than 95 % of the error
+IK_ITERATIONS = 12  # most damped least-squares steps of an IK call
 
 
 def _solve3(gram: np.ndarray, rhs: np.ndarray) -> np.ndarray:
@@ -284,6 +285,13 @@ class HandModel:
         elif len(self._mimic_dst):
             q[..., self._mimic_dst] = self._mimic_mul * q[..., self._mimic_src] + self._mimic_off
 
+    def mimic_table(self) -> np.ndarray:
+        """Mimic joints as rows (q index, leader's q index, multiplier, offset rad), in order.
+
+        apply_mimic's steps, for the compiled candidate loop (contact_search/placer.cpp).
+        """
+        return np.array(self._mimics, dtype=float).reshape(-1, 4)
+
     def configuration(self, names: list[str], values: list[float]) -> np.ndarray:
         """Rest configuration with the named joints set to ``values`` (rad); others ignored.
 
@@ -316,7 +324,7 @@ class HandModel:
         return jac @ finger.select
 
     def finger_ik(self, q: np.ndarray, finger: Finger, target: np.ndarray,
-                  seed: np.ndarray, tol: float = IK_TOLERANCE, iterations: int = 12,
+                  seed: np.ndarray, tol: float = IK_TOLERANCE, iterations: int = IK_ITERATIONS,
                   closest: bool = False) -> np.ndarray | None:
         """Actuated joint values placing the tip centre at ``target`` (m, root frame).
 
@@ -339,7 +347,7 @@ class HandModel:
             size = err @ err
             if size < tol * tol:
                 return values
-            if size > _STALL * last:
+            if size > IK_STALL * last:
                 return values if closest else None
             last = size
             jac = jac @ finger.select

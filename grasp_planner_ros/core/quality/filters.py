@@ -67,12 +67,12 @@ def force_axes(jacobians: np.ndarray, finger: Finger) -> np.ndarray:
 def force_direction_ok(axis_obj: np.ndarray, normal_obj: np.ndarray, max_angle_deg: float
                        ) -> bool:
     """Whether the angle between the axis and the inverted normal is <= the threshold."""
-    return -float(axis_obj @ normal_obj) >= _cos_of(max_angle_deg)
+    return -float(axis_obj @ normal_obj) >= threshold_cos(max_angle_deg)
 
 
 @functools.lru_cache(maxsize=None)
-def _cos_of(angle_deg: float) -> float:
-    """Cosine of an angle in degrees (the filter's threshold, once per value)."""
+def threshold_cos(angle_deg: float) -> float:
+    """Cosine of the force-direction threshold (degrees; -inf from 180 on: no filter)."""
     return math.cos(math.radians(angle_deg)) if angle_deg < 180.0 else -math.inf
 
 

@@ -32,13 +32,14 @@ import numpy as np
 
 from ...hand.finger import Finger
 from ...hand.kinematics import FingerBatch
-from ...hand.model import IK_TOLERANCE, HandModel
+from ...hand.model import IK_DAMPING, IK_ITERATIONS, IK_STALL, IK_TOLERANCE, HandModel
 from ...objects.model import ObjectModel
 from ...objects.supports import Support
-from ...quality.filters import force_axis, force_direction_ok
+from ...quality.filters import threshold_cos
 from .candidates import CandidateFinder
 from ..models.collision import HandCollider
 from .link_contacts import SweepContacts, Touch
+from ._placer import FingerPlacer
 from .pools import FramePools, Pool
 from ..models.workspace import FingerWorkspace
 
@@ -71,6 +72,25 @@ PALM = -1  # the finger index of a palm contact (FrameGrasp.contacts)
 TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
 
 
+def finger_placer(hand: HandModel, finger: Finger, collider: HandCollider,
+                  force_angle_deg: float) -> FingerPlacer:
+    """Build one finger's compiled candidate loop (placer.cpp) on the hand's own models.
+
+    For a finger that does not sweep (link_contacts.py): with contacts 'tips' a finger
+    with fewer than three joints too, whose tip touches tangentially (placer.cpp).
+    """
+    tip = finger.tip
+    assert tip is not None
+    return FingerPlacer(
+        hand.model, collider.geometry, finger.cols.astype(float), hand.mimic_table(),
+        finger.tip_frame, finger.select, finger.flex.astype(float), finger.closing,
+        finger.lower, finger.upper, tip_radius=finger.tip_radius,
+        whole_cap=tip.cap_deg >= 180.0, cap_axis=tip.axis, cos_cap=tip.cos_cap,
+        force_cos=threshold_cos(force_angle_deg), tolerance=IK_TOLERANCE,
+        iterations=IK_ITERATIONS, stall=IK_STALL, damping=float(IK_DAMPING[0, 0]),
+        touch_cos=TOUCH_COS)
+
+
 class ContactSearch:
     """Algorithm 2 for one hand and one object."""
 
@@ -101,6 +121,8 @@ class ContactSearch:
                                       max_axis_angle_deg, clear, model, centre)
         self.force_angle_deg = force_angle_deg
         self.batches = [FingerBatch(hand, f) for f in hand.fingers]
+        self._placers = {fi: finger_placer(hand, f, collider, force_angle_deg)
+                         for fi, f in enumerate(hand.fingers) if fi not in self.sweeping}
         self._step_matrices = [b.step_matrices(w.reach.jacobians)
                                for b, w in zip(self.batches, workspaces)]
         self.stats = SearchStats()
@@ -122,64 +144,6 @@ class ContactSearch:
         no palm approach) fails them with it: ``placed_thumb`` tells the planner.
         """
         self.support = self.collider.support = support
-
-    def placements(self, finger: int, q: np.ndarray, targets: np.ndarray, seeds: np.ndarray,
-                   samples: np.ndarray, rot: np.ndarray) -> Iterator[np.ndarray | None]:
-        """Yield, per target, the configuration placing the tip there, on its pad.
-
-        None where the IK fails or the contact at ``samples`` (the targets' surface
-        samples; ``rot`` the palm rotation) is outside the tip model's cap (fingertip.py).
-        One linearised step from every reach-map seed at once; the tip's forward
-        kinematics checks it, and a target the step misses gets the iterative IK from
-        there, only when the caller gets that far (most callers stop at the first).
-        """
-        if not len(targets):
-            return
-        m, hand = self.ws[finger].reach, self.hand
-        f = hand.fingers[finger]
-        tip = f.tip
-        assert tip is not None
-        steps = self.batches[finger].step_to(targets, m.configs[seeds], m.points[seeds],
-                                             self._step_matrices[finger][seeds])
-        inverted = -(self.obj.samples.normals[samples] @ rot)  # root frame, (n,3)
-        tol2 = IK_TOLERANCE ** 2
-        for i, (values, target) in enumerate(zip(steps, targets)):
-            trial = hand.with_finger(q, f, values)
-            centre, rotation = hand.tip_pose(trial, f)
-            miss = centre - target
-            if f.low_dof:
-                if miss @ miss >= tol2:  # the nearest reachable centre instead
-                    trial = hand.with_finger(q, f, hand.finger_ik(q, f, target, values,
-                                                                  closest=True))
-                    centre, rotation = hand.tip_pose(trial, f)
-                yield self._touching(trial, f, centre, rotation, target, inverted[i])
-                continue
-            if miss @ miss >= tol2:
-                values = hand.finger_ik(q, f, target, values)
-                if values is None:
-                    yield None
-                    continue
-                trial = hand.with_finger(q, f, values)
-                rotation = hand.tip_pose(trial, f)[1]
-            yield trial if tip.contact_ok(rotation.T @ inverted[i]) else None
-
-    def _touching(self, trial: np.ndarray, f: Finger, centre: np.ndarray,
-                  rotation: np.ndarray, target: np.ndarray, inverted: np.ndarray
-                  ) -> np.ndarray | None:
-        """Return ``trial`` if its tip sphere touches the sample, else None (low-DOF fingers).
-
-        Such a finger's tip centre cannot be put on ``target`` (the sample pushed out by
-        the tip radius) in general: ``trial`` has the reachable centre nearest it
-        (``centre``, tip link ``rotation``; root frame), and the contact counts when the
-        sample lies on that sphere within the IK tolerance, on the cap, with the sphere's
-        normal there within 25 degrees of the surface's (``inverted``: the inward unit
-        normal): a tangent touch.
-        """
-        towards = target + f.tip_radius * inverted - centre  # centre -> the sample
-        dist = float(np.sqrt(towards @ towards))
-        if abs(dist - f.tip_radius) >= IK_TOLERANCE or towards @ inverted < TOUCH_COS * dist:
-            return None
-        return trial if f.tip.contact_ok(rotation.T @ (towards / dist)) else None
 
     def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
         """Whether the finger in one of its free postures misses the object, palm and itself."""
@@ -294,7 +258,7 @@ class ContactSearch:
         """Yield the finger's contacts (joint vector, sample, link), best first.
 
         A sweeping finger's come from its columns in the order they touch; the others'
-        from the fingertip search (_contacts).
+        one from the fingertip search (_first_contact).
         """
         if fi in self.sweeping:
             assert self.sweeps is not None
@@ -303,31 +267,33 @@ class ContactSearch:
                 if touch is not None:
                     yield touch.q, touch.sample, touch.link
             return
-        link = self.hand.fingers[fi].pad_link
-        for trial, sample in self._contacts(fi, palm_pose, q, pool, push, placed):
-            yield trial, sample, link
+        found = self._first_contact(fi, palm_pose, q, pool, push, placed)
+        if found is not None:
+            yield found[0], found[1], self.hand.fingers[fi].pad_link
 
-    def _contacts(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
-                  push: np.ndarray | None, placed: list[int]
-                  ) -> Iterator[tuple[np.ndarray, int]]:
-        """Yield the finger's contact placements (joint vector, sample), best first.
+    def _first_contact(self, fi: int, palm_pose: np.ndarray, q: np.ndarray, pool: Pool,
+                       push: np.ndarray | None, placed: list[int]
+                       ) -> tuple[np.ndarray, int] | None:
+        """Return the finger's first contact placement (joint vector, sample), or None.
 
-        A placement passes the IK, the tip's cap, the exact force-direction filter and
-        the collision test against the object, the palm and the ``placed`` fingers.
+        Its candidates in order (finder.ordered), each set to the batched IK step from
+        its reach-map seed, then in the compiled loop (placer.cpp): the iterative IK
+        where the step missed, the tip's cap (fingertip.py; a finger with fewer than three
+        joints: its tip sphere touching the sample, tangent within 25 degrees, at the
+        reachable centre nearest the target), the collision test against the object,
+        the palm and the ``placed`` fingers, the exact force-direction filter.
         """
-        rot = palm_pose[:3, :3]
-        finger = self.hand.fingers[fi]
-        normals = self.obj.samples.normals
         samples, targets, seeds = self.finder.ordered(pool, push)
-        for s, trial in zip(samples.tolist(),
-                            self.placements(fi, q, targets, seeds, samples, rot)):
-            # The collision test first: it rejects more candidates than the filter does.
-            if trial is None or self.collider.finger_collides(palm_pose, trial, fi, placed,
-                                                              inside=False):
-                continue
-            if force_direction_ok(rot @ force_axis(self.hand, trial, finger), normals[s],
-                                  self.force_angle_deg):
-                yield trial, s
+        if not len(samples):
+            return None
+        m, rot = self.ws[fi].reach, palm_pose[:3, :3]
+        steps = self.batches[fi].step_to(targets, m.configs[seeds], m.points[seeds],
+                                         self._step_matrices[fi][seeds])
+        normals = self.obj.samples.normals[samples]
+        k, trial = self._placers[fi].first(
+            q, self.collider.finger_query(palm_pose, fi, placed), targets, steps,
+            -(normals @ rot), normals, rot)
+        return None if k < 0 else (trial, int(samples[k]))
 
     def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int, str],
                   pools: list[Pool], touches: dict[int, list[tuple[int, int]]],

@@ -315,6 +315,21 @@ class HandCollider:
         surface crossed); the contact search leaves that to fingers_inside, once per
         grasp.
         """
+        return self._collides(palm_pose, q, self._finger_query(finger, placed), inside)
+
+    def finger_query(self, palm_pose: np.ndarray, finger: int, placed: list[int]
+                     ) -> pin.GeometryData:
+        """Return finger_collides' geometry data, the object placed for ``palm_pose``.
+
+        For the compiled candidate loop (contact_search/placer.cpp): it updates the
+        placements and runs the active pairs itself, inside=False's test.
+        """
+        self._place_object(palm_pose)
+        return self._finger_query(finger, placed)[0]
+
+    def _finger_query(self, finger: int, placed: list[int]
+                      ) -> tuple[pin.GeometryData, list[int]]:
+        """Return the query of ``finger`` against object, palm, ``placed`` fingers, table."""
         key = (finger, tuple(placed), self.support)
         query = self._queries.get(key)
         if query is None:
@@ -323,7 +338,7 @@ class HandCollider:
                 partners += self.finger_links[p]
             query = self._queries[key] = self._query(self.finger_links[finger], partners,
                                                      self.support)
-        return self._collides(palm_pose, q, query, inside)
+        return query
 
     def fingers_inside(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:
         """Whether a finger link at ``q`` (rad) lies wholly inside the object (palm_pose)."""

@@ -1,37 +1,92 @@
-"""Contact search (Algorithm 2): IK placements on the pad, the two workspace models."""
+"""Contact search (Algorithm 2): the compiled placements on the pad, the workspace models."""
 import numpy as np
 import pytest
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import IK_TOLERANCE
+from grasp_planner_ros.core.quality.filters import force_axis, force_direction_ok
+from grasp_planner_ros.core.search.contact_search._placer import FingerPlacer
 from grasp_planner_ros.core.search.planner import PlannerParams
 
 from ...conftest import frames_of
 
 
-def test_placements_reach_their_targets_on_the_pad(planners):
+def _first_by_python(planner, fi, pose, pool):
+    """The candidate loop in Python, from pinocchio's Python API: the first passing index."""
+    hand, search, collider = planner.hand, planner.search, planner.search.collider
+    finger, rot = hand.fingers[fi], pose[:3, :3]
+    samples, targets, seeds = search.finder.ordered(pool)
+    m = search.ws[fi].reach
+    steps = search.batches[fi].step_to(targets, m.configs[seeds], m.points[seeds],
+                                       search._step_matrices[fi][seeds])
+    for k, (s, target, values) in enumerate(zip(samples, targets, steps)):
+        trial = hand.with_finger(hand.rest_q, finger, values)
+        if np.linalg.norm(hand.tip_position(trial, finger) - target) >= IK_TOLERANCE:
+            values = hand.finger_ik(hand.rest_q, finger, target, values)
+            if values is None:
+                continue
+            trial = hand.with_finger(hand.rest_q, finger, values)
+        direction = hand.tip_pose(trial, finger)[1].T @ -(planner.obj.samples.normals[s] @ rot)
+        if not finger.tip.contact_ok(direction) or collider.finger_collides(
+                pose, trial, fi, [], inside=False):
+            continue
+        if force_direction_ok(rot @ force_axis(hand, trial, finger),
+                              planner.obj.samples.normals[s], planner.params.force_angle_deg):
+            return k, trial
+    return -1, None
+
+
+def test_the_compiled_candidate_loop_places_the_tip_as_the_python_api_does(planners):
+    """placer.cpp against the same steps in Python; its contacts checked on their own."""
     planner = planners['reach']
     hand, search = planner.hand, planner.search
     normals = planner.obj.samples.normals
-    reached = off_pad = 0
+    cases = agree = placed = 0
     for i, rot, trans in frames_of(planner, 11):
-        pools = search.finder.frame_pools([planner.frames.palm_pose(i)])
+        pose = planner.frames.palm_pose(i)
+        pools = search.finder.frame_pools([pose])
         for fi, finger in enumerate(hand.fingers):
-            samples, targets, seeds = search.finder.ordered(pools.pool(0, fi))
-            for s, target, q in zip(samples, targets, search.placements(
-                    fi, hand.rest_q, targets, seeds, samples, rot)):
-                # Independent of the batch kinematics: pinocchio's own frame placements.
-                values = hand.finger_ik(hand.rest_q, finger, target, hand.rest_q[finger.cols])
-                if q is None:
-                    off_pad += values is not None
-                    continue
-                reached += 1
-                assert np.linalg.norm(hand.tip_position(q, finger) - target) < IK_TOLERANCE
-                tip_rot = hand.link_poses(q)[finger.tip_link][:3, :3]
-                direction = tip_rot.T @ -(normals[s] @ rot)
-                assert float(direction @ finger.tip.axis) >= finger.tip.cos_cap - 1e-9
-                assert np.all(q >= hand.lower - 1e-12) and np.all(q <= hand.upper + 1e-12)
-    assert reached > 100 and off_pad > 0, (reached, off_pad)
+            pool = pools.pool(0, fi)
+            if not len(pool.samples):
+                continue
+            cases += 1
+            expected, _ = _first_by_python(planner, fi, pose, pool)
+            found = search._first_contact(fi, pose, hand.rest_q, pool, None, [])
+            samples = search.finder.ordered(pool)[0]
+            agree += (found is None) == (expected < 0) and (
+                found is None or found[1] == samples[expected])
+            if found is None:
+                continue
+            placed += 1
+            q, s = found
+            target = search.finder.ordered(pool)[1][list(samples).index(s)]
+            assert np.linalg.norm(hand.tip_position(q, finger) - target) < IK_TOLERANCE
+            tip_rot = hand.link_poses(q)[finger.tip_link][:3, :3]
+            assert float(tip_rot.T @ -(normals[s] @ rot) @ finger.tip.axis) >= \
+                finger.tip.cos_cap - 1e-9
+            assert np.all(q >= hand.lower - 1e-12) and np.all(q <= hand.upper + 1e-12)
+            assert not search.collider.finger_collides(pose, q, fi, [], inside=False)
+            assert force_direction_ok(rot @ force_axis(hand, q, finger), normals[s],
+                                      planner.params.force_angle_deg)
+    # Float order (Eigen against numpy's BLAS) may flip a borderline case, rarely.
+    assert placed > 50 and cases - agree <= max(1, cases // 100), (cases, agree, placed)
+
+
+def test_the_compiled_loop_refuses_arrays_that_do_not_fit(planners):
+    planner = planners['reach']
+    search, hand = planner.search, planner.hand
+    placer = search._placers[1]
+    data = search.collider.finger_query(planner.frames.palm_pose(0), 1, [])
+    with pytest.raises(ValueError, match='disagree'):
+        placer.first(hand.rest_q, data, np.zeros((2, 3)), np.zeros((3, 3)), np.zeros((2, 3)),
+                     np.zeros((2, 3)), np.eye(3))
+    f = hand.fingers[1]
+    with pytest.raises(ValueError, match='column is out of q'):
+        FingerPlacer(hand.model, search.collider.geometry, f.cols + float(hand.model.nq),
+                     hand.mimic_table(), f.tip_frame, f.select, f.flex.astype(float),
+                     f.closing, f.lower, f.upper, tip_radius=f.tip_radius, whole_cap=True,
+                     cap_axis=np.ones(3), cos_cap=0.0, force_cos=0.0, tolerance=1e-3,
+                     iterations=3, stall=0.9, damping=1e-6, touch_cos=0.9)
 
 
 def test_reach_model_finds_more_grasps_than_the_sphere_model(planners):

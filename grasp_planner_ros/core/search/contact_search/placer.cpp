@@ -1,0 +1,315 @@
+// The contact search's per-candidate loop, compiled (contacts.py; paper 3.5, Algorithm 2).
+//
+// For one finger in one grasp frame, the candidates are tried in order until one passes:
+// the finger set to the batched IK step's joint values (mimic joints following), the tip
+// pose, the iterative IK where the step missed its target, the tip model's cap (or, for a
+// finger with fewer than three joints, whose tip centre cannot be put on a target in
+// general, the tangent touch of its tip sphere at the reachable centre nearest the
+// target), the collision test of the finger and the exact force-direction filter. The same pinocchio functions as
+// the Python API (forward kinematics, frame Jacobian, geometry placements, coal collision
+// pairs) run on the Python objects themselves: the Model and GeometryModel of HandModel and
+// HandCollider, the GeometryData of the collider's query (its active pairs). Poses in the
+// hand root frame, metres; joint values in radians.
+// The placer's constructor takes 20 arguments (boost.python's default limit: 15).
+#define BOOST_PYTHON_MAX_ARITY 24
+
+#include <pinocchio/multibody.hpp>
+#include <pinocchio/geometry.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
+#include <pinocchio/algorithm/frames.hpp>
+#include <pinocchio/algorithm/geometry.hpp>
+#include <pinocchio/collision/collision.hpp>
+
+#include <boost/python.hpp>
+#include <eigenpy/eigenpy.hpp>
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <vector>
+
+namespace bp = boost::python;
+namespace pin = pinocchio;
+
+using Rows3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+
+namespace {
+
+struct Mimic {
+  Eigen::Index dst, src;
+  double mul, off;
+};
+
+std::vector<Eigen::Index> indices(const Eigen::VectorXd& values, const char* what) {
+  std::vector<Eigen::Index> out;
+  for (Eigen::Index i = 0; i < values.size(); ++i) {
+    if (values[i] < 0 || values[i] != std::floor(values[i])) {
+      throw std::invalid_argument(std::string("FingerPlacer: ") + what +
+                                  " must hold non-negative integers");
+    }
+    out.push_back(static_cast<Eigen::Index>(values[i]));
+  }
+  return out;
+}
+
+}  // namespace
+
+// One finger of one hand: its joints, tip model and filters (HandModel, Finger, TipModel).
+class FingerPlacer {
+ public:
+  FingerPlacer(bp::object model, bp::object geometry, const Eigen::VectorXd& cols,
+               const Eigen::MatrixXd& mimics, int tip_frame, const Eigen::MatrixXd& select,
+               const Eigen::VectorXd& flex, const Eigen::VectorXd& closing,
+               const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double tip_radius,
+               bool whole_cap, const Eigen::Vector3d& cap_axis, double cos_cap,
+               double force_cos, double tolerance, int iterations, double stall,
+               double damping, double touch_cos)
+      : model_obj_(model),
+        geometry_obj_(geometry),
+        model_(bp::extract<const pin::Model&>(model)),
+        geometry_(bp::extract<const pin::GeometryModel&>(geometry)),
+        data_(model_),
+        cols_(indices(cols, "cols")),
+        flex_(indices(flex, "flex")),
+        tip_frame_(tip_frame),
+        select_(select),
+        closing_(closing),
+        lower_(lower),
+        upper_(upper),
+        radius_(tip_radius),
+        whole_cap_(whole_cap),
+        cap_axis_(cap_axis),
+        cos_cap_(cos_cap),
+        force_cos_(force_cos),
+        tol2_(tolerance * tolerance),
+        tolerance_(tolerance),
+        iterations_(iterations),
+        stall_(stall),
+        damping_(damping),
+        touch_cos_(touch_cos),
+        jacobian_(6, model_.nv) {
+    const Eigen::Index k = static_cast<Eigen::Index>(cols_.size());
+    if (select.rows() != model_.nv || select.cols() != k || lower.size() != k ||
+        upper.size() != k || closing.size() != k || mimics.cols() != 4 ||
+        tip_frame < 0 || tip_frame >= static_cast<int>(model_.nframes)) {
+      throw std::invalid_argument("FingerPlacer: the finger's arrays do not fit the model");
+    }
+    for (Eigen::Index c : cols_) {
+      if (c >= model_.nq) throw std::invalid_argument("FingerPlacer: a column is out of q");
+    }
+    for (Eigen::Index f : flex_) {
+      if (f >= k) throw std::invalid_argument("FingerPlacer: a flexion index is out of range");
+    }
+    for (Eigen::Index r = 0; r < mimics.rows(); ++r) {
+      Eigen::Index dst = static_cast<Eigen::Index>(mimics(r, 0));
+      Eigen::Index src = static_cast<Eigen::Index>(mimics(r, 1));
+      if (dst < 0 || src < 0 || dst >= model_.nq || src >= model_.nq) {
+        throw std::invalid_argument("FingerPlacer: a mimic joint is out of q");
+      }
+      mimics_.push_back({dst, src, mimics(r, 2), mimics(r, 3)});
+    }
+  }
+
+  // The first candidate that passes, as (index, joint vector); (-1, None) when none does.
+  // q: the hand's joint vector with the fingers placed so far; geometry_data: the
+  // collider's query for this finger (the object already placed for the frame); per
+  // candidate: target tip centre, the batched step's joint values, the inverted surface
+  // normal (root frame) and the outward normal (object frame); rot: the palm rotation.
+  bp::tuple first(const Eigen::VectorXd& q, bp::object geometry_data, const Rows3& targets,
+                  const Eigen::MatrixXd& steps, const Rows3& inverted, const Rows3& normals,
+                  const Eigen::Matrix3d& rot) {
+    const Eigen::Index n = targets.rows();
+    if (q.size() != model_.nq || steps.rows() != n || inverted.rows() != n ||
+        normals.rows() != n || steps.cols() != static_cast<Eigen::Index>(cols_.size())) {
+      throw std::invalid_argument("FingerPlacer.first: the candidates' arrays disagree");
+    }
+    pin::GeometryData& gdata = bp::extract<pin::GeometryData&>(geometry_data);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Eigen::Vector3d target = targets.row(i).transpose();
+      const Eigen::Vector3d inward = inverted.row(i).transpose();
+      Eigen::VectorXd values = steps.row(i).transpose();
+      Eigen::VectorXd trial = with_finger(q, values);
+      pin::SE3 tip = tip_pose(trial);
+      const Eigen::Vector3d miss = tip.translation() - target;
+      bool placed;
+      if (low_dof()) {
+        if (miss.dot(miss) >= tol2_) {  // the nearest reachable centre instead
+          ik(q, target, values, true);
+          trial = with_finger(q, values);
+          tip = tip_pose(trial);
+        }
+        placed = touching(tip, target, inward);
+      } else {
+        if (miss.dot(miss) >= tol2_) {
+          if (!ik(q, target, values, false)) continue;
+          trial = with_finger(q, values);
+          tip = tip_pose(trial);
+        }
+        placed = in_cap(tip.rotation().transpose() * inward);
+      }
+      // The collision test first: it rejects more candidates than the filter does.
+      if (!placed || collides(trial, gdata)) continue;
+      const Eigen::Vector3d axis = rot * force_axis(trial);
+      if (-axis.dot(normals.row(i).transpose()) >= force_cos_) {
+        return bp::make_tuple(i, trial);
+      }
+    }
+    return bp::make_tuple(-1, bp::object());
+  }
+
+ private:
+  bool low_dof() const { return cols_.size() < 3; }
+
+  // q with the finger's actuated joints set to values, mimic joints following.
+  Eigen::VectorXd with_finger(const Eigen::VectorXd& q, const Eigen::VectorXd& values) const {
+    Eigen::VectorXd out = q;
+    set_finger(out, values);
+    return out;
+  }
+
+  void set_finger(Eigen::VectorXd& full, const Eigen::VectorXd& values) const {
+    for (size_t j = 0; j < cols_.size(); ++j) full[cols_[j]] = values[j];
+    for (const Mimic& m : mimics_) full[m.dst] = m.mul * full[m.src] + m.off;
+  }
+
+  pin::SE3 tip_pose(const Eigen::VectorXd& q) {
+    pin::forwardKinematics(model_, data_, q);
+    return pin::updateFramePlacement(model_, data_, tip_frame_);
+  }
+
+  // Tip-centre Jacobian (3 x k, root frame) w.r.t. the finger's actuated joints at q.
+  Eigen::MatrixXd tip_jacobian(const Eigen::VectorXd& q) {
+    jacobian_.setZero();
+    pin::computeFrameJacobian(model_, data_, q, tip_frame_, pin::LOCAL_WORLD_ALIGNED,
+                              jacobian_);
+    return jacobian_.topRows<3>() * select_;
+  }
+
+  // HandModel.finger_ik: damped least squares from values (changed in place) within the
+  // joint limits; false where the residual stays above the tolerance or stalls (closest:
+  // true, values where it stopped).
+  bool ik(const Eigen::VectorXd& q, const Eigen::Vector3d& target, Eigen::VectorXd& values,
+          bool closest) {
+    Eigen::VectorXd full = q;
+    double last = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < iterations_; ++it) {
+      set_finger(full, values);
+      const Eigen::MatrixXd jac = tip_jacobian(full);
+      const Eigen::Vector3d err = target - data_.oMf[tip_frame_].translation();
+      const double size = err.dot(err);
+      if (size < tol2_) return true;
+      if (size > stall_ * last) return closest;
+      last = size;
+      const Eigen::Vector3d solved = solve3(jac * jac.transpose(), err);
+      const Eigen::VectorXd step = jac.transpose() * solved;
+      values = (values + step).cwiseMax(lower_).cwiseMin(upper_);
+    }
+    set_finger(full, values);
+    const Eigen::Vector3d err = target - tip_pose(full).translation();
+    return closest || err.dot(err) < tol2_;
+  }
+
+  // (gram + damping I) x = rhs by Cramer's rule (model.py's _solve3, the same steps).
+  Eigen::Vector3d solve3(const Eigen::Matrix3d& gram, const Eigen::Vector3d& rhs) const {
+    const double a = gram(0, 0) + damping_, b = gram(0, 1), c = gram(0, 2);
+    const double d = gram(1, 0), e = gram(1, 1) + damping_, f = gram(1, 2);
+    const double g = gram(2, 0), h = gram(2, 1), i = gram(2, 2) + damping_;
+    const double x = rhs[0], y = rhs[1], z = rhs[2];
+    const double c1 = e * i - f * h, c2 = f * g - d * i, c3 = d * h - e * g;
+    const double det = a * c1 + b * c2 + c * c3;
+    return Eigen::Vector3d((x * c1 + y * (c * h - b * i) + z * (b * f - c * e)) / det,
+                           (x * c2 + y * (a * i - c * g) + z * (c * d - a * f)) / det,
+                           (x * c3 + y * (b * g - a * h) + z * (a * e - b * d)) / det);
+  }
+
+  // TipModel.contact_ok: a unit direction (tip link frame, centre to contact) in the cap.
+  bool in_cap(const Eigen::Vector3d& direction) const {
+    return whole_cap_ || direction.dot(cap_axis_) >= cos_cap_;
+  }
+
+  // ContactSearch's tangent touch (fingers with < 3 joints): the sample on the tip sphere
+  // within the IK tolerance, the sphere's normal there within the touch angle of the
+  // surface's (inward: the inverted normal), on the cap.
+  bool touching(const pin::SE3& tip, const Eigen::Vector3d& target,
+                const Eigen::Vector3d& inward) const {
+    const Eigen::Vector3d towards = target + radius_ * inward - tip.translation();
+    const double dist = std::sqrt(towards.dot(towards));
+    if (std::abs(dist - radius_) >= tolerance_ || towards.dot(inward) < touch_cos_ * dist) {
+      return false;
+    }
+    return in_cap(tip.rotation().transpose() * (towards / dist));
+  }
+
+  bool collides(const Eigen::VectorXd& q, pin::GeometryData& gdata) {
+    pin::updateGeometryPlacements(model_, data_, geometry_, gdata, q);
+    return pin::computeCollisions(geometry_, gdata, true);
+  }
+
+  // filters.force_axis: u_1 of the flexion joints' tip Jacobian, along the closing motion.
+  Eigen::Vector3d force_axis(const Eigen::VectorXd& q) {
+    const Eigen::MatrixXd full = tip_jacobian(q);
+    Eigen::MatrixXd jac(3, flex_.size());
+    Eigen::VectorXd closing(flex_.size());
+    for (size_t j = 0; j < flex_.size(); ++j) {
+      jac.col(j) = full.col(flex_[j]);
+      closing[j] = closing_[flex_[j]];
+    }
+    Eigen::Vector3d u;
+    if (jac.cols() > 2) {
+      Eigen::JacobiSVD<Eigen::MatrixXd> svd(jac, Eigen::ComputeThinU);
+      u = svd.matrixU().col(0);
+    } else if (jac.cols() == 2) {
+      const double a = jac.col(0).dot(jac.col(0)), b = jac.col(0).dot(jac.col(1));
+      const double c = jac.col(1).dot(jac.col(1));
+      const double top = 0.5 * (a + c) + std::hypot(0.5 * (a - c), b);
+      const Eigen::Vector2d v = a >= c ? Eigen::Vector2d(top - c, b)
+                                       : Eigen::Vector2d(b, top - a);
+      u = (v[0] != 0.0 || v[1] != 0.0) ? Eigen::Vector3d(jac * v)
+                                         : Eigen::Vector3d(jac.col(0));
+    } else {
+      u = jac.col(0);
+    }
+    const double norm = std::sqrt(u.dot(u));
+    if (norm > 0.0) u /= norm;
+    return u.dot(jac * closing) < 0 ? Eigen::Vector3d(-u) : u;
+  }
+
+  bp::object model_obj_, geometry_obj_;  // keep the Python objects alive
+  const pin::Model& model_;
+  const pin::GeometryModel& geometry_;
+  pin::Data data_;
+  std::vector<Eigen::Index> cols_, flex_;
+  std::vector<Mimic> mimics_;
+  int tip_frame_;
+  Eigen::MatrixXd select_;
+  Eigen::VectorXd closing_, lower_, upper_;
+  double radius_;
+  bool whole_cap_;
+  Eigen::Vector3d cap_axis_;
+  double cos_cap_, force_cos_, tol2_, tolerance_;
+  int iterations_;
+  double stall_, damping_, touch_cos_;
+  pin::Data::Matrix6x jacobian_;
+};
+
+BOOST_PYTHON_MODULE(_placer) {
+  eigenpy::enableEigenPy();
+  eigenpy::enableEigenPySpecific<Rows3>();
+  bp::class_<FingerPlacer, boost::noncopyable>(
+      "FingerPlacer", "One finger's candidate loop of the contact search (placer.cpp).",
+      bp::init<bp::object, bp::object, const Eigen::VectorXd&, const Eigen::MatrixXd&, int,
+               const Eigen::MatrixXd&, const Eigen::VectorXd&, const Eigen::VectorXd&,
+               const Eigen::VectorXd&, const Eigen::VectorXd&, double, bool,
+               const Eigen::Vector3d&, double, double, double, int, double, double,
+               double>(
+          (bp::arg("model"), bp::arg("geometry"), bp::arg("cols"), bp::arg("mimics"),
+           bp::arg("tip_frame"), bp::arg("select"), bp::arg("flex"), bp::arg("closing"),
+           bp::arg("lower"), bp::arg("upper"), bp::arg("tip_radius"), bp::arg("whole_cap"),
+           bp::arg("cap_axis"), bp::arg("cos_cap"), bp::arg("force_cos"),
+           bp::arg("tolerance"), bp::arg("iterations"), bp::arg("stall"),
+           bp::arg("damping"), bp::arg("touch_cos"))))
+      .def("first", &FingerPlacer::first,
+           (bp::arg("q"), bp::arg("geometry_data"), bp::arg("targets"), bp::arg("steps"),
+            bp::arg("inverted"), bp::arg("normals"), bp::arg("rot")),
+           "The first candidate that passes: (index, joint vector), or (-1, None).");
+}
