@@ -56,7 +56,6 @@ def fresh_cache(tree: Path, root: Path) -> Path:
 
 def stages() -> dict[str, float]:
     """Wall seconds per stage of one in-process run (hand models cached)."""
-    from grasp_planner_ros.core.hand import model as hand
     from grasp_planner_ros.core.search import planner
     from grasp_planner_ros.core.search.contact_search import candidates, contacts
     from grasp_planner_ros.core.search.models import collision
@@ -74,12 +73,12 @@ def stages() -> dict[str, float]:
             finally:
                 totals[label] += time.perf_counter() - start
         setattr(owner, name, wrapper)
-    timed(collision.HandCollider, 'finger_collides', '- collision tests, fingers')
+    timed(collision.HandCollider, 'finger_collides', '- collision tests, free fingers')
     timed(collision.HandCollider, 'palm_collides', '- collision tests, palm')
     timed(candidates.CandidateFinder, 'frame_pools', '- candidates: near samples, reach (batched)')
-    timed(contacts, 'force_axis', '- force axes at the placements (exact filter)')
-    timed(candidates.CandidateFinder, 'ordered', '- candidates: order')
-    timed(hand.HandModel, 'finger_ik', '- IK, iterative (after the batched step)')
+    timed(contacts.ContactSearch, '_first_contact',
+          '- candidate loops (compiled: IK, cap, collisions, force axes; steps batched)')
+    timed(candidates.CandidateFinder, 'ordered', '-- candidates: order')
     timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
     timed(planner, 'closes', '-- force closure')
     timed(planner, 'peak_force_of', '-- peak-force LP (robust ranking)')
@@ -102,6 +101,8 @@ def stages() -> dict[str, float]:
         sorted(k for k in totals if k.startswith('-') and not k.startswith('--'))
     order.insert(order.index('- filters, force closure, peak-force LP') + 1, '-- force closure')
     order.insert(order.index('-- force closure') + 1, '-- peak-force LP (robust ranking)')
+    loops = '- candidate loops (compiled: IK, cap, collisions, force axes; steps batched)'
+    order.insert(order.index(loops) + 1, '-- candidates: order')
     return {name: totals[name] for name in order + ['ranking, postures, list']}
 
 
