@@ -156,20 +156,8 @@ class FingerBatch:
         """Damped least-squares step matrices J^T (J J^T + damping)^-1 (N,k,3), Jacobians (N,3,k).
 
         A step from a configuration with Jacobian J towards a tip displacement d (m) is
-        this matrix times d; the contact search keeps one per reach-map sample.
+        this matrix times d; the contact search keeps one per reach-map sample and steps
+        from there to each candidate, within the joint limits (placer.cpp).
         """
         jac_t = jacobians.transpose(0, 2, 1)
         return jac_t @ _inverses(jacobians @ jac_t + IK_DAMPING)
-
-    def step_to(self, targets: np.ndarray, values: np.ndarray, points: np.ndarray,
-                steps: np.ndarray) -> np.ndarray:
-        """One damped least-squares IK step per target, within the joint limits.
-
-        From configurations ``values`` (N,k) with tip centres ``points`` (N,3) and step
-        matrices ``steps`` (N,k,3; step_matrices) towards ``targets`` (N,3; root frame,
-        m). From a seed a few mm away the step lands within the IK tolerance; the
-        caller checks.
-        """
-        stepped = values + (steps @ (targets - points)[:, :, None])[:, :, 0]
-        np.maximum(stepped, self.finger.lower, out=stepped)  # np.clip costs 5x more here
-        return np.minimum(stepped, self.finger.upper, out=stepped)

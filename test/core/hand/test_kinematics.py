@@ -54,7 +54,9 @@ def test_step_matrices_give_the_damped_least_squares_step():
     values = 0.3 * (finger.lower + finger.upper) + 0.1 * rng.random((30, len(finger.cols)))
     points, jacs = batch.tip_positions(values), batch.tip_jacobians(values)
     targets = points + rng.normal(scale=0.002, size=points.shape)  # a few mm away
-    stepped = batch.step_to(targets, values, points, batch.step_matrices(jacs))
+    steps = batch.step_matrices(jacs)
+    stepped = np.clip(values + np.einsum('nki,ni->nk', steps, targets - points), finger.lower,
+                      finger.upper)
     for v, jac, p, t, s in zip(values, jacs, points, targets, stepped):
         dual = np.linalg.solve(jac @ jac.T + 1e-6 * np.eye(3), t - p)
         np.testing.assert_allclose(s, np.clip(v + jac.T @ dual, finger.lower, finger.upper),

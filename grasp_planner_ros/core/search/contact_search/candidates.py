@@ -14,9 +14,9 @@ Candidates that the contact filters (filters.py) would remove are skipped before
 IK: those near a sharp edge, and those whose inverted normal is further than
 ``max_axis_angle_deg`` from the force axis at the reach-map seed (an estimate, hence
 a margin over the filter's own threshold; the placement checks it exactly). The
-rest are ordered best-aligned first (the thumb also opposing the other fingers' push,
-the fingers opposing the thumb's contact; in the sphere model ties go to the bigger
-sphere), at most ``max_candidates``; contacts.py tries them in that order.
+contact search (contacts.py, placer.cpp) tries the rest best-aligned first (the thumb
+also opposing the other fingers' push, the fingers opposing the thumb's contact; in the
+sphere model ties go to the bigger sphere), at most ``max_candidates``.
 """
 from __future__ import annotations
 
@@ -36,14 +36,13 @@ class CandidateFinder:
     """Each finger's candidate contacts, frame by frame, for one hand and one object."""
 
     def __init__(self, hand: HandModel, obj: ObjectModel, workspaces: list[FingerWorkspace],
-                 max_candidates: int = 8, max_axis_angle_deg: float = 80.0,
+                 max_axis_angle_deg: float = 80.0,
                  clear: np.ndarray | None = None, model: str = 'reach',
                  centre: np.ndarray | None = None) -> None:
         if model not in CONTACT_MODELS:
             raise ValueError(f'contact model {model!r}: expected one of {CONTACT_MODELS}')
         self.hand, self.obj, self.ws = hand, obj, workspaces
         self.model = model
-        self.max_candidates = max_candidates
         self.min_cos = float(np.cos(np.radians(max_axis_angle_deg)))
         # Candidates: outer-surface samples the sharp-edge filter keeps (``clear``, N bool).
         self.smooth = obj.samples.outer if clear is None else clear & obj.samples.outer
@@ -168,18 +167,3 @@ class CandidateFinder:
             keep, cos = keep[near_enough], cos[near_enough]
         return keep, Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
                           sphere[keep] if self.model == 'spheres' else None)
-
-    def ordered(self, pool: Pool, thumb_push: np.ndarray | None = None
-                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Order a pool (see the module doc) and keep at most max_candidates.
-
-        Returns sample indices (n,), target tip centres (n,3; root frame, m) and
-        reach-map seed indices (n,), in the order to try them.
-        """
-        score = pool.cos if thumb_push is None else pool.cos - pool.inverted @ thumb_push
-        if pool.sphere is not None:
-            order = np.lexsort((pool.sphere, -score))
-        else:
-            order = np.argsort(-score, kind='stable')
-        chosen = order[:self.max_candidates]
-        return pool.samples[chosen], pool.targets[chosen], pool.seeds[chosen]

@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...hand.finger import Finger
 from ...hand.kinematics import FingerBatch
 from ...hand.model import IK_DAMPING, IK_ITERATIONS, IK_STALL, IK_TOLERANCE, HandModel
 from ...objects.model import ObjectModel
@@ -72,23 +71,30 @@ PALM = -1  # the finger index of a palm contact (FrameGrasp.contacts)
 TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs surface
 
 
-def finger_placer(hand: HandModel, finger: Finger, collider: HandCollider,
-                  force_angle_deg: float) -> FingerPlacer:
+def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
+                  workspace: FingerWorkspace, batch: FingerBatch, obj: ObjectModel,
+                  force_angle_deg: float, max_candidates: int) -> FingerPlacer:
     """Build one finger's compiled candidate loop (placer.cpp) on the hand's own models.
 
     For a finger that does not sweep (link_contacts.py): with contacts 'tips' a finger
-    with fewer than three joints too, whose tip touches tangentially (placer.cpp).
+    with fewer than three joints too, whose tip touches tangentially (placer.cpp). Its
+    IK steps start from the reach map's samples (joint values, tip centres and damped
+    least-squares step matrices, FingerBatch.step_matrices).
     """
-    tip = finger.tip
+    f = hand.fingers[finger]
+    tip = f.tip
     assert tip is not None
+    reach = workspace.reach
+    steps = batch.step_matrices(reach.jacobians)
     return FingerPlacer(
-        hand.model, collider.geometry, finger.cols.astype(float), hand.mimic_table(),
-        finger.tip_frame, finger.select, finger.flex.astype(float), finger.closing,
-        finger.lower, finger.upper, tip_radius=finger.tip_radius,
+        hand.model, collider.geometry, f.cols.astype(float), hand.mimic_table(), f.tip_frame,
+        f.select, f.flex.astype(float), f.closing, f.lower, f.upper, tip_radius=f.tip_radius,
         whole_cap=tip.cap_deg >= 180.0, cap_axis=tip.axis, cos_cap=tip.cos_cap,
         force_cos=threshold_cos(force_angle_deg), tolerance=IK_TOLERANCE,
         iterations=IK_ITERATIONS, stall=IK_STALL, damping=float(IK_DAMPING[0, 0]),
-        touch_cos=TOUCH_COS)
+        touch_cos=TOUCH_COS, seed_values=reach.configs, seed_points=reach.points,
+        seed_steps=steps.reshape(len(steps), -1), normals=obj.samples.normals,
+        max_candidates=max_candidates)
 
 
 class ContactSearch:
@@ -117,14 +123,14 @@ class ContactSearch:
         # Power grasps (palm approach, link_contacts.py) when every finger sweeps.
         self.power = (sweeps is not None and sweeps.palm is not None
                       and len(self.sweeping) == len(hand.fingers))
-        self.finder = CandidateFinder(hand, obj, workspaces, max_candidates,
+        self.finder = CandidateFinder(hand, obj, workspaces,
                                       max_axis_angle_deg, clear, model, centre)
         self.force_angle_deg = force_angle_deg
-        self.batches = [FingerBatch(hand, f) for f in hand.fingers]
-        self._placers = {fi: finger_placer(hand, f, collider, force_angle_deg)
-                         for fi, f in enumerate(hand.fingers) if fi not in self.sweeping}
-        self._step_matrices = [b.step_matrices(w.reach.jacobians)
-                               for b, w in zip(self.batches, workspaces)]
+        self._placers = {
+            fi: finger_placer(hand, fi, collider, workspaces[fi], batch, obj, force_angle_deg,
+                              max_candidates)
+            for fi, batch in enumerate(FingerBatch(hand, f) for f in hand.fingers)
+            if fi not in self.sweeping}
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
         # their reach sample nearest the middle of their biggest spheres: the thumb
@@ -276,24 +282,20 @@ class ContactSearch:
                        ) -> tuple[np.ndarray, int] | None:
         """Return the finger's first contact placement (joint vector, sample), or None.
 
-        Its candidates in order (finder.ordered), each set to the batched IK step from
-        its reach-map seed, then in the compiled loop (placer.cpp): the iterative IK
-        where the step missed, the tip's cap (fingertip.py; a finger with fewer than three
-        joints: its tip sphere touching the sample, tangent within 25 degrees, at the
-        reachable centre nearest the target), the collision test against the object,
-        the palm and the ``placed`` fingers, the exact force-direction filter.
+        In the compiled loop (placer.cpp): the pool ordered (candidates.py's module doc),
+        then, at most max_candidates, each set to one damped least-squares step from its
+        reach-map seed, the iterative IK where the step missed, the tip's cap
+        (fingertip.py; a finger with fewer than three joints: its tip sphere touching the
+        sample, tangent within 25 degrees, at the reachable centre nearest the target),
+        the collision test against the object, the palm and the ``placed`` fingers, the
+        exact force-direction filter.
         """
-        samples, targets, seeds = self.finder.ordered(pool, push)
-        if not len(samples):
+        if not len(pool.samples):
             return None
-        m, rot = self.ws[fi].reach, palm_pose[:3, :3]
-        steps = self.batches[fi].step_to(targets, m.configs[seeds], m.points[seeds],
-                                         self._step_matrices[fi][seeds])
-        normals = self.obj.samples.normals[samples]
-        k, trial = self._placers[fi].first(
-            q, self.collider.finger_query(palm_pose, fi, placed), targets, steps,
-            -(normals @ rot), normals, rot)
-        return None if k < 0 else (trial, int(samples[k]))
+        sample, trial = self._placers[fi].first(
+            q, self.collider.finger_query(palm_pose, fi, placed), pool.samples, pool.targets,
+            pool.seeds, pool.inverted, pool.cos, push, pool.sphere, palm_pose[:3, :3])
+        return None if sample < 0 else (trial, sample)
 
     def _complete(self, palm_pose: np.ndarray, thumb: tuple[np.ndarray, int, str],
                   pools: list[Pool], touches: dict[int, list[tuple[int, int]]],

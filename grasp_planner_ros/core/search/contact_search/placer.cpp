@@ -1,7 +1,11 @@
 // The contact search's per-candidate loop, compiled (contacts.py; paper 3.5, Algorithm 2).
 //
-// For one finger in one grasp frame, the candidates are tried in order until one passes:
-// the finger set to the batched IK step's joint values (mimic joints following), the tip
+// For one finger in one grasp frame, its pool of candidates (candidates.py) is ordered,
+// best-aligned first (the force-axis cosine at the reach-map seed, less the inverted
+// normal's component along a push to oppose; in the sphere model ties go to the bigger
+// sphere), and at most max_candidates are tried in that order until one passes: the
+// finger set to one damped least-squares step from the candidate's reach-map seed
+// (within the joint limits; mimic joints following), the tip
 // pose, the iterative IK where the step missed its target, the tip model's cap (or, for a
 // finger with fewer than three joints, whose tip centre cannot be put on a target in
 // general, the tangent touch of its tip sphere at the reachable centre nearest the
@@ -10,8 +14,8 @@
 // pairs) run on the Python objects themselves: the Model and GeometryModel of HandModel and
 // HandCollider, the GeometryData of the collider's query (its active pairs). Poses in the
 // hand root frame, metres; joint values in radians.
-// The placer's constructor takes 20 arguments (boost.python's default limit: 15).
-#define BOOST_PYTHON_MAX_ARITY 24
+// The placer's constructor takes 25 arguments (boost.python's default limit: 15).
+#define BOOST_PYTHON_MAX_ARITY 26
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/geometry.hpp>
@@ -23,8 +27,10 @@
 #include <boost/python.hpp>
 #include <eigenpy/eigenpy.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 #include <stdexcept>
 #include <vector>
 
@@ -32,6 +38,7 @@ namespace bp = boost::python;
 namespace pin = pinocchio;
 
 using Rows3 = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>;
+using Indices = Eigen::Matrix<int64_t, Eigen::Dynamic, 1>;
 
 namespace {
 
@@ -63,7 +70,9 @@ class FingerPlacer {
                const Eigen::VectorXd& lower, const Eigen::VectorXd& upper, double tip_radius,
                bool whole_cap, const Eigen::Vector3d& cap_axis, double cos_cap,
                double force_cos, double tolerance, int iterations, double stall,
-               double damping, double touch_cos)
+               double damping, double touch_cos, const Eigen::MatrixXd& seed_values,
+               const Rows3& seed_points, const Eigen::MatrixXd& seed_steps,
+               const Rows3& normals, int max_candidates)
       : model_obj_(model),
         geometry_obj_(geometry),
         model_(bp::extract<const pin::Model&>(model)),
@@ -87,12 +96,22 @@ class FingerPlacer {
         stall_(stall),
         damping_(damping),
         touch_cos_(touch_cos),
+        seed_values_(seed_values),
+        seed_points_(seed_points),
+        seed_steps_(seed_steps),
+        normals_(normals),
+        max_candidates_(max_candidates),
         jacobian_(6, model_.nv) {
     const Eigen::Index k = static_cast<Eigen::Index>(cols_.size());
     if (select.rows() != model_.nv || select.cols() != k || lower.size() != k ||
         upper.size() != k || closing.size() != k || mimics.cols() != 4 ||
         tip_frame < 0 || tip_frame >= static_cast<int>(model_.nframes)) {
       throw std::invalid_argument("FingerPlacer: the finger's arrays do not fit the model");
+    }
+    if (seed_values.cols() != k || seed_steps.cols() != 3 * k ||
+        seed_points.rows() != seed_values.rows() || seed_steps.rows() != seed_values.rows() ||
+        max_candidates < 0) {
+      throw std::invalid_argument("FingerPlacer: the reach map's arrays do not fit the finger");
     }
     for (Eigen::Index c : cols_) {
       if (c >= model_.nq) throw std::invalid_argument("FingerPlacer: a column is out of q");
@@ -110,24 +129,66 @@ class FingerPlacer {
     }
   }
 
-  // The first candidate that passes, as (index, joint vector); (-1, None) when none does.
-  // q: the hand's joint vector with the fingers placed so far; geometry_data: the
-  // collider's query for this finger (the object already placed for the frame); per
-  // candidate: target tip centre, the batched step's joint values, the inverted surface
-  // normal (root frame) and the outward normal (object frame); rot: the palm rotation.
-  bp::tuple first(const Eigen::VectorXd& q, bp::object geometry_data, const Rows3& targets,
-                  const Eigen::MatrixXd& steps, const Rows3& inverted, const Rows3& normals,
+  // The pool's order (indices into it): score descending, ties to the lower sphere index
+  // (the bigger sphere), then to the earlier entry (as numpy's stable argsort and lexsort
+  // order). push: None or (3,); sphere: None (the reach model) or the pool's spheres.
+  Indices order(const Eigen::VectorXd& cos, const Rows3& inverted, bp::object push,
+                bp::object sphere) const {
+    const Eigen::Index n = cos.size();
+    if (inverted.rows() != n) {
+      throw std::invalid_argument("FingerPlacer.order: cos and inverted disagree");
+    }
+    Eigen::VectorXd score = cos;
+    if (!push.is_none()) {
+      const Eigen::Vector3d p = bp::extract<Eigen::Vector3d>(push);
+      for (Eigen::Index i = 0; i < n; ++i) score[i] -= inverted.row(i).dot(p);
+    }
+    Indices spheres = Indices::Zero(n);
+    if (!sphere.is_none()) {
+      spheres = bp::extract<Indices>(sphere);
+      if (spheres.size() != n) {
+        throw std::invalid_argument("FingerPlacer.order: the spheres disagree with cos");
+      }
+    }
+    std::vector<Eigen::Index> idx(n);
+    std::iota(idx.begin(), idx.end(), 0);
+    std::stable_sort(idx.begin(), idx.end(), [&](Eigen::Index a, Eigen::Index b) {
+      return -score[a] < -score[b] || (score[a] == score[b] && spheres[a] < spheres[b]);
+    });
+    Indices out(n);
+    for (Eigen::Index i = 0; i < n; ++i) out[i] = idx[i];
+    return out;
+  }
+
+  // The first candidate of a pool that passes, as (its sample, joint vector); (-1, None)
+  // when none does. q: the hand's joint vector with the fingers placed so far;
+  // geometry_data: the collider's query for this finger (the object already placed for
+  // the frame); the pool (Pool): surface samples, target tip centres, reach-map seeds,
+  // inverted normals (root frame), seed cosines, spheres (None in the reach model); push:
+  // the direction to oppose (None: none); rot: the palm rotation (object frame).
+  bp::tuple first(const Eigen::VectorXd& q, bp::object geometry_data, const Indices& samples,
+                  const Rows3& targets, const Indices& seeds, const Rows3& inverted,
+                  const Eigen::VectorXd& cos, bp::object push, bp::object sphere,
                   const Eigen::Matrix3d& rot) {
-    const Eigen::Index n = targets.rows();
-    if (q.size() != model_.nq || steps.rows() != n || inverted.rows() != n ||
-        normals.rows() != n || steps.cols() != static_cast<Eigen::Index>(cols_.size())) {
-      throw std::invalid_argument("FingerPlacer.first: the candidates' arrays disagree");
+    const Eigen::Index n = samples.size();
+    if (q.size() != model_.nq || targets.rows() != n || seeds.size() != n ||
+        inverted.rows() != n || cos.size() != n) {
+      throw std::invalid_argument("FingerPlacer.first: the pool's arrays disagree");
+    }
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (seeds[i] < 0 || seeds[i] >= seed_values_.rows() || samples[i] < 0 ||
+          samples[i] >= normals_.rows()) {
+        throw std::invalid_argument("FingerPlacer.first: a seed or sample is out of range");
+      }
     }
     pin::GeometryData& gdata = bp::extract<pin::GeometryData&>(geometry_data);
-    for (Eigen::Index i = 0; i < n; ++i) {
+    const Indices ranked = order(cos, inverted, push, sphere);
+    const Eigen::Index tried = std::min<Eigen::Index>(n, max_candidates_);
+    for (Eigen::Index r = 0; r < tried; ++r) {
+      const Eigen::Index i = ranked[r];
       const Eigen::Vector3d target = targets.row(i).transpose();
       const Eigen::Vector3d inward = inverted.row(i).transpose();
-      Eigen::VectorXd values = steps.row(i).transpose();
+      Eigen::VectorXd values = step(seeds[i], target);
       Eigen::VectorXd trial = with_finger(q, values);
       pin::SE3 tip = tip_pose(trial);
       const Eigen::Vector3d miss = tip.translation() - target;
@@ -150,8 +211,8 @@ class FingerPlacer {
       // The collision test first: it rejects more candidates than the filter does.
       if (!placed || collides(trial, gdata)) continue;
       const Eigen::Vector3d axis = rot * force_axis(trial);
-      if (-axis.dot(normals.row(i).transpose()) >= force_cos_) {
-        return bp::make_tuple(i, trial);
+      if (-axis.dot(normals_.row(samples[i]).transpose()) >= force_cos_) {
+        return bp::make_tuple(samples[i], trial);
       }
     }
     return bp::make_tuple(-1, bp::object());
@@ -159,6 +220,20 @@ class FingerPlacer {
 
  private:
   bool low_dof() const { return cols_.size() < 3; }
+
+  // FingerBatch.step_matrices' step from reach-map sample seed towards target, clipped.
+  Eigen::VectorXd step(Eigen::Index seed, const Eigen::Vector3d& target) const {
+    const Eigen::Index k = static_cast<Eigen::Index>(cols_.size());
+    const Eigen::Vector3d d = target - seed_points_.row(seed).transpose();
+    Eigen::VectorXd values(k);
+    for (Eigen::Index j = 0; j < k; ++j) {
+      const double moved = seed_steps_(seed, 3 * j) * d[0] +
+                           seed_steps_(seed, 3 * j + 1) * d[1] +
+                           seed_steps_(seed, 3 * j + 2) * d[2];
+      values[j] = std::min(std::max(seed_values_(seed, j) + moved, lower_[j]), upper_[j]);
+    }
+    return values;
+  }
 
   // q with the finger's actuated joints set to values, mimic joints following.
   Eigen::VectorXd with_finger(const Eigen::VectorXd& q, const Eigen::VectorXd& values) const {
@@ -289,27 +364,40 @@ class FingerPlacer {
   double cos_cap_, force_cos_, tol2_, tolerance_;
   int iterations_;
   double stall_, damping_, touch_cos_;
+  Eigen::MatrixXd seed_values_;
+  Rows3 seed_points_;
+  Eigen::MatrixXd seed_steps_;
+  Rows3 normals_;
+  Eigen::Index max_candidates_;
   pin::Data::Matrix6x jacobian_;
 };
 
 BOOST_PYTHON_MODULE(_placer) {
   eigenpy::enableEigenPy();
   eigenpy::enableEigenPySpecific<Rows3>();
+  eigenpy::enableEigenPySpecific<Indices>();
   bp::class_<FingerPlacer, boost::noncopyable>(
       "FingerPlacer", "One finger's candidate loop of the contact search (placer.cpp).",
       bp::init<bp::object, bp::object, const Eigen::VectorXd&, const Eigen::MatrixXd&, int,
                const Eigen::MatrixXd&, const Eigen::VectorXd&, const Eigen::VectorXd&,
                const Eigen::VectorXd&, const Eigen::VectorXd&, double, bool,
                const Eigen::Vector3d&, double, double, double, int, double, double,
-               double>(
+               double, const Eigen::MatrixXd&, const Rows3&, const Eigen::MatrixXd&,
+               const Rows3&, int>(
           (bp::arg("model"), bp::arg("geometry"), bp::arg("cols"), bp::arg("mimics"),
            bp::arg("tip_frame"), bp::arg("select"), bp::arg("flex"), bp::arg("closing"),
            bp::arg("lower"), bp::arg("upper"), bp::arg("tip_radius"), bp::arg("whole_cap"),
            bp::arg("cap_axis"), bp::arg("cos_cap"), bp::arg("force_cos"),
            bp::arg("tolerance"), bp::arg("iterations"), bp::arg("stall"),
-           bp::arg("damping"), bp::arg("touch_cos"))))
+           bp::arg("damping"), bp::arg("touch_cos"), bp::arg("seed_values"),
+           bp::arg("seed_points"), bp::arg("seed_steps"), bp::arg("normals"),
+           bp::arg("max_candidates"))))
+      .def("order", &FingerPlacer::order,
+           (bp::arg("cos"), bp::arg("inverted"), bp::arg("push"), bp::arg("sphere")),
+           "The order a pool's candidates are tried in (indices into the pool).")
       .def("first", &FingerPlacer::first,
-           (bp::arg("q"), bp::arg("geometry_data"), bp::arg("targets"), bp::arg("steps"),
-            bp::arg("inverted"), bp::arg("normals"), bp::arg("rot")),
-           "The first candidate that passes: (index, joint vector), or (-1, None).");
+           (bp::arg("q"), bp::arg("geometry_data"), bp::arg("samples"), bp::arg("targets"),
+            bp::arg("seeds"), bp::arg("inverted"), bp::arg("cos"), bp::arg("push"),
+            bp::arg("sphere"), bp::arg("rot")),
+           "The pool's first candidate that passes: (sample, joint vector), or (-1, None).");
 }

@@ -12,7 +12,14 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
             pools = finder.frame_pools([planner.frames.palm_pose(i)])
             for fi, finger in enumerate(planner.hand.fingers):
                 ws = planner.workspaces[fi]
-                samples, targets, seeds = finder.ordered(pools.pool(0, fi))
+                pool = pools.pool(0, fi)
+                # The compiled loop's order, the first max_candidates (what it tries).
+                placer = planner.search._placers[fi]
+                order = placer.order(pool.cos, pool.inverted, None, pool.sphere)
+                assert sorted(order.tolist()) == list(range(len(pool.samples)))
+                chosen = order[:PARAMS.max_candidates]
+                samples, targets, seeds = (pool.samples[chosen], pool.targets[chosen],
+                                           pool.seeds[chosen])
                 assert len(samples) <= PARAMS.max_candidates
                 if not len(samples):
                     continue

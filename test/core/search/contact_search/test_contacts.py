@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
+from grasp_planner_ros.core.hand.kinematics import FingerBatch
 from grasp_planner_ros.core.hand.model import IK_TOLERANCE
 from grasp_planner_ros.core.quality.filters import force_axis, force_direction_ok
 from grasp_planner_ros.core.search.contact_search._placer import FingerPlacer
@@ -11,15 +12,19 @@ from grasp_planner_ros.core.search.planner import PlannerParams
 from ...conftest import frames_of
 
 
-def _first_by_python(planner, fi, pose, pool):
-    """The candidate loop in Python, from pinocchio's Python API: the first passing index."""
+def _first_by_python(planner, fi, pose, pool, push):
+    """The candidate loop in Python, from pinocchio's Python API: the first passing sample."""
     hand, search, collider = planner.hand, planner.search, planner.search.collider
     finger, rot = hand.fingers[fi], pose[:3, :3]
-    samples, targets, seeds = search.finder.ordered(pool)
+    score = pool.cos if push is None else pool.cos - pool.inverted @ push
+    chosen = np.argsort(-score, kind='stable')[:planner.params.max_candidates]
     m = search.ws[fi].reach
-    steps = search.batches[fi].step_to(targets, m.configs[seeds], m.points[seeds],
-                                       search._step_matrices[fi][seeds])
-    for k, (s, target, values) in enumerate(zip(samples, targets, steps)):
+    seeds = pool.seeds[chosen]
+    steps = FingerBatch(hand, finger).step_matrices(m.jacobians[seeds])
+    d = pool.targets[chosen] - m.points[seeds]
+    stepped = np.clip(m.configs[seeds] + np.einsum('nki,ni->nk', steps, d), finger.lower,
+                      finger.upper)
+    for s, target, values in zip(pool.samples[chosen], pool.targets[chosen], stepped):
         trial = hand.with_finger(hand.rest_q, finger, values)
         if np.linalg.norm(hand.tip_position(trial, finger) - target) >= IK_TOLERANCE:
             values = hand.finger_ik(hand.rest_q, finger, target, values)
@@ -32,17 +37,17 @@ def _first_by_python(planner, fi, pose, pool):
             continue
         if force_direction_ok(rot @ force_axis(hand, trial, finger),
                               planner.obj.samples.normals[s], planner.params.force_angle_deg):
-            return k, trial
-    return -1, None
+            return s
+    return -1
 
 
 def test_the_compiled_candidate_loop_places_the_tip_as_the_python_api_does(planners):
-    """placer.cpp against the same steps in Python; its contacts checked on their own."""
+    """placer.cpp against the same loop in Python; its contacts checked on their own."""
     planner = planners['reach']
     hand, search = planner.hand, planner.search
     normals = planner.obj.samples.normals
     cases = agree = placed = 0
-    for i, rot, trans in frames_of(planner, 11):
+    for n, (i, rot, trans) in enumerate(frames_of(planner, 11)):
         pose = planner.frames.palm_pose(i)
         pools = search.finder.frame_pools([pose])
         for fi, finger in enumerate(hand.fingers):
@@ -50,16 +55,15 @@ def test_the_compiled_candidate_loop_places_the_tip_as_the_python_api_does(plann
             if not len(pool.samples):
                 continue
             cases += 1
-            expected, _ = _first_by_python(planner, fi, pose, pool)
-            found = search._first_contact(fi, pose, hand.rest_q, pool, None, [])
-            samples = search.finder.ordered(pool)[0]
-            agree += (found is None) == (expected < 0) and (
-                found is None or found[1] == samples[expected])
+            push = None if n % 2 else search.fingers_push  # with and without a push
+            expected = _first_by_python(planner, fi, pose, pool, push)
+            found = search._first_contact(fi, pose, hand.rest_q, pool, push, [])
+            agree += (-1 if found is None else found[1]) == expected
             if found is None:
                 continue
             placed += 1
             q, s = found
-            target = search.finder.ordered(pool)[1][list(samples).index(s)]
+            target = pool.targets[list(pool.samples).index(s)]
             assert np.linalg.norm(hand.tip_position(q, finger) - target) < IK_TOLERANCE
             tip_rot = hand.link_poses(q)[finger.tip_link][:3, :3]
             assert float(tip_rot.T @ -(normals[s] @ rot) @ finger.tip.axis) >= \
@@ -72,21 +76,45 @@ def test_the_compiled_candidate_loop_places_the_tip_as_the_python_api_does(plann
     assert placed > 50 and cases - agree <= max(1, cases // 100), (cases, agree, placed)
 
 
+def test_the_compiled_order_puts_the_best_aligned_first(planners):
+    planner = planners['reach']
+    search = planner.search
+    pools = [search.finder.frame_pools([planner.frames.palm_pose(i)]).pool(0, 0)
+             for i in range(0, len(planner.frames), 5)]
+    pool = max(pools, key=lambda p: len(p.cos))  # the biggest thumb pool
+    push = search.fingers_push
+    order = search._placers[0].order(pool.cos, pool.inverted, push, None)
+    score = pool.cos - pool.inverted @ push
+    assert len(order) == len(pool.cos) > 10
+    assert np.all(np.diff(score[order]) <= 1e-12) and not np.all(np.diff(order) == 1)
+    spheres = np.arange(len(pool.cos))[::-1]  # ties (all cosines equal) go to the lower index
+    order = search._placers[0].order(np.zeros(len(pool.cos)), pool.inverted, None, spheres)
+    assert order.tolist() == list(range(len(pool.cos)))[::-1]
+
+
 def test_the_compiled_loop_refuses_arrays_that_do_not_fit(planners):
     planner = planners['reach']
     search, hand = planner.search, planner.hand
     placer = search._placers[1]
     data = search.collider.finger_query(planner.frames.palm_pose(0), 1, [])
+    two = np.zeros(2, dtype=np.int64)
     with pytest.raises(ValueError, match='disagree'):
-        placer.first(hand.rest_q, data, np.zeros((2, 3)), np.zeros((3, 3)), np.zeros((2, 3)),
-                     np.zeros((2, 3)), np.eye(3))
+        placer.first(hand.rest_q, data, two, np.zeros((3, 3)), two, np.zeros((2, 3)),
+                     np.zeros(2), None, None, np.eye(3))
+    with pytest.raises(ValueError, match='out of range'):
+        placer.first(hand.rest_q, data, two, np.zeros((2, 3)), two - 1, np.zeros((2, 3)),
+                     np.zeros(2), None, None, np.eye(3))
     f = hand.fingers[1]
     with pytest.raises(ValueError, match='column is out of q'):
+        m = search.ws[1].reach
         FingerPlacer(hand.model, search.collider.geometry, f.cols + float(hand.model.nq),
                      hand.mimic_table(), f.tip_frame, f.select, f.flex.astype(float),
                      f.closing, f.lower, f.upper, tip_radius=f.tip_radius, whole_cap=True,
                      cap_axis=np.ones(3), cos_cap=0.0, force_cos=0.0, tolerance=1e-3,
-                     iterations=3, stall=0.9, damping=1e-6, touch_cos=0.9)
+                     iterations=3, stall=0.9, damping=1e-6, touch_cos=0.9,
+                     seed_values=m.configs, seed_points=m.points,
+                     seed_steps=np.zeros((len(m.points), 9)), normals=planner.obj.samples.normals,
+                     max_candidates=8)
 
 
 def test_reach_model_finds_more_grasps_than_the_sphere_model(planners):
