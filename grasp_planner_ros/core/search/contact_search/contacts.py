@@ -76,10 +76,11 @@ def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
                   force_angle_deg: float, max_candidates: int) -> FingerPlacer:
     """Build one finger's compiled candidate loop (placer.cpp) on the hand's own models.
 
-    For a finger that does not sweep (link_contacts.py): with contacts 'tips' a finger
-    with fewer than three joints too, whose tip touches tangentially (placer.cpp). Its
-    IK steps start from the reach map's samples (joint values, tip centres and damped
-    least-squares step matrices, FingerBatch.step_matrices).
+    Its fingertip placements serve the fingers that do not sweep (link_contacts.py; with
+    contacts 'tips' a finger with fewer than three joints too, whose tip touches
+    tangentially), from the reach map's samples (joint values, tip centres and damped
+    least-squares step matrices, FingerBatch.step_matrices); its free postures every
+    finger.
     """
     f = hand.fingers[finger]
     tip = f.tip
@@ -94,7 +95,8 @@ def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
         iterations=IK_ITERATIONS, stall=IK_STALL, damping=float(IK_DAMPING[0, 0]),
         touch_cos=TOUCH_COS, seed_values=reach.configs, seed_points=reach.points,
         seed_steps=steps.reshape(len(steps), -1), normals=obj.samples.normals,
-        max_candidates=max_candidates)
+        max_candidates=max_candidates,
+        free_postures=np.array([posture[f.cols] for posture in hand.free_postures]))
 
 
 class ContactSearch:
@@ -126,11 +128,9 @@ class ContactSearch:
         self.finder = CandidateFinder(hand, obj, workspaces,
                                       max_axis_angle_deg, clear, model, centre)
         self.force_angle_deg = force_angle_deg
-        self._placers = {
-            fi: finger_placer(hand, fi, collider, workspaces[fi], batch, obj, force_angle_deg,
-                              max_candidates)
-            for fi, batch in enumerate(FingerBatch(hand, f) for f in hand.fingers)
-            if fi not in self.sweeping}
+        self._placers = [
+            finger_placer(hand, fi, collider, workspaces[fi], FingerBatch(hand, f), obj,
+                          force_angle_deg, max_candidates) for fi, f in enumerate(hand.fingers)]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
         # their reach sample nearest the middle of their biggest spheres: the thumb
@@ -151,12 +151,15 @@ class ContactSearch:
         """
         self.support = self.collider.support = support
 
-    def _can_stay_free(self, palm_pose: np.ndarray, finger: int) -> bool:
-        """Whether the finger in one of its free postures misses the object, palm and itself."""
-        f = self.hand.fingers[finger]
-        return any(not self.collider.finger_collides(
-            palm_pose, self.hand.with_finger(self.hand.rest_q, f, fallback[f.cols]), finger, [],
-            inside=False) for fallback in self.hand.free_postures)
+    def _free_posture(self, palm_pose: np.ndarray, q: np.ndarray, finger: int,
+                      placed: list[int]) -> np.ndarray | None:
+        """Return ``q`` with the finger in its first free posture that hits nothing, or None.
+
+        Free postures: HandModel.free_postures, in order; tested (placer.cpp) against the
+        object, the palm, the ``placed`` fingers and the finger itself.
+        """
+        return self._placers[finger].free(
+            q, self.collider.finger_query(palm_pose, finger, placed))
 
     def search(self, frame: int, palm_pose: np.ndarray, batch: FramePools | None = None,
                k: int = 0) -> FrameGrasp | None:
@@ -232,7 +235,7 @@ class ContactSearch:
         for fi in range(len(pools)):
             # A finger without candidates must take a free posture clear of object and palm
             # (the placed fingers can only add hits): else the frame fails, known now.
-            if not counts[fi] and not self._can_stay_free(palm_pose, fi):
+            if not counts[fi] and self._free_posture(palm_pose, hand.rest_q, fi, []) is None:
                 outcomes['free_finger_collides'] += 1
                 return
         self.placed_thumb = True
@@ -314,7 +317,6 @@ class ContactSearch:
         placed = [0]
         push = -(self.obj.samples.normals[sample] @ rot)
         for fi in range(1, len(hand.fingers)):
-            finger = hand.fingers[fi]
             if len(contacts) + extra + possible[fi] < 3:
                 return q, None, links, 'fewer_than_3_contacts'
             found = next(self._placements(fi, palm_pose, q, pools[fi], touches, push, placed),
@@ -324,14 +326,10 @@ class ContactSearch:
                 contacts.append((fi, found[1]))
                 links.append(found[2])
             else:
-                for fallback in hand.free_postures:
-                    trial = hand.with_finger(q, finger, fallback[finger.cols])
-                    if not self.collider.finger_collides(palm_pose, trial, fi, placed,
-                                                         inside=False):
-                        q = trial
-                        break
-                else:
+                free = self._free_posture(palm_pose, q, fi, placed)
+                if free is None:
                     return q, None, links, 'free_finger_collides'
+                q = free
             placed.append(fi)
         if len(contacts) + extra < 3:
             return q, None, links, 'fewer_than_3_contacts'

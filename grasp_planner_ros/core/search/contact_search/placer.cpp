@@ -9,13 +9,14 @@
 // pose, the iterative IK where the step missed its target, the tip model's cap (or, for a
 // finger with fewer than three joints, whose tip centre cannot be put on a target in
 // general, the tangent touch of its tip sphere at the reachable centre nearest the
-// target), the collision test of the finger and the exact force-direction filter. The same pinocchio functions as
+// target), the collision test of the finger and the exact force-direction filter. And a
+// finger without contact: the first of its free postures that hits nothing. The same pinocchio functions as
 // the Python API (forward kinematics, frame Jacobian, geometry placements, coal collision
 // pairs) run on the Python objects themselves: the Model and GeometryModel of HandModel and
 // HandCollider, the GeometryData of the collider's query (its active pairs). Poses in the
 // hand root frame, metres; joint values in radians.
-// The placer's constructor takes 25 arguments (boost.python's default limit: 15).
-#define BOOST_PYTHON_MAX_ARITY 26
+// The placer's constructor takes 26 arguments (boost.python's default limit: 15).
+#define BOOST_PYTHON_MAX_ARITY 27
 
 #include <pinocchio/multibody.hpp>
 #include <pinocchio/geometry.hpp>
@@ -72,7 +73,7 @@ class FingerPlacer {
                double force_cos, double tolerance, int iterations, double stall,
                double damping, double touch_cos, const Eigen::MatrixXd& seed_values,
                const Rows3& seed_points, const Eigen::MatrixXd& seed_steps,
-               const Rows3& normals, int max_candidates)
+               const Rows3& normals, int max_candidates, const Eigen::MatrixXd& free_postures)
       : model_obj_(model),
         geometry_obj_(geometry),
         model_(bp::extract<const pin::Model&>(model)),
@@ -101,6 +102,7 @@ class FingerPlacer {
         seed_steps_(seed_steps),
         normals_(normals),
         max_candidates_(max_candidates),
+        free_postures_(free_postures),
         jacobian_(6, model_.nv) {
     const Eigen::Index k = static_cast<Eigen::Index>(cols_.size());
     if (select.rows() != model_.nv || select.cols() != k || lower.size() != k ||
@@ -110,7 +112,7 @@ class FingerPlacer {
     }
     if (seed_values.cols() != k || seed_steps.cols() != 3 * k ||
         seed_points.rows() != seed_values.rows() || seed_steps.rows() != seed_values.rows() ||
-        max_candidates < 0) {
+        max_candidates < 0 || free_postures.cols() != k) {
       throw std::invalid_argument("FingerPlacer: the reach map's arrays do not fit the finger");
     }
     for (Eigen::Index c : cols_) {
@@ -216,6 +218,21 @@ class FingerPlacer {
       }
     }
     return bp::make_tuple(-1, bp::object());
+  }
+
+  // The first of the finger's free postures (HandModel.free_postures) at which it hits
+  // nothing (geometry_data: the collider's query, the object placed), as q with the
+  // finger in it; None when each hits something.
+  bp::object free(const Eigen::VectorXd& q, bp::object geometry_data) {
+    if (q.size() != model_.nq) {
+      throw std::invalid_argument("FingerPlacer.free: q does not fit the model");
+    }
+    pin::GeometryData& gdata = bp::extract<pin::GeometryData&>(geometry_data);
+    for (Eigen::Index r = 0; r < free_postures_.rows(); ++r) {
+      const Eigen::VectorXd trial = with_finger(q, free_postures_.row(r).transpose());
+      if (!collides(trial, gdata)) return bp::object(trial);
+    }
+    return bp::object();
   }
 
  private:
@@ -369,6 +386,7 @@ class FingerPlacer {
   Eigen::MatrixXd seed_steps_;
   Rows3 normals_;
   Eigen::Index max_candidates_;
+  Eigen::MatrixXd free_postures_;
   pin::Data::Matrix6x jacobian_;
 };
 
@@ -383,7 +401,7 @@ BOOST_PYTHON_MODULE(_placer) {
                const Eigen::VectorXd&, const Eigen::VectorXd&, double, bool,
                const Eigen::Vector3d&, double, double, double, int, double, double,
                double, const Eigen::MatrixXd&, const Rows3&, const Eigen::MatrixXd&,
-               const Rows3&, int>(
+               const Rows3&, int, const Eigen::MatrixXd&>(
           (bp::arg("model"), bp::arg("geometry"), bp::arg("cols"), bp::arg("mimics"),
            bp::arg("tip_frame"), bp::arg("select"), bp::arg("flex"), bp::arg("closing"),
            bp::arg("lower"), bp::arg("upper"), bp::arg("tip_radius"), bp::arg("whole_cap"),
@@ -391,10 +409,12 @@ BOOST_PYTHON_MODULE(_placer) {
            bp::arg("tolerance"), bp::arg("iterations"), bp::arg("stall"),
            bp::arg("damping"), bp::arg("touch_cos"), bp::arg("seed_values"),
            bp::arg("seed_points"), bp::arg("seed_steps"), bp::arg("normals"),
-           bp::arg("max_candidates"))))
+           bp::arg("max_candidates"), bp::arg("free_postures"))))
       .def("order", &FingerPlacer::order,
            (bp::arg("cos"), bp::arg("inverted"), bp::arg("push"), bp::arg("sphere")),
            "The order a pool's candidates are tried in (indices into the pool).")
+      .def("free", &FingerPlacer::free, (bp::arg("q"), bp::arg("geometry_data")),
+           "q with the finger in its first free posture that hits nothing, or None.")
       .def("first", &FingerPlacer::first,
            (bp::arg("q"), bp::arg("geometry_data"), bp::arg("samples"), bp::arg("targets"),
             bp::arg("seeds"), bp::arg("inverted"), bp::arg("cos"), bp::arg("push"),

@@ -1,4 +1,6 @@
 """Contact search (Algorithm 2): the compiled placements on the pad, the workspace models."""
+from collections import Counter
+
 import numpy as np
 import pytest
 
@@ -92,6 +94,29 @@ def test_the_compiled_order_puts_the_best_aligned_first(planners):
     assert order.tolist() == list(range(len(pool.cos)))[::-1]
 
 
+def test_a_finger_without_contact_takes_its_first_free_posture_that_hits_nothing(planners):
+    """placer.cpp's free postures against the collider's own test, posture by posture."""
+    planner = planners['reach']
+    hand, search, collider = planner.hand, planner.search, planner.search.collider
+    taken = Counter()
+    for i, rot, trans in frames_of(planner, 5):
+        pose = planner.frames.palm_pose(i)
+        for fi, finger in enumerate(hand.fingers):
+            free = [hand.with_finger(hand.rest_q, finger, posture[finger.cols])
+                    for posture in hand.free_postures]
+            clear = [k for k, q in enumerate(free)
+                     if not collider.finger_collides(pose, q, fi, [], inside=False)]
+            found = search._free_posture(pose, hand.rest_q, fi, [])
+            if not clear:
+                assert found is None
+                taken['none'] += 1
+                continue
+            np.testing.assert_array_equal(found, free[clear[0]])
+            taken[clear[0]] += 1
+    # Every outcome seen: the rest posture, a later one, none clear.
+    assert taken[0] and taken['none'] and sum(v for k, v in taken.items() if k not in (0, 'none'))
+
+
 def test_the_compiled_loop_refuses_arrays_that_do_not_fit(planners):
     planner = planners['reach']
     search, hand = planner.search, planner.hand
@@ -114,7 +139,7 @@ def test_the_compiled_loop_refuses_arrays_that_do_not_fit(planners):
                      iterations=3, stall=0.9, damping=1e-6, touch_cos=0.9,
                      seed_values=m.configs, seed_points=m.points,
                      seed_steps=np.zeros((len(m.points), 9)), normals=planner.obj.samples.normals,
-                     max_candidates=8)
+                     max_candidates=8, free_postures=np.zeros((1, 3)))
 
 
 def test_reach_model_finds_more_grasps_than_the_sphere_model(planners):
