@@ -1,11 +1,12 @@
 """ament_python package setup for grasp_planner_ros (pip in a venv, or colcon).
 
-One compiled module: the contact search's per-candidate loop (placer.cpp), built against
-the pinocchio, coal, eigenpy and boost.python that the Python ``pinocchio`` package was
-built with: the ``pin`` wheel's cmeel prefix in a venv (headers and libraries included;
-Eigen's headers from the ``cmeel-eigen`` wheel, requirements-build.txt), or a ROS install's
-prefix (ros-jazzy-pinocchio; Eigen from /usr/include/eigen3). Build it without pip's build
-isolation (``pip install --no-build-isolation``), so that it sees that pinocchio.
+Two compiled modules: the contact search's per-candidate loop (placer.cpp) and its
+reach-model candidate screen (seeds.cpp), built against the pinocchio, coal, eigenpy and
+boost.python that the Python ``pinocchio`` package was built with: the ``pin`` wheel's
+cmeel prefix in a venv (headers and libraries included; Eigen's headers from the
+``cmeel-eigen`` wheel, requirements-build.txt), or a ROS install's prefix
+(ros-jazzy-pinocchio; Eigen from /usr/include/eigen3). Build them without pip's build
+isolation (``pip install --no-build-isolation``), so that they see that pinocchio.
 """
 import importlib.util
 import sys
@@ -36,8 +37,8 @@ def coal_definitions(lib: Path) -> list[tuple[str, str | None]]:
             for f in flags if f.startswith('-D')]
 
 
-def placer_extension() -> Extension:
-    """Return the contact search's compiled per-candidate loop (contact_search/placer.cpp)."""
+def search_extensions() -> list[Extension]:
+    """Return the contact search's compiled modules (contact_search/placer.cpp, seeds.cpp)."""
     import numpy
     prefix = pinocchio_prefix()
     eigen = [d for d in (prefix / 'include' / 'eigen3', Path('/usr/include/eigen3'))
@@ -47,30 +48,35 @@ def placer_extension() -> Extension:
                          '/usr/include/eigen3 (pip install cmeel-eigen, or apt libeigen3-dev)')
     lib = prefix / 'lib'
     python = f'{sys.version_info.major}{sys.version_info.minor}'
-    return Extension(
-        f'{PACKAGE}.core.search.contact_search._placer',
-        sources=[f'{PACKAGE}/core/search/contact_search/placer.cpp'],
+    where = f'{PACKAGE}/core/search/contact_search'
+    common = dict(
         include_dirs=[str(prefix / 'include'), str(eigen[0]), numpy.get_include()],
         library_dirs=[str(lib)], runtime_library_dirs=[str(lib)],
-        libraries=['pinocchio_default', 'pinocchio_collision', 'coal', 'eigenpy',
-                   f'boost_python{python}'],
-        # The definitions pinocchio's CMake targets export, and coal's (its pkg-config
-        # file): the layouts of Model, GeometryData and coal's requests depend on them.
-        define_macros=[('PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION', None),
-                       ('PINOCCHIO_WITH_COLLISION', None), ('PINOCCHIO_WITH_HPP_FCL', None),
-                       ('BOOST_MPL_LIMIT_LIST_SIZE', '30'), ('BOOST_MPL_LIMIT_VECTOR_SIZE', '30'),
-                       ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
-                       ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
-        # No fused multiply-adds: the loop's arithmetic rounds as the Python code's does.
-        extra_compile_args=['-std=c++17', '-O2', '-ffp-contract=off', '-w'],
-        language='c++')
+        # No fused multiply-adds: the arithmetic rounds as the Python code's does.
+        extra_compile_args=['-std=c++17', '-O2', '-ffp-contract=off', '-w'], language='c++')
+    return [
+        Extension(
+            f'{where.replace("/", ".")}._placer', sources=[f'{where}/placer.cpp'],
+            libraries=['pinocchio_default', 'pinocchio_collision', 'coal', 'eigenpy',
+                       f'boost_python{python}'],
+            # The definitions pinocchio's CMake targets export, and coal's (its pkg-config
+            # file): the layouts of Model, GeometryData and coal's requests depend on them.
+            define_macros=[('PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION', None),
+                           ('PINOCCHIO_WITH_COLLISION', None), ('PINOCCHIO_WITH_HPP_FCL', None),
+                           ('BOOST_MPL_LIMIT_LIST_SIZE', '30'),
+                           ('BOOST_MPL_LIMIT_VECTOR_SIZE', '30'),
+                           ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
+                           ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
+            **common),
+        Extension(f'{where.replace("/", ".")}._seeds', sources=[f'{where}/seeds.cpp'],
+                  libraries=['eigenpy', f'boost_python{python}'], **common)]
 
 
 setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    ext_modules=[placer_extension()],
+    ext_modules=search_extensions(),
     package_data={PACKAGE: ['resources/hands/*/*', 'resources/arms/*/*', 'resources/objects/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),

@@ -73,12 +73,12 @@ def stages() -> dict[str, float]:
             finally:
                 totals[label] += time.perf_counter() - start
         setattr(owner, name, wrapper)
-    timed(collision.HandCollider, 'finger_collides', '- collision tests, free fingers')
-    timed(collision.HandCollider, 'palm_collides', '- collision tests, palm')
+    timed(contacts.ContactSearch, '_free_posture', '- free postures (compiled)')
+    timed(collision.HandCollider, 'palm_collides', '- palm collision tests')
+    timed(collision.HandCollider, 'fingers_inside', '- links inside the object (per grasp)')
     timed(candidates.CandidateFinder, 'frame_pools', '- candidates: near samples, reach (batched)')
     timed(contacts.ContactSearch, '_first_contact',
-          '- candidate loops (compiled: IK, cap, collisions, force axes; steps batched)')
-    timed(candidates.CandidateFinder, 'ordered', '-- candidates: order')
+          '- candidate loops (compiled: order, IK, cap, collisions, force axes)')
     timed(planner.Planner, 'evaluate', '- filters, force closure, peak-force LP')
     timed(planner, 'closes', '-- force closure')
     timed(planner, 'peak_force_of', '-- peak-force LP (robust ranking)')
@@ -101,8 +101,6 @@ def stages() -> dict[str, float]:
         sorted(k for k in totals if k.startswith('-') and not k.startswith('--'))
     order.insert(order.index('- filters, force closure, peak-force LP') + 1, '-- force closure')
     order.insert(order.index('-- force closure') + 1, '-- peak-force LP (robust ranking)')
-    loops = '- candidate loops (compiled: IK, cap, collisions, force axes; steps batched)'
-    order.insert(order.index(loops) + 1, '-- candidates: order')
     return {name: totals[name] for name in order + ['ranking, postures, list']}
 
 

@@ -26,6 +26,7 @@ from ...base.options import CONTACT_MODELS
 from ...base.voxels import CoveringGrid
 from ...hand.model import HandModel
 from ...objects.model import ObjectModel
+from ._seeds import FingerSeeds
 from .pools import FramePools, Near, Pool
 from ..models.workspace import FingerWorkspace, reach_union
 
@@ -60,15 +61,20 @@ class CandidateFinder:
         # Grown to hold the reach ball (CoveringGrid), and each finger's map to hold the
         # union's box: the look-ups need no clamping.
         self.union: CoveringGrid | None = None
-        self._seeds: list[CoveringGrid] | None = None
+        self._seeds: list[FingerSeeds] | None = None
         if model == 'reach':
             grid, origin, voxel = reach_union([w.reach for w in workspaces])
             self.union = CoveringGrid(grid, origin, voxel, self.centre - self.reach_radius,
                                       self.centre + self.reach_radius, False)
             top = origin + np.array(grid.shape) * voxel
-            self._seeds = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin,
-                                        top, -1) for w in workspaces]
-        self._axes = [np.vstack([w.reach.axes, np.zeros(3)]) for w in workspaces]
+            grids = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin, top, -1)
+                     for w in workspaces]
+            # The look-up and the pre-screen of eligible, compiled (seeds.cpp).
+            self._seeds = [FingerSeeds(g.values.astype(np.int32), g.origin, g.voxel,
+                                       *g.strides, w.reach.axes)
+                           for g, w in zip(grids, workspaces)]
+        else:  # the sphere model: force axes per seed, a zero row for seed -1 (no voxel)
+            self._axes = [np.vstack([w.reach.axes, np.zeros(3)]) for w in workspaces]
 
     def near_batch(self, rots: np.ndarray, trans: np.ndarray) -> dict[float, Near]:
         """Smooth samples the hand may reach in frames at one position, per tip radius.
@@ -143,27 +149,27 @@ class CandidateFinder:
         """
         ws = self.ws[finger]
         idx, local, inverted, _ = near
-        seed = (self._seeds[finger].at(local).astype(np.intp) if self._seeds is not None
-                else ws.reach.lookup(local))
-        if self.model == 'spheres':
+        sphere = None
+        if self._seeds is not None:  # the reach model
+            keep, seed, cos = self._seeds[finger].eligible(local, inverted, self.min_cos)
+        else:
+            seed = ws.reach.lookup(local)
             sphere = ws.sphere_of(local)
             usable = sphere >= 0
             hole = np.flatnonzero(usable & (seed < 0))
             if len(hole):
                 seed[hole] = ws.reach.nearest(local[hole])
-        else:
-            usable = seed >= 0
-        # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
-        cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
-        keep = np.flatnonzero((cos >= self.min_cos) & usable)
-        cos = cos[keep]
+            # Every entry at once: a seed of -1 (no voxel) reads the zero row at the end.
+            cos = np.einsum('ij,ij->i', self._axes[finger][seed], inverted)
+            keep = np.flatnonzero((cos >= self.min_cos) & usable)
+            cos, seed, sphere = cos[keep], seed[keep], sphere[keep]
         if self.hand.fingers[finger].low_dof:
             # Only where the tip sphere passes near the sample (the seed is the map's
             # sample nearest the voxel: within a voxel and a half of the curve's point).
             r = self.radius_of[finger]
-            gap = np.linalg.norm(ws.reach.points[seed[keep]] - local[keep]
+            gap = np.linalg.norm(ws.reach.points[seed] - local[keep]
                                  - r * inverted[keep], axis=1) - r
             near_enough = np.abs(gap) < 1.5 * ws.reach.voxel
-            keep, cos = keep[near_enough], cos[near_enough]
-        return keep, Pool(idx[keep], local[keep], seed[keep], inverted[keep], cos,
-                          sphere[keep] if self.model == 'spheres' else None)
+            keep, cos, seed = keep[near_enough], cos[near_enough], seed[near_enough]
+            sphere = None if sphere is None else sphere[near_enough]
+        return keep, Pool(idx[keep], local[keep], seed, inverted[keep], cos, sphere)

@@ -1,5 +1,9 @@
 """Candidates (Algorithm 2's queries): each workspace model's, best aligned first."""
 import numpy as np
+import pytest
+
+from grasp_planner_ros.core.base.voxels import CoveringGrid
+from grasp_planner_ros.core.search.contact_search._seeds import FingerSeeds
 
 from ...conftest import PARAMS, frames_of
 
@@ -38,3 +42,31 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
                 assert np.all(cos >= finder.min_cos - 1e-12)
                 assert np.all(np.diff(cos) <= 1e-12)
     assert checked > 1000
+
+
+def test_the_compiled_seed_screen_keeps_what_the_grid_look_up_and_the_cosine_keep(planners):
+    """seeds.cpp against CoveringGrid.at and the cosine in numpy, about the finger's reach."""
+    planner = planners['reach']
+    finder, ws = planner.search.finder, planner.workspaces[1]
+    rng = np.random.default_rng(4)
+    reach = ws.reach.points[rng.integers(len(ws.reach.points), size=20000)]
+    local = reach + rng.normal(scale=0.005, size=reach.shape)  # in and out of the reach
+    inverted = rng.normal(size=(20000, 3))
+    inverted /= np.linalg.norm(inverted, axis=1)[:, None]
+    grid = CoveringGrid(ws.reach.grid, ws.reach.origin, ws.reach.voxel,
+                        local.min(axis=0), local.max(axis=0), -1)
+    seed = grid.at(local).astype(np.intp)
+    cos = np.einsum('ij,ij->i', np.vstack([ws.reach.axes, np.zeros(3)])[seed], inverted)
+    expected = np.flatnonzero((seed >= 0) & (cos >= finder.min_cos))
+    screen = FingerSeeds(grid.values.astype(np.int32), grid.origin, grid.voxel, *grid.strides,
+                         ws.reach.axes)
+    keep, seeds, cosines = screen.eligible(local, inverted, finder.min_cos)
+    assert len(keep) > 100 and len(keep) < len(local)
+    np.testing.assert_array_equal(keep, expected)
+    np.testing.assert_array_equal(seeds, seed[expected])
+    np.testing.assert_allclose(cosines, cos[expected], rtol=0, atol=1e-15)
+    with pytest.raises(IndexError, match='beyond the covering grid'):
+        screen.eligible(grid.origin - 1.0 + np.zeros((1, 3)), inverted[:1], 0.0)
+    with pytest.raises(ValueError, match='positive voxel'):
+        FingerSeeds(grid.values.astype(np.int32), grid.origin, 0.0, *grid.strides,
+                    ws.reach.axes)
