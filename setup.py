@@ -1,7 +1,7 @@
 """ament_python package setup for grasp_planner_ros (pip in a venv, or colcon).
 
 Two compiled modules: the contact search's per-candidate loop (placer.cpp) and its
-reach-model candidate screen (seeds.cpp), built against the pinocchio, coal, eigenpy and
+candidates per frame (candidates.cpp), built against the pinocchio, coal, eigenpy and
 boost.python that the Python ``pinocchio`` package was built with: the ``pin`` wheel's
 cmeel prefix in a venv (headers and libraries included; Eigen's headers from the
 ``cmeel-eigen`` wheel, requirements-build.txt), or a ROS install's prefix
@@ -38,7 +38,7 @@ def coal_definitions(lib: Path) -> list[tuple[str, str | None]]:
 
 
 def search_extensions() -> list[Extension]:
-    """Return the contact search's compiled modules (contact_search/placer.cpp, seeds.cpp)."""
+    """Return the contact search's compiled modules (contact_search/placer, candidates)."""
     import numpy
     prefix = pinocchio_prefix()
     eigen = [d for d in (prefix / 'include' / 'eigen3', Path('/usr/include/eigen3'))
@@ -68,7 +68,7 @@ def search_extensions() -> list[Extension]:
                            ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
                            ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
             **common),
-        Extension(f'{where.replace("/", ".")}._seeds', sources=[f'{where}/seeds.cpp'],
+        Extension(f'{where.replace("/", ".")}._candidates', sources=[f'{where}/candidates.cpp'],
                   libraries=['eigenpy', f'boost_python{python}'], **common)]
 
 

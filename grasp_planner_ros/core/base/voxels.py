@@ -56,8 +56,10 @@ class CoveringGrid:
 
     Made from a C-ordered 3-D ``grid`` (edge ``voxel`` m from ``origin``), the new cells
     set to ``fill``; ``lo`` and ``hi`` (3,; m, the grid's frame) are the box's corners.
-    The contact search looks up millions of points a frame position: clamping them onto
-    the border cells costs as much as the look-up.
+    The contact search looks up millions of points a frame position (in C++:
+    contact_search/candidates.cpp): the cell of a point p in the box is
+    ``(p - origin) * (1 / voxel)`` truncated, at ``values[x * strides[0] + y * strides[1]
+    + z]``; clamping them onto the border cells would cost as much as the look-up.
     """
 
     def __init__(self, grid: np.ndarray, origin: np.ndarray, voxel: float, lo: np.ndarray,
@@ -72,16 +74,3 @@ class CoveringGrid:
         self.origin = np.asarray(origin, dtype=float) + first * voxel
         self.voxel = float(voxel)
         self.strides = (grown.shape[1] * grown.shape[2], grown.shape[2])
-
-    def at_coordinates(self, x: np.ndarray, y: np.ndarray, z: np.ndarray) -> np.ndarray:
-        """Values at grid coordinates (``(p - origin) / voxel`` per axis; arrays of one shape)."""
-        index = x.astype(np.intp)
-        index *= self.strides[0]
-        index += y.astype(np.intp) * self.strides[1]
-        index += z.astype(np.intp)
-        return self.values[index]
-
-    def at(self, points: np.ndarray) -> np.ndarray:
-        """Values at points (N,3; m) inside the box the grid was grown to hold."""
-        scaled = (points - self.origin) * (1.0 / self.voxel)
-        return self.at_coordinates(scaled[:, 0], scaled[:, 1], scaled[:, 2])

@@ -4,6 +4,12 @@ import numpy as np
 from grasp_planner_ros.core.base.voxels import CoveringGrid, voxel_index, voxel_values
 
 
+def _look_up(covering, points):
+    """The look-up CoveringGrid's doc gives (candidates.cpp makes it in C++)."""
+    x, y, z = ((points - covering.origin) * (1.0 / covering.voxel)).astype(np.intp).T
+    return covering.values[x * covering.strides[0] + y * covering.strides[1] + z]
+
+
 def test_covering_grid_answers_like_the_clamped_lookup_in_its_box():
     rng = np.random.default_rng(3)
     grid = np.full((9, 7, 8), -1, dtype=np.int32)
@@ -14,11 +20,8 @@ def test_covering_grid_answers_like_the_clamped_lookup_in_its_box():
     covering = CoveringGrid(grid, origin, voxel, lo, hi, -1)
     points = lo + rng.random((20000, 3)) * (hi - lo)
     expected = voxel_values(grid, origin, voxel, points)
-    assert np.array_equal(covering.at(points), expected)
+    assert np.array_equal(_look_up(covering, points), expected)
     assert (expected >= 0).sum() > 500  # the test reaches filled cells, not just empty ones
-    # The same through grid coordinates, as the contact search calls it.
-    coords = ((points - covering.origin) / covering.voxel).T
-    assert np.array_equal(covering.at_coordinates(*coords), expected)
 
 
 def test_covering_grid_keeps_a_grid_bigger_than_the_box():
@@ -26,7 +29,8 @@ def test_covering_grid_keeps_a_grid_bigger_than_the_box():
     grid[2, 2, 2] = True
     covering = CoveringGrid(grid, np.zeros(3), 1.0, np.full(3, 2.2), np.full(3, 2.8), False)
     assert covering.values.size == 125 and covering.values.sum() == 1
-    assert covering.at(np.array([[2.5, 2.5, 2.5], [1.5, 2.5, 2.5]])).tolist() == [True, False]
+    assert _look_up(covering, np.array([[2.5, 2.5, 2.5], [1.5, 2.5, 2.5]])).tolist() == \
+        [True, False]
 
 
 def test_a_few_points_get_the_values_many_points_get():

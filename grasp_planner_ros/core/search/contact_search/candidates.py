@@ -26,11 +26,9 @@ from ...base.options import CONTACT_MODELS
 from ...base.voxels import CoveringGrid
 from ...hand.model import HandModel
 from ...objects.model import ObjectModel
-from ._seeds import FingerSeeds
+from ._candidates import FingerSeeds, ReachUnion, near_in_frames
 from .pools import FramePools, Near, Pool
 from ..models.workspace import FingerWorkspace, reach_union
-
-_BATCH_POINTS = 1 << 21  # candidate points moved to the hand frames per numpy pass
 
 
 class CandidateFinder:
@@ -60,16 +58,18 @@ class CandidateFinder:
         # One lookup per frame drops the near samples no finger reaches (reach model).
         # Grown to hold the reach ball (CoveringGrid), and each finger's map to hold the
         # union's box: the look-ups need no clamping.
-        self.union: CoveringGrid | None = None
+        self._union: ReachUnion | None = None
         self._seeds: list[FingerSeeds] | None = None
         if model == 'reach':
             grid, origin, voxel = reach_union([w.reach for w in workspaces])
-            self.union = CoveringGrid(grid, origin, voxel, self.centre - self.reach_radius,
-                                      self.centre + self.reach_radius, False)
+            union = CoveringGrid(grid, origin, voxel, self.centre - self.reach_radius,
+                                 self.centre + self.reach_radius, False)
+            self._union = ReachUnion(union.values.astype(np.uint8), union.origin, union.voxel,
+                                     *union.strides)
             top = origin + np.array(grid.shape) * voxel
             grids = [CoveringGrid(w.reach.grid, w.reach.origin, w.reach.voxel, origin, top, -1)
                      for w in workspaces]
-            # The look-up and the pre-screen of eligible, compiled (seeds.cpp).
+            # The look-up and the pre-screen of eligible, compiled (candidates.cpp).
             self._seeds = [FingerSeeds(g.values.astype(np.int32), g.origin, g.voxel,
                                        *g.strides, w.reach.axes)
                            for g, w in zip(grids, workspaces)]
@@ -83,7 +83,7 @@ class CandidateFinder:
         centre at the same point. Each entry is a Near: the paper's tree query, once for
         all fingers of that radius and all the frames (and reused by the next batch at
         the same position), the samples moved to each frame's hand frame and, in the
-        reach model, those no finger reaches dropped; in frame order.
+        reach model, those no finger reaches dropped; in frame order (candidates.cpp).
         """
         point = rots[0] @ self.centre + trans[0]
         last = self._near_at
@@ -92,40 +92,15 @@ class CandidateFinder:
             for r, tree in self.trees.items():
                 near = np.asarray(tree.query_ball_point(point, self.reach_radius), dtype=np.intp)
                 near = near[self.smooth[near]]
-                both = np.stack([tree.data[near], self.obj.samples.normals[near]], axis=1)
-                lifted = np.vstack([both[:, 0].T, np.ones(len(near))])  # (4, n): [c; 1]
-                found[r] = (near, both, lifted)
+                found[r] = (near, tree.data[near], self.obj.samples.normals[near])
             self._near_at = (point, found)
         out = {}
-        for r, (near, both, lifted) in self._near_at[1].items():
-            parts = []
-            n = len(near)
-            step = max(1, _BATCH_POINTS // max(n, 1))
-            for lo in range(0, len(rots), step):
-                rot = rots[lo:lo + step]
-                m = len(rot)
-                shift = np.einsum('mk,mkj->mj', trans[lo:lo + step], rot)  # t R per frame
-                if self.union is None:
-                    keep = np.arange(m * n)
-                else:
-                    # Union-grid coordinates ((c R - t R) - origin) / voxel of every frame
-                    # and sample, as one (3m, 4) x (4, n) product laid out frame-major.
-                    g = self.union
-                    to_grid = np.empty((3, m, 4))
-                    to_grid[:, :, :3] = rot.transpose(2, 0, 1) * (1.0 / g.voxel)
-                    to_grid[:, :, 3] = ((-shift - g.origin) * (1.0 / g.voxel)).T
-                    coords = (to_grid.reshape(3 * m, 4) @ lifted).reshape(3, m, n)
-                    keep = np.flatnonzero(g.at_coordinates(*coords))
-                frame, j = np.divmod(keep, n)
-                # Centres and normals to the hand frame, one product per frame.
-                moved = both[j]
-                bounds = np.searchsorted(frame, np.arange(m + 1))
-                for f in np.flatnonzero(np.diff(bounds)).tolist():
-                    a, b = bounds[f], bounds[f + 1]
-                    moved[a:b] = (moved[a:b].reshape(-1, 3) @ rot[f]).reshape(-1, 2, 3)
-                parts.append((near[j], moved[:, 0] - shift[frame], -moved[:, 1], frame + lo))
-            out[r] = tuple(np.concatenate(a) for a in zip(*parts)) if len(parts) > 1 \
-                else parts[0]
+        rows = np.ascontiguousarray(rots.reshape(len(rots), 9))
+        for r, (near, centres, normals) in self._near_at[1].items():
+            entry, local, inverted, frame = near_in_frames(centres, normals, rows, trans,
+                                                           self._union)
+            # eigenpy answers a one-row matrix as a vector: back to rows of three.
+            out[r] = (near[entry], local.reshape(-1, 3), inverted.reshape(-1, 3), frame)
         return out
 
     def frame_pools(self, poses: list[np.ndarray]) -> FramePools:

@@ -3,7 +3,9 @@ import numpy as np
 import pytest
 
 from grasp_planner_ros.core.base.voxels import CoveringGrid
-from grasp_planner_ros.core.search.contact_search._seeds import FingerSeeds
+from grasp_planner_ros.core.search.contact_search._candidates import FingerSeeds
+from grasp_planner_ros.core.search.contact_search._candidates import near_in_frames
+from grasp_planner_ros.core.search.models.workspace import reach_union
 
 from ...conftest import PARAMS, frames_of
 
@@ -44,8 +46,8 @@ def test_candidates_lie_in_their_model_and_come_best_aligned_first(planners):
     assert checked > 1000
 
 
-def test_the_compiled_seed_screen_keeps_what_the_grid_look_up_and_the_cosine_keep(planners):
-    """seeds.cpp against CoveringGrid.at and the cosine in numpy, about the finger's reach."""
+def test_the_compiled_seed_screen_keeps_what_the_reach_map_and_the_cosine_keep(planners):
+    """candidates.cpp's FingerSeeds against the finger's own reach map, looked up in numpy."""
     planner = planners['reach']
     finder, ws = planner.search.finder, planner.workspaces[1]
     rng = np.random.default_rng(4)
@@ -53,15 +55,15 @@ def test_the_compiled_seed_screen_keeps_what_the_grid_look_up_and_the_cosine_kee
     local = reach + rng.normal(scale=0.005, size=reach.shape)  # in and out of the reach
     inverted = rng.normal(size=(20000, 3))
     inverted /= np.linalg.norm(inverted, axis=1)[:, None]
-    grid = CoveringGrid(ws.reach.grid, ws.reach.origin, ws.reach.voxel,
-                        local.min(axis=0), local.max(axis=0), -1)
-    seed = grid.at(local).astype(np.intp)
-    cos = np.einsum('ij,ij->i', np.vstack([ws.reach.axes, np.zeros(3)])[seed], inverted)
+    seed = ws.reach.lookup(local)  # the clamped look-up of the map itself
+    cos = np.einsum('ij,ij->i', ws.reach.axes[seed], inverted)
     expected = np.flatnonzero((seed >= 0) & (cos >= finder.min_cos))
+    grid = CoveringGrid(ws.reach.grid, ws.reach.origin, ws.reach.voxel, local.min(axis=0),
+                        local.max(axis=0), -1)
     screen = FingerSeeds(grid.values.astype(np.int32), grid.origin, grid.voxel, *grid.strides,
                          ws.reach.axes)
     keep, seeds, cosines = screen.eligible(local, inverted, finder.min_cos)
-    assert len(keep) > 100 and len(keep) < len(local)
+    assert 100 < len(keep) < len(local)
     np.testing.assert_array_equal(keep, expected)
     np.testing.assert_array_equal(seeds, seed[expected])
     np.testing.assert_allclose(cosines, cos[expected], rtol=0, atol=1e-15)
@@ -70,3 +72,39 @@ def test_the_compiled_seed_screen_keeps_what_the_grid_look_up_and_the_cosine_kee
     with pytest.raises(ValueError, match='positive voxel'):
         FingerSeeds(grid.values.astype(np.int32), grid.origin, 0.0, *grid.strides,
                     ws.reach.axes)
+
+
+def test_samples_move_to_the_hand_frames_and_the_unreached_ones_drop(planners):
+    """near_in_frames against numpy: x R - t R per frame, the reach maps' union kept."""
+    planner = planners['reach']
+    finder = planner.search.finder
+    m = len(planner.frames.quaternions)
+    position = len(planner.frames.positions) // 2
+    poses = np.array([planner.frames.palm_pose(position * m + i) for i in range(m)])
+    rots, trans = poses[:, :3, :3], poses[:, :3, 3]
+    rows = np.ascontiguousarray(rots.reshape(-1, 9))
+    finder.near_batch(rots, trans)
+    near, centres, normals = next(iter(finder._near_at[1].values()))  # the tree's answer
+    entry, local, inverted, frame = near_in_frames(centres, normals, rows, trans, None)
+    n = len(centres)
+    assert np.array_equal(frame, np.repeat(np.arange(m), n))  # none dropped, frame-major
+    assert np.array_equal(entry, np.tile(np.arange(n), m))
+    moved = np.einsum('nk,mkj->mnj', centres, rots) - np.einsum('mk,mkj->mj', trans, rots)[:, None]
+    np.testing.assert_allclose(local, moved.reshape(-1, 3), rtol=0, atol=1e-15)
+    np.testing.assert_allclose(inverted, -np.einsum('nk,mkj->mnj', normals, rots).reshape(-1, 3),
+                               rtol=0, atol=1e-15)
+    # With the union: the entries in its cells (a superset of every finger's own map).
+    grid, origin, voxel = reach_union([ws.reach for ws in planner.workspaces])
+    union = CoveringGrid(grid, origin, voxel, finder.centre - finder.reach_radius,
+                         finder.centre + finder.reach_radius, False)
+    x, y, z = ((local - union.origin) * (1.0 / union.voxel)).astype(np.intp).T
+    inside = union.values[x * union.strides[0] + y * union.strides[1] + z]
+    kept = near_in_frames(centres, normals, rows, trans, finder._union)
+    assert 0 < inside.sum() < len(local)
+    assert np.array_equal(kept[0], entry[inside]) and np.array_equal(kept[3], frame[inside])
+    reached = np.zeros(len(local), dtype=bool)
+    for ws in planner.workspaces:
+        reached |= ws.reach.lookup(local) >= 0
+    assert reached.any() and not np.any(reached & ~inside)
+    with pytest.raises(ValueError, match='disagree'):
+        near_in_frames(centres, normals[:5], np.zeros((1, 9)), np.zeros((1, 3)), None)
