@@ -19,6 +19,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py setup.cfg \
           grasp_planner_ros/core/search/contact_search/placer.cpp \
           grasp_planner_ros/core/search/contact_search/candidates.cpp \
+          grasp_planner_ros/core/search/models/inside.cpp \
           msg_defs/CMakeLists.txt \
           msg_defs/package.xml $(INTERFACES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)

@@ -1,12 +1,13 @@
 """ament_python package setup for grasp_planner_ros (pip in a venv, or colcon).
 
-Two compiled modules: the contact search's per-candidate loop (placer.cpp) and its
-candidates per frame (candidates.cpp), built against the pinocchio, coal, eigenpy and
-boost.python that the Python ``pinocchio`` package was built with: the ``pin`` wheel's
-cmeel prefix in a venv (headers and libraries included; Eigen's headers from the
-``cmeel-eigen`` wheel, requirements-build.txt), or a ROS install's prefix
-(ros-jazzy-pinocchio; Eigen from /usr/include/eigen3). Build them without pip's build
-isolation (``pip install --no-build-isolation``), so that they see that pinocchio.
+Three compiled modules of the search: the contact search's per-candidate loop
+(placer.cpp), its candidates per frame (candidates.cpp) and the collider's enclosed-space
+test (inside.cpp), built against the pinocchio, coal, eigenpy and boost.python that the
+Python ``pinocchio`` package was built with: the ``pin`` wheel's cmeel prefix in a venv
+(headers and libraries included; Eigen's headers from the ``cmeel-eigen`` wheel,
+requirements-build.txt), or a ROS install's prefix (ros-jazzy-pinocchio; Eigen from
+/usr/include/eigen3). Build them without pip's build isolation (``pip install
+--no-build-isolation``), so that they see that pinocchio.
 """
 import importlib.util
 import sys
@@ -38,7 +39,7 @@ def coal_definitions(lib: Path) -> list[tuple[str, str | None]]:
 
 
 def search_extensions() -> list[Extension]:
-    """Return the contact search's compiled modules (contact_search/placer, candidates)."""
+    """Return the search's compiled modules (placer, candidates, inside: module doc)."""
     import numpy
     prefix = pinocchio_prefix()
     eigen = [d for d in (prefix / 'include' / 'eigen3', Path('/usr/include/eigen3'))
@@ -48,28 +49,33 @@ def search_extensions() -> list[Extension]:
                          '/usr/include/eigen3 (pip install cmeel-eigen, or apt libeigen3-dev)')
     lib = prefix / 'lib'
     python = f'{sys.version_info.major}{sys.version_info.minor}'
-    where = f'{PACKAGE}/core/search/contact_search'
+    search = f'{PACKAGE}/core/search'
     common = dict(
         include_dirs=[str(prefix / 'include'), str(eigen[0]), numpy.get_include()],
         library_dirs=[str(lib)], runtime_library_dirs=[str(lib)],
         # No fused multiply-adds: the arithmetic rounds as the Python code's does.
         extra_compile_args=['-std=c++17', '-O2', '-ffp-contract=off', '-w'], language='c++')
-    return [
-        Extension(
-            f'{where.replace("/", ".")}._placer', sources=[f'{where}/placer.cpp'],
-            libraries=['pinocchio_default', 'pinocchio_collision', 'coal', 'eigenpy',
-                       f'boost_python{python}'],
-            # The definitions pinocchio's CMake targets export, and coal's (its pkg-config
-            # file): the layouts of Model, GeometryData and coal's requests depend on them.
-            define_macros=[('PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION', None),
-                           ('PINOCCHIO_WITH_COLLISION', None), ('PINOCCHIO_WITH_HPP_FCL', None),
-                           ('BOOST_MPL_LIMIT_LIST_SIZE', '30'),
-                           ('BOOST_MPL_LIMIT_VECTOR_SIZE', '30'),
-                           ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
-                           ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
-            **common),
-        Extension(f'{where.replace("/", ".")}._candidates', sources=[f'{where}/candidates.cpp'],
-                  libraries=['eigenpy', f'boost_python{python}'], **common)]
+    with_pinocchio = dict(
+        libraries=['pinocchio_default', 'pinocchio_collision', 'coal', 'eigenpy',
+                   f'boost_python{python}'],
+        # The definitions pinocchio's CMake targets export, and coal's (its pkg-config
+        # file): the layouts of Model, GeometryData and coal's requests depend on them.
+        define_macros=[('PINOCCHIO_ENABLE_TEMPLATE_INSTANTIATION', None),
+                       ('PINOCCHIO_WITH_COLLISION', None), ('PINOCCHIO_WITH_HPP_FCL', None),
+                       ('BOOST_MPL_LIMIT_LIST_SIZE', '30'), ('BOOST_MPL_LIMIT_VECTOR_SIZE', '30'),
+                       ('BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS', None),
+                       ('BOOST_FUSION_INVOKE_MAX_ARITY', '12'), *coal_definitions(lib)],
+        **common)
+
+    def extension(source: str, **kwargs) -> Extension:
+        folder, name = source.rsplit('/', 1)  # a/b/name.cpp -> module a.b._name
+        return Extension(f"{folder.replace('/', '.')}._{name[:-len('.cpp')]}", [source],
+                         **kwargs)
+
+    return [extension(f'{search}/contact_search/placer.cpp', **with_pinocchio),
+            extension(f'{search}/models/inside.cpp', **with_pinocchio),
+            extension(f'{search}/contact_search/candidates.cpp',
+                      libraries=['eigenpy', f'boost_python{python}'], **common)]
 
 
 setup(

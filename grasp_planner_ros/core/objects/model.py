@@ -237,6 +237,19 @@ def mesh_summary(report: dict) -> str:
     return text
 
 
+@dataclass(frozen=True)
+class InteriorGrid:
+    """Voxels (bool, C order) a closed part of the object encloses; object frame, m.
+
+    Voxel (i, j, k) spans ``origin + (i, j, k) * voxel`` to one voxel further; its border
+    voxels are never enclosed.
+    """
+
+    values: np.ndarray
+    origin: np.ndarray
+    voxel: float
+
+
 class ObjectModel:
     """A mesh ready for planning: samples, trees of fingertip centres, mass data.
 
@@ -312,16 +325,22 @@ class ObjectModel:
                        'outer_sharp_edges': len(edges)}
         return edges, outer
 
+    @property
+    def interior(self) -> InteriorGrid:
+        """The voxels inside a closed part of the object (enclosed, below)."""
+        return InteriorGrid(self._interior, self._occupancy.origin, self._occupancy.voxel)
+
     def enclosed(self, points: np.ndarray) -> np.ndarray:
         """Tell which points (N,3, m) lie inside a closed part of the object.
 
         From the surface occupancy grid: a voxel no path of empty voxels joins to the
         grid's border is enclosed. A link clear of the surface (no crossing found)
-        whose shape centre is enclosed lies wholly inside, watertight mesh or not.
+        whose shape centre is enclosed lies wholly inside, watertight mesh or not (the
+        collider's test: search/models/inside.cpp looks points up the same way).
         """
-        occ = self._occupancy
+        grid = self.interior
         # The grid's border voxels are never enclosed: points outside it answer False.
-        return voxel_values(self._interior, occ.origin, occ.voxel, points)
+        return voxel_values(grid.values, grid.origin, grid.voxel, points)
 
     def flat_patches(self, radius: float) -> np.ndarray:
         """Tell which samples (N, bool) lie on one plane within ``radius`` (m) of them.

@@ -69,7 +69,7 @@ class Planner:
                                   self.frame_centre)
         self.supports = stable_supports(obj.mesh, params.supports)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
-                                     obj.enclosed, self.supports, SUPPORT_CLEARANCE)
+                                     obj.interior, self.supports, SUPPORT_CLEARANCE)
         min_radius = min(f.tip_radius for f in hand.fingers)
         self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
                                else min_radius)

@@ -149,7 +149,7 @@ def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
     hand = load_hand('sah_right')
     rest = hand.rest_q
     centre = np.eye(4)  # the hand at the scan's centre: every link 10 cm or more inside
-    with_fill = HandCollider(hand, obj.mesh, enclosed=obj.enclosed)
+    with_fill = HandCollider(hand, obj.mesh, interior=obj.interior)
     fcl_only = HandCollider(hand, obj.mesh)
     assert not fcl_only.palm_collides(centre, rest)  # what the planner saw before
     assert with_fill.palm_collides(centre, rest)

@@ -28,7 +28,9 @@ import trimesh
 
 from ...hand.model import HandModel
 from ...hand.urdf import CollisionShape
+from ...objects.model import InteriorGrid
 from ...objects.supports import Support
+from ._inside import EnclosedSpace
 
 
 def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:
@@ -140,18 +142,21 @@ class HandCollider:
     against the object. A query activates the pairs of its (finger, placed fingers) in
     a GeometryData of its own (built on first use) and stops at the first hit; the
     object pairs come first (the usual hit). Surfaces that cross are hits; a link wholly
-    inside the object crosses none, so with ``enclosed`` (points (N,3), object frame ->
-    (N,) bool: inside a closed part) a link clear of the surface whose shape centre is
-    enclosed is a hit too.
+    inside the object crosses none, so with ``interior`` (the object's enclosed voxels,
+    ObjectModel.interior) a link clear of the surface whose shape centre is enclosed is
+    a hit too (that test compiled: inside.cpp).
     ``supports``: tables the object may rest on (objects/supports.py), each a solid
     half-space fixed to the object, raised by ``clearance`` (m); while ``support`` is the
     index of one, every query also tests each of its links against that table.
     """
 
     def __init__(self, hand: HandModel, mesh: trimesh.Trimesh, contact_tolerance: float = 1e-3,
-                 enclosed: Callable[[np.ndarray], np.ndarray] | None = None,
+                 interior: InteriorGrid | None = None,
                  supports: Sequence[Support] = (), clearance: float = 0.0) -> None:
-        self.hand, self.enclosed = hand, enclosed
+        self.hand = hand
+        self._interior = None if interior is None else EnclosedSpace(
+            interior.values.ravel().astype(np.uint8), np.array(interior.values.shape),
+            interior.origin, interior.voxel)
         self.support: int | None = None
         model, urdf = hand.model, hand.urdf
         tips = {f.pad_link for f in hand.fingers}
@@ -194,7 +199,7 @@ class HandCollider:
                         self._pair(ga, gb)
         self.data = model.createData()
         self.ignored = self._touching_pairs() | self.adjacent
-        self._queries: dict[tuple, tuple[pin.GeometryData, list[int]]] = {}
+        self._queries: dict[tuple, tuple[pin.GeometryData, np.ndarray]] = {}
         self._all_fingers = self._query([n for links in self.finger_links for n in links], [])
         self._object_at = b''
 
@@ -221,7 +226,7 @@ class HandCollider:
         return ignored
 
     def _query(self, links: list[str], partners: list[str], support: int | None = None
-               ) -> tuple[pin.GeometryData, list[int]]:
+               ) -> tuple[pin.GeometryData, np.ndarray]:
         """Geometry data with the pairs of ``links`` against the object and ``partners``.
 
         And against table ``support`` (None: none). Also returns the shapes of ``links``
@@ -253,7 +258,7 @@ class HandCollider:
                 self.geometry.geometryObjects[g].placement = placement
 
     def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
-                  query: tuple[pin.GeometryData, list[int]], inside: bool = True) -> bool:
+                  query: tuple[pin.GeometryData, np.ndarray], inside: bool = True) -> bool:
         data, shapes = query
         self._place_object(palm_pose)
         pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, data, q)
@@ -261,12 +266,11 @@ class HandCollider:
             return True
         return inside and self._inside(palm_pose, data, shapes)
 
-    def _inside(self, palm_pose: np.ndarray, data: pin.GeometryData, shapes: list[int]) -> bool:
+    def _inside(self, palm_pose: np.ndarray, data: pin.GeometryData, shapes: np.ndarray
+                ) -> bool:
         """Whether a shape's centre (placed in ``data``) lies in the space the object encloses."""
-        if self.enclosed is None:
-            return False
-        centres = np.array([data.oMg[g].translation for g in shapes])
-        return bool(self.enclosed(centres @ palm_pose[:3, :3].T + palm_pose[:3, 3]).any())
+        return self._interior is not None and self._interior.holds(
+            data, shapes, palm_pose[:3, :3], palm_pose[:3, 3])
 
     def palm_collides(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:
         """Whether a link that no finger moves hits the object (hand at ``palm_pose``).
@@ -292,16 +296,16 @@ class HandCollider:
             query = self._queries[key] = self._query_table(links, support)
         return not self._collides(palm_pose, q, query, inside=False)
 
-    def _no_pairs(self, links: list[str]) -> tuple[pin.GeometryData, list[int]]:
-        """Fresh geometry data with every pair inactive, and the shapes of ``links``."""
+    def _no_pairs(self, links: list[str]) -> tuple[pin.GeometryData, np.ndarray]:
+        """Fresh geometry data with every pair inactive, and the shapes of ``links`` (int64)."""
         data = _fresh_guesses(self.geometry.createData())
         data.deactivateAllCollisionPairs()
-        return data, [g for n in links for g in self.shapes_of[n]]
+        return data, np.array([g for n in links for g in self.shapes_of[n]], dtype=np.int64)
 
-    def _query_table(self, links: list[str], support: int) -> tuple[pin.GeometryData, list[int]]:
+    def _query_table(self, links: list[str], support: int) -> tuple[pin.GeometryData, np.ndarray]:
         """Geometry data with only the pairs of ``links`` against table ``support``."""
         data, shapes = self._no_pairs(links)
-        for g in shapes:
+        for g in shapes.tolist():
             data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
         return data, shapes
 
@@ -328,7 +332,7 @@ class HandCollider:
         return self._finger_query(finger, placed)[0]
 
     def _finger_query(self, finger: int, placed: list[int]
-                      ) -> tuple[pin.GeometryData, list[int]]:
+                      ) -> tuple[pin.GeometryData, np.ndarray]:
         """Return the query of ``finger`` against object, palm, ``placed`` fingers, table."""
         key = (finger, tuple(placed), self.support)
         query = self._queries.get(key)
@@ -342,7 +346,7 @@ class HandCollider:
 
     def fingers_inside(self, palm_pose: np.ndarray, q: np.ndarray) -> bool:
         """Whether a finger link at ``q`` (rad) lies wholly inside the object (palm_pose)."""
-        if self.enclosed is None:
+        if self._interior is None:
             return False
         self._place_object(palm_pose)
         data, shapes = self._all_fingers

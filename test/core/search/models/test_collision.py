@@ -1,7 +1,9 @@
-"""Hand collider: answers that do not depend on the tests run before them."""
+"""Hand collider: answers that do not depend on the tests run before them; links inside."""
 import numpy as np
+import pytest
 
 from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.search.models._inside import EnclosedSpace
 from grasp_planner_ros.core.search.planner import PlannerParams, build_planner
 
 
@@ -25,3 +27,35 @@ def test_a_frame_gets_the_same_grasp_whatever_ran_before(shared_objects, tmp_pat
     alone = answer(2638)
     assert alone is not None
     assert answer(2478) == alone and answer(2479) == alone
+
+
+def test_the_compiled_enclosed_space_test_agrees_with_the_object_model(shared_objects,
+                                                                       tmp_path):
+    """inside.cpp against ObjectModel.enclosed on the shapes' centres, moved in numpy."""
+    planner = build_planner(load_hand('sah_right'), shared_objects / 'horse.off', 1.0,
+                            PlannerParams(positions=6, orientations=12), tmp_path)
+    collider, hand, obj = planner.collider, planner.hand, planner.obj
+    data, shapes = collider._all_fingers
+    grid = obj.interior
+    inner = grid.origin + (np.argwhere(grid.values) + 0.5) * grid.voxel  # enclosed voxels
+    rng = np.random.default_rng(5)
+    answers = []
+    for k in range(300):
+        q = hand.rest_q + rng.uniform(-0.3, 0.3, len(hand.rest_q))
+        collider.fingers_inside(np.eye(4), q)  # places the shapes in data (root frame)
+        pose = np.eye(4)
+        pose[:3, :3] = np.linalg.qr(rng.normal(size=(3, 3)))[0]
+        # Every other trial puts a random shape's centre in a random enclosed voxel.
+        shape = data.oMg[int(rng.choice(shapes))].translation
+        target = inner[rng.integers(len(inner))] if k % 2 else obj.centre
+        pose[:3, 3] = target + rng.normal(scale=0.004, size=3) - pose[:3, :3] @ shape
+        collider.fingers_inside(pose, q)
+        centres = np.array([data.oMg[g].translation for g in shapes.tolist()])
+        expected = bool(obj.enclosed(centres @ pose[:3, :3].T + pose[:3, 3]).any())
+        assert collider._inside(pose, data, shapes) == expected
+        answers.append(expected)
+    assert 0 < sum(answers) < len(answers)  # both answers seen
+    with pytest.raises(IndexError, match='beyond the geometry data'):
+        collider._interior.holds(data, np.array([10 ** 6]), np.eye(3), np.zeros(3))
+    with pytest.raises(ValueError, match='disagree'):
+        EnclosedSpace(np.zeros(8, dtype=np.uint8), np.array([2, 2, 3]), np.zeros(3), 0.01)
