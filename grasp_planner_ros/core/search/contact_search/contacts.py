@@ -1,11 +1,11 @@
 """Contact search per grasp frame (paper 3.5, Algorithm 2).
 
 Finger by finger, thumb first, each finger's candidates (candidates.py: the tree query,
-the workspace model, the pre-screen and the order) are tried in order, at most
-``max_candidates``: IK from the seed, the tip model's cap (a contact where the fitted
-sphere agrees with the real tip geometry, fingertip.py), the collision test of the
-finger (object, palm, fingers already placed), then the exact force-direction filter
-at the IK solution. The first that passes becomes the contact.
+the workspace model, the pre-screen) are ordered and tried, at most ``max_candidates``,
+in a compiled loop (placer.cpp): IK from the seed, the tip model's cap (a contact where
+the fitted sphere agrees with the real tip geometry, fingertip.py), the collision test
+of the finger (object, palm, fingers already placed), then the exact force-direction
+filter at the IK solution. The first that passes becomes the contact.
 A finger without contact takes the first of the hand's free postures (rest, open,
 then curling in, then opened wide: HandModel.free_postures) that hits nothing.
 Frames whose pools already rule out three contacts are dropped before the palm test.
@@ -127,7 +127,6 @@ class ContactSearch:
                       and len(self.sweeping) == len(hand.fingers))
         self.finder = CandidateFinder(hand, obj, workspaces,
                                       max_axis_angle_deg, clear, model, centre)
-        self.force_angle_deg = force_angle_deg
         self._placers = [
             finger_placer(hand, fi, collider, workspaces[fi], FingerBatch(hand, f), obj,
                           force_angle_deg, max_candidates) for fi, f in enumerate(hand.fingers)]
