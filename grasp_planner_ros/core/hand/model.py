@@ -358,16 +358,6 @@ class HandModel:
         err = target - self.tip_position(full, finger)
         return values if closest or err @ err < tol * tol else None
 
-    def tip_pose(self, q: np.ndarray, finger: Finger) -> tuple[np.ndarray, np.ndarray]:
-        """Fingertip sphere centre (3,; m) and tip-link rotation (3x3), root frame, at ``q``.
-
-        Both from the tip-centre frame: its placement is the tip link's, moved by the
-        centre, so it has the link's rotation.
-        """
-        pin.forwardKinematics(self.model, self.data, q)
-        placement = pin.updateFramePlacement(self.model, self.data, finger.tip_frame)
-        return placement.translation, placement.rotation
-
     def point_jacobian(self, q: np.ndarray, finger: Finger, link: str, point: np.ndarray
                        ) -> np.ndarray:
         """3 x k Jacobian of a point fixed to ``link`` (root frame, m) w.r.t. the finger's joints.

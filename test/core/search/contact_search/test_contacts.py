@@ -33,7 +33,8 @@ def _first_by_python(planner, fi, pose, pool, push):
             if values is None:
                 continue
             trial = hand.with_finger(hand.rest_q, finger, values)
-        direction = hand.tip_pose(trial, finger)[1].T @ -(planner.obj.samples.normals[s] @ rot)
+        tip_rot = hand.link_poses(trial)[finger.tip_link][:3, :3]
+        direction = tip_rot.T @ -(planner.obj.samples.normals[s] @ rot)
         if not finger.tip.contact_ok(direction) or collider.finger_collides(
                 pose, trial, fi, [], inside=False):
             continue
