@@ -72,8 +72,8 @@ TOUCH_COS = float(np.cos(np.radians(25.0)))  # low-DOF touch: sphere normal vs s
 
 
 def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
-                  workspace: FingerWorkspace, batch: FingerBatch, obj: ObjectModel,
-                  force_angle_deg: float, max_candidates: int) -> FingerPlacer:
+                  workspace: FingerWorkspace, obj: ObjectModel, force_angle_deg: float,
+                  max_candidates: int) -> FingerPlacer:
     """Build one finger's compiled candidate loop (placer.cpp) on the hand's own models.
 
     Its fingertip placements serve the fingers that do not sweep (link_contacts.py; with
@@ -86,7 +86,7 @@ def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
     tip = f.tip
     assert tip is not None
     reach = workspace.reach
-    steps = batch.step_matrices(reach.jacobians)
+    steps = FingerBatch(hand, f).step_matrices(reach.jacobians)
     return FingerPlacer(
         hand.model, collider.geometry, f.cols.astype(float), hand.mimic_table(), f.tip_frame,
         f.select, f.flex.astype(float), f.closing, f.lower, f.upper, tip_radius=f.tip_radius,
@@ -108,7 +108,7 @@ class ContactSearch:
                  model: str = 'reach', centre: np.ndarray | None = None,
                  force_angle_deg: float = 180.0, sweeps: SweepContacts | None = None,
                  supports: Sequence[Support] = ()) -> None:
-        """Build the candidate finder and the IK step matrices.
+        """Build the candidate finder and each finger's compiled loop (finger_placer).
 
         ``sweeps``: the first-touch search of the fingers that sweep (None: none do);
         ``supports``: the collider's tables (use_support).
@@ -128,8 +128,8 @@ class ContactSearch:
         self.finder = CandidateFinder(hand, obj, workspaces,
                                       max_axis_angle_deg, clear, model, centre)
         self._placers = [
-            finger_placer(hand, fi, collider, workspaces[fi], FingerBatch(hand, f), obj,
-                          force_angle_deg, max_candidates) for fi, f in enumerate(hand.fingers)]
+            finger_placer(hand, fi, collider, ws, obj, force_angle_deg, max_candidates)
+            for fi, ws in enumerate(workspaces)]
         self.stats = SearchStats()
         # Mean push direction (root frame) of the fingers other than the thumb, taken at
         # their reach sample nearest the middle of their biggest spheres: the thumb
