@@ -54,26 +54,36 @@ Cells3 cells(const Eigen::Vector3d& origin, double voxel, int64_t stride_x, int6
   return Cells3{origin, 1.0 / voxel, stride_x, stride_y, size};
 }
 
-// The union of the fingers' reach maps as a covering grid (true: some finger reaches),
-// one bit a cell: millions of cells, looked up in no order, stay in the cache.
+// One bit a grid cell: millions of cells, looked up in no order, stay in the cache (the
+// byte and int grids' look-ups were memory-bound).
+class Bits {
+ public:
+  // The cells of values (C order) where set(value) holds.
+  template <typename Values, typename Set>
+  Bits(const Values& values, Set set) : words_((values.size() + 63) / 64, 0) {
+    for (Eigen::Index i = 0; i < values.size(); ++i) {
+      if (set(values[i])) words_[i >> 6] |= uint64_t{1} << (i & 63);
+    }
+  }
+
+  bool operator[](int64_t cell) const { return (words_[cell >> 6] >> (cell & 63)) & 1; }
+
+ private:
+  std::vector<uint64_t> words_;
+};
+
+// The union of the fingers' reach maps as a covering grid (true: some finger reaches).
 class ReachUnion {
  public:
   ReachUnion(const Mask& values, const Eigen::Vector3d& origin, double voxel,
              int64_t stride_x, int64_t stride_y)
-      : bits_((values.size() + 63) / 64, 0),
-        cells_(cells(origin, voxel, stride_x, stride_y, values.size(), "ReachUnion")) {
-    for (Eigen::Index i = 0; i < values.size(); ++i) {
-      if (values[i]) bits_[i >> 6] |= uint64_t{1} << (i & 63);
-    }
-  }
+      : reached_(values, [](uint8_t v) { return v != 0; }),
+        cells_(cells(origin, voxel, stride_x, stride_y, values.size(), "ReachUnion")) {}
 
-  bool reached(double x, double y, double z) const {
-    const int64_t c = cells_.cell(x, y, z);
-    return (bits_[c >> 6] >> (c & 63)) & 1;
-  }
+  bool reached(double x, double y, double z) const { return reached_[cells_.cell(x, y, z)]; }
 
  private:
-  std::vector<uint64_t> bits_;
+  Bits reached_;
   Cells3 cells_;
 };
 
@@ -88,8 +98,7 @@ bp::tuple near_in_frames(const Rows3& centres, const Rows3& normals, const Rows9
     throw std::invalid_argument("near_in_frames: the samples' or frames' arrays disagree");
   }
   const ReachUnion* reach = nullptr;
-  if (!union_grid.is_none()) reach = &static_cast<const ReachUnion&>(
-      bp::extract<const ReachUnion&>(union_grid));
+  if (!union_grid.is_none()) reach = bp::extract<const ReachUnion*>(union_grid);
   std::vector<int64_t> entry, frame;
   std::vector<double> local, inverted;
   for (Eigen::Index f = 0; f < m; ++f) {
@@ -128,14 +137,11 @@ class FingerSeeds {
   FingerSeeds(const Cells& values, const Eigen::Vector3d& origin, double voxel,
               int64_t stride_x, int64_t stride_y, const Rows3& axes)
       : values_(values),
-        occupied_((values.size() + 63) / 64, 0),
+        occupied_(values, [](int32_t seed) { return seed >= 0; }),
         cells_(cells(origin, voxel, stride_x, stride_y, values.size(), "FingerSeeds")),
         axes_(axes) {
-    for (Eigen::Index i = 0; i < values.size(); ++i) {
-      if (values[i] >= axes.rows()) {
-        throw std::invalid_argument("FingerSeeds: a seed is beyond the axes");
-      }
-      if (values[i] >= 0) occupied_[i >> 6] |= uint64_t{1} << (i & 63);
+    if (values.size() && values.maxCoeff() >= axes.rows()) {
+      throw std::invalid_argument("FingerSeeds: a seed is beyond the axes");
     }
   }
 
@@ -150,7 +156,7 @@ class FingerSeeds {
     std::vector<double> cosines;
     for (Eigen::Index i = 0; i < n; ++i) {
       const int64_t cell = cells_.cell(local(i, 0), local(i, 1), local(i, 2));
-      if (!((occupied_[cell >> 6] >> (cell & 63)) & 1)) continue;  // no seed: most entries
+      if (!occupied_[cell]) continue;  // no seed: most entries
       const int32_t seed = values_[cell];
       const double cos = (axes_(seed, 0) * inverted(i, 0) + axes_(seed, 2) * inverted(i, 2)) +
                          axes_(seed, 1) * inverted(i, 1);
@@ -168,7 +174,7 @@ class FingerSeeds {
 
  private:
   Cells values_;
-  std::vector<uint64_t> occupied_;  // one bit a cell: whether it holds a seed (cache-sized)
+  Bits occupied_;  // whether a cell holds a seed
   Cells3 cells_;
   Rows3 axes_;
 };
