@@ -18,6 +18,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / 'shared' / 'objects'
@@ -60,6 +61,7 @@ def main() -> None:
     ap.add_argument('--positions', type=int, default=30)
     ap.add_argument('--orientations', type=int, default=72)
     args = ap.parse_args()
+    print(machine_line() + '\n', flush=True)
     folder = Path(tempfile.mkdtemp(prefix='bench_batch_'))
     cache = folder / 'cache'
     warm = folder / 'warm.yaml'

@@ -18,6 +18,7 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 NODE = Path(sys.executable).parent / 'grasp_planner_node'
@@ -49,6 +50,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--runs', type=int, default=3)
     args = ap.parse_args()
+    print(machine_line() + '\n', flush=True)
     root = Path(tempfile.mkdtemp(prefix='bench_cold_'))
     models = root / 'models'
     cold_start(models, root / 'first.log')  # fills the hand models (and the lists)

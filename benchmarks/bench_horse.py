@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The speed issue's figure: the whole ``grasp-planner plan`` command on the horse.
+"""The headline speed figure: the whole ``grasp-planner plan`` command on the horse.
 
 SAH, ``--positions 70 --orientations 72`` (75 x 72 = 5400 frames), one worker, hand
 models cached (each run gets a fresh cache folder holding only them, so the list is
@@ -22,6 +22,7 @@ import tempfile
 import time
 from collections import defaultdict
 from pathlib import Path
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 HORSE = ROOT.parent / 'shared' / 'objects' / 'horse.off'
@@ -110,6 +111,7 @@ def main() -> None:
     ap.add_argument('--runs', type=int, default=3)
     ap.add_argument('--baseline', type=Path, help='checkout of the commit to compare with')
     args = ap.parse_args()
+    print(machine_line() + '\n', flush=True)
     root = Path(tempfile.mkdtemp(prefix='bench_horse_'))
     trees = {'this tree': ROOT}
     if args.baseline:

@@ -26,6 +26,7 @@ from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
 from grasp_planner_ros.ros.clients.soak import run_soak, summary  # noqa: E402
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 BIN = Path(sys.executable).parent
 PARAMS = """grasp_planner:
@@ -46,6 +47,7 @@ def main() -> int:
     """Start the node, wait until it serves both lists, run the soak, print a table."""
     seconds = float(sys.argv[1]) if len(sys.argv) > 1 else 60.0
     clients = int(sys.argv[2]) if len(sys.argv) > 2 else 8
+    print(machine_line() + '\n', flush=True)
     folder = Path(tempfile.mkdtemp(prefix='bench_load_'))
     params = folder / 'params.yaml'
     params.write_text(PARAMS.format(cache=folder / 'cache'))

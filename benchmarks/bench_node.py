@@ -34,6 +34,7 @@ from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 EXECUTOR: SingleThreadedExecutor  # the client's own executor, as a real client has
 
@@ -164,6 +165,7 @@ def main() -> None:
     parser.add_argument('--baseline', type=Path, help='another checkout to compare with')
     parser.add_argument('--load', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args()
+    print(machine_line() + '\n', flush=True)
     if args.load:
         load()
         return

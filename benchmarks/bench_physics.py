@@ -23,6 +23,7 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.physics.protocol import PhysicsValidator
 from grasp_planner_ros.core.search.planner import PlannerParams, plan
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / 'shared' / 'objects'
@@ -42,6 +43,7 @@ def main() -> None:
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--hands', nargs='*', default=HANDS)
     args = parser.parse_args()
+    print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
     rows = []
     print('| hand | object | grasps (paper, full ranges / defaults) | best 30 hold (paper, '

@@ -35,6 +35,7 @@ from grasp_planner_ros.core.picking.trials import PickReport, run_trials
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / 'shared' / 'objects'
@@ -92,6 +93,7 @@ def main() -> None:
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
     args = parser.parse_args()
+    print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
     rows = []
     print('| hand | object | trials | first try | within 3 | first-try failures | s |')

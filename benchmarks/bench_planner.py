@@ -32,6 +32,7 @@ from grasp_planner_ros.core.search.planner import PlannerParams, build_planner, 
 from grasp_planner_ros.core.search.models.workspace_cache import load_workspaces
 
 from baselines import BruteForce, CloseUntilContact, planner_contacts
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 HORSE = ROOT.parent / 'shared' / 'objects' / 'horse.off'
@@ -58,9 +59,8 @@ def valid(planner, frame, found) -> bool:
 class HandCache:
     """A cache folder holding only the SAH hand models; each plan gets a fresh copy.
 
-    So every plan() computes its grasp list (nothing cached) but not the hand models.
-    (Until session 9 the models were cached without the joint margin, under a key the
-    planner never asked for: every run here recomputed them, 0.7 to 0.9 s.)
+    So every plan() computes its grasp list (nothing cached) but not the hand models:
+    they are cached under the key the planner asks for (the hand with its joint margin).
     """
 
     def __init__(self, params: PlannerParams) -> None:
@@ -107,6 +107,7 @@ def main() -> None:
     ap.add_argument('--stride', type=int, default=10, help='baseline subset: every n-th frame')
     ap.add_argument('--quick', action='store_true', help='smaller scaling runs')
     args = ap.parse_args()
+    print(machine_line() + '\n', flush=True)
     logging.getLogger('trimesh').setLevel(logging.ERROR)
     results: dict = {}
     prm = PlannerParams(positions=args.positions, orientations=args.orientations)

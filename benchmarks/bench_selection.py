@@ -21,6 +21,7 @@ from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_cent
 from grasp_planner_ros.core.selection.arm import ArmModel, ring_bases
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle, pose_matrix
 from grasp_planner_ros.core.selection.selector import GraspSelector
+from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
 
 ROOT = Path(__file__).resolve().parents[1]
 HORSE = ROOT.parent / 'shared' / 'objects' / 'horse.off'
@@ -38,6 +39,7 @@ def timed(fn, repeats: int) -> tuple[float, object]:
 
 def main() -> None:
     """Print a markdown table of the four timings."""
+    print(machine_line() + '\n', flush=True)
     logging.getLogger('trimesh').setLevel(logging.ERROR)
     hand = load_hand('sah_right')
     grasps = plan(hand, HORSE, 1.0, PlannerParams(positions=160, orientations=140),

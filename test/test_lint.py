@@ -63,13 +63,13 @@ def test_import_rules_catch_a_circle_and_an_upward_import(tmp_path):
 
 
 def _layout_block() -> str:
-    text = (ROOT / 'README.md').read_text()
+    text = (ROOT / 'docs' / 'architecture.md').read_text()
     start = text.index('## Layout')
     return text[text.index('```', start) + 3:text.index('```', text.index('```', start) + 3)]
 
 
-def test_readme_layout_lists_every_module():
-    """README's Layout names each subpackage of core/ and ros/ and every module in it.
+def test_architecture_layout_lists_every_module():
+    """docs/architecture.md's Layout names each subpackage of core/ and ros/ and its modules.
 
     A subpackage's own subpackages (search's stages) by ``name/:``, their modules too.
     """
@@ -102,4 +102,4 @@ def test_readme_layout_lists_every_module():
         for module in sorted((PACKAGE / folder).glob('*.py')):
             if not module.stem.startswith('__') and module.stem not in block:
                 missing.append(f'{folder}/{module.name}')
-    assert missing == [], 'README Layout lacks ' + ', '.join(missing)
+    assert missing == [], 'docs/architecture.md Layout lacks ' + ', '.join(missing)

@@ -1,4 +1,4 @@
-"""An under-actuated hand of our own for the one-motor tests (issue 28).
+"""An under-actuated hand of our own for the one-motor tests.
 
 ``write_chain_hand(folder)`` writes ``chain_hand_description`` (a plain URDF of boxes
 and spheres, and its description YAML): a palm, a thumb with two motors (a rotation

@@ -108,7 +108,7 @@ def test_a_second_run_skips_what_is_done(first_run):
     assert proc.returncode == 1 and '0 done now, 5 done before, 1 failed' in text, text
     assert {k: v for k, v in read_index(out).items() if v['status'] == 'done'} == before
     assert {p: p.stat().st_mtime_ns for p in out.glob('*/*.json')} == lists  # untouched
-    # Nothing to plan: no Ray start, no task. The issue asks for under 30 % of the first.
+    # Nothing to plan: no Ray start, no task; it takes under 30 % of the first run.
     assert seconds < 0.3 * first_run['seconds'], (seconds, first_run['seconds'])
 
 

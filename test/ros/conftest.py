@@ -7,7 +7,7 @@ removed (``fastdds shm clean``: only those no live process holds): the suite kil
 on purpose (SIGKILL), each leaves its port segment in /dev/shm, and a later participant
 that reuses a zombie port got a one-way link, discovered but never served (a cycle of
 test_shutdown.py saw its first request unanswered for 120 s, the node's log showing it
-up, in earlier sessions and in session 16). Fast DDS ignores FASTDDS_BUILTIN_TRANSPORTS
+up, rarely). Fast DDS ignores FASTDDS_BUILTIN_TRANSPORTS
 under ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST (measured: the SHM ports stay mapped).
 """
 from __future__ import annotations
@@ -70,7 +70,7 @@ class NodeProcess:
     def __init__(self, params: Path, log: Path, name: str = 'grasp_planner') -> None:
         self.log = log
         clean_zombie_shm()
-        # A crash (a rare SIGSEGV at shutdown under load, issue 20) prints its Python stack
+        # A crash (a rare SIGSEGV at shutdown under load) prints its Python stack
         # into the log, which the failing assertion shows.
         self.proc = subprocess.Popen(
             [str(BIN / self.EXECUTABLE), '--ros-args', '--params-file', str(params),

@@ -305,7 +305,7 @@ def test_tip_centre_is_reported_and_used(hands):
 
 
 def test_editing_a_hand_mesh_computes_a_new_list(tmp_path):
-    """The cache keys cover the hand's collision meshes (issue 14, item 4)."""
+    """The cache keys cover the hand's collision meshes."""
     desc = write_pad_hand(tmp_path / 'hands')
     cache = tmp_path / 'cache'
     params = PlannerParams(positions=8, orientations=24)

@@ -88,7 +88,7 @@ def test_allegro_picks_the_box(tmp_path_factory, kind):
 def test_the_teapot_lying_is_picked_with_grasps_planned_for_its_supports(shared_cache):
     """SAH, the teapot resting on either side (30 x 30 frames): the free list holds no
     grasp clear of the table; planned for its four most probable resting poses, the first
-    selected grasp lifts it in both (issue 29's flat objects lying). The teapot's body in
+    selected grasp lifts it in both (a flat object lying). The teapot's body in
     MuJoCo: its convex hull (its CoACD parts take over a minute). Its most probable pose,
     upright, is the dome that the SAH's grasps from above do not lift (docs/physics.md).
     """

@@ -1,4 +1,4 @@
-"""Time budgets, shutdown in every state, and input bounds (issue: one slow request).
+"""Time budgets, shutdown in every state, input bounds: no slow request stalls the others.
 
 - A hopeless arm scene (the arm's base ring below the table top) answers within its
   budget with ``stopped_early``, while get_grasps keeps answering and a second arm
