@@ -42,7 +42,8 @@
   <exec_depend>python3-networkx</exec_depend>
   <exec_depend>python3-pil</exec_depend>
   <!-- No rosdep key: install with pip (requirements-core.txt lists them with versions):
-       trimesh, python-fcl, highspy, threadpoolctl, mcap, mcap-ros2-support, pycollada, mujoco, coacd, ray.
+       trimesh, python-fcl, highspy, threadpoolctl, mcap, mcap-ros2-support, pycollada, mujoco, coacd, ray,
+       pypcd4.
        `make setup` (or `pip install -r requirements-core.txt`) installs them. -->
 
   <test_depend>ament_flake8</test_depend>

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 
-from .arguments import Command, list_parts, positive_float, positive_int
+from .arguments import Command, list_parts, output_path, positive_float, positive_int
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
@@ -25,13 +25,29 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     sel.add_argument('--base-ring', nargs=3, type=float, default=[0.3, 0.9, 30],
                      metavar=('RMIN', 'RMAX', 'N'),
                      help='ring of base positions around the object (default 0.3 0.9 30)')
+    sel.add_argument('--cloud', help="a depth camera's view of the scene in the world frame "
+                     '(PLY, PCD or .npy, m): its points away from the object and the plane '
+                     'are obstacles')
+    sel.add_argument('--cloud-clearance', type=positive_float, default=0.005,
+                     help='m the hand keeps from the cloud\'s obstacle points (default 0.005)')
+    sel.add_argument('--cloud-margin', type=positive_float, default=0.01,
+                     help="m from the object's mesh within which a cloud point is the "
+                     "object's own (default 0.01)")
+    sel.add_argument('--json', metavar='OUT', help='write the selection to this JSON file: '
+                     'each grasp\'s palm pose, postures to execute, approach, arm')
     return {'select': select_command}
 
 
 def select_command(args: argparse.Namespace) -> int:
     """Print the best listed grasps valid in the scene the arguments describe."""
+    if args.json:
+        output_path(args.json, '.json')
+    import json
+
     from scipy.spatial.transform import Rotation
 
+    from ..core.base.point_files import read_points
+    from ..core.lists.grasp_list import atomic_write_text
     from ..core.search.planner import hand_grasp_centre
     from ..core.selection.environment import Environment, Obstacle, pose_matrix
     from ..core.selection.selector import GraspSelector
@@ -53,10 +69,17 @@ def select_command(args: argparse.Namespace) -> int:
         else:
             r_min, r_max, count = args.base_ring
             bases = ring_bases(pose[:3, 3], r_min, r_max, int(count))
+    if args.cloud:
+        env.cloud = selector.scene_cloud(read_points(args.cloud), args.cloud_clearance, pose,
+                                         env, args.cloud_margin, whole=arm is not None)
     result = selector.select(pose, env, args.max, arm, bases)
+    if args.json:
+        doc = result.to_dict(list(arm.model.names)[1:] if arm is not None else None)
+        atomic_write_text(args.json, json.dumps(doc, indent=1) + '\n')
     print(f'{len(result.grasps)} valid grasps among the first {result.examined} of '
           f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}')
-    print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)")
+    print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)"
+          "   pre-grasp opening")
     for s in result.grasps:
         q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
         p = ' '.join(f'{v:+.3f}' for v in s.palm_pose[:3, 3])
@@ -66,5 +89,7 @@ def select_command(args: argparse.Namespace) -> int:
             arm_text = (f'   base {b[0]:+.2f} {b[1]:+.2f}  arm ' +
                         ' '.join(f'{v:+.2f}' for v in s.arm.q))
         print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   '
-              f'{" ".join(f"{v:+.3f}" for v in q)}{arm_text}')
+              f'{" ".join(f"{v:+.3f}" for v in q)}   {s.opening:<12}{arm_text}')
+    if args.json:
+        print(f'wrote {args.json}')
     return 0

@@ -59,7 +59,10 @@ class SelectJob:
 
     ``object_pose``: 4x4 in the request frame (m); ``obstacles`` in that frame;
     ``bases``: arm base poses (4x4) when ``use_arm``; ``budget``: seconds of search,
-    counted once the models are built.
+    counted once the models are built. ``cloud``: a depth camera's points (N,3 float32,
+    request frame) or None; ``cloud_clearance`` (m) the hand keeps from its obstacle
+    points, ``cloud_margin`` (m) the distance to the object's mesh within which a point
+    is the object's own (core/selection/scene_cloud.py).
     """
 
     key: str
@@ -71,6 +74,9 @@ class SelectJob:
     use_arm: bool
     bases: list[np.ndarray] | None
     budget: float
+    cloud: np.ndarray | None = None
+    cloud_clearance: float = 0.005
+    cloud_margin: float = 0.01
 
 
 @dataclass(frozen=True)
@@ -146,8 +152,12 @@ class WorkerState:
         selector = self.selector(job.key, job.grasp_list, job.distance)
         arm = self.arm() if job.use_arm else None
         env = Environment(job.obstacles)
-        # The budget is the search's: models made once per list (selector, arm) are not in it.
+        # The budget is the search's: models made once per list (selector, arm) are not in
+        # it; the cloud's obstacle points, made per request, are.
         deadline = time.monotonic() + job.budget
+        if job.cloud is not None:
+            env.cloud = selector.scene_cloud(job.cloud, job.cloud_clearance, job.object_pose,
+                                             env, job.cloud_margin, whole=job.use_arm)
         selection = selector.select(job.object_pose, env, job.max_count, arm, job.bases,
                                     deadline)
         names = list(arm.model.names)[1:] if arm is not None else []

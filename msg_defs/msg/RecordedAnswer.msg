@@ -15,3 +15,6 @@ bool from_cache
 float64 seconds                   # compute_grasps: duration
 sensor_msgs/JointState[] arm_states   # select_grasps with use_arm
 geometry_msgs/Pose[] base_poses       # select_grasps with use_arm
+uint32 cloud_points                   # select_grasps: points (width x height) of its scene_cloud
+string cloud_sha256                   # select_grasps: SHA-256 (hex) of the cloud's data bytes
+sensor_msgs/PointCloud2 scene_cloud   # select_grasps: the cloud itself, with record_clouds

@@ -4,7 +4,8 @@ An arm description (YAML: ``urdf``, ``tip_link`` where the hand root link is att
 ``mount`` = x y z roll pitch yaw of the hand root in the tip link frame, ``ik_seeds``)
 gives a pinocchio model. ``reach`` solves the 6-D IK of the tip link for a palm pose
 (damped least squares on the SE(3) log error, several deterministic seeds, joint
-limits) and checks the arm links against the environment with python-fcl. The base is
+limits) and checks the arm links against the environment with python-fcl (and against a
+depth camera's obstacle points, scene_cloud.py). The base is
 either fixed or sampled in a ring around the object (the paper's strategy), facing it.
 Poses are 4x4 matrices in the world frame, metres.
 """
@@ -26,6 +27,7 @@ from ..base.resources import SHIPPED_ARMS, resolve_shipped
 from ..hand.urdf import read_urdf
 from ..search.models.collision import LinkBody
 from .environment import Environment
+from .scene_cloud import PointShape
 
 
 @dataclass
@@ -76,6 +78,10 @@ class ArmModel:
                                         if self.urdf.joint_type[joint] != 'fixed'})
         self.bodies = [LinkBody(n, self.urdf.shapes[n], 0.0) for n in self.urdf.links
                        if self.urdf.shapes.get(n) and n in moving]
+        self._point_shapes = [PointShape.of(shape) for body in self.bodies
+                              for shape in self.urdf.shapes[body.name]]
+        self._radii = np.concatenate([b.radii for b in self.bodies]) if self.bodies \
+            else np.zeros(0)
         self._request = fcl.CollisionRequest()
         # Upper bound (m) on the tip distance from the base: the sum of joint offsets
         # and the last joint-to-tip offset (computed once; ``reach`` tests it per base).
@@ -106,14 +112,17 @@ class ArmModel:
     def collides(self, q: np.ndarray, base: np.ndarray, env: Environment) -> bool:
         """Whether an arm link hits an obstacle (arm at ``q``, base at ``base``)."""
         pin.framesForwardKinematics(self.model, self.data, q)
+        placed = []
         for body in self.bodies:
             pose = base @ self.data.oMf[self.model.getFrameId(body.name)].homogeneous
             body.place(pose)
+            placed += [pose @ origin for origin in body.origins]
             for o in body.objects:
                 for e in env.objects:
                     if fcl.collide(o, e, self._request, fcl.CollisionResult()):
                         return True
-        return False
+        return env.cloud is not None and bool(placed) and \
+            env.cloud.hits(np.array(placed)[None], self._point_shapes, self._radii)
 
     def reach(self, palm_world: np.ndarray, bases: list[np.ndarray], env: Environment,
               deadline: float | None = None) -> Reach | None:

@@ -3,7 +3,8 @@
 Obstacles: a support plane (the solid half-space below it), boxes, cylinders, spheres
 and meshes, each with a pose in the world frame (metres, quaternions x, y, z, w).
 Read from YAML (``obstacles: [{type: box, size: [x, y, z], position: [...],
-orientation: [...]}, ...]``) or built in code; python-fcl objects are made once.
+orientation: [...]}, ...]``) or built in code; python-fcl objects are made once. A depth
+camera's points come beside them as a SceneCloud (scene_cloud.py).
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ from scipy.spatial.transform import Rotation
 from ..base.errors import PlannerInputError
 from ..objects.model import load_mesh
 from ..search.models.collision import bounding_radius, fcl_mesh
+from .scene_cloud import SceneCloud
 
 
 def pose_matrix(position: Any, orientation: Any, where: str) -> np.ndarray:
@@ -72,11 +74,21 @@ class Obstacle:
 
 
 class Environment:
-    """A list of obstacles with their fcl objects."""
+    """A list of obstacles with their fcl objects, and the obstacle points of a cloud."""
 
-    def __init__(self, obstacles: list[Obstacle]) -> None:
+    def __init__(self, obstacles: list[Obstacle], cloud: SceneCloud | None = None) -> None:
         self.obstacles = list(obstacles)
         self.objects = [o.collision_object() for o in self.obstacles]
+        self.cloud = cloud
+
+    @property
+    def empty(self) -> bool:
+        """Whether nothing can collide with the hand here (no obstacle, no cloud point)."""
+        return not self.obstacles and (self.cloud is None or self.cloud.tree is None)
+
+    def plane(self) -> tuple | None:
+        """Return the first support plane's (nx, ny, nz, d), or None."""
+        return next((o.params for o in self.obstacles if o.kind == 'plane'), None)
 
     @classmethod
     def from_dict(cls, doc: Any, where: str = 'obstacles') -> 'Environment':

@@ -7,7 +7,9 @@ retreated by ``approach_distance`` (m) along the approach direction (palm origin
 towards the grasp centre, in the palm frame) and moved back in ``approach_steps``
 steps, the last at the grasp pose itself, then the fingers closing to the grasp
 posture (checked half way); with an arm, when the arm's IK reaches the palm pose from
-one of the candidate base poses and the arm is collision-free (arm.py).
+one of the candidate base poses and the arm is collision-free (arm.py). The environment
+may hold a depth camera's obstacle points beside its shapes (scene_cloud.py): every one
+of these tests then also keeps the hand's shapes a clearance away from them.
 
 The pre-grasp posture: without the object's mesh, the hand's open posture. Given the
 mesh, the least opening whose approach and closing are clear of the object itself,
@@ -37,6 +39,7 @@ from pathlib import Path
 import fcl
 import numpy as np
 import trimesh
+from scipy.spatial import cKDTree
 
 from ..hand.model import HandModel
 from ..lists.grasp_list import Grasp, GraspList
@@ -45,6 +48,7 @@ from ..objects.model import load_mesh
 from ..search.models.collision import LinkBody, fcl_mesh
 from .arm import ArmModel, Reach
 from .environment import Environment
+from .scene_cloud import PointShape, SceneCloud, surface_samples
 
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
@@ -52,12 +56,79 @@ LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstac
 
 @dataclass
 class SelectedGrasp:
-    """A grasp valid in the scene: its rank in the list, palm pose (world 4x4), joints."""
+    """A grasp valid in the scene: its rank in the list, palm pose (world 4x4), joints.
+
+    ``grasp`` is the listed grasp (object frame) with the pre-grasp posture the selection
+    chose; ``arm`` the arm's joints and base when an arm was asked for.
+    """
 
     rank: int
     palm_pose: np.ndarray
     grasp: Grasp
     arm: Reach | None = None
+    opening: str = 'listed'  # which pre-grasp: opening_name()
+
+    def world_grasp(self) -> Grasp:
+        """Return the grasp with its contacts (points, normals) and approach in the world frame.
+
+        The object's world pose is the selected palm pose times the inverse of the
+        listed one; the palm pose itself stays the listed one (``palm_pose`` is world).
+        """
+        g = self.grasp
+        obj = self.palm_pose @ np.linalg.inv(grasp_palm_pose(g))
+        rot, shift = obj[:3, :3], obj[:3, 3]
+        return dataclasses.replace(
+            g, contacts=[dataclasses.replace(c, position=(rot @ c.position + shift).tolist(),
+                                             normal=(rot @ c.normal).tolist())
+                         for c in g.contacts],
+            approach=None if g.approach is None else {
+                **g.approach, 'direction': (rot @ g.approach['direction']).tolist()})
+
+    def to_dict(self, arm_joint_names: list[str] | None = None) -> dict:
+        """Return what the service answers for this grasp, as JSON (world frame, m, rad).
+
+        The palm pose (position, quaternion x y z w), the pre-grasp palm pose (where the
+        straight approach starts), the joint names and the three postures to execute in
+        order (pre-grasp: the one the selection checked; grasp; squeeze), the approach,
+        the contacts, and with an arm its joint values and base pose.
+        """
+        g = self.world_grasp()
+        pre_palm = self.palm_pose.copy()
+        if g.approach is not None:
+            pre_palm[:3, 3] -= np.asarray(g.approach['direction']) * \
+                float(g.approach.get('distance', 0.0))
+        out = {'rank': g.rank, 'quality': g.quality, 'palm_pose': _pose_dict(self.palm_pose),
+               'pre_grasp_palm_pose': _pose_dict(pre_palm),
+               'joint_names': list(g.joint_names), 'pre_grasp_opening': self.opening,
+               'pre_grasp_positions': g.pre_grasp_positions,
+               'grasp_positions': list(g.joint_positions),
+               'squeeze_positions': g.squeeze_positions, 'approach': g.approach,
+               'contacts': [{'finger': c.finger, 'link': c.link, 'position': list(c.position),
+                             'normal': list(c.normal)} for c in g.contacts]}
+        if self.arm is not None:
+            out['arm'] = {'joint_names': list(arm_joint_names or []),
+                          'positions': self.arm.q.tolist(),
+                          'base_pose': _pose_dict(self.arm.base)}
+        return out
+
+
+def opening_name(toward_open: float | None = None, of_listed: float | None = None) -> str:
+    """Name how a chosen pre-grasp relates to the listed one, in words a script can test.
+
+    'listed'; 'open 0.25' .. 'open 1' (that fraction of the way from the listed pre-grasp
+    to the hand's open posture); 'lesser 0.5', 'lesser 0.25' (that fraction of the
+    listed opening from the grasp posture).
+    """
+    if of_listed is not None:
+        return f'lesser {of_listed:g}'
+    return 'listed' if not toward_open else f'open {toward_open:g}'
+
+
+def _pose_dict(m: np.ndarray) -> dict:
+    """Return a 4x4 pose as {'position': [x, y, z] (m), 'orientation': [x, y, z, w]}."""
+    from scipy.spatial.transform import Rotation
+    return {'position': m[:3, 3].tolist(),
+            'orientation': Rotation.from_matrix(m[:3, :3]).as_quat().tolist()}
 
 
 @dataclass
@@ -72,6 +143,12 @@ class Selection:
     rejected: Counter = field(default_factory=Counter)
     examined: int = 0
     stopped_early: bool = False
+
+    def to_dict(self, arm_joint_names: list[str] | None = None) -> dict:
+        """Return the selection as JSON: each selected grasp (SelectedGrasp.to_dict), counts."""
+        return {'frame': 'world', 'examined': self.examined,
+                'stopped_early': self.stopped_early, 'rejected': dict(self.rejected),
+                'grasps': [s.to_dict(arm_joint_names) for s in self.grasps]}
 
 
 def list_object_mesh(grasp_list: GraspList, base: Path | None = None) -> trimesh.Trimesh:
@@ -94,11 +171,16 @@ class GraspSelector:
         self.distance, self.steps = float(approach_distance), int(approach_steps)
         self.bodies = [LinkBody(n, hand.urdf.shapes[n], 0.0) for n in hand.urdf.links
                        if hand.urdf.shapes.get(n)]
+        self._point_shapes = [PointShape.of(shape) for n in hand.urdf.links
+                              for shape in hand.urdf.shapes.get(n) or ()]
+        self._mesh = object_mesh
+        self._surface: cKDTree | None = None  # the object's surface samples (object frame)
         self._request = fcl.CollisionRequest()
         self._object = (fcl.CollisionObject(fcl_mesh(object_mesh.vertices, object_mesh.faces),
                                             fcl.Transform())
                         if object_mesh is not None else None)
         self._pre_grasps: dict[int, np.ndarray | None] = {}
+        self._openings: dict[int, str] = {}
         self._lesser: dict[int, list[np.ndarray]] = {}
         self._retreats = np.array([self._retreat(k) for k in range(self.steps, -1, -1)])
         self._object_box = (np.asarray(object_mesh.bounds, dtype=float)
@@ -115,6 +197,13 @@ class GraspSelector:
             shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
         self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
         self._centres = self._shapes[:, :, :3, 3]
+        # How far from the object's box centre (object frame) a shape can come, along
+        # any grasp's approach: a cloud's points beyond it cannot touch the hand.
+        box = self._object_box if self._object_box is not None else np.zeros((2, 3))
+        self._box_centre = box.mean(axis=0)
+        self._reach = (float(np.max(np.linalg.norm(self._centres - self._box_centre, axis=2)
+                                    + self._radii)) + self.distance
+                       if len(self._centres) else 0.0)
 
     def _broad_phase(self, object_pose: np.ndarray, env: Environment
                      ) -> tuple[np.ndarray, np.ndarray]:
@@ -161,10 +250,27 @@ class GraspSelector:
     def _meets_env(self, placed: np.ndarray, env: Environment) -> bool:
         """Return whether a hand shape at the poses ``placed`` (N,S,4,4; world) meets an obstacle.
 
-        Only the shapes _near it are tested with fcl.
+        Only the shapes _near it are tested with fcl; then the cloud's points, if any.
         """
         return any(self._collides(placed, self._near(placed[..., :3, 3], obstacle), target)
-                   for obstacle, target in zip(env.obstacles, env.objects))
+                   for obstacle, target in zip(env.obstacles, env.objects)) or \
+            (env.cloud is not None and env.cloud.hits(placed, self._point_shapes, self._radii))
+
+    def scene_cloud(self, points: np.ndarray, clearance: float, object_pose: np.ndarray,
+                    env: Environment, object_margin: float, whole: bool = False) -> SceneCloud:
+        """Return the obstacle points of a raw cloud (world, m) for the object at ``object_pose``.
+
+        The object's own points (within ``object_margin`` of its mesh) and the table's
+        (the environment's plane) are dropped; unless ``whole`` (an arm needs every
+        point), so are points beyond the hand's reach around the object.
+        """
+        if self._surface is None and self._mesh is not None:
+            self._surface = cKDTree(surface_samples(self._mesh))
+        region = None if whole else (
+            object_pose[:3, :3] @ self._box_centre + object_pose[:3, 3],
+            self._reach + clearance)
+        return SceneCloud.from_scene(points, clearance, object_pose, self._surface,
+                                     object_margin, env.plane(), region)
 
     def _collides(self, placed: np.ndarray, tested: np.ndarray,
                   target: fcl.CollisionObject) -> bool:
@@ -211,7 +317,7 @@ class GraspSelector:
         The obstacles of ``env`` (``palm`` in the world), or the object when ``env`` is
         None (``palm`` in the object frame).
         """
-        if env is not None and not env.obstacles:
+        if env is not None and env.empty:
             return False
         steps = palm @ self._retreats
         placed = np.concatenate([steps[:, None] @ self._shape_poses(pre)[None],
@@ -231,9 +337,12 @@ class GraspSelector:
             return self.hand.open_q
         if i not in self._pre_grasps:
             q, listed = self._listed_postures(i)
-            self._pre_grasps[i] = next(
-                (pre for pre in (listed + t * (self.hand.open_q - listed) for t in OPENINGS)
-                 if not self._path_hits(self._palms[i], q, pre, None)), None)
+            self._pre_grasps[i] = None
+            for t in OPENINGS:
+                pre = listed + t * (self.hand.open_q - listed)
+                if not self._path_hits(self._palms[i], q, pre, None):
+                    self._pre_grasps[i], self._openings[i] = pre, opening_name(t)
+                    break
         return self._pre_grasps[i]
 
     def lesser_pre_grasps(self, i: int) -> list[np.ndarray]:
@@ -250,6 +359,11 @@ class GraspSelector:
             self._lesser[i] = [pre for pre in lesser if self._object is None
                                or not self._path_hits(self._palms[i], q, pre, None)]
         return self._lesser[i]
+
+    def _lesser_share(self, i: int, pre: np.ndarray) -> float:
+        """Which of LESSER_OPENINGS gave grasp ``i``'s lesser pre-grasp ``pre``."""
+        q, listed = self._listed_postures(i)
+        return min(LESSER_OPENINGS, key=lambda t: float(np.abs(q + t * (listed - q) - pre).max()))
 
     def _with_pre_grasp(self, g: Grasp, pre: np.ndarray) -> Grasp:
         """Return a copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
@@ -280,7 +394,8 @@ class GraspSelector:
                 out.rejected['grasp_collides'] += 1
                 continue
             palm = object_pose @ self._palms[i]
-            if not certain_free[i] and self._grasp_hits(i, object_pose, env):
+            if (not certain_free[i] or env.cloud is not None) and \
+                    self._grasp_hits(i, object_pose, env):
                 out.rejected['grasp_collides'] += 1
                 continue
             pre = self.pre_grasp(i)
@@ -289,9 +404,12 @@ class GraspSelector:
                 continue
             q = self.hand.configuration(g.joint_names, g.joint_positions)
             full_opening = not self._path_hits(palm, q, pre, env)
+            opening = self._openings.get(i, 'open 1')
             if not full_opening:
                 pre = next((p for p in self.lesser_pre_grasps(i)
                             if not self._path_hits(palm, q, p, env)), None)
+                if pre is not None:
+                    opening = opening_name(of_listed=self._lesser_share(i, pre))
             if pre is None:
                 out.rejected['approach_collides'] += 1
                 continue
@@ -304,7 +422,7 @@ class GraspSelector:
                 if reach is None:
                     out.rejected['arm_unreachable'] += 1
                     continue
-            chosen = SelectedGrasp(g.rank, palm, self._with_pre_grasp(g, pre), reach)
+            chosen = SelectedGrasp(g.rank, palm, self._with_pre_grasp(g, pre), reach, opening)
             (out.grasps if full_opening else deferred).append(chosen)
         room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
         out.grasps += deferred[:room]

@@ -10,7 +10,6 @@ postures, approach and physics fields in executable.py.
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -26,7 +25,6 @@ from std_msgs.msg import Header
 from ...core.base.errors import PlannerInputError
 from ...core.lists.grasp_list import Grasp as CoreGrasp
 from ...core.lists.grasp_list import GraspList
-from ...core.lists.poses import grasp_palm_pose
 from ...core.selection.environment import Obstacle, pose_matrix
 from .executable import approach_msg, physics_msg, set_postures
 
@@ -194,17 +192,8 @@ def selected_msgs(selection, object_id: str, frame_id: str, stamp: Time, key: st
     header = Header(stamp=stamp, frame_id=frame_id)
     out = []
     for s in selection.grasps:
-        g = s.grasp
-        obj = s.palm_pose @ np.linalg.inv(grasp_palm_pose(g))
-        rot, shift = obj[:3, :3], obj[:3, 3]
-        moved = dataclasses.replace(
-            g, contacts=[dataclasses.replace(c, position=(rot @ c.position + shift).tolist(),
-                                             normal=(rot @ c.normal).tolist())
-                         for c in g.contacts],
-            approach=None if g.approach is None else {
-                **g.approach, 'direction': (rot @ g.approach['direction']).tolist()})
-        msg = grasp_msgs(GraspList({}, {}, 0.0, [moved]), object_id, frame_id, stamp,
-                         key, 1)[0]
+        msg = grasp_msgs(GraspList({}, {}, 0.0, [s.world_grasp()]), object_id, frame_id,
+                         stamp, key, 1)[0]
         msg.palm_pose = PoseStamped(header=header, pose=matrix_to_pose(s.palm_pose))
         out.append(msg)
     return out

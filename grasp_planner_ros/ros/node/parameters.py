@@ -112,6 +112,16 @@ PARAMETERS: dict[str, Spec] = {
                           0, 100_000),
     'max_distance': Spec(100.0, 'limit: largest coordinate (m) of any position, ring radius '
                          'or approach distance in a request', 0.01, 1.0e6),
+    'max_cloud_points': Spec(1_000_000, 'limit: points (width x height) of a select_grasps '
+                             'scene_cloud', 0, 100_000_000),
+    'cloud_clearance': Spec(0.005, 'distance (m) the hand keeps from the obstacle points of a '
+                            'select_grasps scene_cloud when the request leaves it 0',
+                            0.0005, 0.1),
+    'cloud_object_margin': Spec(0.01, "distance (m) to the object's mesh within which a "
+                                "scene_cloud point is the object's own, not an obstacle",
+                                0.0, 0.1),
+    'record_clouds': Spec(False, "record each select_grasps request's scene_cloud whole "
+                          '(false: its point count and SHA-256 only)'),
 }
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.

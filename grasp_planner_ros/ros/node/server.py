@@ -20,6 +20,7 @@ long ones wait there for their job process, holding no lock the cheap ones need.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import threading
 import time
 from pathlib import Path
@@ -43,6 +44,7 @@ from ...core.search.planner import PlannerParams
 from ...jobs.pool import JobFailed, JobPool
 from ...jobs.tasks import WarmJob, WorkerSetup
 from ..bags.recording import McapRecorder
+from ..messages import clouds
 from ..messages.conversions import RequestLimits
 from . import action, services
 from .catalogue import ListStore, RequestError
@@ -56,7 +58,8 @@ SERVICES = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 LIMITS = ('max_compute_seconds', 'max_action_seconds', 'max_select_seconds',
           'max_select_arm_seconds', 'max_arm_selections', 'max_frames',
           'max_grasps_per_response', 'max_concurrent_computations', 'max_request_triangles',
-          'max_request_vertices', 'max_obstacles', 'max_distance')
+          'max_request_vertices', 'max_obstacles', 'max_distance', 'max_cloud_points',
+          'cloud_clearance', 'cloud_object_margin', 'record_clouds')
 
 
 def executor_threads(get: Callable[[str], Any]) -> int:
@@ -299,13 +302,24 @@ class GraspServer:
                 self._arm_running -= 1
 
     # -- answers ----------------------------------------------------------------------
-    def record_answer(self, interface: str, object_id: str, answer: Any) -> None:
-        """Copy an answer into the recording as a RecordedAnswer (bag readers decode it)."""
+    def record_answer(self, interface: str, object_id: str, answer: Any,
+                      request: Any = None) -> None:
+        """Copy an answer into the recording as a RecordedAnswer (bag readers decode it).
+
+        A select request's scene_cloud is recorded as its point count and the SHA-256 of
+        its data, and whole only with ``record_clouds`` (a 640 x 480 cloud is about 5 MB).
+        """
         if self.recorder is None:
             return
         msg = RecordedAnswer(header=Header(stamp=self.now()), interface=interface,
                              object_id=short(object_id), success=answer.success,
                              message=answer.message)
+        cloud = getattr(request, 'scene_cloud', None)
+        if cloud is not None and not clouds.is_empty(cloud):
+            msg.cloud_points = cloud.width * cloud.height
+            msg.cloud_sha256 = hashlib.sha256(bytes(cloud.data)).hexdigest()
+            if self.limits['record_clouds']:
+                msg.scene_cloud = cloud
         for name in ('grasps', 'packed_grasps', 'total_count', 'examined', 'from_cache',
                      'seconds', 'arm_states', 'base_poses'):
             if hasattr(answer, name):
@@ -340,7 +354,7 @@ class GraspServer:
             self.node.get_logger().error(f'{interface} failed: {type(exc).__name__}: {exc}')
             response.success = False
             response.message = f'internal error: {type(exc).__name__}: {exc}'
-        self.record_answer(interface, request.object_id, response)
+        self.record_answer(interface, request.object_id, response, request)
         return response
 
     def _on_get_grasps(self, request, response):

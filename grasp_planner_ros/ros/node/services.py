@@ -7,18 +7,21 @@ the field's name, never an internal error. A selection runs under a time budget
 grasps found so far and ``stopped_early`` when it runs out; at most
 ``max_arm_selections`` arm selections run at once, others are refused at once, so they
 never hold the executor threads that cheap requests need. A selection runs in one of the
-node's job processes (jobs/): the handler checks the request, waits and converts.
+node's job processes (jobs/): the handler checks the request, waits and converts. A
+request's ``scene_cloud`` is read here (its points, within ``max_cloud_points`` and in the
+request frame) and made obstacles in the job process (core/selection/scene_cloud.py).
 """
 from __future__ import annotations
 
 import math
 
+import numpy as np
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from sensor_msgs.msg import JointState
 
 from ...core.selection.arm import ring_bases
 from ...jobs.tasks import SelectAnswer, SelectJob
-from ..messages import conversions
+from ..messages import clouds, conversions
 from ..messages.packed import packed_msg
 from .catalogue import RequestError
 from .state import ServerState
@@ -87,6 +90,42 @@ def _bases(server: ServerState, request: SelectGrasps.Request, object_pose) -> l
     return ring_bases(object_pose[:3, 3], r_min, r_max, count)
 
 
+def scene_points(server: ServerState, request: SelectGrasps.Request
+                 ) -> tuple[np.ndarray | None, float]:
+    """Return a request's cloud points (N,3 float32, request frame) and clearance (m).
+
+    None without a cloud. RequestError for a cloud in another frame than object_pose (the
+    node has no tf: transform it first), over ``max_cloud_points``, malformed, without a
+    finite point, or beyond ``max_distance``; for a clearance out of (0, 0.1] m.
+    """
+    cloud = request.scene_cloud
+    clearance = request.cloud_clearance or float(server.limits['cloud_clearance'])
+    if not (math.isfinite(clearance) and 0 < clearance <= 0.1):
+        raise RequestError(f'cloud_clearance must be in (0, 0.1] m, got {clearance}')
+    if clouds.is_empty(cloud):
+        return None, clearance
+    frame = request.object_pose.header.frame_id
+    if cloud.header.frame_id != frame:
+        raise RequestError(f'scene_cloud is in frame {cloud.header.frame_id!r} but object_pose '
+                           f'in {frame!r}: transform the cloud into the request frame first '
+                           '(the node has no tf)')
+    count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
+    if count > limit:
+        raise RequestError(f'scene_cloud has {count} points, over the max_cloud_points limit '
+                           f'({limit})')
+    try:
+        points = clouds.cloud_xyz(cloud)
+    except clouds.CloudError as exc:
+        raise RequestError(str(exc)) from None
+    if not len(points):
+        raise RequestError(f'scene_cloud: none of its {count} points is finite (all NaN or '
+                           'inf)')
+    bound = server.limits['max_distance']
+    if float(np.abs(points).max()) > bound:
+        raise RequestError(f'scene_cloud: a point lies beyond max_distance ({bound:g} m)')
+    return points.astype(np.float32), clearance
+
+
 def select_grasps(server: ServerState, request: SelectGrasps.Request,
                   response: SelectGrasps.Response) -> None:
     """Fill a SelectGrasps response: the valid grasps where the object is, best first."""
@@ -100,6 +139,7 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
         raise RequestError(f'approach_distance must be in (0, 2] m, got {distance}')
     pose = conversions.pose_to_matrix(request.object_pose.pose, 'object_pose.pose', bound)
     obstacles = conversions.obstacles_from_request(request, server.request_limits())
+    cloud, clearance = scene_points(server, request)
     bases = _bases(server, request, pose) if request.use_arm else None
     budget = float(server.limits['max_select_arm_seconds' if request.use_arm
                                  else 'max_select_seconds'])
@@ -110,7 +150,8 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
         # it); waiting for a free job process may take as long again.
         answer: SelectAnswer = server.jobs.run(
             SelectJob(key, grasp_list, distance, pose, obstacles, request.max_count,
-                      request.use_arm, bases, budget),
+                      request.use_arm, bases, budget, cloud, clearance,
+                      float(server.limits['cloud_object_margin'])),
             should_stop=server.stopping.is_set, wait=budget)
     result = answer.selection
     if request.use_arm:

@@ -24,7 +24,7 @@ class ServerState(Protocol):
     """The node's configuration, lists, job processes and topics (GraspServer)."""
 
     node: Node
-    limits: dict[str, Any]  # the max_* parameters by name
+    limits: dict[str, Any]  # the max_* and cloud parameters by name
     params: PlannerParams  # the node's planner parameters (an object may override them)
     store: ListStore
     topics: GraspTopics | None  # None once the node is closing
@@ -43,5 +43,6 @@ class ServerState(Protocol):
     def arm_slot(self, use_arm: bool) -> AbstractContextManager[None]:
         """Hold one of the max_arm_selections slots (RequestError when none is free)."""
 
-    def record_answer(self, interface: str, object_id: str, answer: Any) -> None:
-        """Copy an answer into the recording (when the node records)."""
+    def record_answer(self, interface: str, object_id: str, answer: Any,
+                      request: Any = None) -> None:
+        """Copy an answer (and what the recording keeps of its request) into the recording."""

@@ -1,0 +1,180 @@
+"""A depth camera's points as obstacles: shape distances, thinning, what a point means.
+
+The selection with a cloud is checked independently of scene_cloud.py: the test
+checker's own URDF kinematics and primitive distances (test/grasp_checker.py) measure
+how far each selected hand is from the neighbour's true surface and from the points.
+"""
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.spatial import cKDTree
+
+from grasp_planner_ros.core.base.errors import PlannerInputError
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.hand.urdf import CollisionShape
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.selection.arm import ArmModel
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle
+from grasp_planner_ros.core.selection.scene_cloud import (PointShape, SceneCloud, surface_samples,
+                                                          thin)
+from grasp_planner_ros.core.selection.selector import GraspSelector
+
+from ...conftest import SHIPPED_OBJECTS
+from ...grasp_checker import link_poses, primitive_sdf, quat_matrix, read_robot
+
+RNG = np.random.default_rng(7)
+TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
+BOX_SIZE = (0.06, 0.04, 0.10)
+
+
+def shape(kind, params, mesh=None) -> CollisionShape:
+    return CollisionShape(kind, params, np.eye(4),
+                          None if mesh is None else np.asarray(mesh.vertices),
+                          None if mesh is None else np.asarray(mesh.faces))
+
+
+@pytest.mark.parametrize('kind,params,mesh', [
+    ('sphere', (0.02,), trimesh.creation.icosphere(5, 0.02)),
+    ('box', (0.03, 0.02, 0.05), trimesh.creation.box((0.03, 0.02, 0.05))),
+    ('cylinder', (0.01, 0.04), trimesh.creation.cylinder(0.01, 0.04, sections=256))])
+def test_primitive_distances_match_trimesh(kind, params, mesh):
+    points = RNG.uniform(-0.03, 0.03, (600, 3))
+    ours = PointShape.of(shape(kind, params)).distance(points)
+    truth = -trimesh.proximity.signed_distance(mesh, points)
+    assert ours == pytest.approx(truth, abs=2e-4)
+    assert (ours < 0).sum() > 5 and (ours > 0).sum() > 5  # both sides were tried
+
+
+def test_mesh_distance_is_exact_inside_and_a_lower_bound_outside():
+    mesh = trimesh.creation.box((0.03, 0.02, 0.05))
+    mesh.apply_translation((0.01, 0.0, 0.0))
+    points = RNG.uniform(-0.05, 0.05, (400, 3))
+    ours = PointShape.of(shape('mesh', (), mesh)).distance(points)
+    truth = -trimesh.proximity.signed_distance(mesh, points)
+    inside = truth < 0
+    assert ours[inside] == pytest.approx(truth[inside], abs=1e-6)
+    assert np.all(ours[~inside] <= truth[~inside] + 1e-9)
+    assert np.all(ours[~inside] > 0)
+
+
+def test_thin_keeps_one_point_per_voxel():
+    points = RNG.uniform(0, 0.1, (20000, 3))
+    kept = thin(points, 0.01)
+    cells = {tuple(c) for c in np.floor(points / 0.01).astype(int)}
+    assert len(kept) == len(cells)
+    assert len({tuple(c) for c in np.floor(kept / 0.01).astype(int)}) == len(kept)
+
+
+def box_pose(gap: float, mug: trimesh.Trimesh) -> np.ndarray:
+    """The neighbour box standing on the table ``gap`` (m) beside the mug's +y side."""
+    pose = np.eye(4)
+    pose[:3, 3] = (0.5, mug.bounds[1, 1] + gap + BOX_SIZE[1] / 2, BOX_SIZE[2] / 2)
+    return pose
+
+
+def camera_cloud(mug: trimesh.Trimesh, mug_pose: np.ndarray, box: np.ndarray) -> np.ndarray:
+    """Points on the mug, the neighbour and the table (1 mm noise), with missing ones (NaN)."""
+    placed = mug.copy()
+    placed.apply_transform(mug_pose)
+    neighbour = trimesh.creation.box(BOX_SIZE)
+    neighbour.apply_transform(box)
+    on_mug, _ = trimesh.sample.sample_surface(placed, 20000, seed=1)
+    on_box, _ = trimesh.sample.sample_surface(neighbour, 20000, seed=2)
+    table = np.column_stack([RNG.uniform(0.3, 0.7, 60000), RNG.uniform(-0.2, 0.2, 60000),
+                             np.zeros(60000)])
+    points = np.vstack([on_mug, on_box, table]) + RNG.normal(0, 0.001, (100000, 3))
+    points[::97] = np.nan
+    return points
+
+
+@pytest.fixture(scope='module')
+def scene():
+    hand = load_hand('sah_right')
+    grasps = plan(hand, SHIPPED_OBJECTS / 'mug.obj', 1.0,
+                  PlannerParams(positions=30, orientations=40))
+    mug = trimesh.load(SHIPPED_OBJECTS / 'mug.obj', force='mesh')
+    selector = GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1, object_mesh=mug)
+    mug_pose = np.eye(4)
+    mug_pose[:3, 3] = (0.5, 0.0, -mug.bounds[0, 2])
+    return hand, grasps, mug, selector, mug_pose
+
+
+def test_points_of_the_object_and_the_table_are_not_obstacles(scene):
+    _, _, mug, selector, mug_pose = scene
+    box = box_pose(0.03, mug)
+    env = Environment([TABLE])
+    cloud = selector.scene_cloud(camera_cloud(mug, mug_pose, box), 0.005, mug_pose, env, 0.01)
+    kept = cloud.points
+    assert len(kept) > 300
+    assert np.all(np.isfinite(kept)) and np.all(kept[:, 2] > 0.005)
+    # what is left lies on the neighbour (within the noise), none on the mug
+    local = np.abs((kept - box[:3, 3]) @ box[:3, :3]) - np.asarray(BOX_SIZE) / 2
+    assert np.all(np.max(local, axis=1) < 0.005)
+    placed = mug.copy()
+    placed.apply_transform(mug_pose)
+    assert np.all(np.abs(trimesh.proximity.signed_distance(placed, kept)) > 0.01 - 0.003)
+    with pytest.raises(PlannerInputError, match='N x 3'):
+        SceneCloud.from_scene(np.zeros((4, 2)), 0.005, mug_pose, None, 0.01)
+
+
+def hand_distance(robot, names, values, palm: np.ndarray, points: np.ndarray) -> float:
+    """Smallest signed distance (m) of ``points`` to any hand primitive (checker's FK)."""
+    poses = link_poses(robot, dict(zip(names, values)), palm)
+    best = np.inf
+    for link, shapes in robot.shapes.items():
+        for kind, attrib, origin in shapes:
+            m = poses[link] @ origin
+            local = (points - m[:3, 3]) @ m[:3, :3]
+            best = min(best, float(primitive_sdf(kind, attrib, local).min()))
+    return best
+
+
+def test_selection_with_a_cloud_keeps_the_hand_clear_of_the_neighbour(scene):
+    hand, grasps, mug, selector, mug_pose = scene
+    box = box_pose(0.03, mug)
+    truth = selector.select(mug_pose, Environment([TABLE, Obstacle('box', BOX_SIZE, box)]))
+    bare = selector.select(mug_pose, Environment([TABLE]))
+    env = Environment([TABLE])
+    env.cloud = selector.scene_cloud(camera_cloud(mug, mug_pose, box), 0.005, mug_pose, env,
+                                     0.01)
+    seen = selector.select(mug_pose, env)
+    ranks = {s.rank for s in seen.grasps}
+    assert ranks and ranks < {s.rank for s in bare.grasps}  # the neighbour removed some
+    assert ranks <= {s.rank for s in truth.grasps}  # and never kept one the true box blocks
+    robot = read_robot(Path(grasps.hand['urdf']))
+    neighbour = trimesh.creation.box(BOX_SIZE)
+    neighbour.apply_transform(box)
+    surface, _ = trimesh.sample.sample_surface(neighbour, 30000, seed=3)
+    for s in seen.grasps:
+        g = s.grasp
+        assert hand_distance(robot, g.joint_names, g.joint_positions, s.palm_pose,
+                             env.cloud.points) >= 0.005 - 1e-9
+        assert hand_distance(robot, g.joint_names, g.joint_positions, s.palm_pose,
+                             surface) > 0.0
+        back = s.palm_pose.copy()  # where the approach starts, fingers at the chosen pre-grasp
+        back[:3, 3] -= np.asarray(s.world_grasp().approach['direction']) * 0.1
+        assert hand_distance(robot, g.joint_names, g.pre_grasp_positions, back, surface) > 0.0
+    assert quat_matrix(s.to_dict()['palm_pose']['orientation']) == \
+        pytest.approx(s.palm_pose[:3, :3], abs=1e-9)
+
+
+def test_the_arm_avoids_cloud_points():
+    arm = ArmModel('arm6')
+    q = np.zeros(arm.model.nq)
+    assert not arm.collides(q, np.eye(4), Environment([]))
+    body = arm.bodies[-1]
+    arm.collides(q, np.eye(4), Environment([]))  # places the bodies at q
+    centre = body.centres[0]
+    env = Environment([], SceneCloud(centre[None] + RNG.normal(0, 1e-3, (5, 3)), 0.005))
+    assert arm.collides(q, np.eye(4), env)
+    far = Environment([], SceneCloud(centre[None] + np.array([[0.0, 0.0, 3.0]]), 0.005))
+    assert not arm.collides(q, np.eye(4), far)
+
+
+def test_surface_samples_cover_the_mesh(scene):
+    _, _, mug, _, _ = scene
+    probe, _ = trimesh.sample.sample_surface(mug, 2000, seed=9)
+    gaps, _ = cKDTree(surface_samples(mug)).query(probe)
+    assert np.max(gaps) < 0.006
