@@ -95,13 +95,11 @@ def scene_points(server: ServerState, request: SelectGrasps.Request
     """Return a request's cloud points (N,3 float32, request frame) and clearance (m).
 
     None without a cloud. RequestError for a cloud in another frame than object_pose (the
-    node has no tf: transform it first), over ``max_cloud_points``, malformed, without a
-    finite point, or beyond ``max_distance``; for a clearance out of (0, 0.1] m.
+    node has no tf: transform it first), a clearance out of (0, 0.1] m, a cloud over
+    ``max_cloud_points``, malformed, without a finite point, or beyond ``max_distance``.
     """
     cloud = request.scene_cloud
     clearance = request.cloud_clearance or float(server.limits['cloud_clearance'])
-    if not (math.isfinite(clearance) and 0 < clearance <= 0.1):
-        raise RequestError(f'cloud_clearance must be in (0, 0.1] m, got {clearance}')
     if clouds.is_empty(cloud):
         return None, clearance
     frame = request.object_pose.header.frame_id
@@ -109,6 +107,8 @@ def scene_points(server: ServerState, request: SelectGrasps.Request
         raise RequestError(f'scene_cloud is in frame {cloud.header.frame_id!r} but object_pose '
                            f'in {frame!r}: transform the cloud into the request frame first '
                            '(the node has no tf)')
+    if not (math.isfinite(clearance) and 0 < clearance <= 0.1):
+        raise RequestError(f'cloud_clearance must be in (0, 0.1] m, got {clearance}')
     count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
     if count > limit:
         raise RequestError(f'scene_cloud has {count} points, over the max_cloud_points limit '

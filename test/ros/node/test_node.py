@@ -282,6 +282,41 @@ def test_random_select_requests_are_all_answered(node, select_client, object_id,
     assert proc.proc.poll() is None
 
 
+FIELD = st.tuples(st.sampled_from(['x', 'y', 'z', 'rgb']), st.integers(0, 40),
+                  st.integers(0, 9), st.integers(0, 3))
+
+
+@FUZZ
+@given(fields=st.lists(FIELD, max_size=5), width=st.integers(0, 40), height=st.integers(0, 3),
+       step=st.integers(0, 48), pad=st.integers(-4, 8), cut=st.integers(-8, 8),
+       frame=st.sampled_from(['world', 'camera', '']), clearance=ANY_FLOAT,
+       values=st.sampled_from(['normal', 'nan', 'huge']))
+def test_random_clouds_are_all_answered(node, select_client, fields, width, height, step, pad,
+                                        cut, frame, clearance, values):
+    """Malformed and odd PointCloud2 scene clouds: each gets an answer, the node stays up."""
+    from sensor_msgs.msg import PointCloud2, PointField
+    proc, client_node, _ = node
+    req = SelectGrasps.Request(object_id='box', max_count=5, cloud_clearance=clearance)
+    req.object_pose.header.frame_id = 'world'
+    req.object_pose.pose.position.z = 0.5
+    req.object_pose.pose.orientation.w = 1.0
+    row = max(width * step + pad, 0)
+    fill = {'normal': 0.3, 'nan': float('nan'), 'huge': 1e30}[values]
+    data = (np.full(max(row * height + cut, 0) // 4 + 1, fill, dtype='<f4').tobytes()
+            [:max(row * height + cut, 0)])
+    req.scene_cloud = PointCloud2(
+        height=height, width=width, point_step=step, row_step=row, data=data,
+        fields=[PointField(name=n, offset=o, datatype=t, count=c) for n, o, t, c in fields])
+    req.scene_cloud.header.frame_id = frame
+    resp = call(client_node, select_client, req, timeout=30)
+    assert resp.message and 'internal error' not in resp.message, resp.message
+    if width * height and frame != 'world':
+        assert not resp.success and 'frame' in resp.message
+    if resp.success:
+        assert all(g.palm_pose.header.frame_id == 'world' for g in resp.grasps)
+    assert proc.proc.poll() is None
+
+
 def test_contact_model_parameter_reaches_the_planner(ros, tmp_path, spawned):
     """A node set to the paper's sphere model and ranking serves the list plan() gives."""
     from grasp_planner_ros.core.search.planner import PlannerParams, plan
