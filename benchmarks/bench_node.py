@@ -165,10 +165,10 @@ def main() -> None:
     parser.add_argument('--baseline', type=Path, help='another checkout to compare with')
     parser.add_argument('--load', action='store_true', help=argparse.SUPPRESS)
     args = parser.parse_args()
-    print(machine_line() + '\n', flush=True)
     if args.load:
         load()
         return
+    print(machine_line() + '\n', flush=True)
     folder = Path(tempfile.mkdtemp(prefix='bench_node_'))
     params = folder / 'params.yaml'
     params.write_text(PARAMS.format(cache=folder / 'cache'))
