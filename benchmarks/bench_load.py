@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import tempfile
+import time
 from pathlib import Path
 
 os.environ.setdefault('ROS_DOMAIN_ID', str(random.randint(151, 200)))
@@ -60,9 +61,15 @@ def main() -> int:
         executor.add_node(node)
         client = node.create_client(GetGrasps, '/grasp_planner/get_grasps')
         assert client.wait_for_service(timeout_sec=120)
-        for obj in ('mug', 'box'):
+        for obj in ('mug', 'box'):  # the node answers at once: 'computing' until it is done
             request = GetGrasps.Request(object_id=obj, max_count=1)
-            resp, _ = call_service(executor, client, request, 900)
+            deadline = time.monotonic() + 900
+            while True:
+                resp, _ = call_service(executor, client, request, 900)
+                if resp is not None and (resp.success or 'is computing' not in resp.message):
+                    break
+                assert time.monotonic() < deadline, 'the lists were not computed in time'
+                time.sleep(0.5)
             assert resp is not None and resp.success, resp
         executor.shutdown()
         node.destroy_node()
