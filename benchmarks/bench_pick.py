@@ -13,6 +13,13 @@ executed: approach, close, lift 10 cm, hold 2 s (core/picking). On the bare tabl
 answer does not depend on the yaw (table and selection turn with the object). Prints a
 markdown table (first-try and within-three picks, first failures by phase, seconds) and
 writes out/bench_pick.json.
+
+``--clutter N``: instead, N scenes per hand of each target among ``--neighbours`` other
+objects of the six (core/picking/clutter.py: resting poses and yaws drawn, neighbours
+``--gap`` from the target, all settled together, a simulated depth camera 0.5 to 0.9 m
+away looking down 30 to 70 degrees), and per scene the three selections side by side:
+the neighbours' true meshes as obstacles, the camera's cloud, and no obstacle but the
+table; a pick must leave every neighbour within 1 cm. Writes out/bench_clutter.json.
 """
 from __future__ import annotations
 
@@ -92,9 +99,16 @@ def main() -> None:
                         help='N per contact of the lists\' squeeze postures')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
+    parser.add_argument('--clutter', type=int, default=0, metavar='N',
+                        help='N clutter scenes per hand instead of the placements')
+    parser.add_argument('--neighbours', type=int, default=3)
+    parser.add_argument('--gap', nargs=2, type=float, default=[0.005, 0.04])
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
+    if args.clutter:
+        clutter(args, cache)
+        return
     rows = []
     print('| hand | object | trials | first try | within 3 | first-try failures | s |')
     print('|---|---|---|---|---|---|---|')
@@ -156,6 +170,60 @@ def main() -> None:
               f"({totals['first'] / n:.0%}) | {totals['within']} ({totals['within'] / n:.0%})"
               ' | | |', flush=True)
     out = ROOT / 'out' / 'bench_pick.json'
+    out.parent.mkdir(exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1))
+
+
+def clutter(args: argparse.Namespace, cache: Path) -> None:
+    """The clutter scenes (module doc): a table per hand, variants side by side."""
+    from grasp_planner_ros.core.picking.clutter import VARIANTS, lay_out, run_scene, summary
+    from grasp_planner_ros.core.picking.scene import Neighbour
+    rng = np.random.default_rng(args.seed)
+    meshes = {name: load_mesh(path, scale) for name, path, scale, *_ in OBJECTS}
+    parts = {name: convex_parts(mesh, cache) for name, mesh in meshes.items()}
+    targets = [o for o in OBJECTS if o[0] in args.objects]
+    rows = []
+    print('| hand | obstacles | scenes | first try | within 3 | first-try failures |\n'
+          '|---|---|---|---|---|---|', flush=True)
+    for hand_name in args.hands:
+        hand = load_hand(hand_name)
+        centre = hand_grasp_centre(hand, cache)
+        selectors = {}
+        for name, path, scale, positions, orientations, _ in targets:
+            grasps = plan(hand_name, path, scale,
+                          PlannerParams(positions=positions, orientations=orientations,
+                                        supports=args.supports,
+                                        squeeze_force=args.squeeze_force), cache_dir=cache)
+            selectors[name] = GraspSelector(hand, grasps, centre, object_mesh=meshes[name])
+        trials, start = [], time.perf_counter()
+        for k in range(args.clutter):
+            target = targets[k % len(targets)][0]
+            others = [str(n) for n in rng.choice(list(meshes), args.neighbours)]
+            placed = lay_out(rng, meshes[target], [meshes[n] for n in others],
+                             np.array([0.5, 0.0]), tuple(args.gap))
+            names = [target] + others[:len(placed) - 1]
+            scene = build_scene(hand, parts[target], Environment([TABLE]), cache_dir=cache,
+                                neighbours=tuple(Neighbour(n, parts[n]) for n in names[1:]))
+            trial = run_scene(scene, selectors[target], placed, names, rng)
+            trials.append(trial)
+            if args.verbose:
+                print(f'  {json.dumps(trial.to_dict())}', flush=True)
+            print(f'  scene {k + 1}/{args.clutter} {hand_name}: {", ".join(names)}; ' +
+                  '; '.join(f'{v} {"picked" if t else trial.first_failure(v)}'
+                            for v, t in ((v, trial.first_try(v)) for v in VARIANTS)),
+                  flush=True)
+        counts = summary(trials, 3)
+        seconds = time.perf_counter() - start
+        for variant in VARIANTS:
+            c = counts[variant]
+            n = max(c['trials'], 1)
+            fails = ', '.join(f'{a} {b}' for a, b in c['first_failures'].items()) or '-'
+            print(f"| {hand_name} | {variant} | {c['trials']} | {c['first_try']} "
+                  f"({c['first_try'] / n:.0%}) | {c['within_tries']} "
+                  f"({c['within_tries'] / n:.0%}) | {fails} |", flush=True)
+        rows.append({'hand': hand_name, 'summary': counts, 'seconds': round(seconds, 1),
+                     'trials': [t.to_dict() for t in trials]})
+    out = ROOT / 'out' / 'bench_clutter.json'
     out.parent.mkdir(exist_ok=True)
     out.write_text(json.dumps(rows, indent=1))
 

@@ -5,9 +5,10 @@ The node (its console script, SAH, the mug) and this client as two processes. Th
 scene: the mug on a table with three boxes around it, 1 to 3 cm away; the cloud: the
 simulated depth camera (core/picking/camera.py, Kinect noise) 0.7 m away looking down
 50 degrees, organised 640 x 480 (307 200 points, about 8 % missing), x y z float32 and
-rgb as a driver publishes it. ``select_grasps`` for 5 grasps with the table plane,
-``--calls`` times each: without a cloud, with the cloud (its neighbours as obstacles),
-interleaved; the median and p90 of each and the median's difference. In-process, the
+x y z float32 as a driver publishes it. ``select_grasps`` for 5 grasps with the table
+plane, ``--calls`` times each, interleaved: without obstacles, with the three neighbours
+as boxes (what the stack would send knowing them exactly), with the camera's cloud; the
+median and p90 of each and the differences of the medians. In-process, the
 same selection's cloud preparation (crop, thinning, KD-tree) is timed alone.
 """
 from __future__ import annotations
@@ -30,8 +31,10 @@ import mujoco  # noqa: E402
 import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 import trimesh  # noqa: E402
+from geometry_msgs.msg import Pose  # noqa: E402
 from grasp_planner_interfaces.srv import SelectGrasps  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from shape_msgs.msg import SolidPrimitive  # noqa: E402
 from std_msgs.msg import Header  # noqa: E402
 
 from grasp_planner_ros.core.base.resources import resolve_object  # noqa: E402
@@ -71,8 +74,15 @@ def scene_cloud(mug: trimesh.Trimesh, lift: float) -> np.ndarray:
     return DepthCamera(look_at(eye, (0.5, 0.0, 0.04))).capture(model, mujoco.MjData(model), 1)
 
 
-def request(lift: float, cloud=None) -> SelectGrasps.Request:
+def request(lift: float, cloud=None, boxes: bool = False) -> SelectGrasps.Request:
+    """The mug's selection: bare, with the cloud, or with the neighbours as boxes."""
     req = SelectGrasps.Request(object_id='mug', max_count=5, use_support_plane=True)
+    for size, position in NEIGHBOURS if boxes else ():
+        req.primitives.append(SolidPrimitive(type=SolidPrimitive.BOX, dimensions=list(size)))
+        pose = Pose()
+        pose.position.x, pose.position.y, pose.position.z = position
+        pose.orientation.w = 1.0
+        req.primitive_poses.append(pose)
     req.object_pose.header.frame_id = 'world'
     req.object_pose.pose.position.x = 0.5
     req.object_pose.pose.position.z = lift
@@ -114,10 +124,13 @@ def main() -> None:
             if resp is not None and resp.success:
                 break
             time.sleep(1.0)
-        times: dict[str, list[float]] = {'no cloud': [], 'cloud': []}
+        times: dict[str, list[float]] = {'no obstacles': [], 'neighbours as boxes': [],
+                                         'camera cloud': []}
         answers = {}
         for i in range(args.calls + 2):
-            for name, req in (('no cloud', request(lift)), ('cloud', request(lift, cloud))):
+            for name, req in (('no obstacles', request(lift)),
+                              ('neighbours as boxes', request(lift, boxes=True)),
+                              ('camera cloud', request(lift, cloud))):
                 t0 = time.perf_counter()
                 resp, _ = call_service(executor, client, req, 60)
                 dt = (time.perf_counter() - t0) * 1000
@@ -140,8 +153,11 @@ def main() -> None:
         print(f'| {name} | {statistics.median(values):.1f} | '
               f'{values[int(0.9 * (len(values) - 1))]:.1f} | {len(resp.grasps)} | '
               f'{resp.message.split("rejected: ")[-1]} |')
-    extra = statistics.median(times['cloud']) - statistics.median(times['no cloud'])
-    print(f'\nThe cloud adds {extra:.1f} ms to the median.')
+    median = {name: statistics.median(values) for name, values in times.items()}
+    bare = median['camera cloud'] - median['no obstacles']
+    boxed = median['camera cloud'] - median['neighbours as boxes']
+    print(f'\nThe cloud adds {bare:.1f} ms to the median of the bare selection, {boxed:.1f} '
+          'ms to that of the same neighbours given as boxes.')
     in_process(mug, lift, points)
 
 

@@ -37,6 +37,14 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE),
                    help='cache of hand models and convex parts')
     p.add_argument('--no-progress', action='store_true', help='no progress bar')
+    p.add_argument('--neighbours', nargs='+', metavar='MESH',
+                   help='clutter: these objects (meshes or shipped names, metres) packed '
+                   'around the object, free on the table, seen by a simulated depth camera; '
+                   'each trial compares their true meshes, the camera cloud and no '
+                   'obstacles as what the selection knows (resting poses and yaws drawn; '
+                   'of --object-pose only x and y are used)')
+    p.add_argument('--gap', nargs=2, type=positive_float, default=[0.005, 0.04],
+                   metavar=('MIN', 'MAX'), help="the neighbours' gap to the object (m)")
     return {'pick-sim': pick_command}
 
 
@@ -67,6 +75,8 @@ def pick_command(args: argparse.Namespace) -> int:
     scene = build_scene(hand, convex_parts(mesh, cache), env, args.mass, cache)
     selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand, cache), args.approach,
                              object_mesh=mesh)
+    if args.neighbours:
+        return clutter_trials(args, hand, mesh, env, selector, cache)
     strip = PhaseStrip(scene, mesh) if args.strip else None
     with ProgressBar('trial', 'first_try') as bar:
         report = run_trials(scene, selector, env, pose, mesh.vertices, args.trials,
@@ -88,6 +98,48 @@ def pick_command(args: argparse.Namespace) -> int:
     if args.json:
         doc = {'list': args.list, 'mass': args.mass, 'summary': summary,
                'trials': [t.to_dict() for t in report.trials]}
+        atomic_write_bytes(args.json, (json.dumps(doc, indent=1) + '\n').encode())
+        print(f'wrote {args.json}')
+    return 0
+
+
+def clutter_trials(args: argparse.Namespace, hand, mesh, env, selector, cache: Path) -> int:
+    """Clutter trials (core/picking/clutter.py): one line per trial and variant, summaries."""
+    import numpy as np
+
+    from ..core.base.resources import resolve_object
+    from ..core.lists.grasp_list import atomic_write_bytes
+    from ..core.objects.model import load_mesh
+    from ..core.physics.convex import convex_parts
+    from ..core.picking.clutter import VARIANTS, lay_out, run_scene, summary
+    from ..core.picking.scene import Neighbour, build_scene
+
+    others = [load_mesh(resolve_object(m)) for m in args.neighbours]
+    parts = [convex_parts(m, cache) for m in others]
+    rng = np.random.default_rng(args.seed)
+    trials = []
+    for k in range(args.trials):
+        placed = lay_out(rng, mesh, others, np.asarray(args.object_pose[:2]), tuple(args.gap))
+        chosen = [next(i for i, m in enumerate(others) if m is p.mesh) for p in placed[1:]]
+        names = [args.neighbours[i] for i in chosen]
+        scene = build_scene(hand, convex_parts(mesh, cache), env, args.mass, cache,
+                            tuple(Neighbour(n, parts[i]) for n, i in zip(names, chosen)))
+        trial = run_scene(scene, selector, placed, ['object'] + names, rng, args.tries)
+        trials.append(trial)
+        print(f'trial {k:>3}  {len(chosen)} neighbours, gaps '
+              f'{" ".join(f"{g * 100:.1f}" for g in trial.gaps)} cm: ' + '; '.join(
+                  f"{v}: " + (', '.join(f"rank {r} {o.failure or 'picked'}" for r, o in
+                                        zip(trial.ranks[v], trial.outcomes[v])) or 'no grasp')
+                  for v in VARIANTS), flush=True)
+    counts = summary(trials, args.tries)
+    for v in VARIANTS:
+        c = counts[v]
+        print(f"{v:>7}: picked at the first try in {c['first_try']} of {c['trials']}, "
+              f"within {args.tries} in {c['within_tries']}; first-try failures: "
+              f"{', '.join(f'{a} {b}' for a, b in c['first_failures'].items()) or 'none'}")
+    if args.json:
+        doc = {'list': args.list, 'neighbours': args.neighbours, 'summary': counts,
+               'trials': [t.to_dict() for t in trials]}
         atomic_write_bytes(args.json, (json.dumps(doc, indent=1) + '\n').encode())
         print(f'wrote {args.json}')
     return 0

@@ -129,6 +129,30 @@ def _geom(parent: ET.Element, assets: ET.Element, shape: CollisionShape, name: s
     return [name]
 
 
+def free_body(world: ET.Element, assets: ET.Element, name: str,
+              parts: list[trimesh.Trimesh], mass: float) -> ET.Element:
+    """Add a free body ``name`` (joint ``<name>_root``) of convex ``parts`` and ``mass`` kg.
+
+    Its inertia is its convex hull's scaled to the mass; geoms ``<name>__<i>``, meshes
+    ``<name>_part<i>`` (the parts' vertices in the body frame, m).
+    """
+    body = ET.SubElement(world, 'body', name=name)
+    ET.SubElement(body, 'freejoint', name=f'{name}_root')
+    whole = trimesh.util.concatenate(parts)
+    centre = whole.convex_hull.center_mass
+    inertia = whole.convex_hull.moment_inertia * (mass / max(whole.convex_hull.mass, 1e-12))
+    ET.SubElement(body, 'inertial', pos=vec_text(centre), mass=str(mass),
+                  fullinertia=vec_text((inertia[0, 0], inertia[1, 1], inertia[2, 2],
+                                        inertia[0, 1], inertia[0, 2], inertia[1, 2])))
+    for i, part in enumerate(parts):
+        ET.SubElement(assets, 'mesh', name=f'{name}_part{i}',
+                      vertex=vec_text(part.vertices.ravel()),
+                      face=' '.join(str(int(k)) for k in part.faces.ravel()))
+        ET.SubElement(body, 'geom', name=f'{name}__{i}', type='mesh', mesh=f'{name}_part{i}',
+                      mass='0')
+    return body
+
+
 def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
                     mass: float = OBJECT_MASS,
                     exclude: set[tuple[str, str]] | None = None,
@@ -184,20 +208,7 @@ def hand_and_object(hand: HandModel, parts: list[trimesh.Trimesh],
     palm = ET.SubElement(world, 'body', name=hand.desc.root_link)
     ET.SubElement(palm, 'freejoint', name='hand_root')
     add_link(palm, hand.desc.root_link)
-    obj = ET.SubElement(world, 'body', name='object')
-    ET.SubElement(obj, 'freejoint', name='object_root')
-    whole = trimesh.util.concatenate(parts)
-    centre = whole.convex_hull.center_mass
-    inertia = whole.convex_hull.moment_inertia * (mass / max(whole.convex_hull.mass, 1e-12))
-    ET.SubElement(obj, 'inertial', pos=vec_text(centre), mass=str(mass),
-                  fullinertia=vec_text((inertia[0, 0], inertia[1, 1], inertia[2, 2],
-                                        inertia[0, 1], inertia[0, 2], inertia[1, 2])))
-    for i, part in enumerate(parts):
-        ET.SubElement(assets, 'mesh', name=f'object_part{i}',
-                      vertex=vec_text(part.vertices.ravel()),
-                      face=' '.join(str(int(k)) for k in part.faces.ravel()))
-        ET.SubElement(obj, 'geom', name=f'object__{i}', type='mesh', mesh=f'object_part{i}',
-                      mass='0')
+    free_body(world, assets, 'object', parts, mass)
     if exclude:
         contact = ET.SubElement(root, 'contact')
         for a, b in sorted(exclude):

@@ -60,7 +60,7 @@ class DepthCamera:
         return self.height / 2 / np.tan(self.fov_y / 2)
 
     def directions(self) -> np.ndarray:
-        """Unit ray directions (height*width, 3) in the world, row by row."""
+        """Return each pixel's unit ray (height*width, 3; world), row by row."""
         u, v = np.meshgrid(np.arange(self.width) + 0.5 - self.width / 2,
                            np.arange(self.height) + 0.5 - self.height / 2)
         rays = np.column_stack([u.ravel(), v.ravel(), np.full(u.size, self.focal)])
@@ -69,7 +69,7 @@ class DepthCamera:
 
     def capture(self, model: mujoco.MjModel, data: mujoco.MjData, seed: int = 0,
                 exclude_body: int = -1) -> np.ndarray:
-        """The organised cloud (height, width, 3; world, m; NaN where nothing was measured)."""
+        """Return the organised cloud (height, width, 3; world, m; NaN: nothing measured)."""
         rays = self.directions()
         n = len(rays)
         geom = np.zeros(n, dtype=np.int32)

@@ -12,11 +12,13 @@ The phases, with the wrist (mocap) moving the hand and the object resting on the
 The pick succeeds when the object rose with the hand by at least 0.08 m, slipped less
 than 0.02 m and turned less than 15 degrees relative to the palm during the hold, was
 pushed less than 0.01 m before the fingers closed, and the hand never pressed into the
-table deeper than 2 mm (a force-limited arm stops there). The first failing check names
-the phase: 'table' (the hand ran into the table), 'approach' (it knocked the object),
-'closing' (the closing fingers pushed it more than 0.02 m away), 'lift' (it stayed
-behind: the grip is too weak for its weight) or 'slip' (it slipped or turned in the
-hold). Poses are world 4x4 matrices in metres.
+table deeper than 2 mm (a force-limited arm stops there), and, among neighbours
+(clutter.py), left every one of them within 0.01 m of where it rested. The first
+failing check names the phase: 'table' (the hand ran into the table), 'approach' (it
+knocked the object), 'closing' (the closing fingers pushed it more than 0.02 m away),
+'lift' (it stayed behind: the grip is too weak for its weight), 'slip' (it slipped or
+turned in the hold) or 'neighbour' (a neighbour was moved). Poses are world 4x4
+matrices in metres.
 """
 from __future__ import annotations
 
@@ -41,7 +43,8 @@ MIN_RISE = 0.08           # m
 MAX_SLIP = 0.02           # m, relative to the palm during the hold
 MAX_TURN_DEG = 15.0
 MAX_TABLE_DEPTH = 0.002   # m
-PHASES = ('table', 'approach', 'closing', 'lift', 'slip')
+MAX_NEIGHBOUR_SHIFT = 0.01  # m: how far a neighbour may be moved
+PHASES = ('table', 'approach', 'closing', 'lift', 'slip', 'neighbour')
 _CLOSE, _SQUEEZE, _STAGE_STEPS = 20, 10, 10
 
 PhaseHook = Callable[[str, PickScene], None]  # called after each phase (e.g. a picture)
@@ -59,6 +62,7 @@ class PickOutcome:
     slip: float           # object moved relative to the palm during the hold
     turn_deg: float
     table_depth: float    # deepest hand-table contact before the lift
+    neighbour_shift: float = 0.0  # farthest a neighbour moved (clutter)
 
     def to_dict(self) -> dict:
         """JSON-ready fields."""
@@ -81,7 +85,18 @@ def set_state(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
     d.qpos[scene.root + 3:scene.root + 7] = d.mocap_quat[0]
     d.qpos[scene.qadr] = q
     d.ctrl[:] = q[scene.act]
+    for adr, pose in zip(scene.neighbour_q, scene.neighbour_rest or ()):
+        d.qpos[adr:adr + 3] = pose[:3, 3]
+        d.qpos[adr + 3:adr + 7] = _quat_wxyz(pose[:3, :3])
     mujoco.mj_forward(m, d)
+
+
+def neighbour_shift(scene: PickScene) -> float:
+    """How far (m) the farthest-moved neighbour is from its resting position now."""
+    if not scene.neighbour_rest:
+        return 0.0
+    return max(float(np.linalg.norm(scene.data.xpos[b] - pose[:3, 3]))
+               for b, pose in zip(scene.neighbour_bodies, scene.neighbour_rest))
 
 
 def place_wrist(scene: PickScene, palm: np.ndarray) -> None:
@@ -145,7 +160,10 @@ def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
 
     def outcome(failure: str, **values: float) -> PickOutcome:
         fields = {'pushed': 0.0, 'closing_shift': 0.0, 'rise': 0.0, 'slip': 0.0,
-                  'turn_deg': 0.0, **values, 'table_depth': deepest}
+                  'turn_deg': 0.0, **values, 'table_depth': deepest,
+                  'neighbour_shift': neighbour_shift(scene)}
+        if not failure and fields['neighbour_shift'] > MAX_NEIGHBOUR_SHIFT:
+            failure = 'neighbour'
         return PickOutcome(not failure, failure, **fields)
 
     n = _steps(distance / APPROACH_SPEED, dt)

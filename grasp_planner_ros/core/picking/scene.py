@@ -5,9 +5,10 @@ square and 4 cm thick whose top face is the plane), every obstacle of the enviro
 geom at its world pose (boxes, cylinders and spheres as themselves, meshes as their
 convex parts, further planes as MuJoCo planes). Gravity is on (-z of the world, 9.81 m/s^2);
 the hand is gravity-compensated (``gravcomp``: an arm holds it and its servos hold its
-fingers' weight), the object is a free body of ``mass`` kg. The wrist is the
-validation's mocap body, here moved along the execution's path (execution.py).
-Lengths in metres.
+fingers' weight), the object is a free body of ``mass`` kg. Neighbours (clutter.py) are
+free bodies too, of their own convex parts, so that the hand can push them and the
+execution measures how far it did. The wrist is the validation's mocap body, here moved
+along the execution's path (execution.py). Lengths in metres.
 """
 from __future__ import annotations
 
@@ -22,7 +23,7 @@ import trimesh
 from ..base.errors import PlannerInputError
 from ..hand.model import HandModel
 from ..physics.convex import convex_parts
-from ..physics.mjcf import primitive_size, quat_text, validation_model, vec_text
+from ..physics.mjcf import free_body, primitive_size, quat_text, validation_model, vec_text
 from ..selection.environment import Environment, Obstacle
 
 GRAVITY = 9.81            # m/s^2
@@ -55,6 +56,15 @@ def plane_frame(plane: Obstacle) -> np.ndarray:
     return pose
 
 
+@dataclass(frozen=True)
+class Neighbour:
+    """An object free on the table beside the target: convex parts (its frame, m), kg."""
+
+    name: str
+    parts: list
+    mass: float = PICK_MASS
+
+
 @dataclass
 class PickScene:
     """The compiled scene and the indices the execution reads (module doc)."""
@@ -73,6 +83,9 @@ class PickScene:
     table_geoms: frozenset
     mass: float
     support: Obstacle
+    neighbour_q: tuple = ()        # qpos address of each neighbour's free joint
+    neighbour_bodies: tuple = ()
+    neighbour_rest: list | None = None  # their world poses (4x4) a trial starts from
 
 
 def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
@@ -106,10 +119,12 @@ def _add_obstacles(root: ET.Element, env: Environment, support: Obstacle,
 
 
 def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
-                mass: float = PICK_MASS, cache_dir: Path | None = None) -> PickScene:
+                mass: float = PICK_MASS, cache_dir: Path | None = None,
+                neighbours: tuple[Neighbour, ...] = ()) -> PickScene:
     """Compile the pick scene of ``hand``, an object of convex ``parts`` and ``env``.
 
-    ``env`` must hold the support plane (support_plane); ``mass`` in kg.
+    ``env`` must hold the support plane (support_plane); ``mass`` in kg; ``neighbours``
+    become free bodies ``neighbour<i>`` (placed by whoever runs the trial).
     """
     if not (np.isfinite(mass) and mass > 0):
         raise PlannerInputError('--mass', f'must be a positive number of kg, got {mass}')
@@ -121,6 +136,10 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
         if body.get('name') not in ('wrist', 'object'):
             body.set('gravcomp', '1')
     _add_obstacles(root, env, support, cache_dir)
+    for i, other in enumerate(neighbours):
+        body = free_body(root.find('worldbody'), root.find('asset'), f'neighbour{i}',
+                         other.parts, other.mass)
+        body.set('pos', vec_text((0.0, 0.0, -10.0 - i)))  # parked below until placed
     visual = ET.SubElement(root, 'visual')  # for the strip's pictures (strip.py)
     ET.SubElement(visual, 'headlight', ambient='0.45 0.45 0.45', diffuse='0.7 0.7 0.7',
                   specular='0.1 0.1 0.1')
@@ -129,8 +148,9 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
     m = model
     object_body = m.body('object').id
     object_geoms = frozenset(i for i in range(m.ngeom) if m.geom_bodyid[i] == object_body)
+    others = tuple(m.body(f'neighbour{i}').id for i in range(len(neighbours)))
     hand_geoms = frozenset(i for i in range(m.ngeom)
-                           if m.geom_bodyid[i] not in (0, object_body))
+                           if m.geom_bodyid[i] not in (0, object_body, *others))
     return PickScene(
         model, mujoco.MjData(model), hand,
         qadr=np.array([m.jnt_qposadr[m.joint(n).id] for n in hand.joint_names]),
@@ -139,4 +159,7 @@ def build_scene(hand: HandModel, parts: list[trimesh.Trimesh], env: Environment,
         object_q=int(m.jnt_qposadr[m.joint('object_root').id]), object_body=object_body,
         palm_body=m.body(hand.desc.root_link).id, object_geoms=object_geoms,
         hand_geoms=hand_geoms, table_geoms=frozenset({m.geom('table').id}),
-        mass=float(mass), support=support)
+        mass=float(mass), support=support,
+        neighbour_q=tuple(int(m.jnt_qposadr[m.joint(f'neighbour{i}_root').id])
+                          for i in range(len(neighbours))),
+        neighbour_bodies=others)

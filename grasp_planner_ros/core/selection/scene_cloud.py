@@ -75,6 +75,16 @@ class PointShape:
         offsets = np.einsum('ij,ij->i', normals, hull.vertices[hull.faces[:, 0]])
         return cls('mesh', (), np.column_stack([normals, offsets]))
 
+    def inner_radius(self) -> float:
+        """Radius (m) of a ball about the shape's origin inside it (0 for a mesh)."""
+        if self.kind == 'sphere':
+            return self.params[0]
+        if self.kind == 'box':
+            return min(self.params) / 2
+        if self.kind == 'cylinder':
+            return min(self.params[0], self.params[1] / 2)
+        return 0.0
+
     def distance(self, local: np.ndarray) -> np.ndarray:
         """Return how far (m) points in the shape's frame are from it: negative inside."""
         if self.kind == 'sphere':
@@ -137,6 +147,24 @@ class SceneCloud:
             near, _ = object_surface.query(local, distance_upper_bound=object_margin)
             p = p[~np.isfinite(near)]
         return cls(p, clearance)
+
+    def classify(self, centres: np.ndarray, radii: np.ndarray, inner: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray]:
+        """Settle shapes by their nearest point alone: (certainly hit, certainly clear).
+
+        ``centres`` (..., S, 3; world), ``radii`` (S,) bounding and ``inner`` (S,)
+        inscribed radii about each shape's origin (m): a point nearer than the inscribed
+        radius plus the clearance is within the clearance of the shape, a shape whose
+        nearest point is beyond its bounding radius plus the clearance is clear.
+        """
+        shape = centres.shape[:-1]
+        if self.tree is None:
+            return np.zeros(shape, bool), np.ones(shape, bool)
+        reach = radii + self.clearance
+        nearest, _ = self.tree.query(centres.reshape(-1, 3),
+                                     distance_upper_bound=float(reach.max()))
+        nearest = nearest.reshape(shape)
+        return nearest < inner + self.clearance, nearest > reach
 
     def hits(self, placed: np.ndarray, shapes: list[PointShape], radii: np.ndarray,
              tested: np.ndarray | None = None) -> bool:

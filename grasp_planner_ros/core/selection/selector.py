@@ -52,6 +52,7 @@ from .scene_cloud import PointShape, SceneCloud, surface_samples
 
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
+CLOUD_CHUNK = 64  # grasps whose shapes meet the cloud's KD-tree in one query
 
 
 @dataclass
@@ -173,6 +174,7 @@ class GraspSelector:
                        if hand.urdf.shapes.get(n)]
         self._point_shapes = [PointShape.of(shape) for n in hand.urdf.links
                               for shape in hand.urdf.shapes.get(n) or ()]
+        self._inner = np.array([s.inner_radius() for s in self._point_shapes])
         self._mesh = object_mesh
         self._surface: cKDTree | None = None  # the object's surface samples (object frame)
         self._request = fcl.CollisionRequest()
@@ -247,14 +249,16 @@ class GraspSelector:
             obstacle.bounding_radius()
         return gap <= self._radii
 
-    def _meets_env(self, placed: np.ndarray, env: Environment) -> bool:
+    def _meets_env(self, placed: np.ndarray, env: Environment, cloud: bool = True) -> bool:
         """Return whether a hand shape at the poses ``placed`` (N,S,4,4; world) meets an obstacle.
 
-        Only the shapes _near it are tested with fcl; then the cloud's points, if any.
+        Only the shapes _near it are tested with fcl; then, unless ``cloud`` is False,
+        the cloud's points.
         """
         return any(self._collides(placed, self._near(placed[..., :3, 3], obstacle), target)
                    for obstacle, target in zip(env.obstacles, env.objects)) or \
-            (env.cloud is not None and env.cloud.hits(placed, self._point_shapes, self._radii))
+            (cloud and env.cloud is not None and
+             env.cloud.hits(placed, self._point_shapes, self._radii))
 
     def scene_cloud(self, points: np.ndarray, clearance: float, object_pose: np.ndarray,
                     env: Environment, object_margin: float, whole: bool = False) -> SceneCloud:
@@ -285,9 +289,22 @@ class GraspSelector:
                 return True
         return False
 
-    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
+    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment,
+                    cloud: bool = True) -> bool:
         """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
-        return self._meets_env((object_pose @ self._shapes[i])[None], env)
+        return self._meets_env((object_pose @ self._shapes[i])[None], env, cloud)
+
+    def _cloud_phase(self, first: int, object_pose: np.ndarray, env: Environment
+                     ) -> tuple[np.ndarray, np.ndarray]:
+        """The cloud's broad phase for grasps ``first`` .. ``first + CLOUD_CHUNK``.
+
+        Per grasp: a shape certainly within the clearance of a point, and every shape
+        certainly clear of the points (SceneCloud.classify), in the grasp configuration.
+        """
+        centres = self._centres[first:first + CLOUD_CHUNK]
+        world = centres @ object_pose[:3, :3].T + object_pose[:3, 3]
+        hit, clear = env.cloud.classify(world, self._radii, self._inner)
+        return np.any(hit, axis=1), np.all(clear, axis=1)
 
     def _retreat(self, k: int) -> np.ndarray:
         """Palm-frame offset of approach step ``k`` (``steps``: the pre-grasp, 0: the grasp)."""
@@ -383,6 +400,7 @@ class GraspSelector:
         out = Selection()
         deferred: list[SelectedGrasp] = []  # selected with a lesser opening: after the others
         certain_hit, certain_free = self._broad_phase(object_pose, env)
+        cloud_hit = cloud_free = np.zeros(0, bool)
         for i, g in enumerate(self.list.grasps):
             if max_count is not None and len(out.grasps) >= max_count:
                 break
@@ -390,12 +408,16 @@ class GraspSelector:
                 out.stopped_early = True
                 break
             out.examined += 1
-            if certain_hit[i]:
+            if env.cloud is not None and i % CLOUD_CHUNK == 0:
+                cloud_hit, cloud_free = self._cloud_phase(i, object_pose, env)
+            near_cloud = env.cloud is not None and not cloud_free[i % CLOUD_CHUNK]
+            if certain_hit[i] or (env.cloud is not None and cloud_hit[i % CLOUD_CHUNK]):
                 out.rejected['grasp_collides'] += 1
                 continue
             palm = object_pose @ self._palms[i]
-            if (not certain_free[i] or env.cloud is not None) and \
-                    self._grasp_hits(i, object_pose, env):
+            if (not certain_free[i] and self._grasp_hits(i, object_pose, env, cloud=False)) \
+                    or (near_cloud and env.cloud.hits((object_pose @ self._shapes[i])[None],
+                                                      self._point_shapes, self._radii)):
                 out.rejected['grasp_collides'] += 1
                 continue
             pre = self.pre_grasp(i)

@@ -123,7 +123,7 @@ def scene_points(server: ServerState, request: SelectGrasps.Request
     bound = server.limits['max_distance']
     if float(np.abs(points).max()) > bound:
         raise RequestError(f'scene_cloud: a point lies beyond max_distance ({bound:g} m)')
-    return points.astype(np.float32), clearance
+    return np.asarray(points, dtype=np.float32), clearance
 
 
 def select_grasps(server: ServerState, request: SelectGrasps.Request,
