@@ -103,6 +103,7 @@ def main() -> None:
                         help='N clutter scenes per hand instead of the placements')
     parser.add_argument('--neighbours', type=int, default=3)
     parser.add_argument('--gap', nargs=2, type=float, default=[0.005, 0.04])
+    parser.add_argument('--cloud-clearance', type=float, default=0.005)
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
@@ -200,11 +201,12 @@ def clutter(args: argparse.Namespace, cache: Path) -> None:
             target = targets[k % len(targets)][0]
             others = [str(n) for n in rng.choice(list(meshes), args.neighbours)]
             placed = lay_out(rng, meshes[target], [meshes[n] for n in others],
-                             np.array([0.5, 0.0]), tuple(args.gap))
+                             np.array([0.0, 0.0]), tuple(args.gap))
             names = [target] + others[:len(placed) - 1]
             scene = build_scene(hand, parts[target], Environment([TABLE]), cache_dir=cache,
                                 neighbours=tuple(Neighbour(n, parts[n]) for n in names[1:]))
-            trial = run_scene(scene, selectors[target], placed, names, rng)
+            trial = run_scene(scene, selectors[target], placed, names, rng,
+                              clearance=args.cloud_clearance)
             trials.append(trial)
             if args.verbose:
                 print(f'  {json.dumps(trial.to_dict())}', flush=True)

@@ -95,6 +95,7 @@ def lay_out(rng: np.random.Generator, target: trimesh.Trimesh,
     clouds = [_surface(target) @ pose[:3, :3].T + pose[:3, 3]]
     middle = np.asarray(at[:2], float)
     near_target = cKDTree(clouds[0])
+    reach = float(np.max(np.linalg.norm(clouds[0][:, :2] - middle, axis=1)))
     for mesh in neighbours:
         local = _surface(mesh)
         for _ in range(attempts):
@@ -104,13 +105,8 @@ def lay_out(rng: np.random.Generator, target: trimesh.Trimesh,
             bearing = rng.uniform(-np.pi, np.pi)
             u = np.array([np.cos(bearing), np.sin(bearing), 0.0])
             want = rng.uniform(*gap)
-            lo, hi = 0.0, 1.0  # m along the bearing: overlapping at lo, clear at hi
-            for _ in range(30):
-                mid = (lo + hi) / 2
-                if near_target.query(points + u * mid)[0].min() < want:
-                    lo = mid
-                else:
-                    hi = mid
+            hi = _slide_in(near_target, points, u, want, reach + gap[1] + float(
+                np.max(np.linalg.norm((points - points.mean(axis=0))[:, :2], axis=1))))
             moved = points + u * hi
             if all(cKDTree(c).query(moved)[0].min() >= gap[0] for c in clouds[1:]):
                 pose[:3, 3] += u * hi
@@ -118,6 +114,30 @@ def lay_out(rng: np.random.Generator, target: trimesh.Trimesh,
                 clouds.append(moved)
                 break
     return placed
+
+
+def _slide_in(target: cKDTree, points: np.ndarray, u: np.ndarray, gap: float,
+              start: float) -> float:
+    """Shift (m) along ``u`` at which ``points`` come within ``gap`` of the target's.
+
+    From ``start`` (clear of the target whatever its shape) inwards in 5 mm steps, then
+    bisected: coming from outside, the neighbour never ends in the target's cavity.
+    """
+    far = start
+    while far > 0.0:
+        near = far - 0.005
+        if target.query(points + u * near)[0].min() < gap:
+            break
+        far = near
+    else:
+        return far
+    for _ in range(10):
+        mid = (near + far) / 2
+        if target.query(points + u * mid)[0].min() < gap:
+            near = mid
+        else:
+            far = mid
+    return far
 
 
 def _footprint_centre(mesh: trimesh.Trimesh, pose: np.ndarray) -> np.ndarray:

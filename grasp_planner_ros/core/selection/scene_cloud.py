@@ -3,7 +3,9 @@
 What a point means (world frame, m): a point within ``object_margin`` of the target's
 mesh at its pose is the object itself and dropped; with a support plane, a point on it
 or below it (less than the clearance above ``n.x = d``) is the table, which the plane
-already models, and dropped; every other point is an obstacle. Space the camera did not
+already models, and dropped; so is a point with (almost) no other within a few
+millimetres, which a seen surface never leaves (sensor noise: grazing returns, flying
+pixels); every other point is an obstacle. Space the camera did not
 see (behind the obstacles' visible faces) is taken as free: only observed surface is an
 obstacle, so a neighbour's hidden back side is not avoided beyond the clearance.
 
@@ -18,7 +20,6 @@ from below outside, so the test errs towards a collision).
 """
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,6 +31,7 @@ from ..hand.urdf import CollisionShape
 
 MIN_VOXEL = 0.002  # m: the thinning never keeps more than one point per 2 mm cube
 SURFACE_SPACING = 0.003  # m: samples of the target's surface for the object margin
+OUTLIER_NEIGHBOURS = 2  # a kept point has at least this many others within 2.5 voxels
 
 
 def surface_samples(mesh: trimesh.Trimesh, spacing: float = SURFACE_SPACING,
@@ -52,9 +54,17 @@ def thin(points: np.ndarray, voxel: float) -> np.ndarray:
     return points[np.sort(first)]
 
 
-def cloud_digest(points: np.ndarray) -> str:
-    """SHA-256 (hex) of a cloud's float32 coordinates: what a recording keeps of it."""
-    return hashlib.sha256(np.ascontiguousarray(points, dtype=np.float32).tobytes()).hexdigest()
+def isolated_dropped(points: np.ndarray, voxel: float) -> np.ndarray:
+    """The thinned points that have at least OUTLIER_NEIGHBOURS others within 2.5 voxels.
+
+    A surface seen by the camera leaves a point in every voxel it crosses, so a point
+    with (almost) no neighbour is noise: a return at a grazing angle, a flying pixel.
+    PCL's RadiusOutlierRemoval does the same.
+    """
+    if len(points) == 0:
+        return points
+    counts = cKDTree(points).query_ball_point(points, 2.5 * voxel, return_length=True)
+    return points[counts > OUTLIER_NEIGHBOURS]  # the count includes the point itself
 
 
 @dataclass
@@ -146,7 +156,7 @@ class SceneCloud:
             local = (p - object_pose[:3, 3]) @ object_pose[:3, :3]
             near, _ = object_surface.query(local, distance_upper_bound=object_margin)
             p = p[~np.isfinite(near)]
-        return cls(p, clearance)
+        return cls(isolated_dropped(p, max(clearance, MIN_VOXEL)), clearance)
 
     def classify(self, centres: np.ndarray, radii: np.ndarray, inner: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:

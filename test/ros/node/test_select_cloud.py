@@ -144,7 +144,8 @@ def test_recordings_keep_a_cloud_whole_only_when_asked(ros, tmp_path, spawned, l
     answers = {}
     for whole in (False, True):
         rec = tmp_path / f'whole_{whole}.mcap'
-        params = write_params(tmp_path / f'p{whole}.yaml', cache_dir=str(list_cache),
+        params = write_params(tmp_path / f'p{whole}.yaml', node_name='/**',
+                              cache_dir=str(list_cache),
                               record_path=str(rec), record_clouds=str(whole).lower())
         proc = NodeProcess(params, tmp_path / f'node{whole}.log', name='cloud_recorder')
         spawned.append(proc)
