@@ -221,6 +221,72 @@ def test_pick_sim_lifts_the_box_and_reports_each_trial(tmp_path):
     assert not (tmp_path / 'bad.json').exists()
 
 
+def test_select_prints_and_writes_what_a_script_executes(tmp_path):
+    """select --json: the library's dict; --cloud: a PCD wall of points beside the box."""
+    from pypcd4 import PointCloud
+
+    from grasp_planner_ros.cli.arguments import list_parts
+    from grasp_planner_ros.core.search.planner import hand_grasp_centre
+    from grasp_planner_ros.core.selection.environment import Environment, Obstacle
+    from grasp_planner_ros.core.selection.selector import GraspSelector
+    listed, cache = tmp_path / 'list.json', str(tmp_path / 'cache')
+    r = run('plan', '--hand', 'sah_right', '--object', 'box', '--positions', '25',
+            '--orientations', '30', '--cache-dir', cache, '-o', str(listed))
+    assert r.returncode == 0, r.stderr
+    y, z = np.meshgrid(np.arange(-0.3, 0.3, 0.003), np.arange(0.0, 0.3, 0.003))
+    wall = np.column_stack([np.full(y.size, 0.05), y.ravel(), z.ravel()]).astype(np.float32)
+    PointCloud.from_xyz_points(wall).save(tmp_path / 'wall.pcd')
+    pose = ['0', '0', '0.04', '0', '0', '0', '1']  # the 8 cm box on the table z = 0
+    out = tmp_path / 'picks.json'
+    r = run('select', str(listed), '--object-pose', *pose, '--plane', '0', '0', '1', '0',
+            '--max', '50', '--json', str(out))
+    assert r.returncode == 0, r.stderr
+    doc = json.loads(out.read_text())
+    rows = [line.split() for line in r.stdout.splitlines()[2:] if line[:4].strip().isdigit()]
+    assert [int(row[0]) for row in rows] == [g['rank'] for g in doc['grasps']] != []
+    assert [row[-2] + ' ' + row[-1] if row[-2] in ('open', 'lesser') else row[-1]
+            for row in rows] == [g['pre_grasp_opening'] for g in doc['grasps']]
+    grasp_list, hand, mesh = list_parts(str(listed))
+    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand), 0.1, object_mesh=mesh)
+    object_pose = np.eye(4)
+    object_pose[2, 3] = 0.04
+    table = Environment([Obstacle('plane', (0.0, 0.0, 1.0, 0.0))])
+    assert json.loads(json.dumps(selector.select(object_pose, table, 50).to_dict())) == doc
+    for g in doc['grasps']:
+        n = len(g['joint_names'])
+        assert len(g['pre_grasp_positions']) == len(g['grasp_positions']) == n
+        assert len(g['squeeze_positions']) == n and g['palm_pose']['position'][2] > 0
+    r = run('select', str(listed), '--object-pose', *pose, '--plane', '0', '0', '1', '0',
+            '--max', '50', '--cloud', str(tmp_path / 'wall.pcd'), '--json', str(out))
+    assert r.returncode == 0, r.stderr
+    walled = json.loads(out.read_text())
+    assert {g['rank'] for g in walled['grasps']} < {g['rank'] for g in doc['grasps']}
+    assert all(g['palm_pose']['position'][0] < 0.05 for g in walled['grasps'])
+    bad = run('select', str(listed), '--cloud', str(tmp_path / 'missing.pcd'))
+    assert bad.returncode == 2 and 'missing.pcd' in bad.stderr and 'no such file' in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1
+
+
+def test_pick_sim_among_neighbours_reports_every_variant(tmp_path, shared_cache):
+    listed = tmp_path / 'list.json'
+    r = run('plan', '--hand', 'sah_right', '--object', 'mug', '--positions', '30',
+            '--orientations', '40', '--cache-dir', str(shared_cache), '-o', str(listed))
+    assert r.returncode == 0, r.stderr
+    report = tmp_path / 'clutter.json'
+    r = run('pick-sim', str(listed), '--neighbours', 'box', 'box', '--gap', '0.01', '0.03',
+            '--trials', '1', '--seed', '1', '--cache-dir', str(shared_cache), '--json',
+            str(report))
+    assert r.returncode == 0, r.stderr
+    assert r.stdout.startswith('trial   0  2 neighbours, gaps ')
+    for variant in ('meshes', 'cloud', 'none'):
+        assert f'{variant}: ' in r.stdout.splitlines()[0]
+        assert any(line.strip().startswith(f'{variant}: picked at the first try in')
+                   for line in r.stdout.splitlines())
+    doc = json.loads(report.read_text())
+    assert doc['neighbours'] == ['box', 'box'] and len(doc['trials']) == 1
+    assert set(doc['summary']) == {'meshes', 'cloud', 'none'}
+
+
 HEAVY = ('numpy', 'scipy', 'trimesh', 'networkx', 'pinocchio', 'coal', 'fcl', 'mujoco',
          'ray', 'rclpy', 'matplotlib', 'yaml')
 IMPORTS = '''
