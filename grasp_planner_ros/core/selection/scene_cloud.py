@@ -55,7 +55,7 @@ def thin(points: np.ndarray, voxel: float) -> np.ndarray:
 
 
 def isolated_dropped(points: np.ndarray, voxel: float) -> np.ndarray:
-    """The thinned points that have at least OUTLIER_NEIGHBOURS others within 2.5 voxels.
+    """Keep the thinned points that have OUTLIER_NEIGHBOURS others within 2.5 voxels.
 
     A surface seen by the camera leaves a point in every voxel it crosses, so a point
     with (almost) no neighbour is noise: a return at a grazing angle, a flying pixel.

@@ -296,7 +296,7 @@ class GraspSelector:
 
     def _cloud_phase(self, first: int, object_pose: np.ndarray, env: Environment
                      ) -> tuple[np.ndarray, np.ndarray]:
-        """The cloud's broad phase for grasps ``first`` .. ``first + CLOUD_CHUNK``.
+        """Run the cloud's broad phase for grasps ``first`` .. ``first + CLOUD_CHUNK``.
 
         Per grasp: a shape certainly within the clearance of a point, and every shape
         certainly clear of the points (SceneCloud.classify), in the grasp configuration.
