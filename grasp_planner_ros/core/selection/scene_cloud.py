@@ -61,10 +61,12 @@ def isolated_dropped(points: np.ndarray, voxel: float) -> np.ndarray:
     with (almost) no neighbour is noise: a return at a grazing angle, a flying pixel.
     PCL's RadiusOutlierRemoval does the same.
     """
-    if len(points) == 0:
-        return points
-    counts = cKDTree(points).query_ball_point(points, 2.5 * voxel, return_length=True)
-    return points[counts > OUTLIER_NEIGHBOURS]  # the count includes the point itself
+    if len(points) <= OUTLIER_NEIGHBOURS:
+        return points[:0]
+    # the k nearest include the point itself; a k-NN query is 3 x cheaper than a count
+    gaps, _ = cKDTree(points).query(points, k=OUTLIER_NEIGHBOURS + 1,
+                                    distance_upper_bound=2.5 * voxel)
+    return points[np.isfinite(gaps[:, -1])]
 
 
 @dataclass
