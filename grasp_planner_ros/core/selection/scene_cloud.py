@@ -143,17 +143,19 @@ class SceneCloud:
         if p.ndim != 2 or p.shape[1] != 3:
             raise PlannerInputError('scene_cloud', f'points must be an N x 3 array, got shape '
                                     f'{p.shape}')
-        if region is not None:  # NaN distances compare false: missing points drop out too
-            centre, radius = region
-            d = p - np.asarray(centre, p.dtype)
-            keep = np.einsum('ij,ij->i', d, d) <= radius ** 2
-        else:
-            keep = np.isfinite(p).all(axis=1)
+        # The table first (most of a table-top view), then the region; NaN compares false,
+        # so missing points drop out of either test.
         if plane is not None:
             n = np.asarray(plane[:3], float)
             n /= np.linalg.norm(n)
-            keep &= p @ n.astype(p.dtype) > plane[3] + clearance
-        p = thin(p[keep].astype(float), max(clearance, MIN_VOXEL))
+            p = p[p @ n.astype(p.dtype) > plane[3] + clearance]
+        if region is not None:
+            centre, radius = region
+            d = p - np.asarray(centre, p.dtype)
+            p = p[np.einsum('ij,ij->i', d, d) <= radius ** 2]
+        elif plane is None:
+            p = p[np.isfinite(p).all(axis=1)]
+        p = thin(p.astype(float), max(clearance, MIN_VOXEL))
         if object_surface is not None and len(p):
             local = (p - object_pose[:3, 3]) @ object_pose[:3, :3]
             near, _ = object_surface.query(local, distance_upper_bound=object_margin)
