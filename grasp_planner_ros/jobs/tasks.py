@@ -20,7 +20,8 @@ from ..core.search.results import Progress
 from ..core.search.planner import PlannerParams, hand_grasp_centre, plan
 from ..core.selection.arm import ArmModel
 from ..core.selection.environment import Environment, Obstacle
-from ..core.selection.selector import GraspSelector, Selection, list_object_mesh
+from ..core.selection.answers import Selection
+from ..core.selection.selector import GraspSelector, list_object_mesh
 
 
 @dataclass(frozen=True)

@@ -31,6 +31,7 @@ from trimesh import poses
 
 from ..objects.supports import centre_of_mass
 from ..selection.environment import Environment, Obstacle
+from ..selection.scene_cloud import surface_samples
 from ..selection.selector import GraspSelector
 from .camera import DepthCamera, look_at
 from .execution import PickOutcome, body_pose, execute, set_state
@@ -42,6 +43,7 @@ MIN_POSE_PROBABILITY = 0.05
 SETTLE_SECONDS = 4.0
 SETTLE_SPEED = 0.005      # m/s, every body
 SETTLE_SPIN = 0.05        # rad/s
+GAP_SAMPLES = 20000       # surface points per object at most, for the gaps (3 mm apart)
 
 
 @dataclass(frozen=True)
@@ -67,13 +69,6 @@ def resting_poses(mesh: trimesh.Trimesh) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(transforms)[keep], chosen / chosen.sum()
 
 
-def _surface(mesh: trimesh.Trimesh) -> np.ndarray:
-    """Points on the mesh's surface (its frame) about 3 mm apart, for the gaps."""
-    count = int(min(max(mesh.area / 0.003 ** 2, 500), 20000))
-    points, _ = trimesh.sample.sample_surface(mesh, count, seed=0)
-    return np.vstack([points, mesh.vertices])
-
-
 def lay_out(rng: np.random.Generator, target: trimesh.Trimesh,
             neighbours: list[trimesh.Trimesh], at: np.ndarray, gap: tuple[float, float],
             attempts: int = 40) -> list[Placed]:
@@ -92,12 +87,12 @@ def lay_out(rng: np.random.Generator, target: trimesh.Trimesh,
     pose = rest(target)
     pose[:2, 3] += np.asarray(at[:2], float) - _footprint_centre(target, pose)
     placed = [Placed(target, pose)]
-    clouds = [_surface(target) @ pose[:3, :3].T + pose[:3, 3]]
+    clouds = [surface_samples(target, limit=GAP_SAMPLES) @ pose[:3, :3].T + pose[:3, 3]]
     middle = np.asarray(at[:2], float)
     near_target = cKDTree(clouds[0])
     reach = float(np.max(np.linalg.norm(clouds[0][:, :2] - middle, axis=1)))
     for mesh in neighbours:
-        local = _surface(mesh)
+        local = surface_samples(mesh, limit=GAP_SAMPLES)
         for _ in range(attempts):
             pose = rest(mesh)
             pose[:2, 3] += middle - _footprint_centre(mesh, pose)
@@ -237,9 +232,10 @@ def summary(trials: list[ClutterTrial], tries: int) -> dict:
 def gaps_between(target: trimesh.Trimesh, others: list[trimesh.Trimesh],
                  rests: list[np.ndarray]) -> list[float]:
     """Gap (m) between the target's surface and each neighbour's, at rest."""
-    mine = cKDTree(_surface(target) @ rests[0][:3, :3].T + rests[0][:3, 3])
-    return [float(mine.query(_surface(m) @ r[:3, :3].T + r[:3, 3])[0].min())
-            for m, r in zip(others, rests[1:])]
+    def placed(mesh, pose):
+        return surface_samples(mesh, limit=GAP_SAMPLES) @ pose[:3, :3].T + pose[:3, 3]
+    mine = cKDTree(placed(target, rests[0]))
+    return [float(mine.query(placed(m, r))[0].min()) for m, r in zip(others, rests[1:])]
 
 
 Progress = Callable[[int, int], None]
