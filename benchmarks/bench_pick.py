@@ -20,6 +20,10 @@ objects of the six (core/picking/clutter.py: resting poses and yaws drawn, neigh
 away looking down 30 to 70 degrees), and per scene the three selections side by side:
 the neighbours' true meshes as obstacles, the camera's cloud, and no obstacle but the
 table; a pick must leave every neighbour within 1 cm. Writes out/bench_clutter.json.
+
+``--shapes SET ...``: instead, every resting pose (probability >= 5 %) of the generated
+shapes (``tuning``, ``test``: core/objects/generated.py) and of the six (``shipped``),
+reported by set and by pose (upright, lying, low: pick_poses.py).
 """
 from __future__ import annotations
 
@@ -104,9 +108,17 @@ def main() -> None:
     parser.add_argument('--neighbours', type=int, default=3)
     parser.add_argument('--gap', nargs=2, type=float, default=[0.005, 0.04])
     parser.add_argument('--cloud-clearance', type=float, default=0.005)
+    parser.add_argument('--shapes', nargs='+', choices=['tuning', 'test', 'shipped'],
+                        help='instead, every resting pose of these sets (pick_poses.py)')
+    parser.add_argument('--per-pose', type=int, default=1,
+                        help='placements per resting pose with --shapes (default 1)')
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
+    if args.shapes:
+        import pick_poses  # noqa: E402 (benchmarks/ is on sys.path)
+        pick_poses.run(args, cache, OBJECTS, ROOT)
+        return
     if args.clutter:
         clutter(args, cache)
         return

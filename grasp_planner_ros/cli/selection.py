@@ -76,8 +76,7 @@ def select_command(args: argparse.Namespace) -> int:
     if args.json:
         doc = result.to_dict(list(arm.model.names)[1:] if arm is not None else None)
         atomic_write_text(args.json, json.dumps(doc, indent=1) + '\n')
-    print(f'{len(result.grasps)} valid grasps among the first {result.examined} of '
-          f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}')
+    print(result.summary(len(grasp_list.grasps)))
     print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)"
           "   pre-grasp opening")
     for s in result.grasps:
@@ -92,4 +91,4 @@ def select_command(args: argparse.Namespace) -> int:
               f'{" ".join(f"{v:+.3f}" for v in q)}   {s.opening:<12}{arm_text}')
     if args.json:
         print(f'wrote {args.json}')
-    return 0
+    return 0 if result.grasps else 1

@@ -10,15 +10,17 @@ The phases, with the wrist (mocap) moving the hand and the object resting on the
 3. lift: the wrist rises 0.10 m along the support's normal in 1 s (minimum jerk).
 4. hold: 2 s at the top.
 The pick succeeds when the object rose with the hand by at least 0.08 m, slipped less
-than 0.02 m and turned less than 15 degrees relative to the palm during the hold, was
+than 0.02 m and turned less than 15 degrees relative to the palm from the closed,
+squeezed grasp to the end of the hold (an object that turns in the hand while it is
+lifted is not held as it was grasped; the hold alone is reported beside it), was
 pushed less than 0.01 m before the fingers closed, and the hand never pressed into the
 table deeper than 2 mm (a force-limited arm stops there), and, among neighbours
 (clutter.py), left every one of them within 0.01 m of where it rested. The first
 failing check names the phase: 'table' (the hand ran into the table), 'approach' (it
 knocked the object), 'closing' (the closing fingers pushed it more than 0.02 m away),
 'lift' (it stayed behind: the grip is too weak for its weight), 'slip' (it slipped or
-turned in the hold) or 'neighbour' (a neighbour was moved). Poses are world 4x4
-matrices in metres.
+turned in the hand while lifted or held) or 'neighbour' (a neighbour was moved). Poses
+are world 4x4 matrices in metres.
 """
 from __future__ import annotations
 
@@ -59,10 +61,22 @@ class PickOutcome:
     pushed: float         # object moved by the approach
     closing_shift: float  # object moved while the fingers closed
     rise: float           # object's rise at the end of the hold
-    slip: float           # object moved relative to the palm during the hold
-    turn_deg: float
+    slip: float           # object moved relative to the palm, closed grasp to end of hold
+    turn_deg: float       # and turned (degrees)
     table_depth: float    # deepest hand-table contact before the lift
     neighbour_shift: float = 0.0  # farthest a neighbour moved (clutter)
+    hold_slip: float = 0.0        # the same two during the hold alone
+    hold_turn_deg: float = 0.0
+
+    @property
+    def held_in_hold_only(self) -> bool:
+        """Whether a measure of the hold alone would have counted this a pick.
+
+        True for a success and for a 'slip' that happened while the object was lifted.
+        """
+        return self.success or (self.failure == 'slip' and self.rise >= MIN_RISE
+                                and self.hold_slip < MAX_SLIP
+                                and self.hold_turn_deg < MAX_TURN_DEG)
 
     def to_dict(self) -> dict:
         """JSON-ready fields."""
@@ -111,6 +125,18 @@ def body_pose(scene: PickScene, body: int) -> np.ndarray:
     pose[:3, :3] = scene.data.xmat[body].reshape(3, 3)
     pose[:3, 3] = scene.data.xpos[body]
     return pose
+
+
+def in_palm(scene: PickScene, body: int) -> np.ndarray:
+    """Pose (4x4) of a body in the palm's frame now."""
+    return np.linalg.inv(body_pose(scene, scene.palm_body)) @ body_pose(scene, body)
+
+
+def moved(before: np.ndarray, after: np.ndarray) -> tuple[float, float]:
+    """How far (m) and by how much (degrees) a pose in the palm frame moved."""
+    turn = Rotation.from_matrix(before[:3, :3].T @ after[:3, :3]).as_rotvec()
+    return (float(np.linalg.norm(after[:3, 3] - before[:3, 3])),
+            math.degrees(float(np.linalg.norm(turn))))
 
 
 def table_depth(scene: PickScene) -> float:
@@ -189,6 +215,7 @@ def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
             mujoco.mj_step(m, d, nstep=_STAGE_STEPS)
             deepest = max(deepest, table_depth(scene))
     hook('close', scene)
+    closed = in_palm(scene, body)
     shift = float(np.linalg.norm(d.xipos[body] - com1))
     if deepest > MAX_TABLE_DEPTH:
         return outcome('table', pushed=pushed, closing_shift=shift)
@@ -206,16 +233,15 @@ def execute(scene: PickScene, object_pose: np.ndarray, palm: np.ndarray,
     rise = float((d.xipos[body] - com0) @ up)
     if rise < MIN_RISE:
         return outcome('lift', pushed=pushed, closing_shift=shift, rise=rise)
-    held0 = np.linalg.inv(body_pose(scene, scene.palm_body)) @ body_pose(scene, body)
+    lifted = in_palm(scene, body)
     mujoco.mj_step(m, d, nstep=_steps(HOLD_SECONDS, dt))
     hook('hold', scene)
-    held1 = np.linalg.inv(body_pose(scene, scene.palm_body)) @ body_pose(scene, body)
+    held = in_palm(scene, body)
     rise = float((d.xipos[body] - com0) @ up)
-    slip = float(np.linalg.norm(held1[:3, 3] - held0[:3, 3]))
-    turn = math.degrees(float(np.linalg.norm(
-        Rotation.from_matrix(held0[:3, :3].T @ held1[:3, :3]).as_rotvec())))
+    slip, turn = moved(closed, held)
+    hold_slip, hold_turn = moved(lifted, held)
     values = {'pushed': pushed, 'closing_shift': shift, 'rise': rise, 'slip': slip,
-              'turn_deg': turn}
+              'turn_deg': turn, 'hold_slip': hold_slip, 'hold_turn_deg': hold_turn}
     if rise < MIN_RISE or slip >= MAX_SLIP or turn >= MAX_TURN_DEG:
         return outcome('slip', **values)
     return outcome('', **values)

@@ -81,12 +81,21 @@ class PickReport:
     tries: int
 
     def summary(self) -> dict:
-        """Count trials, first-try and within-``tries`` picks, first failures by phase."""
+        """Count trials, first-try and within-``tries`` picks, first failures by phase.
+
+        ``first_try_slipped_while_lifted``: first tries that failed only because the
+        object moved in the hand while it was lifted (a measure of the hold alone, as
+        before, counted them picks).
+        """
         n = len(self.trials)
         first = sum(t.first_try for t in self.trials)
         within = sum(t.picked for t in self.trials)
         failures = Counter(t.first_failure for t in self.trials if not t.first_try)
+        # First tries that turned or slipped in the hand while lifted, held in the hold.
+        lifted = sum(not t.first_try and t.outcomes[0].held_in_hold_only
+                     for t in self.trials if t.outcomes)
         return {'trials': n, 'first_try': first, 'within_tries': within, 'tries': self.tries,
+                'first_try_slipped_while_lifted': lifted,
                 'first_try_rate': round(first / n, 4) if n else 0.0,
                 'within_tries_rate': round(within / n, 4) if n else 0.0,
                 'first_failures': dict(sorted(failures.items()))}

@@ -107,6 +107,18 @@ class Selection:
     examined: int = 0
     stopped_early: bool = False
 
+    def summary(self, listed: int) -> str:
+        """One line for a person: how many grasps are valid of the ``listed``, and why not.
+
+        With none valid after the whole list, it says so first: the hand cannot pick
+        the object where and as it lies (a pose no grasp of the list serves).
+        """
+        counts = (f'{len(self.grasps)} valid grasps among the first {self.examined} of '
+                  f'{listed}; rejected: {dict(self.rejected) or "none"}')
+        if not self.grasps and not self.stopped_early:
+            return f'no grasp: none of the {listed} listed grasps works here ({counts})'
+        return counts
+
     def to_dict(self, arm_joint_names: list[str] | None = None) -> dict:
         """Return the selection as JSON: each selected grasp (SelectedGrasp.to_dict), counts."""
         return {'frame': 'world', 'examined': self.examined,

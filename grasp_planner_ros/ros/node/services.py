@@ -165,8 +165,6 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
     response.examined, response.stopped_early = result.examined, result.stopped_early
     early = (f'; stopped early: the {budget:g} s budget ran out'
              if result.stopped_early else '')
-    response.message = (f'{len(grasps)} valid grasps among the first {result.examined} of '
-                        f'{len(grasp_list.grasps)}; rejected: {dict(result.rejected) or "none"}'
-                        f'{early}')
+    response.message = result.summary(len(grasp_list.grasps)) + early
     server.topics.publish(grasps, frame, request.object_id, 'select_grasps', key,
                           len(grasps))

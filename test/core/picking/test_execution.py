@@ -3,6 +3,7 @@
 What the object did is read from MuJoCo's state directly, not from the outcome.
 """
 import numpy as np
+import pytest
 
 from grasp_planner_ros.core.picking.execution import execute
 from grasp_planner_ros.core.picking.trials import grasp_postures
@@ -71,3 +72,47 @@ def test_a_hand_driven_into_the_table_is_caught(sah_mug):
                   if {int(c.geom1), int(c.geom2)} & scene.table_geoms
                   and {int(c.geom1), int(c.geom2)} & scene.hand_geoms and c.dist < -0.002]
     assert outcome.failure == 'table' and table_hits
+
+
+def test_slip_and_turn_are_measured_from_the_closed_grasp_to_the_end_of_the_hold(sah_mug):
+    """The outcome's slip and turn: the object's motion in the palm frame from the end of
+    the closing to the end of the hold (read here from MuJoCo at each phase); the hold
+    alone is reported beside them."""
+    from scipy.spatial.transform import Rotation
+    chosen, (q, q_open, q_squeeze) = _first(sah_mug)
+    scene = sah_mug.scene
+    seen = {}
+
+    def in_palm(name, s):
+        d = s.data
+        palm, body = np.eye(4), np.eye(4)
+        palm[:3, :3], palm[:3, 3] = d.xmat[s.palm_body].reshape(3, 3), d.xpos[s.palm_body]
+        body[:3, :3], body[:3, 3] = d.xmat[s.object_body].reshape(3, 3), d.xpos[s.object_body]
+        seen[name] = np.linalg.inv(palm) @ body
+
+    outcome = execute(scene, sah_mug.rest, chosen.palm_pose, sah_mug.selector.axis, 0.1,
+                      q_open, q, q_squeeze, in_palm)
+    assert outcome.success, outcome
+
+    def motion(a, b):
+        turn = Rotation.from_matrix(a[:3, :3].T @ b[:3, :3]).magnitude()
+        return np.linalg.norm(b[:3, 3] - a[:3, 3]), np.degrees(turn)
+    slip, turn = motion(seen['close'], seen['hold'])
+    assert outcome.slip == pytest.approx(slip, abs=1e-9)
+    assert outcome.turn_deg == pytest.approx(turn, abs=1e-6)
+    hold_slip, hold_turn = motion(seen['lift'], seen['hold'])
+    assert outcome.hold_slip == pytest.approx(hold_slip, abs=1e-9)
+    assert outcome.hold_turn_deg == pytest.approx(hold_turn, abs=1e-6)
+    assert outcome.held_in_hold_only
+
+
+def test_a_pick_that_turned_only_while_lifted_is_told_apart():
+    from grasp_planner_ros.core.picking.execution import PickOutcome
+    turned = PickOutcome(False, 'slip', 0.0, 0.0, 0.09, 0.005, 40.0, 0.0,
+                         hold_slip=0.001, hold_turn_deg=1.0)
+    assert turned.held_in_hold_only  # the hold alone would have counted it picked
+    in_hold = PickOutcome(False, 'slip', 0.0, 0.0, 0.09, 0.005, 40.0, 0.0,
+                          hold_slip=0.001, hold_turn_deg=30.0)
+    assert not in_hold.held_in_hold_only
+    stayed = PickOutcome(False, 'lift', 0.0, 0.0, 0.01, 0.0, 0.0, 0.0)
+    assert not stayed.held_in_hold_only

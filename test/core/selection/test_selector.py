@@ -274,3 +274,15 @@ def test_a_lesser_opening_approaches_where_the_open_fingers_meet_the_table(mug_l
     surface = np.vstack([trimesh.sample.sample_surface(mesh, 40000, seed=3)[0], mesh.vertices])
     assert _path_clearance(robot, g, pre, selector.axis, mesh, surface, cKDTree(surface)) \
         > -1e-3
+
+
+def test_a_list_with_no_grasp_where_the_object_lies_says_so(mug_list):
+    _, grasps, selector = mug_list
+    ceiling = Environment([Obstacle('plane', (0, 0, 1, 1.0))])  # everything below z = 1
+    result = selector.select(np.eye(4), ceiling)
+    assert result.grasps == [] and not result.stopped_early
+    line = result.summary(len(grasps.grasps))
+    assert line.startswith(f'no grasp: none of the {len(grasps.grasps)} listed grasps')
+    assert 'grasp_collides' in line
+    some = selector.select(np.eye(4), Environment([]), max_count=2)
+    assert some.summary(len(grasps.grasps)).startswith('2 valid grasps among the first 2')

@@ -1,0 +1,168 @@
+"""Shapes the project never tuned on, generated from seeds: the unseen-object bench's objects.
+
+In the spirit of EGAD (Morrison et al. 2020, "EGAD! an Evolved Grasping Analysis
+Dataset for diversity and reproducibility in robotic manipulation": shapes graded by
+complexity and graspability) but drawn, not evolved: each seed gives one watertight,
+star-shaped mesh of one of three families, 5 to 14 cm across its longest side, some of
+them flat (the shortest side down to a quarter of the longest, and 3.5 cm):
+
+- ``superquadric``: Barr's superellipsoid (1981): |x/a|^(2/e2) + |y/b|^(2/e2) raised to
+  e2/e1, plus |z/c|^(2/e1), equal to 1; e1, e2 in 0.2 .. 1.6 (boxes, cylinders, pillows,
+  diamonds, spheres).
+- ``blob``: an ellipsoid whose radius is raised and lowered by 3 to 7 Gaussian bumps
+  and dents on the sphere of directions (organic, concave shapes).
+- ``union``: 2 to 4 boxes, cylinders and ellipsoids, each through a common core point,
+  joined (L, T and cross shapes, stacked parts).
+
+Every family is a radial function of the direction from a centre inside the shape (a
+union of convex parts that all hold the centre is star-shaped about it: its radius is
+the largest of theirs), so the mesh is an icosphere with each vertex moved out to the
+surface: closed, one shell, no self-intersection. A shape's resting poses on a table
+are its stable poses (supports.py). The seeds of ``SETS['tuning']`` are the ones any
+tuning may look at; ``SETS['test']`` are kept for measurement only. Units: metres.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import trimesh
+
+FAMILIES = ('superquadric', 'blob', 'union')
+SIZE_RANGE = (0.05, 0.14)   # m: the longest side
+MIN_ASPECT = 0.25           # the shortest side's least share of the longest
+MIN_SIDE = 0.035            # m: and never thinner than this (what a fingertip pinch spans)
+SUBDIVISIONS = 5            # icosphere: 10 242 vertices, 20 480 triangles
+SETS = {'tuning': tuple(range(0, 12)), 'test': tuple(range(1000, 1012))}
+
+
+@dataclass(frozen=True)
+class GeneratedShape:
+    """One generated object: its name (family and seed), family, mesh (m) and ``centre``.
+
+    ``centre``: the point (m, mesh frame) the shape is star-shaped about.
+    """
+
+    name: str
+    family: str
+    seed: int
+    mesh: trimesh.Trimesh
+    centre: np.ndarray
+
+
+def _superquadric(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
+    """Radius of a unit-extent superellipsoid along unit directions ``d`` (N,3)."""
+    e1, e2 = rng.uniform(0.2, 1.6, size=2)
+    ax = np.abs(d) + 1e-12
+    f = (ax[:, 0] ** (2 / e2) + ax[:, 1] ** (2 / e2)) ** (e2 / e1) + ax[:, 2] ** (2 / e1)
+    return f ** (-e1 / 2)
+
+
+def _blob(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
+    """Radius of a bumped unit sphere along unit directions ``d`` (N,3)."""
+    count = int(rng.integers(3, 8))
+    centres = rng.normal(size=(count, 3))
+    centres /= np.linalg.norm(centres, axis=1, keepdims=True)
+    heights = rng.uniform(-0.35, 0.45, size=count)
+    widths = rng.uniform(0.35, 0.9, size=count)  # rad
+    angle = np.arccos(np.clip(d @ centres.T, -1.0, 1.0))  # (N, count)
+    return 1.0 + np.sum(heights * np.exp(-(angle / widths) ** 2), axis=1)
+
+
+def _box_exit(half: np.ndarray, start: np.ndarray, d: np.ndarray) -> np.ndarray:
+    """Distance from ``start`` (inside the box of half sides ``half``) out along ``d``."""
+    with np.errstate(divide='ignore'):
+        t = np.where(d > 0, (half - start) / d, np.where(d < 0, (-half - start) / d, np.inf))
+    return np.min(t, axis=1)
+
+
+def _part_exit(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
+    """Exit distance along ``d`` from the origin through one random convex part.
+
+    The part (box, cylinder along z, or ellipsoid; half sides 0.15 to 1) is turned at
+    random and shifted by less than 0.8 of each half side, so it holds the origin.
+    """
+    kind = rng.choice(['box', 'cylinder', 'ellipsoid'])
+    half = rng.uniform(0.15, 1.0, size=3)
+    if kind == 'cylinder':
+        half[1] = half[0]
+    rot = trimesh.transformations.random_rotation_matrix(rng.random(3))[:3, :3]
+    start = -rng.uniform(-0.8, 0.8, size=3) * half  # the origin in the part's frame
+    local = d @ rot  # directions in the part's frame
+    if kind == 'box':
+        return _box_exit(half, np.broadcast_to(start, local.shape), local)
+    if kind == 'cylinder':
+        a, b = local[:, :2], start[:2]
+        qa = np.sum(a * a, axis=1)
+        qb = a @ b
+        qc = b @ b - half[0] ** 2
+        with np.errstate(divide='ignore', invalid='ignore'):
+            side = np.where(qa > 1e-12, (-qb + np.sqrt(qb * qb - qa * qc)) / qa, np.inf)
+            caps = np.where(local[:, 2] > 0, (half[2] - start[2]) / local[:, 2],
+                            np.where(local[:, 2] < 0, (-half[2] - start[2]) / local[:, 2],
+                                     np.inf))
+        return np.minimum(side, caps)
+    a, b = local / half, start / half
+    qa = np.sum(a * a, axis=1)
+    qb = a @ b
+    qc = b @ b - 1.0
+    return (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+
+
+def _union(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
+    """Radius of a union of 2 to 4 convex parts that all hold the origin."""
+    return np.max([_part_exit(rng, d) for _ in range(int(rng.integers(2, 5)))], axis=0)
+
+
+_RADIUS = {'superquadric': _superquadric, 'blob': _blob, 'union': _union}
+
+
+def generate(seed: int) -> GeneratedShape:
+    """Return the shape of ``seed`` (module doc): the same mesh for the same seed.
+
+    The family cycles with the seed; the mesh is centred on its bounding box, its
+    longest side drawn in SIZE_RANGE and the other two each a share of it in
+    MIN_ASPECT .. 1, at least MIN_SIDE (so some shapes are flat or low).
+    """
+    if not isinstance(seed, int) or isinstance(seed, bool) or seed < 0:
+        raise ValueError(f'seed must be a non-negative integer, got {seed!r}')
+    family = FAMILIES[seed % len(FAMILIES)]
+    rng = np.random.default_rng([seed, 4372])
+    sphere = trimesh.creation.icosphere(subdivisions=SUBDIVISIONS)
+    d = np.asarray(sphere.vertices)
+    d = d / np.linalg.norm(d, axis=1, keepdims=True)
+    vertices = d * _RADIUS[family](rng, d)[:, None]
+    extent = np.ptp(vertices, axis=0)
+    longest = rng.uniform(*SIZE_RANGE)
+    shares = np.concatenate([[1.0], rng.uniform(MIN_ASPECT, 1.0, size=2)])
+    target = np.maximum(longest * rng.permutation(shares), MIN_SIDE)
+    vertices = vertices * (target / extent)
+    mesh = trimesh.Trimesh(vertices, sphere.faces, process=True)
+    trimesh.smoothing.filter_taubin(mesh, iterations=3)
+    shift = -mesh.bounds.mean(axis=0)
+    mesh.apply_translation(shift)
+    if not mesh.is_watertight or mesh.volume <= 0:
+        raise RuntimeError(f'shape {seed}: the mesh is not a closed solid')
+    return GeneratedShape(f'{family}_{seed}', family, seed, mesh, shift)
+
+
+def write_shapes(folder: str | Path, seeds: tuple[int, ...]) -> dict[str, Path]:
+    """Write the shapes of ``seeds`` as binary STL files in ``folder``; name -> path.
+
+    A file that holds the same bytes already is left alone (a planner's cache keys
+    hash it); others are written atomically.
+    """
+    out = Path(folder)
+    out.mkdir(parents=True, exist_ok=True)
+    paths = {}
+    for seed in seeds:
+        shape = generate(seed)
+        path = out / f'{shape.name}.stl'
+        data = shape.mesh.export(file_type='stl')
+        if not path.is_file() or path.read_bytes() != data:
+            tmp = path.with_suffix('.stl.tmp')
+            tmp.write_bytes(data)
+            tmp.replace(path)
+        paths[shape.name] = path
+    return paths
