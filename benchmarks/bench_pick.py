@@ -112,6 +112,9 @@ def main() -> None:
                         help='instead, every resting pose of these sets (pick_poses.py)')
     parser.add_argument('--per-pose', type=int, default=1,
                         help='placements per resting pose with --shapes (default 1)')
+    parser.add_argument('--pick-checks', type=int, default=0,
+                        help='with --shapes: picks per resting pose tried in physics while '
+                             'planning (core/picking/support_picks.py)')
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)

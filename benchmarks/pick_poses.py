@@ -6,7 +6,9 @@ whose probability is at least 5 % (trimesh's stable poses, the ones a tossed obj
 comes to rest in), ``per_pose`` placements with a random yaw each; each settles in the
 simulation, the selection picks the grasps, the first (then up to three) is executed
 (core/picking). The pose is classed ``low`` when the object rests less than 6 cm high,
-else ``upright`` when it is the object's most probable pose, else ``lying``.
+else ``upright`` when it is the object's most probable pose, else ``lying``. With
+``--pick-checks K`` the lists carry K picks per resting pose tried in physics
+(core/picking/support_picks.py), which the selection answers first.
 """
 from __future__ import annotations
 
@@ -25,8 +27,9 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.objects.supports import centre_of_mass
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.scene import build_scene
+from grasp_planner_ros.core.picking.support_picks import plan_with_picks
 from grasp_planner_ros.core.picking.trials import run_trials
-from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
@@ -74,10 +77,11 @@ def run(args: argparse.Namespace, cache: Path, shipped: list, root: Path) -> Non
         failures: dict = defaultdict(Counter)
         start = time.perf_counter()
         for group, name, path, scale, positions, orientations in objects:
-            grasps = plan(hand_name, path, scale,
-                          PlannerParams(positions=positions, orientations=orientations,
-                                        supports=args.supports,
-                                        squeeze_force=args.squeeze_force), cache_dir=cache)
+            grasps = plan_with_picks(
+                hand_name, path, scale,
+                PlannerParams(positions=positions, orientations=orientations,
+                              supports=args.supports, squeeze_force=args.squeeze_force),
+                args.pick_checks, cache_dir=cache)
             mesh = load_mesh(path, scale)
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
             env = Environment([TABLE])

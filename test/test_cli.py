@@ -314,3 +314,20 @@ def test_help_and_argument_errors_import_nothing_heavy(args, tmp_path):
     assert code in ('0', '2'), probe.stdout + probe.stderr
     assert loaded == '[]', f'{args}: {loaded}'
     assert (code == '0') == ('--help' in args)
+
+
+def test_plan_with_pick_checks_records_each_resting_pose(tmp_path, shared_cache):
+    listed = tmp_path / 'box.json'
+    bad = run('plan', '--hand', 'sah_right', '--object', 'box', '--pick-checks', '1',
+              '-o', str(listed))
+    assert bad.returncode == 2 and '--pick-checks' in bad.stderr and '--supports' in bad.stderr
+    assert not listed.exists()
+    r = run('plan', '--hand', 'sah_right', '--object', 'box', '--positions', '25',
+            '--orientations', '30', '--supports', '1', '--pick-checks', '1',
+            '--squeeze-force', '10', '--cache-dir', str(shared_cache), '-o', str(listed))
+    assert r.returncode == 0, r.stderr
+    assert 'resting poses with a pick tried in physics: 1 of 1' in r.stdout, r.stdout
+    doc = json.loads(listed.read_text())
+    (record,) = doc['stats']['support_picks']
+    assert len(record['picked']) == 1 and doc['stats']['pick_checks'] == 1
+    assert record['picked'][0] in {g['rank'] for g in doc['grasps']}

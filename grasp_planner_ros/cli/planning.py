@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from ..core.base.errors import PlannerInputError
 from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS, SQUEEZE_FORCE
 from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .arguments import (DEFAULT_CACHE, Command, ProgressBar, non_negative_int, output_path,
@@ -43,6 +44,10 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
                    help='newtons per contact the squeeze posture pushes with (default '
                         f'{SQUEEZE_FORCE:g}; '
                         'the pick benchmark lifts 0.2 kg objects more often at 10)')
+    p.add_argument('--pick-checks', type=non_negative_int, default=0, metavar='K',
+                   help='with --supports: per resting pose, execute the grasps in a MuJoCo '
+                        'pick from a table until K lift the object, and record which did '
+                        '(the selection answers those first; default 0)')
     p.add_argument('--validate', type=non_negative_int, default=0, metavar='N',
                    help='replay the best N grasps in MuJoCo (see validate) before writing')
     p.add_argument('--cache-dir', default=str(DEFAULT_CACHE), help='cache folder')
@@ -79,14 +84,17 @@ def summary(result: GraspList) -> str:
     return (f"{mesh}frames tried: {st.get('frames')}  with >= 3 filtered contacts: "
             f"{stages.get('contacts_found', 0)}  force closure: {stages.get('force_closure', 0)}"
             + (f"  on supports: {stages.get('support_grasps', 0)}" if 'supports' in st else '')
-            + f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}")
+            + f"  grasps: {len(result.grasps)}  seconds: {st.get('seconds')}{cached}"
+            + (f"\nresting poses with a pick tried in physics: "
+               f"{sum(bool(r['picked']) for r in st['support_picks'])} of "
+               f"{len(st['support_picks'])}" if 'support_picks' in st else ''))
 
 
 def plan_command(args: argparse.Namespace) -> int:
     """Compute (or load) a list and write it, with a progress bar on stderr."""
     from ..core.base.resources import resolve_object
     from ..core.search.sampling.frame_workers import one_blas_thread
-    from ..core.search.planner import PlannerParams, plan
+    from ..core.search.planner import PlannerParams
 
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
                            friction=args.friction, max_grasps=args.max_grasps,
@@ -95,10 +103,21 @@ def plan_command(args: argparse.Namespace) -> int:
                            squeeze_force=args.squeeze_force,
                            ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
-    with ProgressBar('frame', 'grasps') as bar:
-        result = plan(args.hand, resolve_object(args.object), args.scale, params,
-                      workers=args.workers, cache_dir=None if args.no_cache else args.cache_dir,
-                      progress=None if args.no_progress else bar)
+    if args.pick_checks and not args.supports:
+        raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')
+    with ProgressBar('frame', 'grasps') as bar, ProgressBar('pose', 'poses') as poses:
+        cache = None if args.no_cache else args.cache_dir
+        progress = None if args.no_progress else bar
+        if args.pick_checks:  # MuJoCo and the selection: imported only when asked for
+            from ..core.picking.support_picks import plan_with_picks
+            result = plan_with_picks(
+                args.hand, resolve_object(args.object), args.scale, params, args.pick_checks,
+                workers=args.workers, cache_dir=cache, progress=progress,
+                pick_progress=None if args.no_progress else lambda a, b: poses(a, b, a))
+        else:
+            from ..core.search.planner import plan
+            result = plan(args.hand, resolve_object(args.object), args.scale, params,
+                          workers=args.workers, cache_dir=cache, progress=progress)
     write_grasp_list(result, args.output)
     print(summary(result))
     print(f'wrote {args.output}')

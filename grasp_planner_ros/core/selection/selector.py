@@ -27,6 +27,13 @@ on a table, the SAH's only grasp clear of the table was rejected because its pre
 fingertips reached into it at the grasp pose, and the half-open hand picks it; ranked
 among the others, such a grasp of the Allegro's teapot that does not lift took the
 third try of a grasp that does). Output poses are in the world frame. Deterministic.
+
+A list whose picks were tried in physics per resting pose (picking/support_picks.py:
+``stats['support_picks']``) is walked in another order where the object rests on a
+table (the environment has a plane) in one of those poses (its table normal within
+SAME_REST_DEG of the record's, object frame): the ranks that picked there first (with
+the opening they picked with, lesser or not), then the untried ones, in rank order each;
+the ranks that dropped it are rejected ('dropped_in_simulation').
 """
 from __future__ import annotations
 
@@ -52,6 +59,7 @@ from .scene_cloud import PointShape, SceneCloud, surface_samples
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
 CLOUD_CHUNK = 64  # grasps whose shapes meet the cloud's KD-tree in one query
+SAME_REST_DEG = 10.0  # a resting pose is a recorded one within this tilt (module doc)
 
 
 def list_object_mesh(grasp_list: GraspList, base: Path | None = None) -> trimesh.Trimesh:
@@ -95,6 +103,11 @@ class GraspSelector:
         self._radii = np.concatenate([b.radii for b in self.bodies])
         self._objects = [o for b in self.bodies for o in b.objects]
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
+        index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
+        self._rests = [(np.asarray(r['up'], float),
+                        [index[k] for k in r['picked'] if k in index],
+                        {index[k] for k in r['dropped'] if k in index})
+                       for r in grasp_list.stats.get('support_picks') or ()]
         shapes = []
         for g, palm in zip(grasp_list.grasps, self._palms):
             poses = hand.link_poses(hand.configuration(g.joint_names, g.joint_positions))
@@ -195,6 +208,26 @@ class GraspSelector:
                     cloud: bool = True) -> bool:
         """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
         return self._meets_env((object_pose @ self._shapes[i])[None], env, cloud)
+
+    def order(self, object_pose: np.ndarray, env: Environment
+              ) -> tuple[list[int], set[int], set[int]]:
+        """Return the grasps (indices) in the order they are tried, those picked, dropped.
+
+        Rank order, unless the object rests in a pose whose picks were tried (module doc).
+        """
+        every = list(range(len(self.list.grasps)))
+        if not self._rests or env.plane() is None:
+            return every, set(), set()
+        plane = np.asarray(env.plane()[:3], float)
+        up = np.asarray(object_pose)[:3, :3].T @ (plane / np.linalg.norm(plane))
+        cosines = [float(r[0] @ up) for r in self._rests]
+        best = int(np.argmax(cosines))
+        if cosines[best] < np.cos(np.radians(SAME_REST_DEG)):
+            return every, set(), set()
+        _, picked, dropped = self._rests[best]
+        chosen = set(picked)
+        return (sorted(chosen) + [i for i in every if i not in chosen and i not in dropped],
+                chosen, dropped)
 
     def _cloud_phase(self, first: int, object_pose: np.ndarray, env: Environment
                      ) -> tuple[np.ndarray, np.ndarray]:
@@ -302,18 +335,26 @@ class GraspSelector:
         out = Selection()
         deferred: list[SelectedGrasp] = []  # selected with a lesser opening: after the others
         certain_hit, certain_free = self._broad_phase(object_pose, env)
-        cloud_hit = cloud_free = np.zeros(0, bool)
-        for i, g in enumerate(self.list.grasps):
+        order, picked, dropped = self.order(object_pose, env)
+        if dropped:
+            out.rejected['dropped_in_simulation'] += len(dropped)
+        chunks: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # the cloud's, by chunk
+        for i in order:
+            g = self.list.grasps[i]
             if max_count is not None and len(out.grasps) >= max_count:
                 break
             if deadline is not None and time.monotonic() > deadline:
                 out.stopped_early = True
                 break
             out.examined += 1
-            if env.cloud is not None and i % CLOUD_CHUNK == 0:
-                cloud_hit, cloud_free = self._cloud_phase(i, object_pose, env)
-            near_cloud = env.cloud is not None and not cloud_free[i % CLOUD_CHUNK]
-            if certain_hit[i] or (env.cloud is not None and cloud_hit[i % CLOUD_CHUNK]):
+            cloud_hit = cloud_free = None
+            if env.cloud is not None:
+                chunk = i // CLOUD_CHUNK
+                if chunk not in chunks:
+                    chunks[chunk] = self._cloud_phase(chunk * CLOUD_CHUNK, object_pose, env)
+                cloud_hit, cloud_free = (a[i % CLOUD_CHUNK] for a in chunks[chunk])
+            near_cloud = env.cloud is not None and not cloud_free
+            if certain_hit[i] or (env.cloud is not None and cloud_hit):
                 out.rejected['grasp_collides'] += 1
                 continue
             palm = object_pose @ self._palms[i]
@@ -347,7 +388,8 @@ class GraspSelector:
                     out.rejected['arm_unreachable'] += 1
                     continue
             chosen = SelectedGrasp(g.rank, palm, self._with_pre_grasp(g, pre), reach, opening)
-            (out.grasps if full_opening else deferred).append(chosen)
+            # A grasp that picked in this pose keeps its place, whatever its opening.
+            (out.grasps if full_opening or i in picked else deferred).append(chosen)
         room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
         out.grasps += deferred[:room]
         return out

@@ -1,0 +1,128 @@
+"""Picks tried in physics per resting pose: which listed grasps lift the object off a table.
+
+A list planned for supports (PlannerParams.supports) holds grasps clear of each resting
+pose's table, ranked by the paper's contact quality: a rank that knows nothing of
+gravity. Whether a grasp carries the object's weight when lifted off the table (the
+fingertips stay where they closed, the object does not slide out of them) is what the
+pick simulation measures (execution.py), so this optional pass runs it once per list:
+for each support of the list, the object is put on a table in that pose and settled
+(trials.settle: the pose it really rests in), the selection orders the grasps as it
+would online (GraspSelector on the bare table), and they are executed best first until
+``count`` have picked or ``TRIES_PER_PICK x count`` were tried. The list's
+``stats['support_picks']`` then records per resting pose the ranks that picked and
+those that dropped; the selection answers, for an object resting in one of these poses
+on a table, the ranks that picked first and leaves out those that dropped
+(selector.py). On a bare table the answer does not depend on the object's yaw (table
+and selection turn with it), so one trial per pose stands for all. Object frame,
+metres; the object weighs PICK_MASS kg as in the pick benchmark.
+
+``plan_with_picks`` is ``plan`` with this pass, its lists cached by the planner's key,
+the count and PICK_REVISION.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import trimesh
+from scipy.spatial.transform import Rotation
+
+from ..base.errors import PlannerInputError
+from ..hand.model import HandModel, load_hand, resolve_hand_path
+from ..lists.cache import GraspCache, cache_key
+from ..lists.grasp_list import GraspList
+from ..objects.model import load_mesh
+from ..physics.convex import convex_parts
+from ..search.params import PlannerParams
+from ..search.planner import hand_grasp_centre, plan
+from ..selection.environment import Environment, Obstacle
+from ..selection.selector import GraspSelector
+from .execution import execute
+from .scene import build_scene
+from .trials import grasp_postures, settle
+
+PICK_REVISION = 1   # bump when the pass gives other records for the same list
+TRIES_PER_PICK = 3  # grasps executed at most per pick wanted
+MAX_PICK_CHECKS = 20
+TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
+
+Progress = Callable[[int, int], None]  # (supports done, supports)
+
+
+def check_count(count: object) -> None:
+    """Raise PlannerInputError ('pick_checks') unless ``count`` is an integer in range."""
+    if not isinstance(count, int) or isinstance(count, bool) or \
+            not 0 <= count <= MAX_PICK_CHECKS:
+        raise PlannerInputError('pick_checks', f'must be an integer in 0..{MAX_PICK_CHECKS}, '
+                                f'got {count!r}')
+
+
+def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh, count: int,
+                  cache_dir: Path | None = None,
+                  progress: Progress | None = None) -> list[dict]:
+    """Execute the list's grasps per resting pose (module doc); one record per support.
+
+    Each record: ``up`` (the table's normal in the object frame as it came to rest),
+    ``picked`` and ``dropped`` (ranks, in the order tried), ``settled``.
+    """
+    check_count(count)
+    supports = grasp_list.stats.get('supports') or []
+    env = Environment([TABLE])
+    scene = build_scene(hand, convex_parts(mesh, cache_dir), env, cache_dir=cache_dir)
+    selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand, cache_dir),
+                             object_mesh=mesh)
+    z = np.array([0.0, 0.0, 1.0])
+    out = []
+    for k, support in enumerate(supports):
+        pose = np.eye(4)
+        pose[:3, :3] = Rotation.align_vectors([z], [support['up']])[0].as_matrix()
+        rest, settled = settle(scene, pose, mesh.vertices)
+        picked, dropped = [], []
+        for chosen in selector.select(rest, env, TRIES_PER_PICK * count).grasps:
+            q, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
+            outcome = execute(scene, rest, chosen.palm_pose, selector.axis,
+                              selector.distance, q_pre, q, q_squeeze)
+            (picked if outcome.success else dropped).append(chosen.rank)
+            if len(picked) >= count:
+                break
+        up = rest[:3, :3].T @ z
+        out.append({'up': [round(float(v), 6) for v in up], 'picked': picked,
+                    'dropped': dropped, 'settled': bool(settled)})
+        if progress is not None:
+            progress(k + 1, len(supports))
+    return out
+
+
+def plan_with_picks(hand: str | Path, mesh: str | Path, scale: float = 1.0,
+                    params: PlannerParams | None = None, pick_checks: int = 0, *,
+                    workers: int = 1, cache_dir: str | Path | None = None,
+                    progress: Callable[[int, int, int], None] | None = None,
+                    pick_progress: Progress | None = None) -> GraspList:
+    """``plan``, then ``support_picks`` with ``pick_checks`` picks per resting pose.
+
+    Without supports or checks, the planner's list as it is. The list with its records
+    is cached under the planner's key, the count and PICK_REVISION.
+    """
+    check_count(pick_checks)
+    params = params or PlannerParams()
+    grasp_list = plan(hand, mesh, scale, params, workers=workers, cache_dir=cache_dir,
+                      progress=progress)
+    if not pick_checks or not params.supports:
+        return grasp_list
+    cache = GraspCache(cache_dir) if cache_dir else None
+    key = cache_key([], {'list': grasp_list.stats['cache_key'], 'pick_checks': pick_checks,
+                         'pick_revision': PICK_REVISION})
+    if cache is not None:
+        cached = cache.load(key)
+        if cached is not None:
+            return cached
+    hand_model = load_hand(resolve_hand_path(hand)) if not isinstance(hand, HandModel) \
+        else hand
+    records = support_picks(grasp_list, hand_model, load_mesh(mesh, scale), pick_checks,
+                            Path(cache_dir) if cache_dir else None, pick_progress)
+    grasp_list.stats['support_picks'] = records
+    grasp_list.stats['pick_checks'] = pick_checks
+    if cache is not None:
+        cache.store(key, grasp_list)
+    return grasp_list

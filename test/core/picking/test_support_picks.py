@@ -1,0 +1,91 @@
+"""Picks per resting pose tried while planning: records that hold, an order that uses them.
+
+Each recorded pick or drop is executed again here and judged from MuJoCo's state (the
+object's height), not from the pass's outcome.
+"""
+import copy
+
+import numpy as np
+import pytest
+from scipy.spatial.transform import Rotation
+
+from grasp_planner_ros.core.base.errors import PlannerInputError
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.picking.execution import execute
+from grasp_planner_ros.core.picking.support_picks import plan_with_picks
+from grasp_planner_ros.core.picking.trials import grasp_postures, settle
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre
+from grasp_planner_ros.core.selection.environment import Environment, Obstacle
+from grasp_planner_ros.core.selection.selector import GraspSelector
+
+from ...conftest import SHIPPED_OBJECTS
+
+TABLE = Environment([Obstacle('plane', (0.0, 0.0, 1.0, 0.0))])
+
+
+def test_the_recorded_picks_pick_and_the_drops_drop(sah_mug):
+    params = PlannerParams(positions=30, orientations=40, supports=2)
+    path = SHIPPED_OBJECTS / 'mug.obj'
+    checked = plan_with_picks(sah_mug.hand, path, 1.0, params, 1, cache_dir=sah_mug.cache)
+    records = checked.stats['support_picks']
+    assert len(records) == len(checked.stats['supports']) == 2
+    assert checked.stats['pick_checks'] == 1
+    scene, hand = sah_mug.scene, sah_mug.hand
+    selector = GraspSelector(hand, checked, sah_mug.selector.axis, 0.1,
+                             object_mesh=sah_mug.mesh)
+    by_rank = {g.rank: g for g in checked.grasps}
+    z = np.array([0.0, 0.0, 1.0])
+    for record in records:
+        assert len(record['picked']) <= 1 and len(record['picked'] + record['dropped']) <= 3
+        pose = np.eye(4)
+        pose[:3, :3] = Rotation.align_vectors([z], [record['up']])[0].as_matrix()
+        rest, _ = settle(scene, pose, sah_mug.mesh.vertices)
+        assert rest[:3, :3].T @ z == pytest.approx(record['up'], abs=1e-3)
+        answer = selector.select(rest, TABLE, 3)
+        # the pose's picks first, its drops left out
+        assert [s.rank for s in answer.grasps][:len(record['picked'])] == record['picked']
+        assert not {s.rank for s in answer.grasps} & set(record['dropped'])
+        for rank in record['picked'] + record['dropped'][:1]:
+            chosen = next(s for s in sah_mug.selector.select(rest, TABLE).grasps
+                          if s.rank == rank)
+            q, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
+            execute(scene, rest, chosen.palm_pose, selector.axis, 0.1, q_pre, q, q_squeeze)
+            rose = scene.data.xpos[scene.object_body][2] - rest[2, 3]
+            assert (rose > 0.08) == (rank in record['picked']), (rank, rose)
+        assert by_rank  # the records name listed grasps
+        assert set(record['picked'] + record['dropped']) <= set(by_rank)
+    again = plan_with_picks(sah_mug.hand, path, 1.0, params, 1, cache_dir=sah_mug.cache)
+    assert again.stats['support_picks'] == records  # cached
+    plain = plan_with_picks(sah_mug.hand, path, 1.0, PlannerParams(positions=30,
+                                                                   orientations=40), 1,
+                            cache_dir=sah_mug.cache)
+    assert 'support_picks' not in plain.stats  # no supports: nothing to try
+
+
+def test_the_order_follows_the_records_only_in_their_pose_on_a_table(sah_mug):
+    hand, grasps = load_hand('sah_right'), copy.deepcopy(sah_mug.grasps)
+    valid = [s.rank for s in sah_mug.selector.select(np.eye(4), TABLE).grasps]
+    assert len(valid) >= 4
+    picked, dropped = [valid[3], valid[2]], [valid[0], valid[1]]
+    grasps.stats['support_picks'] = [{'up': [0.0, 0.0, 1.0], 'picked': picked,
+                                      'dropped': dropped, 'settled': True}]
+    selector = GraspSelector(hand, grasps, hand_grasp_centre(hand, sah_mug.cache), 0.1,
+                             object_mesh=sah_mug.mesh)
+    upright = selector.select(np.eye(4), TABLE)
+    assert [s.rank for s in upright.grasps][:2] == sorted(picked)
+    assert not {s.rank for s in upright.grasps} & set(dropped)
+    assert upright.rejected['dropped_in_simulation'] == 2
+    assert [s.rank for s in upright.grasps][2:] == [r for r in valid if r not in picked + dropped]
+    tilted = np.eye(4)
+    tilted[:3, :3] = Rotation.from_euler('x', 30, degrees=True).as_matrix()
+    for pose, env in ((tilted, TABLE), (np.eye(4), Environment([]))):
+        plain = selector.select(pose, env)
+        assert 'dropped_in_simulation' not in plain.rejected
+        ranks = [s.rank for s in plain.grasps]
+        assert ranks == [s.rank for s in sah_mug.selector.select(pose, env).grasps]
+
+
+@pytest.mark.parametrize('bad', [-1, 21, 1.5, True])
+def test_bad_counts_are_named(bad, sah_mug):
+    with pytest.raises(PlannerInputError, match='pick_checks'):
+        plan_with_picks('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0, None, bad)
