@@ -80,8 +80,8 @@ def run(args: argparse.Namespace, cache: Path, shipped: list, root: Path) -> Non
             grasps = plan_with_picks(
                 hand_name, path, scale,
                 PlannerParams(positions=positions, orientations=orientations,
-                              supports=args.supports, squeeze_force=args.squeeze_force),
-                args.pick_checks, cache_dir=cache)
+                              supports=args.supports, squeeze_force=args.squeeze_force,
+                              pick_checks=args.pick_checks), cache_dir=cache)
             mesh = load_mesh(path, scale)
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
             env = Environment([TABLE])

@@ -17,6 +17,7 @@
     physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
     supports: 0                        # resting poses on a table planned for too (picks: 4)
     squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 10)
+    pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

@@ -60,8 +60,13 @@ def plan_pair(hand: str, mesh_path: str, mesh_bytes: bytes, scale: float,
         with tempfile.TemporaryDirectory(prefix='grasp_batch_') as folder:
             mesh = Path(folder) / Path(mesh_path).name
             mesh.write_bytes(mesh_bytes)
-            result = plan(hand, mesh, scale, PlannerParams(**options), workers=1,
-                          cache_dir=cache_dir, cache_lists=False)
+            params = PlannerParams(**options)
+            planning = plan
+            if params.pick_checks:  # MuJoCo: imported for lists that try picks only
+                from ..core.picking.support_picks import plan_with_picks
+                planning = plan_with_picks
+            result = planning(hand, mesh, scale, params, workers=1, cache_dir=cache_dir,
+                              cache_lists=False)
     except PlannerInputError as exc:
         return {'error': str(exc).replace(str(mesh), mesh_path)}
     except Exception as exc:  # anything a bad input can raise: recorded, never fatal

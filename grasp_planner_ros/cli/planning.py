@@ -100,18 +100,19 @@ def plan_command(args: argparse.Namespace) -> int:
                            friction=args.friction, max_grasps=args.max_grasps,
                            contact_model=args.contact_model, contacts=args.contacts,
                            physics_top=args.validate, supports=args.supports,
-                           squeeze_force=args.squeeze_force,
+                           squeeze_force=args.squeeze_force, pick_checks=args.pick_checks,
                            ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     if args.pick_checks and not args.supports:
         raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')
+    params.validate()
     with ProgressBar('frame', 'grasps') as bar, ProgressBar('pose', 'poses') as poses:
         cache = None if args.no_cache else args.cache_dir
         progress = None if args.no_progress else bar
         if args.pick_checks:  # MuJoCo and the selection: imported only when asked for
             from ..core.picking.support_picks import plan_with_picks
             result = plan_with_picks(
-                args.hand, resolve_object(args.object), args.scale, params, args.pick_checks,
+                args.hand, resolve_object(args.object), args.scale, params,
                 workers=args.workers, cache_dir=cache, progress=progress,
                 pick_progress=None if args.no_progress else lambda a, b: poses(a, b, a))
         else:

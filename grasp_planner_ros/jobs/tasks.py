@@ -123,9 +123,13 @@ class WorkerState:
         def stop() -> bool:
             return should_stop() or (job.deadline is not None and
                                      time.monotonic() > job.deadline)
-        return plan(self.hand, job.mesh, job.scale, job.params, workers=job.workers,
-                    cache_dir=self.cache_dir, progress=progress, should_stop=stop,
-                    mesh_limits=job.mesh_limits)
+        planning = plan
+        if job.params.pick_checks:  # MuJoCo: imported for lists that try picks only
+            from ..core.picking.support_picks import plan_with_picks
+            planning = plan_with_picks
+        return planning(self.hand, job.mesh, job.scale, job.params, workers=job.workers,
+                        cache_dir=self.cache_dir, progress=progress, should_stop=stop,
+                        mesh_limits=job.mesh_limits)
 
     def arm(self) -> ArmModel:
         """Return the arm model (built on first use; PlannerInputError for a bad one)."""

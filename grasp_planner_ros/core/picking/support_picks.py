@@ -16,21 +16,20 @@ on a table, the ranks that picked first and leaves out those that dropped
 and selection turn with it), so one trial per pose stands for all. Object frame,
 metres; the object weighs PICK_MASS kg as in the pick benchmark.
 
-``plan_with_picks`` is ``plan`` with this pass, its lists cached by the planner's key,
-the count and PICK_REVISION.
+``plan_with_picks`` is ``plan`` with this pass (PlannerParams.pick_checks), its lists
+cached by the planner's key, which holds the count and PICK_REVISION.
 """
 from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import trimesh
 from scipy.spatial.transform import Rotation
 
-from ..base.errors import PlannerInputError
 from ..hand.model import HandModel, load_hand, resolve_hand_path
-from ..lists.cache import GraspCache, cache_key
 from ..lists.grasp_list import GraspList
 from ..objects.model import load_mesh
 from ..physics.convex import convex_parts
@@ -42,20 +41,10 @@ from .execution import execute
 from .scene import build_scene
 from .trials import grasp_postures, settle
 
-PICK_REVISION = 1   # bump when the pass gives other records for the same list
 TRIES_PER_PICK = 3  # grasps executed at most per pick wanted
-MAX_PICK_CHECKS = 20
 TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
 
 Progress = Callable[[int, int], None]  # (supports done, supports)
-
-
-def check_count(count: object) -> None:
-    """Raise PlannerInputError ('pick_checks') unless ``count`` is an integer in range."""
-    if not isinstance(count, int) or isinstance(count, bool) or \
-            not 0 <= count <= MAX_PICK_CHECKS:
-        raise PlannerInputError('pick_checks', f'must be an integer in 0..{MAX_PICK_CHECKS}, '
-                                f'got {count!r}')
 
 
 def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh, count: int,
@@ -66,7 +55,6 @@ def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh,
     Each record: ``up`` (the table's normal in the object frame as it came to rest),
     ``picked`` and ``dropped`` (ranks, in the order tried), ``settled``.
     """
-    check_count(count)
     supports = grasp_list.stats.get('supports') or []
     env = Environment([TABLE])
     scene = build_scene(hand, convex_parts(mesh, cache_dir), env, cache_dir=cache_dir)
@@ -94,35 +82,23 @@ def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh,
     return out
 
 
-def plan_with_picks(hand: str | Path, mesh: str | Path, scale: float = 1.0,
-                    params: PlannerParams | None = None, pick_checks: int = 0, *,
-                    workers: int = 1, cache_dir: str | Path | None = None,
-                    progress: Callable[[int, int, int], None] | None = None,
-                    pick_progress: Progress | None = None) -> GraspList:
-    """``plan``, then ``support_picks`` with ``pick_checks`` picks per resting pose.
+def plan_with_picks(hand: str | Path | HandModel, mesh: str | Path, scale: float = 1.0,
+                    params: PlannerParams | None = None, *,
+                    pick_progress: Progress | None = None, **options: Any) -> GraspList:
+    """``plan`` with its pick pass: ``params.pick_checks`` picks per resting pose.
 
-    Without supports or checks, the planner's list as it is. The list with its records
-    is cached under the planner's key, the count and PICK_REVISION.
+    ``options``: ``plan``'s keyword arguments (workers, cache_dir, progress, ...). The
+    records are part of the list the planner caches (its key holds the count and
+    PICK_REVISION); with no checks asked for, the planner's list as it is.
     """
-    check_count(pick_checks)
     params = params or PlannerParams()
-    grasp_list = plan(hand, mesh, scale, params, workers=workers, cache_dir=cache_dir,
-                      progress=progress)
-    if not pick_checks or not params.supports:
-        return grasp_list
-    cache = GraspCache(cache_dir) if cache_dir else None
-    key = cache_key([], {'list': grasp_list.stats['cache_key'], 'pick_checks': pick_checks,
-                         'pick_revision': PICK_REVISION})
-    if cache is not None:
-        cached = cache.load(key)
-        if cached is not None:
-            return cached
-    hand_model = load_hand(resolve_hand_path(hand)) if not isinstance(hand, HandModel) \
-        else hand
-    records = support_picks(grasp_list, hand_model, load_mesh(mesh, scale), pick_checks,
-                            Path(cache_dir) if cache_dir else None, pick_progress)
-    grasp_list.stats['support_picks'] = records
-    grasp_list.stats['pick_checks'] = pick_checks
-    if cache is not None:
-        cache.store(key, grasp_list)
-    return grasp_list
+    params.validate()
+    cache_dir = options.get('cache_dir')
+
+    def pick_pass(grasp_list: GraspList) -> None:
+        hand_model = hand if isinstance(hand, HandModel) else load_hand(resolve_hand_path(hand))
+        grasp_list.stats['support_picks'] = support_picks(
+            grasp_list, hand_model, load_mesh(mesh, scale), params.pick_checks,
+            Path(cache_dir) if cache_dir else None, pick_progress)
+        grasp_list.stats['pick_checks'] = params.pick_checks
+    return plan(hand, mesh, scale, params, pick_pass=pick_pass, **options)

@@ -9,8 +9,8 @@ import math
 from dataclasses import dataclass, field
 
 from ..base.errors import PlannerInputError
-from ..base.options import (CONTACT_MODELS, CONTACT_SEARCHES, MAX_SQUEEZE_FORCE, RANKINGS,
-                            SQUEEZE_FORCE)
+from ..base.options import (CONTACT_MODELS, CONTACT_SEARCHES, MAX_PICK_CHECKS,
+                            MAX_SQUEEZE_FORCE, RANKINGS, SQUEEZE_FORCE)
 from ..objects.supports import check_count as check_support_count
 from .models.workspace import WorkspaceParams
 
@@ -46,6 +46,10 @@ class PlannerParams:
     free-floating list alone. ``squeeze_force``: newtons per contact that each grasp's
     squeeze posture pushes with (hand/postures.py; default 5, the DexGraspBench-style
     replay's; the pick benchmark's 0.2 kg objects lift more often at 10).
+    ``pick_checks``: with supports, per resting pose, the grasps are executed in a MuJoCo
+    pick from a table until this many lift the object, and the list records which did
+    (picking/support_picks.py, which runs that pass: ``plan`` needs it handed in);
+    0 (default): none.
     """
 
     positions: int = 100
@@ -66,6 +70,7 @@ class PlannerParams:
     ranking: str = 'robust'
     supports: int = 0
     squeeze_force: float = SQUEEZE_FORCE
+    pick_checks: int = 0
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -100,6 +105,12 @@ class PlannerParams:
             raise PlannerInputError('joint_margin', f'must be in [0, 0.5), got '
                                     f'{self.joint_margin!r}')
         check_support_count(self.supports)
+        if not isinstance(self.pick_checks, int) or isinstance(self.pick_checks, bool) \
+                or not 0 <= self.pick_checks <= MAX_PICK_CHECKS:
+            raise PlannerInputError('pick_checks', f'must be an integer in 0..{MAX_PICK_CHECKS}'
+                                    f', got {self.pick_checks!r}')
+        if self.pick_checks and not self.supports:
+            raise PlannerInputError('pick_checks', 'needs supports (the resting poses to try)')
         if self.ranking not in RANKINGS:
             raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
                                     f'{self.ranking!r}')

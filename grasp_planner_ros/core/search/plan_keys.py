@@ -11,7 +11,7 @@ import dataclasses
 from collections.abc import Collection
 from pathlib import Path
 
-from ..base.options import REPLAY_REVISION, SQUEEZE_FORCE
+from ..base.options import PICK_REVISION, REPLAY_REVISION, SQUEEZE_FORCE
 from ..hand.model import HandModel
 from ..lists.cache import cache_key
 from .params import PlannerParams
@@ -59,6 +59,10 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         fields['support_clearance'] = SUPPORT_CLEARANCE
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
+    if not params.pick_checks:
+        del fields['pick_checks']
+    else:  # the physics pass's records follow its revision
+        fields['pick_revision'] = PICK_REVISION
     sweeping = sweeping_fingers(hand, params.contacts)
     if every_closing(sweeping):
         fields['frame_grasps'] = 'every closing thumb column'

@@ -11,6 +11,7 @@ import logging
 import math
 import time
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -41,6 +42,7 @@ from .models.workspace import FingerWorkspace, WorkspaceParams, grasp_centre, op
 from .models.workspace_cache import load_hand_models, load_sweeps
 
 _log = logging.getLogger(__name__)
+ListPass = Callable[[GraspList], None]  # a pass that adds to a computed list (plan)
 PRESCREEN_MARGIN_DEG = 5.0  # slack of the search's force-direction pre-screen (seed axis)
 
 
@@ -332,18 +334,23 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
          cache_dir: str | Path | None = None, progress: Progress | None = None,
          should_stop: StopCheck | None = None,
          mesh_limits: tuple[int, int] = (MAX_FACES, MAX_MESH_BYTES),
-         cache_lists: bool = True) -> GraspList:
+         cache_lists: bool = True, pick_pass: ListPass | None = None) -> GraspList:
     """Compute (or load from the cache) the sorted grasp list of a hand and an object.
 
     ``hand``: a hand description YAML or a shipped hand's name; ``mesh``: any mesh
     trimesh reads; ``scale``: factor to metres; ``mesh_limits``: (triangles, file
     bytes) the mesh may have; ``cache_dir``: the hand models' cache and, unless
-    ``cache_lists`` is False (the batch keeps its lists itself), the lists'. Raises
+    ``cache_lists`` is False (the batch keeps its lists itself), the lists'.
+    ``pick_pass``: what runs ``params.pick_checks`` on the list before it is cached
+    (picking/support_picks.plan_pass; a layer above this one). Raises
     PlannerInputError on bad input and PlanningStopped when ``should_stop`` returns
     True (and then writes nothing).
     """
     params = params or PlannerParams()
     params.validate()
+    if params.pick_checks and pick_pass is None:
+        raise PlannerInputError('pick_checks', 'the picks are tried by '
+                                'core/picking/support_picks.plan_with_picks, not plan alone')
     if not isinstance(workers, int) or workers <= 0:
         raise PlannerInputError('workers', f'must be a positive integer, got {workers!r}')
     cache = GraspCache(cache_dir) if cache_dir and cache_lists else None
@@ -373,6 +380,8 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     if params.physics_top:
         from ..physics.validation import validate_list  # MuJoCo: imported only when asked for
         validate_list(result, params.physics_top, Path(cache_dir) if cache_dir else None)
+    if pick_pass is not None and params.pick_checks:
+        pick_pass(result)
     if cache is not None:
         cache.store(key, result)
     return result

@@ -24,7 +24,7 @@ from rclpy.parameter import Parameter
 
 from ...batch.index import INDEX, is_done, read_index
 from ...core.base.errors import PlannerInputError
-from ...core.base.options import MAX_SQUEEZE_FORCE, MAX_SUPPORTS, SQUEEZE_FORCE
+from ...core.base.options import MAX_PICK_CHECKS, MAX_SQUEEZE_FORCE, MAX_SUPPORTS, SQUEEZE_FORCE
 from ...core.base.resources import resolve_object
 from ...core.hand.model import HandModel, load_hand
 from ...core.objects.model import MAX_FACES, MAX_MESH_BYTES, load_mesh
@@ -66,6 +66,9 @@ PARAMETERS: dict[str, Spec] = {
                      0, MAX_SUPPORTS),
     'squeeze_force': Spec(SQUEEZE_FORCE, 'newtons per contact that the squeeze posture of '
                           'each grasp pushes with', 0.1, MAX_SQUEEZE_FORCE),
+    'pick_checks': Spec(0, 'with supports: per resting pose, grasps executed in a MuJoCo pick '
+                        'from a table until this many lift the object; select_grasps answers '
+                        'those first (0: none)', 0, MAX_PICK_CHECKS),
     'workers': Spec(1, 'processes per computation', 1, 256),
     'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
                           'selections, physics), started with the node and replaced when '
@@ -126,7 +129,7 @@ PARAMETERS: dict[str, Spec] = {
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.
 PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'contacts',
-                  'ranking', 'physics_top', 'supports', 'squeeze_force')
+                  'ranking', 'physics_top', 'supports', 'squeeze_force', 'pick_checks')
 ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
 
 
@@ -222,7 +225,8 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
                            ranking=str(get('ranking')),
                            physics_top=int(get('physics_top')),
                            supports=int(get('supports')),
-                           squeeze_force=float(get('squeeze_force')))
+                           squeeze_force=float(get('squeeze_force')),
+                           pick_checks=int(get('pick_checks')))
     try:
         params.validate()
     except PlannerInputError as exc:

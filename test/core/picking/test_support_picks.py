@@ -4,6 +4,7 @@ Each recorded pick or drop is executed again here and judged from MuJoCo's state
 object's height), not from the pass's outcome.
 """
 import copy
+import dataclasses
 
 import numpy as np
 import pytest
@@ -14,7 +15,7 @@ from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.picking.execution import execute
 from grasp_planner_ros.core.picking.support_picks import plan_with_picks
 from grasp_planner_ros.core.picking.trials import grasp_postures, settle
-from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
@@ -24,9 +25,9 @@ TABLE = Environment([Obstacle('plane', (0.0, 0.0, 1.0, 0.0))])
 
 
 def test_the_recorded_picks_pick_and_the_drops_drop(sah_mug):
-    params = PlannerParams(positions=30, orientations=40, supports=2)
+    params = PlannerParams(positions=30, orientations=40, supports=2, pick_checks=1)
     path = SHIPPED_OBJECTS / 'mug.obj'
-    checked = plan_with_picks(sah_mug.hand, path, 1.0, params, 1, cache_dir=sah_mug.cache)
+    checked = plan_with_picks(sah_mug.hand, path, 1.0, params, cache_dir=sah_mug.cache)
     records = checked.stats['support_picks']
     assert len(records) == len(checked.stats['supports']) == 2
     assert checked.stats['pick_checks'] == 1
@@ -54,12 +55,12 @@ def test_the_recorded_picks_pick_and_the_drops_drop(sah_mug):
             assert (rose > 0.08) == (rank in record['picked']), (rank, rose)
         assert by_rank  # the records name listed grasps
         assert set(record['picked'] + record['dropped']) <= set(by_rank)
-    again = plan_with_picks(sah_mug.hand, path, 1.0, params, 1, cache_dir=sah_mug.cache)
-    assert again.stats['support_picks'] == records  # cached
-    plain = plan_with_picks(sah_mug.hand, path, 1.0, PlannerParams(positions=30,
-                                                                   orientations=40), 1,
-                            cache_dir=sah_mug.cache)
-    assert 'support_picks' not in plain.stats  # no supports: nothing to try
+    again = plan_with_picks(sah_mug.hand, path, 1.0, params, cache_dir=sah_mug.cache)
+    assert again.stats['cached'] and again.stats['support_picks'] == records
+    plain = plan_with_picks(sah_mug.hand, path, 1.0,
+                            dataclasses.replace(params, pick_checks=0), cache_dir=sah_mug.cache)
+    assert 'support_picks' not in plain.stats and plain.stats['cache_key'] != \
+        checked.stats['cache_key']  # the count is part of the key
 
 
 def test_the_order_follows_the_records_only_in_their_pose_on_a_table(sah_mug):
@@ -86,6 +87,15 @@ def test_the_order_follows_the_records_only_in_their_pose_on_a_table(sah_mug):
 
 
 @pytest.mark.parametrize('bad', [-1, 21, 1.5, True])
-def test_bad_counts_are_named(bad, sah_mug):
+def test_bad_counts_are_named(bad):
     with pytest.raises(PlannerInputError, match='pick_checks'):
-        plan_with_picks('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0, None, bad)
+        plan_with_picks('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
+                        PlannerParams(supports=1, pick_checks=bad))
+
+
+def test_checks_need_supports_and_the_pass():
+    with pytest.raises(PlannerInputError, match='pick_checks: needs supports'):
+        PlannerParams(pick_checks=1).validate()
+    with pytest.raises(PlannerInputError, match='plan_with_picks'):
+        plan('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
+             PlannerParams(supports=1, pick_checks=1))
