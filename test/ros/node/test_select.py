@@ -129,6 +129,16 @@ def test_arm_reachability_and_out_of_reach(node):
     assert proc.proc.poll() is None
 
 
+def test_no_grasp_where_the_object_lies_is_said_so(node):
+    _, client_node, _, select = node
+    buried = request()
+    buried.support_plane = Plane(coef=[0.0, 0.0, 1.0, -2.0])  # solid up to z = 2 m
+    answer = call(client_node, select, buried)
+    assert answer.success and not answer.grasps and not answer.stopped_early
+    assert answer.message.startswith('no grasp: none of the '), answer.message
+    assert 'grasp_collides' in answer.message
+
+
 def test_every_position_comes_back_in_the_request_frame(node):
     """An object moved and turned: palm, contacts, normals and approach all follow it."""
     import numpy as np
