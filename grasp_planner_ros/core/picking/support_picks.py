@@ -41,7 +41,9 @@ from .execution import execute
 from .scene import build_scene
 from .trials import grasp_postures, settle
 
-TRIES_PER_PICK = 3  # grasps executed at most per pick wanted
+# Grasps executed at most per pick wanted. The SAH on the generated tuning shapes: a
+# rounded low one found a pick in 4 of its 8 resting poses after 3 per pick, in 7 after 8.
+TRIES_PER_PICK = 8
 TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
 
 Progress = Callable[[int, int], None]  # (supports done, supports)

@@ -6,6 +6,7 @@ The CLI and the ROS node both call ``plan``; nothing here imports rclpy.
 """
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import logging
 import math
@@ -341,8 +342,9 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     trimesh reads; ``scale``: factor to metres; ``mesh_limits``: (triangles, file
     bytes) the mesh may have; ``cache_dir``: the hand models' cache and, unless
     ``cache_lists`` is False (the batch keeps its lists itself), the lists'.
-    ``pick_pass``: what runs ``params.pick_checks`` on the list before it is cached
-    (picking/support_picks.plan_pass; a layer above this one). Raises
+    ``pick_pass``: what runs ``params.pick_checks`` on the list (the list without them,
+    cached on its own) before it is cached (picking/support_picks.plan_with_picks: a
+    layer above this one). Raises
     PlannerInputError on bad input and PlanningStopped when ``should_stop`` returns
     True (and then writes nothing).
     """
@@ -363,6 +365,17 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
         if cached is not None:
             cached.stats['cached'] = True
             return cached
+    if params.pick_checks:  # the list without them (cached on its own), then the pass
+        assert pick_pass is not None
+        result = plan(hand_model, mesh, scale, dataclasses.replace(params, pick_checks=0),
+                      workers=workers, cache_dir=cache_dir, progress=progress,
+                      should_stop=should_stop, mesh_limits=mesh_limits,
+                      cache_lists=cache_lists)
+        pick_pass(result)
+        result.stats.update({'cache_key': key, 'cached': False})
+        if cache is not None:
+            cache.store(key, result)
+        return result
     start = time.perf_counter()
     planner = build_planner(hand_model, mesh, scale, params,
                             Path(cache_dir) if cache_dir else None, mesh_limits, should_stop)
@@ -380,8 +393,6 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     if params.physics_top:
         from ..physics.validation import validate_list  # MuJoCo: imported only when asked for
         validate_list(result, params.physics_top, Path(cache_dir) if cache_dir else None)
-    if pick_pass is not None and params.pick_checks:
-        pick_pass(result)
     if cache is not None:
         cache.store(key, result)
     return result
