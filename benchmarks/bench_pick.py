@@ -43,7 +43,8 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.scene import build_scene
 from grasp_planner_ros.core.picking.trials import PickReport, run_trials
-from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
+from grasp_planner_ros.core.picking.support_picks import plan_with_picks
+from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
 from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
@@ -113,8 +114,8 @@ def main() -> None:
     parser.add_argument('--per-pose', type=int, default=1,
                         help='placements per resting pose with --shapes (default 1)')
     parser.add_argument('--pick-checks', type=int, default=0,
-                        help='with --shapes: picks per resting pose tried in physics while '
-                             'planning (core/picking/support_picks.py)')
+                        help='picks per resting pose tried in physics while planning '
+                             '(PlannerParams.pick_checks; needs --supports)')
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
@@ -135,11 +136,13 @@ def main() -> None:
         for name, path, scale, positions, orientations, axis in OBJECTS:
             if name not in args.objects:
                 continue
-            grasps = plan(hand_name, path, scale,
-                          PlannerParams(positions=positions, orientations=orientations,
-                                        supports=args.supports,
-                                        squeeze_force=args.squeeze_force),
-                          cache_dir=cache)
+            grasps = plan_with_picks(hand_name, path, scale,
+                                     PlannerParams(positions=positions,
+                                                   orientations=orientations,
+                                                   supports=args.supports,
+                                                   squeeze_force=args.squeeze_force,
+                                                   pick_checks=args.pick_checks),
+                                     cache_dir=cache)
             mesh = load_mesh(path, scale)
             parts = convex_parts(mesh, cache)
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
@@ -206,10 +209,13 @@ def clutter(args: argparse.Namespace, cache: Path) -> None:
         centre = hand_grasp_centre(hand, cache)
         selectors = {}
         for name, path, scale, positions, orientations, _ in targets:
-            grasps = plan(hand_name, path, scale,
-                          PlannerParams(positions=positions, orientations=orientations,
-                                        supports=args.supports,
-                                        squeeze_force=args.squeeze_force), cache_dir=cache)
+            grasps = plan_with_picks(hand_name, path, scale,
+                                     PlannerParams(positions=positions,
+                                                   orientations=orientations,
+                                                   supports=args.supports,
+                                                   squeeze_force=args.squeeze_force,
+                                                   pick_checks=args.pick_checks),
+                                     cache_dir=cache)
             selectors[name] = GraspSelector(hand, grasps, centre, object_mesh=meshes[name])
         trials, start = [], time.perf_counter()
         for k in range(args.clutter):
