@@ -11,8 +11,12 @@ them flat (the shortest side down to a quarter of the longest, and 3.5 cm):
   diamonds, spheres).
 - ``blob``: an ellipsoid whose radius is raised and lowered by 3 to 7 Gaussian bumps
   and dents on the sphere of directions (organic, concave shapes).
-- ``union``: 2 to 4 boxes, cylinders and ellipsoids, each through a common core point,
-  joined (L, T and cross shapes, stacked parts).
+- ``union``: 2 to 4 rounded boxes, cylinders and ellipsoids, each through a common core
+  point, joined with filleted seams (L, T and cross shapes, stacked parts). Rounded, as
+  machined and moulded parts are: a hard edge that the mesh's vertices do not follow
+  leaves a staircase of spurious sharp edges that the sharp-edge filter (paper 3.6.1)
+  rejects (hard-edged unions lost 40 to 70 % of their contact candidates to it, the
+  other families none).
 
 Every family is a radial function of the direction from a centre inside the shape (a
 union of convex parts that all hold the centre is star-shaped about it: its radius is
@@ -34,6 +38,7 @@ SIZE_RANGE = (0.05, 0.14)   # m: the longest side
 MIN_ASPECT = 0.25           # the shortest side's least share of the longest
 MIN_SIDE = 0.035            # m: and never thinner than this (what a fingertip pinch spans)
 SUBDIVISIONS = 5            # icosphere: 10 242 vertices, 20 480 triangles
+UNION_SOFTNESS = 8.0        # the p of a union's p-norm of its parts' radii
 SETS = {'tuning': tuple(range(0, 12)), 'test': tuple(range(1000, 1012))}
 
 
@@ -70,18 +75,19 @@ def _blob(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
     return 1.0 + np.sum(heights * np.exp(-(angle / widths) ** 2), axis=1)
 
 
-def _box_exit(half: np.ndarray, start: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Distance from ``start`` (inside the box of half sides ``half``) out along ``d``."""
-    with np.errstate(divide='ignore'):
-        t = np.where(d > 0, (half - start) / d, np.where(d < 0, (-half - start) / d, np.inf))
-    return np.min(t, axis=1)
+def _superellipsoid(local: np.ndarray, half: np.ndarray, e1: float, e2: float) -> np.ndarray:
+    """Barr's inside-outside function of points ``local`` (N,3): 1 on the surface."""
+    a = np.abs(local / half) + 1e-12
+    return (a[:, 0] ** (2 / e2) + a[:, 1] ** (2 / e2)) ** (e2 / e1) + a[:, 2] ** (2 / e1)
 
 
 def _part_exit(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
     """Exit distance along ``d`` from the origin through one random convex part.
 
-    The part (box, cylinder along z, or ellipsoid; half sides 0.15 to 1) is turned at
-    random and shifted by less than 0.8 of each half side, so it holds the origin.
+    The part (a rounded box, a cylinder along z with rounded rims, or an ellipsoid:
+    superellipsoids of exponents 0.25 / (0.25, 1) / 1; half sides 0.15 to 1) is turned
+    at random and shifted by less than 0.8 of each half side, so it holds the origin.
+    The exit is found by bisection (the part is convex: one crossing).
     """
     kind = rng.choice(['box', 'cylinder', 'ellipsoid'])
     half = rng.uniform(0.15, 1.0, size=3)
@@ -90,29 +96,24 @@ def _part_exit(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
     rot = trimesh.transformations.random_rotation_matrix(rng.random(3))[:3, :3]
     start = -rng.uniform(-0.8, 0.8, size=3) * half  # the origin in the part's frame
     local = d @ rot  # directions in the part's frame
-    if kind == 'box':
-        return _box_exit(half, np.broadcast_to(start, local.shape), local)
-    if kind == 'cylinder':
-        a, b = local[:, :2], start[:2]
-        qa = np.sum(a * a, axis=1)
-        qb = a @ b
-        qc = b @ b - half[0] ** 2
-        with np.errstate(divide='ignore', invalid='ignore'):
-            side = np.where(qa > 1e-12, (-qb + np.sqrt(qb * qb - qa * qc)) / qa, np.inf)
-            caps = np.where(local[:, 2] > 0, (half[2] - start[2]) / local[:, 2],
-                            np.where(local[:, 2] < 0, (-half[2] - start[2]) / local[:, 2],
-                                     np.inf))
-        return np.minimum(side, caps)
-    a, b = local / half, start / half
-    qa = np.sum(a * a, axis=1)
-    qb = a @ b
-    qc = b @ b - 1.0
-    return (-qb + np.sqrt(qb * qb - qa * qc)) / qa
+    e1, e2 = {'box': (0.25, 0.25), 'cylinder': (0.25, 1.0), 'ellipsoid': (1.0, 1.0)}[kind]
+    low = np.zeros(len(d))
+    high = np.full(len(d), 4.0 * float(np.linalg.norm(half)))
+    for _ in range(40):  # 4 |half| / 2^40: far below a vertex spacing
+        mid = 0.5 * (low + high)
+        inside = _superellipsoid(start + mid[:, None] * local, half, e1, e2) < 1.0
+        low, high = np.where(inside, mid, low), np.where(inside, high, mid)
+    return 0.5 * (low + high)
 
 
 def _union(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
-    """Radius of a union of 2 to 4 convex parts that all hold the origin."""
-    return np.max([_part_exit(rng, d) for _ in range(int(rng.integers(2, 5)))], axis=0)
+    """Radius of a union of 2 to 4 convex parts that all hold the origin.
+
+    A soft union: the parts' radii's 8-norm, a little over their largest where two
+    meet, so that the seams are filleted, not creased.
+    """
+    radii = np.array([_part_exit(rng, d) for _ in range(int(rng.integers(2, 5)))])
+    return np.sum(radii ** UNION_SOFTNESS, axis=0) ** (1.0 / UNION_SOFTNESS)
 
 
 _RADIUS = {'superquadric': _superquadric, 'blob': _blob, 'union': _union}
