@@ -27,6 +27,7 @@ tuning may look at; ``SETS['test']`` are kept for measurement only. Units: metre
 """
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -162,7 +163,7 @@ def write_shapes(folder: str | Path, seeds: tuple[int, ...]) -> dict[str, Path]:
         path = out / f'{shape.name}.stl'
         data = shape.mesh.export(file_type='stl')
         if not path.is_file() or path.read_bytes() != data:
-            tmp = path.with_suffix('.stl.tmp')
+            tmp = path.with_name(f'{path.name}.{os.getpid()}.tmp')  # one per writer
             tmp.write_bytes(data)
             tmp.replace(path)
         paths[shape.name] = path
