@@ -58,6 +58,7 @@ def test_a_mug_inside_a_box_has_no_grasp(sah_mug):
     assert not trial.outcomes and trial.first_failure == 'no grasp'
     assert sum(trial.rejected.values()) == len(sah_mug.grasps.grasps)
     assert report.summary() == {'trials': 1, 'first_try': 0, 'within_tries': 0, 'tries': 3,
+                                'first_try_slipped_while_lifted': 0,
                                 'first_try_rate': 0.0, 'within_tries_rate': 0.0,
                                 'first_failures': {'no grasp': 1}}
 
