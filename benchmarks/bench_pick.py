@@ -43,11 +43,12 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.scene import build_scene
 from grasp_planner_ros.core.picking.trials import PickReport, run_trials
-from grasp_planner_ros.core.picking.support_picks import plan_with_picks
-from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre
+from grasp_planner_ros.core.search.planner import hand_grasp_centre
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
 from grasp_planner_ros.core.selection.selector import GraspSelector
 from machine import machine_line  # noqa: E402 (benchmarks/ is on sys.path)
+import pick_poses  # noqa: E402 (benchmarks/ is on sys.path)
+from pick_poses import table_list  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = ROOT.parent / 'shared' / 'objects'
@@ -120,7 +121,6 @@ def main() -> None:
     print(machine_line() + '\n', flush=True)
     cache = Path(args.cache_dir)
     if args.shapes:
-        import pick_poses  # noqa: E402 (benchmarks/ is on sys.path)
         pick_poses.run(args, cache, OBJECTS, ROOT)
         return
     if args.clutter:
@@ -136,13 +136,7 @@ def main() -> None:
         for name, path, scale, positions, orientations, axis in OBJECTS:
             if name not in args.objects:
                 continue
-            grasps = plan_with_picks(hand_name, path, scale,
-                                     PlannerParams(positions=positions,
-                                                   orientations=orientations,
-                                                   supports=args.supports,
-                                                   squeeze_force=args.squeeze_force,
-                                                   pick_checks=args.pick_checks),
-                                     cache_dir=cache)
+            grasps = table_list(args, hand_name, path, scale, positions, orientations, cache)
             mesh = load_mesh(path, scale)
             parts = convex_parts(mesh, cache)
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
@@ -209,13 +203,7 @@ def clutter(args: argparse.Namespace, cache: Path) -> None:
         centre = hand_grasp_centre(hand, cache)
         selectors = {}
         for name, path, scale, positions, orientations, _ in targets:
-            grasps = plan_with_picks(hand_name, path, scale,
-                                     PlannerParams(positions=positions,
-                                                   orientations=orientations,
-                                                   supports=args.supports,
-                                                   squeeze_force=args.squeeze_force,
-                                                   pick_checks=args.pick_checks),
-                                     cache_dir=cache)
+            grasps = table_list(args, hand_name, path, scale, positions, orientations, cache)
             selectors[name] = GraspSelector(hand, grasps, centre, object_mesh=meshes[name])
         trials, start = [], time.perf_counter()
         for k in range(args.clutter):

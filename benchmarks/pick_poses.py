@@ -53,6 +53,16 @@ def resting_poses(mesh: trimesh.Trimesh) -> list[tuple[np.ndarray, float, str]]:
     return out
 
 
+def table_list(args: argparse.Namespace, hand: str, path: Path, scale: float,
+               positions: int, orientations: int, cache: Path):
+    """The list of one object as the benchmark's options ask (supports, squeeze, checks)."""
+    return plan_with_picks(hand, path, scale,
+                           PlannerParams(positions=positions, orientations=orientations,
+                                         supports=args.supports,
+                                         squeeze_force=args.squeeze_force,
+                                         pick_checks=args.pick_checks), cache_dir=cache)
+
+
 def objects_of(sets: list[str], shipped: list, folder: Path) -> list[tuple]:
     """(set, name, mesh path, scale, positions, orientations) of every object asked for."""
     out = []
@@ -77,11 +87,7 @@ def run(args: argparse.Namespace, cache: Path, shipped: list, root: Path) -> Non
         failures: dict = defaultdict(Counter)
         start = time.perf_counter()
         for group, name, path, scale, positions, orientations in objects:
-            grasps = plan_with_picks(
-                hand_name, path, scale,
-                PlannerParams(positions=positions, orientations=orientations,
-                              supports=args.supports, squeeze_force=args.squeeze_force,
-                              pick_checks=args.pick_checks), cache_dir=cache)
+            grasps = table_list(args, hand_name, path, scale, positions, orientations, cache)
             mesh = load_mesh(path, scale)
             selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
             env = Environment([TABLE])

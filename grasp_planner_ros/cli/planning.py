@@ -105,7 +105,6 @@ def plan_command(args: argparse.Namespace) -> int:
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     if args.pick_checks and not args.supports:
         raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')
-    params.validate()
     with ProgressBar('frame', 'grasps') as bar, ProgressBar('pose', 'poses') as poses:
         cache = None if args.no_cache else args.cache_dir
         progress = None if args.no_progress else bar

@@ -57,12 +57,20 @@ class GeneratedShape:
     centre: np.ndarray
 
 
+def _superellipsoid(local: np.ndarray, half: np.ndarray, e1: float, e2: float) -> np.ndarray:
+    """Barr's inside-outside function of points ``local`` (N,3): 1 on the surface."""
+    a = np.abs(local / half) + 1e-12
+    return (a[:, 0] ** (2 / e2) + a[:, 1] ** (2 / e2)) ** (e2 / e1) + a[:, 2] ** (2 / e1)
+
+
 def _superquadric(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
-    """Radius of a unit-extent superellipsoid along unit directions ``d`` (N,3)."""
+    """Radius of a unit-extent superellipsoid along unit directions ``d`` (N,3).
+
+    Its inside-outside function is homogeneous of degree 2 / e1: the point t d lies on
+    the surface for t = F(d) ^ (-e1 / 2).
+    """
     e1, e2 = rng.uniform(0.2, 1.6, size=2)
-    ax = np.abs(d) + 1e-12
-    f = (ax[:, 0] ** (2 / e2) + ax[:, 1] ** (2 / e2)) ** (e2 / e1) + ax[:, 2] ** (2 / e1)
-    return f ** (-e1 / 2)
+    return _superellipsoid(d, np.ones(3), e1, e2) ** (-e1 / 2)
 
 
 def _blob(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
@@ -74,12 +82,6 @@ def _blob(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:
     widths = rng.uniform(0.35, 0.9, size=count)  # rad
     angle = np.arccos(np.clip(d @ centres.T, -1.0, 1.0))  # (N, count)
     return 1.0 + np.sum(heights * np.exp(-(angle / widths) ** 2), axis=1)
-
-
-def _superellipsoid(local: np.ndarray, half: np.ndarray, e1: float, e2: float) -> np.ndarray:
-    """Barr's inside-outside function of points ``local`` (N,3): 1 on the surface."""
-    a = np.abs(local / half) + 1e-12
-    return (a[:, 0] ** (2 / e2) + a[:, 1] ** (2 / e2)) ** (e2 / e1) + a[:, 2] ** (2 / e1)
 
 
 def _part_exit(rng: np.random.Generator, d: np.ndarray) -> np.ndarray:

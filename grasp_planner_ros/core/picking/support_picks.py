@@ -94,7 +94,6 @@ def plan_with_picks(hand: str | Path | HandModel, mesh: str | Path, scale: float
     PICK_REVISION); with no checks asked for, the planner's list as it is.
     """
     params = params or PlannerParams()
-    params.validate()
     cache_dir = options.get('cache_dir')
 
     def pick_pass(grasp_list: GraspList) -> None:
