@@ -123,7 +123,9 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     kept = {key(g) for g in free.grasps}
     assert kept <= {key(g) for g in both.grasps}
     added = [g for g in both.grasps if key(g) not in kept]
-    assert len(added) == both.stats['stages']['support_grasps'] > 0
+    stages = both.stats['stages']
+    assert len(added) == stages['support_grasps'] + stages.get('support_frame_grasps', 0)
+    assert stages['support_grasps'] > 0
     supports = both.stats['supports']
     assert len(supports) == 2 and 'supports' not in free.stats
     mesh = load_mesh(mesh_path, 1.0)
@@ -186,3 +188,24 @@ def test_an_under_actuated_hand_of_our_own(tmp_path, shared_cache):
     assert any(c.link not in tips for g in result.grasps for c in g.contacts)
     validate_list(result, 3, shared_cache)
     assert [g.physics['success'] for g in result.grasps[:3]] == [True] * 3
+
+
+def test_a_low_box_gets_grasps_from_above_its_table(tmp_path, shared_cache):
+    """A box lying flat (9 x 5 x 3 cm): the frames drawn over its footprint give grasps
+    that clear the table it rests on (the checker's kinematics), where the box grid's
+    few frames give none that do."""
+    path = tmp_path / 'low_box.stl'
+    trimesh.creation.box((0.09, 0.05, 0.03)).export(path)
+    params = PlannerParams(positions=8, orientations=12, supports=1)
+    grasps = plan('allegro_right', path, 1.0, params, cache_dir=shared_cache)
+    stages = grasps.stats['stages']
+    assert stages.get('support_grasps', 0) == 0
+    free = stages.get('force_closure', 0)
+    assert stages['support_frame_grasps'] == grasps.stats['grasps'] - free
+    assert grasps.stats['support_frames'] == 5 * 2 * 9 * 12  # spots, heights, tilts, rolls
+    support = grasps.stats['supports'][0]
+    checker = GraspChecker(grasps, load_mesh(path, 1.0))
+    clear = [g for g in grasps.grasps
+             if checker.lowest(g, support['up']) - support['height'] >= 0.002 - 1e-6]
+    assert len(clear) >= stages['support_frame_grasps'] > 0
+    assert all(checker.problems(g) == [] for g in clear)

@@ -14,6 +14,7 @@ coming to rest on each when dropped in a random orientation (quasi-static).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,6 +23,10 @@ from trimesh import poses
 
 from ..base.errors import PlannerInputError
 from ..base.options import MAX_SUPPORTS
+
+# Hull faces whose normals are this close are one resting pose: a smooth mesh's rounded
+# base is many small faces, trimesh gives a pose for each (a bar's three poses were eight).
+SAME_PLANE_DEG = 5.0
 
 
 @dataclass(frozen=True)
@@ -64,16 +69,24 @@ def check_count(count: object) -> None:
 def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
     """Return the ``count`` most probable resting poses of ``mesh`` (m), most probable first.
 
-    Fewer when the object has fewer; deterministic (no sampling noise).
+    Fewer when the object has fewer; poses within SAME_PLANE_DEG are one (the first's
+    plane, their probabilities summed); deterministic (no sampling noise).
     """
     check_count(count)
     if count == 0:
         return []
     transforms, probabilities = poses.compute_stable_poses(
         mesh, center_mass=centre_of_mass(mesh), sigma=0.0, n_samples=1, threshold=0.0)
-    out = []
-    for transform, probability in zip(transforms[:count], probabilities[:count]):
+    ups: list[np.ndarray] = []
+    shares: list[float] = []
+    for transform, probability in zip(transforms, probabilities):
         up = np.asarray(transform)[2, :3]  # world z in the object frame
         up = up / np.linalg.norm(up)
-        out.append(Support(up, float(np.min(mesh.vertices @ up)), float(probability)))
-    return out
+        same = [k for k, u in enumerate(ups) if u @ up >= math.cos(math.radians(SAME_PLANE_DEG))]
+        if same:
+            shares[same[0]] += float(probability)
+        else:
+            ups.append(up)
+            shares.append(float(probability))
+    order = sorted(range(len(ups)), key=lambda k: -shares[k])[:count]
+    return [Support(ups[k], float(np.min(mesh.vertices @ ups[k])), shares[k]) for k in order]

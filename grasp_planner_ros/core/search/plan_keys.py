@@ -21,6 +21,9 @@ from .params import PlannerParams
 # quasi-static pose), the pick benchmark's SAH lifted the lying bottle less often
 # (bottle 37 -> 32 of 40), for no teapot pose gained.
 SUPPORT_CLEARANCE = 0.003  # m
+# The frames drawn for each support (sampling/support_frames.py), and the supports
+# merged when their planes are nearly one (objects/supports.py).
+SUPPORT_FRAMES = 'a cross over the footprint at two heights, three tilts; merged supports'
 
 
 def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:
@@ -57,6 +60,7 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         del fields['supports']
     else:  # how the support grasps are found is part of what a list is
         fields['support_clearance'] = SUPPORT_CLEARANCE
+        fields['support_frames'] = SUPPORT_FRAMES
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
     if not params.pick_checks:

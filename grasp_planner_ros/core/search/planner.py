@@ -39,6 +39,7 @@ from .contact_search.pools import FramePools
 from .models.sweeps import FingerSweep, build_palm_approach
 from .sampling.frame_workers import run_frames
 from .sampling.frames import GraspFrames
+from .sampling.support_frames import has_frames, support_frames
 from .models.workspace import FingerWorkspace, WorkspaceParams, grasp_centre, opposition_centre
 from .models.workspace_cache import load_hand_models, load_sweeps
 
@@ -71,6 +72,11 @@ class Planner:
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.frame_centre)
         self.supports = stable_supports(obj.mesh, params.supports)
+        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
+        for s, support in enumerate(self.supports):
+            if has_frames(obj.mesh.vertices, support):
+                self.frames.add_support_frames(
+                    support_frames(obj.mesh.vertices, support, axis, self.frame_centre), s)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
                                      obj.interior, self.supports, SUPPORT_CLEARANCE)
         min_radius = min(f.tip_radius for f in hand.fingers)
@@ -83,7 +89,6 @@ class Planner:
         self.every_closing = every_closing(self.sweeping)
         finder_smooth = self.clear & obj.samples.outer
         palm = None
-        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
         if power_grasps(hand, self.sweeping):  # the palm approaches
             palm = build_palm_approach(hand, self.collider.palm_links, axis)
         sweep_search = (SweepContacts(hand, obj, sweeps, self.collider, finder_smooth,
@@ -181,23 +186,32 @@ class Planner:
         """Algorithm 2 and the filters over ``frames`` (indices), in order.
 
         Consecutive frames at one position (the grid's orientations) share one batch
-        of candidate pools (ContactSearch.frame_pools). A frame gives its grasps that
-        close (_closing), then those found with each support's table that all of them
-        cut (_on_supports); a frame without one is searched with the supports only if
-        it got as far as placing a thumb (ContactSearch.use_support).
+        of candidate pools (ContactSearch.frame_pools). A grid frame gives its grasps
+        that close (_closing), then those found with each support's table that all of
+        them cut (_on_supports); a frame without one is searched with the supports only
+        if it got as far as placing a thumb (ContactSearch.use_support). A support's own
+        frame (GraspFrames.support_of) is searched with its table only.
         """
         out: list[Candidate] = []
-        per_position = len(self.frames.quaternions)
         n = 0
-        for _, group in itertools.groupby(frames, key=lambda i: i // per_position):
+        for _, group in itertools.groupby(frames, key=self.frames.group_of):
             indices = list(group)
             poses = [self.frames.palm_pose(i) for i in indices]
             batch = self.search.finder.frame_pools(poses)
             for k, (i, pose) in enumerate(zip(indices, poses)):
                 if should_stop is not None and n % 25 == 0 and should_stop():
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
-                found = self._closing(i, pose, batch, k)
-                if self.supports and (found or self.search.placed_thumb):
+                support = self.frames.support_of(i)
+                if support is not None:
+                    self.search.use_support(support)
+                    try:
+                        found = self._closing(i, pose, batch, k)
+                    finally:
+                        self.search.use_support(None)
+                    self.stages['support_frame_grasps'] += len(found)
+                else:
+                    found = self._closing(i, pose, batch, k)
+                if support is None and self.supports and (found or self.search.placed_thumb):
                     found += self._on_supports(i, pose, batch, k, found)
                 out += found
                 n += 1
@@ -381,6 +395,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
                             Path(cache_dir) if cache_dir else None, mesh_limits, should_stop)
     found, counts = run_frames(planner, workers, progress, should_stop)
     stats = {'frames': len(planner.frames), 'positions': len(planner.frames.positions),
+             'support_frames': len(planner.frames) - planner.frames.grid_size,
              'orientations': len(planner.frames.quaternions), 'stages': counts,
              'seconds': round(time.perf_counter() - start, 3), 'workers': workers,
              'ranking': params.ranking, 'cache_key': key, 'cached': False,

@@ -4,7 +4,8 @@ import pytest
 import trimesh
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
-from grasp_planner_ros.core.objects.supports import centre_of_mass, stable_supports
+from grasp_planner_ros.core.objects.supports import (SAME_PLANE_DEG, centre_of_mass,
+                                                     stable_supports)
 
 from ...conftest import SHARED_OBJECTS
 
@@ -44,3 +45,21 @@ def test_an_open_mesh_rests_by_its_hull():
     first = stable_supports(bottle, 1)[0]
     assert abs(first.up[2]) > 0.99  # on one of its two flat sides (27 mm thick along z)
     assert np.ptp(first.heights(bottle.vertices)) == pytest.approx(bottle.extents[2], rel=0.05)
+
+
+def test_near_planes_of_a_rounded_mesh_are_one_pose():
+    """A smooth flat ellipsoid rests on its two broad sides, each many small hull faces
+    that trimesh gives a pose of their own: two poses, each its faces' summed chance."""
+    lentil = trimesh.creation.icosphere(subdivisions=4)
+    lentil.apply_scale((0.05, 0.03, 0.015))
+    transforms, probabilities = trimesh.poses.compute_stable_poses(lentil, n_samples=1,
+                                                                   sigma=0.0)
+    assert len(transforms) > 2
+    supports = stable_supports(lentil, 20)
+    assert len(supports) == 2
+    assert sorted(round(float(s.up[2])) for s in supports) == [-1, 1]
+    raw = np.array([np.asarray(t)[2, :3] for t in transforms])
+    for s in supports:
+        same = np.degrees(np.arccos(np.clip(raw @ s.up, -1, 1))) < SAME_PLANE_DEG
+        assert s.probability == pytest.approx(probabilities[same].sum())
+    assert sum(s.probability for s in supports) == pytest.approx(1.0, abs=1e-6)

@@ -4,7 +4,9 @@ A grasp frame is the pose of the hand's grasp centre (the point nearest to all
 finger workspaces, see workspace.grasp_centre; for power grasps, the point between the
 thumb and the fingers, workspace.opposition_centre) in the object frame; the palm
 (root link) pose follows from it. Frame i is position i // M with orientation
-i % M (M orientations). Units: metres, object frame.
+i % M (M orientations); after the grid's P x M frames come those drawn for the resting
+poses (support_frames.py), each searched with its support's table only. Units: metres,
+object frame.
 """
 from __future__ import annotations
 
@@ -39,8 +41,8 @@ def position_grid(lower: np.ndarray, upper: np.ndarray, count: int) -> np.ndarra
 class GraspFrames:
     """The sampled grasp frames.
 
-    Positions (P,3) m and orientations (M,4) xyzw; the palm pose of frame i is
-    available as a 4x4 matrix (object frame, m).
+    Positions (P,3) m and orientations (M,4) xyzw, then the supports' frames; the palm
+    pose of frame i is available as a 4x4 matrix (object frame, m).
     """
 
     def __init__(self, lower: np.ndarray, upper: np.ndarray, positions: int,
@@ -49,12 +51,36 @@ class GraspFrames:
         self.quaternions = so3_grid(orientations)
         self.rotations = Rotation.from_quat(self.quaternions).as_matrix()
         self.grasp_centre = np.asarray(grasp_centre, dtype=float)
+        self.grid_size = len(self.positions) * len(self.quaternions)
+        self._support_poses: list[np.ndarray] = []
+        self._support_of: list[int] = []
+        self._group_of: list[int] = []  # the position (a group of frames) of each
+
+    def add_support_frames(self, groups: list[list[np.ndarray]], support: int) -> None:
+        """Append a support's frames: palm poses (4x4, object frame, m) by position."""
+        for poses in groups:
+            group = self._group_of[-1] + 1 if self._group_of else len(self.positions)
+            self._support_poses += [np.asarray(p, dtype=float) for p in poses]
+            self._support_of += [support] * len(poses)
+            self._group_of += [group] * len(poses)
 
     def __len__(self) -> int:
-        return len(self.positions) * len(self.quaternions)
+        return self.grid_size + len(self._support_poses)
+
+    def support_of(self, index: int) -> int | None:
+        """The support whose table frame ``index`` is searched with only, or None (grid)."""
+        return None if index < self.grid_size else self._support_of[index - self.grid_size]
+
+    def group_of(self, index: int) -> int:
+        """The position of frame ``index``: frames at one position share candidate pools."""
+        if index < self.grid_size:
+            return index // len(self.quaternions)
+        return self._group_of[index - self.grid_size]
 
     def palm_pose(self, index: int) -> np.ndarray:
         """4x4 pose of the hand root link in the object frame for frame ``index``."""
+        if index >= self.grid_size:
+            return self._support_poses[index - self.grid_size].copy()
         m = len(self.quaternions)
         rot = self.rotations[index % m]
         out = np.eye(4)
