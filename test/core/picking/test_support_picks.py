@@ -34,6 +34,9 @@ def test_the_recorded_picks_pick_and_the_drops_drop(sah_mug):
     scene, hand = sah_mug.scene, sah_mug.hand
     selector = GraspSelector(hand, checked, sah_mug.selector.axis, 0.1,
                              object_mesh=sah_mug.mesh)
+    unrecorded = copy.deepcopy(checked)  # the same list, walked in rank order
+    del unrecorded.stats['support_picks']
+    every = GraspSelector(hand, unrecorded, sah_mug.selector.axis, 0.1, object_mesh=sah_mug.mesh)
     by_rank = {g.rank: g for g in checked.grasps}
     z = np.array([0.0, 0.0, 1.0])
     for record in records:
@@ -47,8 +50,7 @@ def test_the_recorded_picks_pick_and_the_drops_drop(sah_mug):
         assert [s.rank for s in answer.grasps][:len(record['picked'])] == record['picked']
         assert not {s.rank for s in answer.grasps} & set(record['dropped'])
         for rank in record['picked'] + record['dropped'][:1]:
-            chosen = next(s for s in sah_mug.selector.select(rest, TABLE).grasps
-                          if s.rank == rank)
+            chosen = next(s for s in every.select(rest, TABLE).grasps if s.rank == rank)
             q, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
             execute(scene, rest, chosen.palm_pose, selector.axis, 0.1, q_pre, q, q_squeeze)
             rose = scene.data.xpos[scene.object_body][2] - rest[2, 3]
