@@ -233,11 +233,19 @@ class Planner:
         self.stages.clear()
 
     def to_grasp_list(self, candidates: list[Candidate], stats: dict) -> GraspList:
-        """Sort by the ranking key and convert to the file format."""
+        """Sort by the ranking key and convert to the file format.
+
+        The grasps of the supports' own frames come after the others (each part in key
+        order): their contacts on flat faces rank high, and without the pick checks most
+        of them slipped when lifted off the table (the pick benchmark, `--supports 4`:
+        the SAH's lying bottle 39 -> 10 of 40 first-try picks, the Allegro's box 40 ->
+        10, ranked among the others); the checks answer those that lifted first.
+        """
         s, hand = self.obj.samples, self.hand
         name = self.params.ranking
-        ordered = sorted(candidates, key=lambda c: ranking.sort_key(c.scores, c.frame,
-                                                                    c.quality(name)))
+        grid = self.frames.grid_size
+        ordered = sorted(candidates, key=lambda c: (c.frame >= grid, ranking.sort_key(
+            c.scores, c.frame, c.quality(name))))
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = []

@@ -1,6 +1,7 @@
-"""plan() with worker processes: the same list as one worker, whatever signal handlers the
-calling process installed (the node swallows SIGTERM: the pool's workers must not); the
-cache key of a validated list; where power-grasp frames are centred."""
+"""plan() with worker processes: the same list as one worker (a support's own frames
+included), whatever signal handlers the calling process installed (the node swallows
+SIGTERM: the pool's workers must not); the cache key of a validated list; where
+power-grasp frames are centred."""
 from __future__ import annotations
 
 import dataclasses
@@ -34,6 +35,10 @@ SCRIPT = textwrap.dedent('''
             print(f'run {run}: still waiting for its pool after 60 s', flush=True)
             os._exit(3)  # an exit would wait for the stuck pool too
         assert got['grasps'] == one and one, run
+    low = PlannerParams(positions=4, orientations=8, supports=1)  # the support's own frames
+    lists = [plan('sah_right', sys.argv[1], 1.0, low, workers=n) for n in (1, 2)]
+    assert lists[0].stats['stages']['support_frame_grasps'] > 0
+    assert lists[0].to_dict()['grasps'] == lists[1].to_dict()['grasps']
     print('ok')
 ''')
 

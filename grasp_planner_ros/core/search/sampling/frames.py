@@ -68,11 +68,11 @@ class GraspFrames:
         return self.grid_size + len(self._support_poses)
 
     def support_of(self, index: int) -> int | None:
-        """The support whose table frame ``index`` is searched with only, or None (grid)."""
+        """Return the support whose table alone frame ``index`` is searched with, or None."""
         return None if index < self.grid_size else self._support_of[index - self.grid_size]
 
     def group_of(self, index: int) -> int:
-        """The position of frame ``index``: frames at one position share candidate pools."""
+        """Return the position of frame ``index`` (frames at one position share pools)."""
         if index < self.grid_size:
             return index // len(self.quaternions)
         return self._group_of[index - self.grid_size]

@@ -47,8 +47,7 @@ def footprint_axes(vertices: np.ndarray, up: np.ndarray) -> tuple[np.ndarray, np
 
 
 def _basis(first: np.ndarray, hint: np.ndarray) -> np.ndarray:
-    """Return the rotation whose columns are ``first``, ``hint`` made perpendicular, and
-    their cross product (``first`` a unit vector)."""
+    """Return the rotation of columns ``first`` (unit), ``hint`` normal to it, their cross."""
     second = hint - (hint @ first) * first
     if np.linalg.norm(second) < 1e-6:
         second = np.cross(first, np.eye(3)[int(np.argmin(np.abs(first)))])
