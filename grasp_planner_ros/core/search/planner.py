@@ -238,8 +238,8 @@ class Planner:
         The grasps of the supports' own frames come after the others (each part in key
         order): their contacts on flat faces rank high, and without the pick checks most
         of them slipped when lifted off the table (the pick benchmark, `--supports 4`:
-        the SAH's lying bottle 39 -> 10 of 40 first-try picks, the Allegro's box 40 ->
-        10, ranked among the others); the checks answer those that lifted first.
+        the SAH's teapot 35 -> 5 of 40 first-try picks ranked among the others); the
+        checks answer those that lifted first.
         """
         s, hand = self.obj.samples, self.hand
         name = self.params.ranking
