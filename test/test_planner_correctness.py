@@ -202,7 +202,8 @@ def test_a_low_box_gets_grasps_from_above_its_table(tmp_path, shared_cache):
     assert stages.get('support_grasps', 0) == 0
     free = stages.get('force_closure', 0)
     assert stages['support_frame_grasps'] == grasps.stats['grasps'] - free
-    assert grasps.stats['support_frames'] == 5 * 2 * 9 * 12  # spots, heights, tilts, rolls
+    # spots, heights, directions, rolls (the fewest: a coarse grid, support_frames.rolls)
+    assert grasps.stats['support_frames'] == 5 * 2 * 9 * 4
     support = grasps.stats['supports'][0]
     checker = GraspChecker(grasps, load_mesh(path, 1.0))
     clear = [g for g in grasps.grasps

@@ -23,8 +23,8 @@ from .params import PlannerParams
 SUPPORT_CLEARANCE = 0.003  # m
 # The frames drawn for each support (sampling/support_frames.py), and the supports
 # merged when their planes are nearly one (objects/supports.py).
-SUPPORT_FRAMES = ('a cross over the footprint at two heights, three tilts, ranked after the '
-                  'others; merged supports')
+SUPPORT_FRAMES = ('a cross over the footprint at two heights, three tilts, rolls by the '
+                  'grid, ranked after the others; merged supports')
 
 
 def sweeping_fingers(hand: HandModel, contacts: str) -> list[int]:

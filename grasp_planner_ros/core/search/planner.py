@@ -39,7 +39,7 @@ from .contact_search.pools import FramePools
 from .models.sweeps import FingerSweep, build_palm_approach
 from .sampling.frame_workers import run_frames
 from .sampling.frames import GraspFrames
-from .sampling.support_frames import has_frames, support_frames
+from .sampling.support_frames import has_frames, rolls, support_frames
 from .models.workspace import FingerWorkspace, WorkspaceParams, grasp_centre, opposition_centre
 from .models.workspace_cache import load_hand_models, load_sweeps
 
@@ -73,10 +73,11 @@ class Planner:
                                   self.frame_centre)
         self.supports = stable_supports(obj.mesh, params.supports)
         axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
+        roll_count = rolls(self.frames.grid_size)
         for s, support in enumerate(self.supports):
             if has_frames(obj.mesh.vertices, support):
-                self.frames.add_support_frames(
-                    support_frames(obj.mesh.vertices, support, axis, self.frame_centre), s)
+                self.frames.add_support_frames(support_frames(
+                    obj.mesh.vertices, support, axis, self.frame_centre, roll_count), s)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
                                      obj.interior, self.supports, SUPPORT_CLEARANCE)
         min_radius = min(f.tip_radius for f in hand.fingers)

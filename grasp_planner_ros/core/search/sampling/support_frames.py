@@ -24,7 +24,8 @@ MIN_PROBABILITY = 0.02  # a resting pose less likely gets no frames of its own
 MAX_HEIGHT = 0.08  # m: a higher object keeps box-grid frames clear of its table
 TILTS_DEG = (0.0, 20.0, 35.0)  # the approach axis from the table's normal (downwards)
 SIDES = 4  # tilt azimuths: towards either end of the footprint's two axes
-ROLLS = 12  # about the approach axis, over the full turn
+ROLLS = 12  # about the approach axis, over the full turn (fewer for a coarse grid: rolls)
+MIN_ROLLS = 4  # the two pinches along the footprint's axes, either way round
 # The grasp centre over the footprint: (share of its long, of its short extent), a cross
 # through its middle; at these shares of the object's height above the table.
 SPOTS = ((0.5, 0.5), (0.3, 0.5), (0.7, 0.5), (0.5, 0.3), (0.5, 0.7))
@@ -55,12 +56,25 @@ def _basis(first: np.ndarray, hint: np.ndarray) -> np.ndarray:
     return np.column_stack([first, second, np.cross(first, second)])
 
 
-def approach_rotations(axis: np.ndarray, up: np.ndarray, long: np.ndarray) -> np.ndarray:
+def rolls(grid_frames: int) -> int:
+    """Return the rolls per direction for a box grid of ``grid_frames`` frames.
+
+    ROLLS, or fewer (down to MIN_ROLLS) so that a support gets at most half as many
+    frames as the box grid: a list planned coarsely stays coarse (60 x 60 frames and
+    more keep every roll).
+    """
+    per_roll = len(SPOTS) * len(HEIGHT_SHARES) * (1 + SIDES * (len(TILTS_DEG) - 1))
+    return max(MIN_ROLLS, min(ROLLS, grid_frames // (2 * per_roll)))
+
+
+def approach_rotations(axis: np.ndarray, up: np.ndarray, long: np.ndarray,
+                       roll_count: int = ROLLS) -> np.ndarray:
     """Return the hand orientations (K,3,3) of a support: root frame to object frame.
 
     ``axis``: the hand's approach axis (unit, root frame); each rotation turns it to one
     of the downward directions (TILTS_DEG, SIDES) and the root frame's first axis
-    perpendicular to it to the footprint's ``long`` axis rolled by one of ROLLS steps.
+    perpendicular to it to the footprint's ``long`` axis rolled by one of ``roll_count``
+    equal steps.
     """
     hand = _basis(axis, np.eye(3)[int(np.argmin(np.abs(axis)))])
     short = np.cross(up, long)
@@ -70,7 +84,7 @@ def approach_rotations(axis: np.ndarray, up: np.ndarray, long: np.ndarray) -> np
         for side in sides:
             d = -np.cos(tilt) * up + np.sin(tilt) * (np.cos(side) * long + np.sin(side) * short)
             base = _basis(d, long) @ hand.T
-            for roll in np.arange(ROLLS) * 2 * np.pi / ROLLS:
+            for roll in np.arange(roll_count) * 2 * np.pi / roll_count:
                 out.append(Rotation.from_rotvec(roll * d).as_matrix() @ base)
     return np.array(out)
 
@@ -97,14 +111,15 @@ def has_frames(vertices: np.ndarray, support: Support) -> bool:
 
 
 def support_frames(vertices: np.ndarray, support: Support, axis: np.ndarray,
-                   centre: np.ndarray) -> list[list[np.ndarray]]:
+                   centre: np.ndarray, roll_count: int = ROLLS) -> list[list[np.ndarray]]:
     """Return the palm poses (4x4, object frame, m) of a support's frames, by position.
 
     ``vertices``: the object's (N,3; m); ``axis``: the hand's approach axis (unit, root
-    frame); ``centre``: the point of the hand put on each position (m, root frame).
+    frame); ``centre``: the point of the hand put on each position (m, root frame);
+    ``roll_count``: rolls per direction (rolls).
     """
     long, _ = footprint_axes(vertices, support.up)
-    rotations = approach_rotations(axis, support.up, long)
+    rotations = approach_rotations(axis, support.up, long, roll_count)
     out = []
     for p in support_positions(vertices, support, long):
         poses = []

@@ -76,3 +76,15 @@ def test_only_probable_low_poses_get_frames():
     assert not sf.has_frames(tall.vertices, stable_supports(tall, 1)[0])
     unlikely = type(side)(side.up, side.height, sf.MIN_PROBABILITY / 2)
     assert not sf.has_frames(box.vertices, unlikely)
+
+
+def test_a_coarse_grid_gets_fewer_rolls_never_fewer_than_four():
+    per_roll = len(sf.SPOTS) * len(sf.HEIGHT_SHARES) * (1 + sf.SIDES * (len(sf.TILTS_DEG) - 1))
+    assert sf.rolls(60 * 60) == sf.ROLLS == 12
+    assert sf.rolls(20 * 36) == sf.MIN_ROLLS == 4
+    assert sf.rolls(2 * per_roll * 7) == 7
+    up, long = np.array([0.0, 0.0, 1.0]), np.array([1.0, 0.0, 0.0])
+    axis = np.array([0.0, 0.0, 1.0])
+    four = sf.approach_rotations(axis, up, long, 4)[:4]  # straight down, 90 degrees apart
+    sideways = four @ np.array([1.0, 0.0, 0.0])
+    np.testing.assert_allclose(np.abs(sideways @ long), [1, 0, 1, 0], atol=1e-12)
