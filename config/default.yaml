@@ -15,7 +15,7 @@
     contacts: auto                     # or tips (the paper) or links (every finger closes)
     ranking: robust                    # or paper: the paper's curvature ranking alone
     physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
-    supports: 0                        # resting poses on a table planned for too (picks: 4)
+    supports: 0                        # resting poses on a table planned for too (picks: 8)
     squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 10)
     pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
     workers: 1
