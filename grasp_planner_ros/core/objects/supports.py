@@ -79,12 +79,13 @@ def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
         mesh, center_mass=centre_of_mass(mesh), sigma=0.0, n_samples=1, threshold=0.0)
     ups: list[np.ndarray] = []
     shares: list[float] = []
+    near = math.cos(math.radians(SAME_PLANE_DEG))
     for transform, probability in zip(transforms, probabilities):
         up = np.asarray(transform)[2, :3]  # world z in the object frame
         up = up / np.linalg.norm(up)
-        same = [k for k, u in enumerate(ups) if u @ up >= math.cos(math.radians(SAME_PLANE_DEG))]
-        if same:
-            shares[same[0]] += float(probability)
+        same = next((k for k, u in enumerate(ups) if u @ up >= near), None)
+        if same is not None:
+            shares[same] += float(probability)
         else:
             ups.append(up)
             shares.append(float(probability))

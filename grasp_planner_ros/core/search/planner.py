@@ -72,7 +72,8 @@ class Planner:
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.frame_centre)
         self.supports = stable_supports(obj.mesh, params.supports)
-        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
+        # The approach axis (unit, root frame): towards the grasp centre.
+        self.axis = axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)
         roll_count = rolls(self.frames.grid_size)
         for s, support in enumerate(self.supports):
             if has_frames(obj.mesh.vertices, support):
@@ -129,6 +130,15 @@ class Planner:
         closing = (c for c in found if c is not None)
         return list(closing) if self.every_closing else list(itertools.islice(closing, 1))
 
+    def _closing_on(self, support: int, frame: int, pose: np.ndarray, batch: FramePools,
+                    k: int) -> list[Candidate]:
+        """Return the frame's grasps that close with table ``support`` as an obstacle."""
+        self.search.use_support(support)
+        try:
+            return self._closing(frame, pose, batch, k)
+        finally:
+            self.search.use_support(None)
+
     def _on_supports(self, frame: int, pose: np.ndarray, batch: FramePools, k: int,
                      found: list[Candidate]) -> list[Candidate]:
         """Return the frame's grasps for the tables that the grasps ``found`` so far cut."""
@@ -136,11 +146,7 @@ class Planner:
         for s in range(len(self.supports)):
             if any(self.collider.clears_support(c.palm_pose, c.q, s) for c in found + out):
                 continue
-            self.search.use_support(s)
-            try:
-                cands = self._closing(frame, pose, batch, k)
-            finally:
-                self.search.use_support(None)
+            cands = self._closing_on(s, frame, pose, batch, k)
             self.stages['support_grasps'] += len(cands)
             out += cands
         return out
@@ -204,16 +210,12 @@ class Planner:
                     raise PlanningStopped(f'stopped after {n} of {len(frames)} frames')
                 support = self.frames.support_of(i)
                 if support is not None:
-                    self.search.use_support(support)
-                    try:
-                        found = self._closing(i, pose, batch, k)
-                    finally:
-                        self.search.use_support(None)
+                    found = self._closing_on(support, i, pose, batch, k)
                     self.stages['support_frame_grasps'] += len(found)
                 else:
                     found = self._closing(i, pose, batch, k)
-                if support is None and self.supports and (found or self.search.placed_thumb):
-                    found += self._on_supports(i, pose, batch, k, found)
+                    if self.supports and (found or self.search.placed_thumb):
+                        found += self._on_supports(i, pose, batch, k, found)
                 out += found
                 n += 1
                 if progress is not None and n % 100 == 0:
@@ -250,7 +252,6 @@ class Planner:
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = []
-        axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)  # root frame
         for rank, c in enumerate(ordered):
             rot = c.palm_pose[:3, :3]
             quat = Rotation.from_matrix(rot).as_quat()
@@ -271,7 +272,7 @@ class Planner:
                                        'orientation': quat.tolist()},
                                 list(hand.joint_names), c.q.tolist(), contacts,
                                 c.quality(name), None, pre.tolist(), tight.tolist(),
-                                {'direction': (rot @ axis).tolist(),
+                                {'direction': (rot @ self.axis).tolist(),
                                  'distance': APPROACH_DISTANCE,
                                  'min_distance': APPROACH_MIN_DISTANCE},
                                 None if math.isinf(c.peak_force) else c.peak_force))
