@@ -5,7 +5,8 @@ import argparse
 from pathlib import Path
 
 from ..core.base.errors import PlannerInputError
-from ..core.base.options import CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS, SQUEEZE_FORCE
+from ..core.base.options import (COMPLETIONS, CONTACT_MODELS, CONTACT_SEARCHES, RANKINGS,
+                                 SQUEEZE_FORCE)
 from ..core.lists.grasp_list import GraspList, read_grasp_list, write_grasp_list
 from .arguments import (DEFAULT_CACHE, Command, ProgressBar, non_negative_int, output_path,
                         positive_float, positive_int)
@@ -16,7 +17,23 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     p = sub.add_parser('plan', help='compute (or load from the cache) a sorted grasp list')
     p.add_argument('--hand', required=True,
                    help="hand description YAML, or a shipped hand: 'sah_right', 'tri_finger'")
-    p.add_argument('--object', required=True, help='object mesh (STL, OBJ, PLY, OFF, DAE, GLB)')
+    what = p.add_mutually_exclusive_group(required=True)
+    what.add_argument('--object', help='object mesh (STL, OBJ, PLY, OFF, DAE, GLB)')
+    what.add_argument('--cloud', help="or a segmented cloud of it from one depth view (PLY, "
+                      "PCD, .npy N x 3; m): its frame is the list's object frame")
+    p.add_argument('--viewpoint', nargs=3, type=float, metavar=('X', 'Y', 'Z'),
+                   help="with --cloud: the camera's position in the cloud's frame (m)")
+    p.add_argument('--support', nargs=4, type=float, metavar=('A', 'B', 'C', 'D'),
+                   help='with --cloud: the table the object stands on, a x + b y + c z + d = '
+                        '0 in the cloud\'s frame, normal up (its points are dropped)')
+    p.add_argument('--completion', choices=COMPLETIONS, default='mirror',
+                   help="with --cloud: what is assumed of the unseen back: 'mirror' (default: "
+                        "the object is symmetric about a plane square to the table, contacts "
+                        "on the mirrored back too) or 'none' (the volume hidden behind the "
+                        "seen surface is solid, contacts on the seen surface only)")
+    p.add_argument('--depth', type=positive_float, default=None, metavar='M',
+                   help="with --cloud --completion none: how far (m) the hidden volume "
+                        "reaches behind the seen surface (default: the cloud's width)")
     p.add_argument('--scale', type=positive_float, default=1.0,
                    help='factor from mesh units to metres (0.001 for millimetres)')
     p.add_argument('--positions', type=positive_int, default=100,
@@ -105,10 +122,22 @@ def plan_command(args: argparse.Namespace) -> int:
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     if args.pick_checks and not args.supports:
         raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')
+    if args.cloud is None:
+        for name in ('viewpoint', 'support', 'depth'):
+            if getattr(args, name) is not None:
+                raise PlannerInputError(f'--{name}', 'only with --cloud')
+    elif args.pick_checks:
+        raise PlannerInputError('--pick-checks', 'not with --cloud (the picks would be tried on '
+                                'the solid the cloud gives, not on the object)')
+    elif args.viewpoint is None:
+        raise PlannerInputError('--viewpoint', "needed with --cloud: the camera's position in "
+                                "the cloud's frame (m) tells the seen side from the hidden one")
     with ProgressBar('frame', 'grasps') as bar, ProgressBar('pose', 'poses') as poses:
         cache = None if args.no_cache else args.cache_dir
         progress = None if args.no_progress else bar
-        if args.pick_checks:  # MuJoCo and the selection: imported only when asked for
+        if args.cloud is not None:
+            result = plan_cloud(args, params, cache, progress)
+        elif args.pick_checks:  # MuJoCo and the selection: imported only when asked for
             from ..core.picking.support_picks import plan_with_picks
             result = plan_with_picks(
                 args.hand, resolve_object(args.object), args.scale, params,
@@ -122,6 +151,18 @@ def plan_command(args: argparse.Namespace) -> int:
     print(summary(result))
     print(f'wrote {args.output}')
     return 0
+
+
+def plan_cloud(args: argparse.Namespace, params, cache: str | None, progress):
+    """Plan from ``--cloud``: the solid goes to the cache's clouds/ (or beside the list)."""
+    from ..core.base.point_files import read_points
+    from ..core.search.cloud_plans import plan_from_cloud
+
+    solids = Path(cache) / 'clouds' if cache else Path(args.output).resolve().parent
+    return plan_from_cloud(args.hand, read_points(args.cloud), args.viewpoint, params,
+                           solids_dir=solids, support=args.support, depth=args.depth,
+                           completion=args.completion, workers=args.workers, cache_dir=cache,
+                           progress=progress)
 
 
 def show_command(args: argparse.Namespace) -> int:

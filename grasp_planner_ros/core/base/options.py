@@ -9,6 +9,8 @@ CONTACT_MODELS = ('reach', 'spheres')  # the reach map (default) or the paper's 
 # joints and places the others' tips by IK; 'tips' places every tip (the paper); 'links'
 # sweeps every finger (contacts on any phalanx: wrap grasps).
 CONTACT_SEARCHES = ('auto', 'tips', 'links')
+# What is assumed of a one-view object's hidden back (objects/cloud_solid.object_solid).
+COMPLETIONS = ('none', 'mirror')
 RANKINGS = ('robust', 'paper')  # curvature weighted by the peak force, or curvature only
 SQUEEZE_FORCE = 5.0        # N per contact the squeeze posture pushes with, by default
 MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound

@@ -24,6 +24,9 @@ MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and ti
 MAX_MESH_BYTES = 512 * 2 ** 20  # default bound on a mesh file's size
 FLAT_COS = math.cos(math.radians(5.0))  # flat patch: neighbour normals within 5 degrees
 FLAT_OFFSET = 0.5e-3  # flat patch: neighbours within 0.5 mm of the sample's plane (m)
+# Seen from a viewpoint: a sample whose normal is within 85 degrees of the direction to it.
+FACING_DEG = 85.0
+FACING_COS = math.cos(math.radians(FACING_DEG))
 
 
 @dataclass(frozen=True)
@@ -137,15 +140,21 @@ def normalised_curvature(curvature: np.ndarray) -> np.ndarray:
     return np.clip((curvature - lo) / (hi - lo), 0.0, 1.0)
 
 
-def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float) -> np.ndarray:
+def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float,
+                seen: np.ndarray | None = None) -> np.ndarray:
     """Return the sharp edges of a mesh.
 
     Edges (E,2,3) whose dihedral angle (between the adjacent face normals) exceeds
     ``angle_deg``. Boundary edges of open meshes are not included: in real meshes they
-    are mostly seams between unstitched patches (the teapot), not creases.
+    are mostly seams between unstitched patches (the teapot), not creases. ``seen`` (F,
+    bool): only edges between two such faces count (a solid from one view: where the
+    view ends is no crease of the object).
     """
     angles = np.degrees(mesh.face_adjacency_angles)
-    edges = mesh.face_adjacency_edges[angles > angle_deg]
+    sharp = angles > angle_deg
+    if seen is not None:
+        sharp &= seen[mesh.face_adjacency].all(axis=1)
+    edges = mesh.face_adjacency_edges[sharp]
     return mesh.vertices[edges] if len(edges) else np.zeros((0, 2, 3))
 
 
@@ -229,12 +238,28 @@ def mesh_summary(report: dict) -> str:
                  'as inner (cavities, faces inside other shells)')
     else:
         text += f", {r['samples']} surface samples"
+    if 'seen_samples' in r:
+        text += (f"; {r['seen_samples']} of them on the surface seen from the viewpoint (or its "
+                 'completed back)')
     if 'candidates' in r:
         text += (f"; {r['candidates']} of {r['outer_samples']} outer samples at least "
                  f"{r['edge_distance'] * 1000:.1f} mm from sharp edges "
                  f"({r['flat_edge_distance'] * 1000:.1f} mm on flat faces: "
                  f"{r['flat_candidates']} of them) are contact candidates")
     return text
+
+
+def facing(mesh: trimesh.Trimesh, viewpoint: tuple[float, float, float],
+           either_way: bool = False) -> np.ndarray:
+    """Return which faces (F, bool) face ``viewpoint`` (m, mesh frame) within FACING_COS.
+
+    ``either_way``: or face directly away from it (the completed back of a solid from
+    one view); walls along the view rays are neither.
+    """
+    towards = np.asarray(viewpoint, float) - mesh.triangles_center
+    towards /= np.maximum(np.linalg.norm(towards, axis=1, keepdims=True), 1e-12)
+    cos = np.einsum('ij,ij->i', mesh.face_normals, towards)
+    return (np.abs(cos) if either_way else cos) >= FACING_COS
 
 
 @dataclass(frozen=True)
@@ -255,13 +280,19 @@ class ObjectModel:
 
     ``tree(r)`` indexes the fingertip-centre candidates ``points + r * normals``: a
     fingertip sphere of radius r centred there touches the surface at the sample
-    from outside (METHOD_NOTES, contact convention).
+    from outside (METHOD_NOTES, contact convention). ``visible_from`` (m, mesh frame):
+    the viewpoint of a solid built from one view (cloud_solid.py); only the samples that
+    face it (FACING_COS) are contact candidates, the rest is what the camera did not see;
+    with ``completed`` (the solid's back is a guess of the hidden surface), those that
+    face directly away from it too.
     """
 
     def __init__(self, mesh: trimesh.Trimesh, name: str, path: Path | None, scale: float,
                  sample_step: float, sharp_angle_deg: float, seed: int = 0,
                  max_samples: int = MAX_SAMPLES, sharp_reach: float = math.inf,
-                 should_stop: StopCheck | None = None) -> None:
+                 should_stop: StopCheck | None = None,
+                 visible_from: tuple[float, float, float] | None = None,
+                 completed: bool = False) -> None:
         if not (sample_step > 0 and math.isfinite(sample_step)):
             raise PlannerInputError('sample_step', f'must be positive, got {sample_step}')
         self.mesh, self.name, self.path, self.scale = mesh, name, path, scale
@@ -286,7 +317,11 @@ class ObjectModel:
         curv = normalised_curvature(vertex_mean_curvature(mesh))
         score = 1.0 - np.einsum('ij,ij->i', curv[mesh.faces[faces]], bary)
         normals = mesh.face_normals[faces]
-        edges, outer = self._outer_surface(mesh, points, normals, faces, sharp_angle_deg)
+        seen = None if visible_from is None else facing(mesh, visible_from, completed)
+        edges, outer = self._outer_surface(mesh, points, normals, faces, sharp_angle_deg, seen)
+        if seen is not None:
+            outer = outer & seen[faces]
+            self.report['seen_samples'] = int(outer.sum())
         sharp = distance_to_segments(points, edges, sharp_reach, should_stop)
         self.vertex_curvature = curv
         self.samples = SurfaceSamples(points, normals, faces, bary, np.clip(score, 0.0, 1.0),
@@ -298,13 +333,15 @@ class ObjectModel:
         self.char_length = float(np.max(np.linalg.norm(mesh.vertices - self.centre, axis=1)))
 
     def _outer_surface(self, mesh: trimesh.Trimesh, points: np.ndarray, normals: np.ndarray,
-                       faces: np.ndarray, angle_deg: float) -> tuple[np.ndarray, np.ndarray]:
+                       faces: np.ndarray, angle_deg: float, seen: np.ndarray | None = None
+                       ) -> tuple[np.ndarray, np.ndarray]:
         """Sharp edges of the part and the outer-surface mask of the samples; the report.
 
-        One watertight body: every sample, every sharp edge. Otherwise the estimate of
-        outer_surface.py. ``self.report`` says what was found and what was excluded.
+        One watertight body: every sample, every sharp edge (between ``seen`` faces
+        only, when given). Otherwise the estimate of outer_surface.py. ``self.report``
+        says what was found and what was excluded.
         """
-        every = sharp_edges(mesh, angle_deg)
+        every = sharp_edges(mesh, angle_deg, seen)
         report = {'shells': int(mesh.body_count), 'watertight': bool(mesh.is_watertight),
                   'open_edges': int(len(trimesh.grouping.group_rows(mesh.edges_sorted,
                                                                     require_count=1))),

@@ -49,7 +49,11 @@ class PlannerParams:
     ``pick_checks``: with supports, per resting pose, the grasps are executed in a MuJoCo
     pick from a table until this many lift the object, and the list records which did
     (picking/support_picks.py, which runs that pass: ``plan`` needs it handed in);
-    0 (default): none.
+    0 (default): none. ``viewpoint`` (m, object frame): the camera's position when the
+    object is a solid built from one view (objects/cloud_solid.py): contacts only on the
+    surface that faces it (``completed``: or directly away from it, the solid's back
+    being a completion of the hidden side); None (default): anywhere on the outer
+    surface.
     """
 
     positions: int = 100
@@ -71,6 +75,8 @@ class PlannerParams:
     supports: int = 0
     squeeze_force: float = SQUEEZE_FORCE
     pick_checks: int = 0
+    viewpoint: tuple[float, float, float] | None = None
+    completed: bool = False
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -120,6 +126,15 @@ class PlannerParams:
         if self.contact_model not in CONTACT_MODELS:
             raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
                                     f', got {self.contact_model!r}')
+        if self.viewpoint is not None and not (
+                isinstance(self.viewpoint, (tuple, list)) and len(self.viewpoint) == 3
+                and all(isinstance(v, (int, float)) and math.isfinite(v)
+                        for v in self.viewpoint)):
+            raise PlannerInputError('viewpoint', f'must be 3 finite numbers (m), got '
+                                    f'{self.viewpoint!r}')
+        if not isinstance(self.completed, bool) or (self.completed and self.viewpoint is None):
+            raise PlannerInputError('completed', f'must be a bool, true only with a viewpoint, '
+                                    f'got {self.completed!r}')
         for name in ('sample_step', 'sharp_edge_distance'):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

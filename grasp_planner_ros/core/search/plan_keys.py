@@ -14,6 +14,7 @@ from pathlib import Path
 from ..base.options import PICK_REVISION, REPLAY_REVISION, SQUEEZE_FORCE
 from ..hand.model import HandModel
 from ..lists.cache import cache_key
+from ..objects.model import FACING_DEG
 from .params import PlannerParams
 
 # What the hand keeps above a support's table (PlannerParams.supports). Raised by what a
@@ -68,6 +69,10 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         del fields['pick_checks']
     else:  # the physics pass's records follow its revision
         fields['pick_revision'] = PICK_REVISION
+    if params.viewpoint is None:
+        del fields['viewpoint'], fields['completed']
+    else:  # which samples count as seen
+        fields['facing_deg'] = FACING_DEG
     sweeping = sweeping_fingers(hand, params.contacts)
     if every_closing(sweeping):
         fields['frame_grasps'] = 'every closing thumb column'

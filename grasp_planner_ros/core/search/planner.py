@@ -326,7 +326,8 @@ def build_planner(hand: str | Path | HandModel, mesh: str | Path, scale: float,
                      float(max(mesh_model.extents)), hand_span)
     sharp = params.sharp_edge_distance or min_radius  # the filter's distance (Planner)
     obj = ObjectModel(mesh_model, Path(mesh).stem, Path(mesh).resolve(), float(scale), step,
-                      params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop)
+                      params.sharp_angle_deg, sharp_reach=2.0 * sharp, should_stop=should_stop,
+                      visible_from=params.viewpoint, completed=params.completed)
     return Planner(hand_model, obj, params, workspaces, centre, sweeps)
 
 

@@ -112,7 +112,8 @@ class GraspSelector:
         for g, palm in zip(grasp_list.grasps, self._palms):
             poses = hand.link_poses(hand.configuration(g.joint_names, g.joint_positions))
             shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
-        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), -1, 4, 4)
+        shape_count = sum(len(b.origins) for b in self.bodies)
+        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), shape_count, 4, 4)
         self._centres = self._shapes[:, :, :3, 3]
         # How far from the object's box centre (object frame) a shape can come, along
         # any grasp's approach: a cloud's points beyond it cannot touch the hand.

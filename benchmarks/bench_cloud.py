@@ -1,0 +1,193 @@
+#!/usr/bin/env python3
+"""Cloud benchmark: grasps planned from one depth view alone, executed on the true object.
+
+For each hand and object (bench_pick's six standing upright, a random yaw each; with
+``--shapes test`` also the generated test shapes in their most probable resting pose),
+``--views`` seeded views: the object settles on the table (z = 0), the simulated depth
+camera of the clutter bench (core/picking/camera.py: the Kinect noise of Nguyen et al.
+2012) looks at it from 0.5 to 0.9 m, 30 to 70 degrees down, from a random bearing, and
+the points within 2 cm of the object's bounding sphere and above the table are its
+segmented cloud. From the cloud and the camera's position alone (plan_from_cloud:
+the solid of the seen surface, completed as ``--completion`` says) a list is planned
+(``--positions`` x ``--orientations`` frames, 10 N squeeze), the selection runs with
+the table and that solid, and the first grasps (up to 3) are executed on the TRUE
+object in the pick scene (core/picking/execution.py: approach, close, lift 10 cm, hold
+2 s). Beside each, in the same scene and resting pose, the list planned from the true
+mesh for table picks (bench_pick's options: ``--supports``, ``--squeeze-force``,
+``--pick-checks``): the upper bound. Time: from the raw cloud to the first selected
+grasp (solid, plan, selection; hand models cached, the cloud's list not). Prints a
+markdown table per hand and writes out/bench_cloud.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.base.options import COMPLETIONS
+from grasp_planner_ros.core.objects.generated import SETS, write_shapes
+from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.physics.convex import convex_parts
+from grasp_planner_ros.core.picking.camera import DepthCamera, look_at
+from grasp_planner_ros.core.picking.execution import execute
+from grasp_planner_ros.core.picking.scene import build_scene
+from grasp_planner_ros.core.picking.trials import grasp_postures, settle, yawed
+from grasp_planner_ros.core.search.cloud_plans import plan_from_cloud
+from grasp_planner_ros.core.search.params import PlannerParams
+from grasp_planner_ros.core.search.planner import hand_grasp_centre
+from grasp_planner_ros.core.selection.environment import Environment
+from grasp_planner_ros.core.selection.selector import GraspSelector
+from bench_pick import OBJECTS, TABLE, upright  # noqa: E402 (benchmarks/ is on sys.path)
+from machine import machine_line  # noqa: E402
+from pick_poses import resting_poses, table_list  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+SEGMENT_MARGIN = 0.02   # m beyond the object's bounding sphere: the segmented cloud
+DISTANCE = (0.5, 0.9)   # m, the camera from the object
+ELEVATION = (30.0, 70.0)  # degrees down
+
+
+def view(rng: np.random.Generator, scene, rest: np.ndarray, mesh) -> tuple[np.ndarray, np.ndarray]:
+    """A camera drawn at random looking at the object at ``rest``: (segmented cloud, eye)."""
+    bearing, dist = rng.uniform(-np.pi, np.pi), rng.uniform(*DISTANCE)
+    up = np.deg2rad(rng.uniform(*ELEVATION))
+    centre = rest[:3, :3] @ mesh.bounds.mean(axis=0) + rest[:3, 3]
+    eye = centre + dist * np.array([np.cos(up) * np.cos(bearing),
+                                    np.cos(up) * np.sin(bearing), np.sin(up)])
+    points = DepthCamera(look_at(eye, centre)).capture(
+        scene.model, scene.data, seed=int(rng.integers(1 << 31))).reshape(-1, 3)
+    points = points[np.all(np.isfinite(points), axis=1)]
+    radius = float(np.max(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0), axis=1)))
+    near = np.linalg.norm(points - centre, axis=1) < radius + SEGMENT_MARGIN
+    return points[near & (points[:, 2] > 0.0)], eye
+
+
+def attempt(scene, hand, selector: GraspSelector, object_pose: np.ndarray, rest: np.ndarray,
+            env: Environment) -> list:
+    """Select for the object at ``object_pose`` and execute on the true one at ``rest``."""
+    outcomes = []
+    for chosen in selector.select(object_pose, env, 3).grasps:
+        q_grasp, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
+        outcome = execute(scene, rest, chosen.palm_pose, selector.axis, selector.distance,
+                          q_pre, q_grasp, q_squeeze)
+        outcomes.append(outcome)
+        if outcome.success:
+            break
+    return outcomes
+
+
+def objects(shapes: list[str]) -> list[tuple[str, str, Path, float, np.ndarray, int, int]]:
+    """(set, name, mesh, scale, placement pose, positions, orientations) of each object."""
+    out = []
+    if 'shipped' in shapes:
+        out += [('shipped', n, p, s, upright(axis), pos, ori)
+                for n, p, s, pos, ori, axis in OBJECTS]
+    if 'test' in shapes:
+        for name, path in write_shapes(ROOT / 'out' / 'generated_shapes', SETS['test']).items():
+            pose = resting_poses(load_mesh(path))[0][0]
+            out.append(('test', name, path, 1.0, pose, 60, 60))
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument('--hands', nargs='*', default=['sah_right', 'allegro_right'])
+    parser.add_argument('--objects', nargs='*', help='only these (default: all)')
+    parser.add_argument('--shapes', nargs='+', choices=['shipped', 'test'], default=['shipped'])
+    parser.add_argument('--views', type=int, default=10, help='views per shipped object')
+    parser.add_argument('--test-views', type=int, default=2, help='views per test shape')
+    parser.add_argument('--seed', type=int, default=1)
+    parser.add_argument('--positions', type=int, default=60)
+    parser.add_argument('--orientations', type=int, default=60)
+    parser.add_argument('--completion', choices=COMPLETIONS, default='mirror')
+    parser.add_argument('--supports', type=int, default=8)
+    parser.add_argument('--squeeze-force', type=float, default=10.0)
+    parser.add_argument('--pick-checks', type=int, default=2)
+    parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
+    parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
+    parser.add_argument('--verbose', action='store_true', help='a line per view')
+    args = parser.parse_args()
+    print(machine_line() + '\n', flush=True)
+    cache = Path(args.cache_dir)
+    solids = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
+    params = PlannerParams(positions=args.positions, orientations=args.orientations,
+                           squeeze_force=args.squeeze_force)
+    rows = []
+    for hand_name in args.hands:
+        hand = load_hand(hand_name)
+        centre = hand_grasp_centre(hand, cache)
+        table = {}
+        for group, name, path, scale, pose, positions, orientations in objects(args.shapes):
+            if args.objects and name not in args.objects:
+                continue
+            mesh = load_mesh(path, scale)
+            env = Environment([TABLE])
+            scene = build_scene(hand, convex_parts(mesh, cache), env, cache_dir=cache)
+            mesh_selector = None
+            if not args.no_mesh:
+                grasps = table_list(args, hand_name, path, scale, positions, orientations,
+                                    cache)
+                mesh_selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
+            rng = np.random.default_rng([args.seed, len(rows)])
+            for v in range(args.views if group == 'shipped' else args.test_views):
+                rest, _ = settle(scene, yawed(pose, (0.0, 0.0, 1.0), rng.uniform(-np.pi, np.pi)),
+                                 mesh.vertices)
+                cloud, eye = view(rng, scene, rest, mesh)
+                start = time.perf_counter()
+                try:
+                    grasps = plan_from_cloud(hand_name, cloud, eye, params, solids_dir=solids,
+                                             support=(0.0, 0.0, 1.0, 0.0),
+                                             completion=args.completion, cache_dir=cache,
+                                             cache_lists=False)
+                    solid = load_mesh(grasps.object['mesh'])
+                    selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
+                    selector.select(np.eye(4), env, 1)
+                    seconds, error = time.perf_counter() - start, ''
+                    cloud_out = attempt(scene, hand, selector, np.eye(4), rest, env)
+                except Exception as exc:  # a bad view is a failed trial, reported
+                    seconds, error, cloud_out = time.perf_counter() - start, str(exc), []
+                mesh_out = (attempt(scene, hand, mesh_selector, rest, rest, env)
+                            if mesh_selector is not None else [])
+                row = {'hand': hand_name, 'set': group, 'object': name, 'view': v,
+                       'points': len(cloud), 'eye': [round(float(x), 4) for x in eye],
+                       'seconds': round(seconds, 3), 'error': error,
+                       'cloud': [o.to_dict() for o in cloud_out],
+                       'mesh': [o.to_dict() for o in mesh_out]}
+                rows.append(row)
+                for key in ((group, name), (group, 'all')):
+                    c = table.setdefault(key, Counter())
+                    c['views'] += 1
+                    c['cloud_first'] += bool(cloud_out) and cloud_out[0].success
+                    c['cloud_within'] += any(o.success for o in cloud_out)
+                    c['mesh_first'] += bool(mesh_out) and mesh_out[0].success
+                    c['mesh_within'] += any(o.success for o in mesh_out)
+                    c.setdefault('seconds', []).append(seconds)
+                if args.verbose:
+                    print(f'  {hand_name} {name} view {v}: {len(cloud)} points, '
+                          f'{seconds:.2f} s, cloud '
+                          f'{[o.failure or "picked" for o in cloud_out] or error or "no grasp"}'
+                          f', mesh {[o.failure or "picked" for o in mesh_out]}', flush=True)
+        print(f'\n{hand_name}\n\n| set | object | views | cloud: first try | within 3 | '
+              'median s to a grasp | mesh: first try | within 3 |\n|---|---|---|---|---|---|'
+              '---|---|')
+        for (group, name), c in sorted(table.items(), key=lambda kv: kv[0][1] == 'all'):
+            n = c['views']
+            print(f"| {group} | {name} | {n} | {c['cloud_first']} ({c['cloud_first'] / n:.0%})"
+                  f" | {c['cloud_within']} ({c['cloud_within'] / n:.0%}) | "
+                  f"{statistics.median(c['seconds']):.2f} | {c['mesh_first']} "
+                  f"({c['mesh_first'] / n:.0%}) | {c['mesh_within']} "
+                  f"({c['mesh_within'] / n:.0%}) |", flush=True)
+    out = ROOT / 'out' / 'bench_cloud.json'
+    out.parent.mkdir(exist_ok=True)
+    out.write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == '__main__':
+    main()
