@@ -331,3 +331,34 @@ def test_plan_with_pick_checks_records_each_resting_pose(tmp_path, shared_cache)
     (record,) = doc['stats']['support_picks']
     assert len(record['picked']) == 1 and doc['stats']['pick_checks'] == 1
     assert record['picked'][0] in {g['rank'] for g in doc['grasps']}
+
+
+def test_plan_from_one_view_then_select(tmp_path):
+    """plan --cloud: a PLY of a can seen once; the list's solid is served like a mesh."""
+    from .core.objects.cloud_views import standing_cylinder, view_cloud, view_from
+    eye = view_from(40.0, 30.0, 0.7, [0.0, 0.0, 0.06])
+    cloud = view_cloud(standing_cylinder(), eye, seed=2)
+    trimesh.PointCloud(cloud).export(tmp_path / 'can.ply')
+    listed, cache = tmp_path / 'list.json', tmp_path / 'cache'
+    view = [f'{v:.6f}' for v in eye]
+    r = run('plan', '--hand', 'sah_right', '--cloud', str(tmp_path / 'can.ply'), '--viewpoint',
+            *view, '--support', '0', '0', '1', '0', '--positions', '30', '--orientations', '30',
+            '--cache-dir', str(cache), '-o', str(listed))
+    assert r.returncode == 0, r.stderr
+    assert 'on the surface seen from the viewpoint' in r.stdout
+    doc = json.loads(listed.read_text())
+    solid = Path(doc['object']['mesh'])
+    assert doc['grasps'] and solid.parent == cache / 'clouds' and solid.suffix == '.ply'
+    r = run('select', str(listed), '--plane', '0', '0', '1', '0', '--max', '3')
+    assert r.returncode == 0, r.stderr
+    assert [line for line in r.stdout.splitlines() if line[:4].strip().isdigit()]
+    np.save(tmp_path / 'few.npy', cloud[:50])
+    for args, message in (
+            (['--cloud', str(tmp_path / 'can.ply')], '--viewpoint: needed with --cloud'),
+            (['--object', 'box', '--viewpoint', *view], '--viewpoint: only with --cloud'),
+            (['--cloud', str(tmp_path / 'few.npy'), '--viewpoint', *view],
+             'object cloud: 50 points, fewer than the 100')):
+        bad = run('plan', '--hand', 'sah_right', *args, '--cache-dir', str(cache),
+                  '-o', str(tmp_path / 'bad.json'))
+        assert bad.returncode == 2 and message in bad.stderr, bad.stderr
+        assert 'Traceback' not in bad.stderr and not (tmp_path / 'bad.json').exists()
