@@ -2,7 +2,9 @@
 
 Feedback every 0.2 s: frames done, frames total, grasps found. A goal runs under
 ``max_action_seconds``; cancelling it, or the node shutting down, stops the computation
-at its next check and stores nothing.
+at its next check and stores nothing. A goal without an object id plans for the object
+its ``object_cloud`` shows (one depth view, at most ``max_cloud_points``): the object
+gets an id (``cloud_<hash>``, in the result) and is served like a catalogued one.
 """
 from __future__ import annotations
 
@@ -11,6 +13,8 @@ import time
 from grasp_planner_interfaces.action import ComputeGrasps
 
 from ...core.base.errors import PlannerInputError
+from ...core.base.options import COMPLETIONS
+from ..messages.clouds import CloudError, cloud_xyz, is_empty
 from ...core.search.planner import PlanningStopped
 from ...jobs.pool import JobFailed
 from .catalogue import RequestError
@@ -31,31 +35,35 @@ def execute(server: ServerState, goal_handle) -> ComputeGrasps.Result:
             last[0] = now
             goal_handle.publish_feedback(ComputeGrasps.Feedback(
                 frames_done=done, frames_total=total, grasps_found=found))
+    object_id = req.object_id
     try:
-        params = with_planner(server.store.params_for(req.object_id, server.params),
+        if not object_id:
+            object_id = cloud_object(server, req)
+        result.object_id = object_id
+        params = with_planner(server.store.params_for(object_id, server.params),
                               req.positions, req.orientations)
         params.validate()
         limit = server.limits['max_action_seconds']
         grasp_list, from_cache = server.store.get(
-            req.object_id, params, compute=True,
+            object_id, params, compute=True,
             deadline=start + limit if limit > 0 else None,
             budget=f'max_action_seconds = {limit:g} s', progress=progress,
             should_stop=lambda: goal_handle.is_cancel_requested)
         result.success, result.from_cache = True, from_cache
         result.grasp_count = len(grasp_list.grasps)
-        result.message = (f'{result.grasp_count} grasps for {req.object_id!r} '
+        result.message = (f'{result.grasp_count} grasps for {object_id!r} '
                           f'({"cached" if from_cache else "computed"})')
-        entry = server.store.entry(req.object_id)
+        entry = server.store.entry(object_id)
         server.topics.publish(
-            server.store.messages(req.object_id, grasp_list, server.topics.count,
+            server.store.messages(object_id, grasp_list, server.topics.count,
                                   server.now()),
-            entry.frame_id, req.object_id, 'compute_grasps',
+            entry.frame_id, object_id, 'compute_grasps',
             grasp_list.stats.get('cache_key', ''), len(grasp_list.grasps), same_as_last=True)
         goal_handle.succeed()
     except PlanningStopped as exc:
         result.success, result.message = False, f'canceled: {exc}'
         goal_handle.canceled()
-    except (RequestError, PlannerInputError) as exc:
+    except (RequestError, PlannerInputError, CloudError) as exc:
         result.success, result.message = False, str(exc)
         goal_handle.abort()
     except JobFailed as exc:  # its job process died, or none was free: said as it is
@@ -69,5 +77,30 @@ def execute(server: ServerState, goal_handle) -> ComputeGrasps.Result:
         result.message = f'internal error: {type(exc).__name__}: {exc}'
         goal_handle.abort()
     result.seconds = time.monotonic() - start
-    server.record_answer('compute_grasps', req.object_id, result)
+    server.record_answer('compute_grasps', object_id, result)
     return result
+
+
+def cloud_object(server: ServerState, req) -> str:
+    """Make the object of a goal's ``object_cloud`` and return its id (RequestError)."""
+    cloud = req.object_cloud
+    if is_empty(cloud):
+        raise RequestError('a goal needs an object_id or an object_cloud (one depth view '
+                           'of the object, with its viewpoint)')
+    count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
+    if count > limit:
+        raise RequestError(f'object_cloud has {count} points, over the max_cloud_points '
+                           f'limit of {limit}')
+    if not cloud.header.frame_id:
+        raise RequestError('object_cloud.header.frame_id is empty: the frame of its points '
+                           "becomes the list's object frame")
+    completion = req.completion or 'mirror'
+    if completion not in COMPLETIONS:
+        raise RequestError(f'completion must be one of {", ".join(COMPLETIONS)} or empty, '
+                           f'got {req.completion!r}')
+    support = list(req.support)
+    if support and len(support) != 4:
+        raise RequestError(f'support must be 4 numbers (a, b, c, d) or none, got {len(support)}')
+    view = (req.viewpoint.x, req.viewpoint.y, req.viewpoint.z)
+    return server.store.add_cloud(cloud_xyz(cloud, 'object_cloud'), view, support or None,
+                                  completion, cloud.header.frame_id, server.params, limit)

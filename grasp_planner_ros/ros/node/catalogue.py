@@ -9,6 +9,7 @@ Messages of a list are converted once per (object, key): a served list never cha
 """
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections.abc import Callable
@@ -68,6 +69,26 @@ class ListStore:
             raise RequestError(f'unknown object id {short(object_id, 64)!r}; catalogue: '
                                f'{", ".join(sorted(self.catalogue))}')
         return self.catalogue[object_id]
+
+    def add_cloud(self, points, viewpoint: tuple[float, float, float], support,
+                  completion: str, frame_id: str, params: PlannerParams,
+                  max_points: int) -> str:
+        """Make an object of one depth view's points and return its id (cloud_<hash>).
+
+        The solid (core/search/cloud_plans.py) is written once into the cache's clouds/
+        folder; the object joins the catalogue with ``params`` planning it from that view
+        (contacts on the seen or completed surface). The same cloud gets the same id:
+        sent again, after a restart too, its list loads from the cache.
+        """
+        from ...core.search.cloud_plans import cloud_solid_file
+        path = cloud_solid_file(points, viewpoint, self.cache_dir / 'clouds', support,
+                                None, max_points, completion)
+        entry = CatalogueEntry(path, 1.0, frame_id, dataclasses.replace(
+            params, viewpoint=tuple(float(v) for v in viewpoint),
+            completed=completion != 'none'))
+        with self._lock:
+            self.catalogue[path.stem] = entry
+        return path.stem
 
     def params_for(self, object_id: str, params: PlannerParams) -> PlannerParams:
         """Return the planner parameters of an object's list: its batch's, else ``params``."""

@@ -116,7 +116,7 @@ PARAMETERS: dict[str, Spec] = {
     'max_distance': Spec(100.0, 'limit: largest coordinate (m) of any position, ring radius '
                          'or approach distance in a request', 0.01, 1.0e6),
     'max_cloud_points': Spec(1_000_000, 'limit: points (width x height) of a select_grasps '
-                             'scene_cloud', 0, 100_000_000),
+                             'scene_cloud or a compute_grasps object_cloud', 0, 100_000_000),
     'cloud_clearance': Spec(0.005, 'distance (m) the hand keeps from the obstacle points of a '
                             'select_grasps scene_cloud when the request leaves it 0',
                             0.0005, 0.1),
