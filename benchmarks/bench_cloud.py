@@ -9,9 +9,8 @@ camera of the clutter bench (core/picking/camera.py: the Kinect noise of Nguyen 
 the points within 2 cm of the object's bounding sphere and above the table are its
 segmented cloud. From the cloud and the camera's position alone (plan_from_cloud:
 the solid of the seen surface, completed as ``--completion`` says) a list is planned
-(``--positions`` x ``--orientations`` frames, 10 N squeeze, ``--cloud-supports``
-resting poses of the solid: the most probable is the table it stands on), the
-selection runs with
+(``--positions`` x ``--orientations`` frames, 10 N squeeze, the table the support it
+is planned for), the selection runs with
 the table and that solid, and the first grasps (up to 3) are executed on the TRUE
 object in the pick scene (core/picking/execution.py: approach, close, lift 10 cm, hold
 2 s). Beside each, in the same scene and resting pose, the list planned from the true
@@ -109,8 +108,6 @@ def main() -> None:
     parser.add_argument('--positions', type=int, default=60)
     parser.add_argument('--orientations', type=int, default=60)
     parser.add_argument('--completion', choices=COMPLETIONS, default='mirror')
-    parser.add_argument('--cloud-supports', type=int, default=1,
-                        help="resting poses the cloud's list is planned for (its solid's)")
     parser.add_argument('--out', default=str(ROOT / 'out' / 'bench_cloud.json'))
     parser.add_argument('--supports', type=int, default=8)
     parser.add_argument('--squeeze-force', type=float, default=10.0)
@@ -123,7 +120,7 @@ def main() -> None:
     cache = Path(args.cache_dir)
     solids = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
-                           squeeze_force=args.squeeze_force, supports=args.cloud_supports)
+                           squeeze_force=args.squeeze_force)
     rows = []
     for hand_name in args.hands:
         hand = load_hand(hand_name)

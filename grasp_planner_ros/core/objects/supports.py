@@ -66,6 +66,17 @@ def check_count(count: object) -> None:
                                 f'got {count!r}')
 
 
+def plane_support(plane: tuple[float, float, float, float]) -> Support:
+    """Return the one support of an object known to stand on ``plane`` (a, b, c, d).
+
+    a x + b y + c z + d = 0 in the object frame (m), normal up: a cloud's table, where
+    the object was seen. Probability 1.
+    """
+    normal = np.asarray(plane[:3], float)
+    length = float(np.linalg.norm(normal))
+    return Support(normal / length, -float(plane[3]) / length, 1.0)
+
+
 def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
     """Return the ``count`` most probable resting poses of ``mesh`` (m), most probable first.
 

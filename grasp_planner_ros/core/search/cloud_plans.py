@@ -54,6 +54,21 @@ def cloud_solid_file(points: np.ndarray, viewpoint: object, folder: str | Path,
     return path
 
 
+def cloud_params(params: PlannerParams, viewpoint: object, support: object,
+                 completion: str) -> PlannerParams:
+    """Return ``params`` for a cloud's solid: contacts as seen, its table as its support.
+
+    ``viewpoint`` and ``support`` as cloud_solid_file takes them (checked there). No
+    resting poses of the solid's own, and no pick checks: those would be tried on the
+    guessed solid, not on the object.
+    """
+    view = tuple(float(v) for v in np.asarray(viewpoint, float).reshape(-1))
+    plane = unit_plane(support)
+    return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
+                               supports=0, pick_checks=0, table=None if plane is None else
+                               tuple(float(v) for v in plane))
+
+
 def plan_from_cloud(hand: str | Path, points: np.ndarray, viewpoint: object,
                     params: PlannerParams | None = None, *, solids_dir: str | Path,
                     support: object = None, depth: float | None = None,
@@ -67,15 +82,15 @@ def plan_from_cloud(hand: str | Path, points: np.ndarray, viewpoint: object,
     ``support``: the plane (a, b, c, d, normal up) it stands on in that frame, or None;
     ``depth``: the hidden volume's reach behind the seen surface (m; None: the cloud's
     width across the view); ``completion``: 'mirror' guesses the hidden back by symmetry
-    (cloud_solid.shadow_solid) and lets contacts onto it; ``solids_dir``: where the
-    solid is written. The rest as planner.plan, whose ``params.viewpoint`` and
-    ``params.completed`` this sets. Raises PlannerInputError on bad input.
+    (cloud_solid.mirrored_solid) and lets contacts onto it; ``solids_dir``: where the
+    solid is written. The rest as planner.plan, whose ``params`` this sets for the
+    solid (cloud_params: the support is its table, no resting poses of its own).
+    Raises PlannerInputError on bad input.
     """
     params = params or PlannerParams()
     path = cloud_solid_file(points, viewpoint, solids_dir, support, depth, max_points,
                             completion)
-    view = tuple(float(v) for v in np.asarray(viewpoint, float).reshape(-1))
-    params = dataclasses.replace(params, viewpoint=view, completed=completion != 'none')
+    params = cloud_params(params, viewpoint, support, completion)
     return plan(hand, path, 1.0, params, workers=workers, cache_dir=cache_dir,
                 progress=progress, should_stop=should_stop, cache_lists=cache_lists,
                 pick_pass=pick_pass)

@@ -53,7 +53,9 @@ class PlannerParams:
     object is a solid built from one view (objects/cloud_solid.py): contacts only on the
     surface that faces it (``completed``: or directly away from it, the solid's back
     being a completion of the hidden side); None (default): anywhere on the outer
-    surface.
+    surface. ``table`` (a, b, c, d: a x + b y + c z + d = 0 in the object frame, normal
+    up): the one support the object is known to stand on (a cloud's table), planned
+    for as ``supports`` plans for resting poses, instead of them; None (default).
     """
 
     positions: int = 100
@@ -77,6 +79,7 @@ class PlannerParams:
     pick_checks: int = 0
     viewpoint: tuple[float, float, float] | None = None
     completed: bool = False
+    table: tuple[float, float, float, float] | None = None
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -135,6 +138,12 @@ class PlannerParams:
         if not isinstance(self.completed, bool) or (self.completed and self.viewpoint is None):
             raise PlannerInputError('completed', f'must be a bool, true only with a viewpoint, '
                                     f'got {self.completed!r}')
+        if self.table is not None and not (
+                isinstance(self.table, (tuple, list)) and len(self.table) == 4
+                and all(isinstance(v, (int, float)) and math.isfinite(v) for v in self.table)
+                and math.hypot(*self.table[:3]) > 1e-9 and not self.supports):
+            raise PlannerInputError('table', f'must be 4 finite numbers (a plane with a nonzero '
+                                    f'normal), and not with supports, got {self.table!r}')
         for name in ('sample_step', 'sharp_edge_distance'):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

@@ -60,7 +60,10 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
     # Options at their defaults leave the keys of lists planned before they existed.
     if not params.supports:
         del fields['supports']
-    else:  # how the support grasps are found is part of what a list is
+    if params.table is None:
+        del fields['table']
+    if params.supports or params.table is not None:
+        # how the support grasps are found is part of what a list is
         fields['support_clearance'] = SUPPORT_CLEARANCE
         fields['support_frames'] = SUPPORT_FRAMES
     if params.squeeze_force == SQUEEZE_FORCE:

@@ -24,7 +24,7 @@ from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_an
 from ..lists.cache import GraspCache
 from ..lists.grasp_list import PALM_FINGER, Contact, Grasp, GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
-from ..objects.supports import stable_supports
+from ..objects.supports import plane_support, stable_supports
 from ..quality import ranking
 from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
 from ..quality.stability import closes, peak_force_of, primitive_wrenches
@@ -71,7 +71,8 @@ class Planner:
         lower, upper = obj.mesh.bounds
         self.frames = GraspFrames(lower, upper, params.positions, params.orientations,
                                   self.frame_centre)
-        self.supports = stable_supports(obj.mesh, params.supports)
+        self.supports = ([plane_support(params.table)] if params.table is not None
+                         else stable_supports(obj.mesh, params.supports))
         # The approach axis (unit, root frame): towards the grasp centre.
         self.axis = axis = self.centre / max(float(np.linalg.norm(self.centre)), 1e-12)
         roll_count = rolls(self.frames.grid_size)

@@ -9,7 +9,6 @@ Messages of a list are converted once per (object, key): a served list never cha
 """
 from __future__ import annotations
 
-import dataclasses
 import threading
 import time
 from collections.abc import Callable
@@ -80,12 +79,11 @@ class ListStore:
         (contacts on the seen or completed surface). The same cloud gets the same id:
         sent again, after a restart too, its list loads from the cache.
         """
-        from ...core.search.cloud_plans import cloud_solid_file
+        from ...core.search.cloud_plans import cloud_params, cloud_solid_file
         path = cloud_solid_file(points, viewpoint, self.cache_dir / 'clouds', support,
                                 None, max_points, completion)
-        entry = CatalogueEntry(path, 1.0, frame_id, dataclasses.replace(
-            params, viewpoint=tuple(float(v) for v in viewpoint),
-            completed=completion != 'none'))
+        entry = CatalogueEntry(path, 1.0, frame_id,
+                               cloud_params(params, viewpoint, support, completion))
         with self._lock:
             self.catalogue[path.stem] = entry
         return path.stem

@@ -63,3 +63,17 @@ def test_near_planes_of_a_rounded_mesh_are_one_pose():
         same = np.degrees(np.arccos(np.clip(raw @ s.up, -1, 1))) < SAME_PLANE_DEG
         assert s.probability == pytest.approx(probabilities[same].sum())
     assert sum(s.probability for s in supports) == pytest.approx(1.0, abs=1e-6)
+
+
+def test_a_known_table_is_the_one_support():
+    from grasp_planner_ros.core.objects.supports import plane_support
+    from grasp_planner_ros.core.search.params import PlannerParams
+    support = plane_support((0.0, 0.0, 2.0, -0.1))  # z = 0.05, normal up, unscaled
+    assert np.allclose(support.up, [0.0, 0.0, 1.0]) and support.height == pytest.approx(0.05)
+    assert support.probability == 1.0
+    assert support.heights(np.array([[0.0, 0.0, 0.08]]))[0] == pytest.approx(0.03)
+    PlannerParams(table=(0.0, 0.0, 1.0, 0.0)).validate()
+    for bad in (PlannerParams(table=(0.0, 0.0, 1.0, 0.0), supports=2),
+                PlannerParams(table=(0.0, 0.0, 0.0, 1.0)), PlannerParams(table=(1.0, 2.0))):
+        with pytest.raises(PlannerInputError, match='table'):
+            bad.validate()

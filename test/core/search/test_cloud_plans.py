@@ -40,6 +40,15 @@ def test_contacts_lie_on_the_true_object(can_view, tmp_path, shared_cache):
     checker = GraspChecker(result, load_mesh(result.object['mesh']))
     problems = {g.rank: checker.problems(g) for g in result.grasps[:15]}
     assert {k: v for k, v in problems.items() if v} == {}
+    # Its support is the table it was seen on (not a resting pose of the solid), and the
+    # grasps the planner found with that table as an obstacle clear it (the checker's
+    # kinematics: 3 mm less the 1 mm the collider shrinks fingertips by).
+    [table] = result.stats['supports']
+    assert np.allclose(table['up'], [0.0, 0.0, 1.0]) and abs(table['height']) < 1e-9
+    stages = result.stats['stages']
+    found = stages.get('support_grasps', 0) + stages.get('support_frame_grasps', 0)
+    clear = [g for g in result.grasps if checker.lowest(g, table['up']) >= 0.002 - 1e-6]
+    assert found > 0 and len(clear) >= found
 
 
 def test_without_completion_only_the_seen_surface_takes_contacts(can_view, tmp_path):
