@@ -30,11 +30,13 @@ from collections import Counter
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.base.options import COMPLETIONS
 from grasp_planner_ros.core.objects.generated import SETS, write_shapes
 from grasp_planner_ros.core.objects.model import load_mesh
+from grasp_planner_ros.core.objects.supports import stable_supports
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.camera import DepthCamera, look_at
 from grasp_planner_ros.core.picking.execution import execute
@@ -47,7 +49,7 @@ from grasp_planner_ros.core.selection.environment import Environment
 from grasp_planner_ros.core.selection.selector import GraspSelector
 from bench_pick import OBJECTS, TABLE, upright  # noqa: E402 (benchmarks/ is on sys.path)
 from machine import machine_line  # noqa: E402
-from pick_poses import resting_poses, table_list  # noqa: E402
+from pick_poses import table_list  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SEGMENT_MARGIN = 0.02   # m beyond the object's bounding sphere: the segmented cloud
@@ -92,8 +94,9 @@ def objects(shapes: list[str]) -> list[tuple[str, str, Path, float, np.ndarray, 
                 for n, p, s, pos, ori, axis in OBJECTS]
     if 'test' in shapes:
         for name, path in write_shapes(ROOT / 'out' / 'generated_shapes', SETS['test']).items():
-            pose = resting_poses(load_mesh(path))[0][0]
-            out.append(('test', name, path, 1.0, pose, 60, 60))
+            up = stable_supports(load_mesh(path), 1)[0].up  # its most probable resting pose
+            out.append(('test', name, path, 1.0, trimesh.geometry.align_vectors(
+                up, [0.0, 0.0, 1.0]), 60, 60))
     return out
 
 
