@@ -68,6 +68,7 @@ bench: setup
 	$(PY) benchmarks/bench_pick.py --hands sah_right allegro_right --supports 4 --squeeze-force 10
 	$(PY) benchmarks/bench_pick.py --hands sah_right allegro_right --supports 8 \
 		--squeeze-force 10 --pick-checks 2 --shapes tuning test shipped
+	$(PY) benchmarks/bench_cloud.py --shapes shipped test
 	$(PY) benchmarks/bench_batch.py
 
 lint: setup

@@ -198,7 +198,9 @@ class Planner:
         that close (_closing), then those found with each support's table that all of
         them cut (_on_supports); a frame without one is searched with the supports only
         if it got as far as placing a thumb (ContactSearch.use_support). A support's own
-        frame (GraspFrames.support_of) is searched with its table only.
+        frame (GraspFrames.support_of) is searched with its table only, and so is every
+        frame of an object known to stand on one table (``params.table``: a grasp that
+        cuts it is of no use, and one pass costs half of two).
         """
         out: list[Candidate] = []
         n = 0
@@ -213,6 +215,9 @@ class Planner:
                 if support is not None:
                     found = self._closing_on(support, i, pose, batch, k)
                     self.stages['support_frame_grasps'] += len(found)
+                elif self.params.table is not None:  # its one table is always there
+                    found = self._closing_on(0, i, pose, batch, k)
+                    self.stages['support_grasps'] += len(found)
                 else:
                     found = self._closing(i, pose, batch, k)
                     if self.supports and (found or self.search.placed_thumb):
