@@ -286,3 +286,13 @@ def test_a_list_with_no_grasp_where_the_object_lies_says_so(mug_list):
     assert 'grasp_collides' in line
     some = selector.select(np.eye(4), Environment([]), max_count=2)
     assert some.summary(len(grasps.grasps)).startswith('2 valid grasps among the first 2')
+
+
+def test_an_empty_list_selects_nothing_and_says_so(mug_list):
+    """A list without grasps (an object no frame closed on) is a valid answer: none."""
+    hand, grasps, _ = mug_list
+    empty = dataclasses.replace(grasps, grasps=[])
+    selector = GraspSelector(hand, empty, hand_grasp_centre(hand), 0.1)
+    result = selector.select(np.eye(4), Environment([Obstacle('plane', (0, 0, 1, 0.2))]))
+    assert result.grasps == [] and result.examined == 0
+    assert result.summary(0).startswith('no grasp')
