@@ -17,7 +17,8 @@ import numpy as np
 
 from ..base.errors import StopCheck
 from ..lists.grasp_list import GraspList, atomic_write_bytes
-from ..objects.cloud_solid import MAX_POINTS, check_cloud, object_solid, unit_plane
+from ..objects.cloud_solid import object_solid
+from ..objects.cloud_surface import MAX_POINTS, check_cloud, unit_plane
 from .params import PlannerParams
 from .planner import ListPass, plan
 from .results import Progress

@@ -6,7 +6,7 @@ import pytest
 import trimesh
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
-from grasp_planner_ros.core.objects import cloud_solid
+from grasp_planner_ros.core.objects import cloud_solid, cloud_surface
 from grasp_planner_ros.core.objects.model import facing
 
 from .cloud_views import standing_cylinder, view_cloud, view_from
@@ -57,8 +57,8 @@ def test_seen_faces_lie_on_the_true_surface_and_face_the_camera(can_view):
 
 def test_the_mirror_plane_of_a_can_holds_its_axis(can_view):
     _, eye, cloud = can_view
-    plane = cloud_solid.unit_plane(TABLE)
-    points, _ = cloud_solid.smoothed(cloud_solid.clean_cloud(cloud, plane), eye)
+    plane = cloud_surface.unit_plane(TABLE)
+    points, _ = cloud_surface.smoothed(cloud_surface.clean_cloud(cloud, plane), eye)
     normal, offset = cloud_solid.mirror_plane(points, eye, plane)
     assert abs(normal[2]) < 1e-9  # square to the table
     assert abs(offset) < 0.006  # through the can's axis (x = y = 0)
@@ -69,9 +69,9 @@ def test_cleaning_drops_the_table_and_outliers(can_view):
     rng = np.random.default_rng(3)
     table = np.column_stack([rng.uniform(-0.1, 0.1, (300, 2)), rng.normal(0, 0.001, 300)])
     stray = np.array([[0.3, 0.3, 0.2], [-0.25, 0.2, 0.3], [0.2, -0.3, 0.25]])
-    kept = cloud_solid.clean_cloud(np.vstack([cloud, table, stray]),
-                                   cloud_solid.unit_plane(TABLE))
-    assert np.all(kept[:, 2] > cloud_solid.SUPPORT_MARGIN)
+    kept = cloud_surface.clean_cloud(np.vstack([cloud, table, stray]),
+                                     cloud_surface.unit_plane(TABLE))
+    assert np.all(kept[:, 2] > cloud_surface.SUPPORT_MARGIN)
     assert np.min(np.linalg.norm(kept[:, None] - stray[None], axis=2)) > 0.05
     assert len(kept) > 0.2 * len(cloud)
 
@@ -80,8 +80,8 @@ def test_smoothing_keeps_the_border_in_place():
     grid = np.stack(np.meshgrid(np.arange(6.0), np.arange(6.0)), axis=-1).reshape(-1, 2)
     points = np.column_stack([grid * 0.01, np.random.default_rng(0).normal(0, 1e-3, 36)])
     triangles = _grid_triangles(6)
-    out = cloud_solid.taubin(points, triangles)
-    border = np.unique(cloud_solid._border_edges(triangles))
+    out = cloud_surface.taubin(points, triangles)
+    border = np.unique(cloud_surface.border_edges(triangles))
     assert np.allclose(out[border], points[border])
     inner = np.setdiff1d(np.arange(36), border)
     assert np.std(out[inner, 2]) < np.std(points[inner, 2])
