@@ -14,11 +14,12 @@ from grasp_planner_interfaces.action import ComputeGrasps
 
 from ...core.base.errors import PlannerInputError
 from ...core.base.options import COMPLETIONS
-from ..messages.clouds import CloudError, cloud_xyz, is_empty
+from ..messages.clouds import is_empty
 from ...core.search.planner import PlanningStopped
 from ...jobs.pool import JobFailed
 from .catalogue import RequestError
 from .parameters import with_planner
+from .services import request_cloud
 from .state import ServerState
 
 
@@ -63,7 +64,7 @@ def execute(server: ServerState, goal_handle) -> ComputeGrasps.Result:
     except PlanningStopped as exc:
         result.success, result.message = False, f'canceled: {exc}'
         goal_handle.canceled()
-    except (RequestError, PlannerInputError, CloudError) as exc:
+    except (RequestError, PlannerInputError) as exc:
         result.success, result.message = False, str(exc)
         goal_handle.abort()
     except JobFailed as exc:  # its job process died, or none was free: said as it is
@@ -87,10 +88,6 @@ def cloud_object(server: ServerState, req) -> str:
     if is_empty(cloud):
         raise RequestError('a goal needs an object_id or an object_cloud (one depth view '
                            'of the object, with its viewpoint)')
-    count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
-    if count > limit:
-        raise RequestError(f'object_cloud has {count} points, over the max_cloud_points '
-                           f'limit of {limit}')
     if not cloud.header.frame_id:
         raise RequestError('object_cloud.header.frame_id is empty: the frame of its points '
                            "becomes the list's object frame")
@@ -102,5 +99,6 @@ def cloud_object(server: ServerState, req) -> str:
     if support and len(support) != 4:
         raise RequestError(f'support must be 4 numbers (a, b, c, d) or none, got {len(support)}')
     view = (req.viewpoint.x, req.viewpoint.y, req.viewpoint.z)
-    return server.store.add_cloud(cloud_xyz(cloud, 'object_cloud'), view, support or None,
-                                  completion, cloud.header.frame_id, server.params, limit)
+    return server.store.add_cloud(request_cloud(server, cloud, 'object_cloud'), view,
+                                  support or None, completion, cloud.header.frame_id,
+                                  server.params, int(server.limits['max_cloud_points']))

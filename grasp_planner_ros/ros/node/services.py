@@ -90,6 +90,21 @@ def _bases(server: ServerState, request: SelectGrasps.Request, object_pose) -> l
     return ring_bases(object_pose[:3, 3], r_min, r_max, count)
 
 
+def request_cloud(server: ServerState, cloud, name: str) -> np.ndarray:
+    """Return the finite points (N,3, the cloud's frame) of a request's PointCloud2 ``name``.
+
+    RequestError for a cloud over ``max_cloud_points`` (width x height) or malformed.
+    """
+    count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
+    if count > limit:
+        raise RequestError(f'{name} has {count} points, over the max_cloud_points limit '
+                           f'({limit})')
+    try:
+        return clouds.cloud_xyz(cloud, name)
+    except clouds.CloudError as exc:
+        raise RequestError(str(exc)) from None
+
+
 def scene_points(server: ServerState, request: SelectGrasps.Request
                  ) -> tuple[np.ndarray | None, float]:
     """Return a request's cloud points (N,3 float32, request frame) and clearance (m).
@@ -109,14 +124,8 @@ def scene_points(server: ServerState, request: SelectGrasps.Request
                            '(the node has no tf)')
     if not (math.isfinite(clearance) and 0 < clearance <= 0.1):
         raise RequestError(f'cloud_clearance must be in (0, 0.1] m, got {clearance}')
-    count, limit = cloud.width * cloud.height, int(server.limits['max_cloud_points'])
-    if count > limit:
-        raise RequestError(f'scene_cloud has {count} points, over the max_cloud_points limit '
-                           f'({limit})')
-    try:
-        points = clouds.cloud_xyz(cloud)
-    except clouds.CloudError as exc:
-        raise RequestError(str(exc)) from None
+    count = cloud.width * cloud.height
+    points = request_cloud(server, cloud, 'scene_cloud')
     if not len(points):
         raise RequestError(f'scene_cloud: none of its {count} points is finite (all NaN or '
                            'inf)')
