@@ -38,10 +38,9 @@ from grasp_planner_ros.core.objects.generated import SETS, write_shapes
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.objects.supports import stable_supports
 from grasp_planner_ros.core.physics.convex import convex_parts
-from grasp_planner_ros.core.picking.camera import DepthCamera, look_at
-from grasp_planner_ros.core.picking.execution import execute
+from grasp_planner_ros.core.picking.camera import random_camera
 from grasp_planner_ros.core.picking.scene import build_scene
-from grasp_planner_ros.core.picking.trials import grasp_postures, settle, yawed
+from grasp_planner_ros.core.picking.trials import settle, try_grasps, yawed
 from grasp_planner_ros.core.search.cloud_plans import plan_from_cloud
 from grasp_planner_ros.core.search.params import PlannerParams
 from grasp_planner_ros.core.search.planner import hand_grasp_centre
@@ -54,36 +53,26 @@ from pick_poses import table_list  # noqa: E402
 ROOT = Path(__file__).resolve().parents[1]
 SEGMENT_MARGIN = 0.02   # m beyond the object's bounding sphere: the segmented cloud
 DISTANCE = (0.5, 0.9)   # m, the camera from the object
-ELEVATION = (30.0, 70.0)  # degrees down
+ELEVATION = (np.deg2rad(30.0), np.deg2rad(70.0))  # rad, looking down
 
 
 def view(rng: np.random.Generator, scene, rest: np.ndarray, mesh) -> tuple[np.ndarray, np.ndarray]:
     """A camera drawn at random looking at the object at ``rest``: (segmented cloud, eye)."""
-    bearing, dist = rng.uniform(-np.pi, np.pi), rng.uniform(*DISTANCE)
-    up = np.deg2rad(rng.uniform(*ELEVATION))
     centre = rest[:3, :3] @ mesh.bounds.mean(axis=0) + rest[:3, 3]
-    eye = centre + dist * np.array([np.cos(up) * np.cos(bearing),
-                                    np.cos(up) * np.sin(bearing), np.sin(up)])
-    points = DepthCamera(look_at(eye, centre)).capture(
-        scene.model, scene.data, seed=int(rng.integers(1 << 31))).reshape(-1, 3)
+    camera, *_ = random_camera(rng, centre, DISTANCE, ELEVATION)
+    points = camera.capture(scene.model, scene.data,
+                            seed=int(rng.integers(1 << 31))).reshape(-1, 3)
     points = points[np.all(np.isfinite(points), axis=1)]
     radius = float(np.max(np.linalg.norm(mesh.vertices - mesh.bounds.mean(axis=0), axis=1)))
     near = np.linalg.norm(points - centre, axis=1) < radius + SEGMENT_MARGIN
-    return points[near & (points[:, 2] > 0.0)], eye
+    return points[near & (points[:, 2] > 0.0)], camera.pose[:3, 3].copy()
 
 
-def attempt(scene, hand, selector: GraspSelector, object_pose: np.ndarray, rest: np.ndarray,
+def attempt(scene, selector: GraspSelector, object_pose: np.ndarray, rest: np.ndarray,
             env: Environment) -> list:
     """Select for the object at ``object_pose`` and execute on the true one at ``rest``."""
-    outcomes = []
-    for chosen in selector.select(object_pose, env, 3).grasps:
-        q_grasp, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
-        outcome = execute(scene, rest, chosen.palm_pose, selector.axis, selector.distance,
-                          q_pre, q_grasp, q_squeeze)
-        outcomes.append(outcome)
-        if outcome.success:
-            break
-    return outcomes
+    grasps = selector.select(object_pose, env, 3).grasps
+    return [outcome for _, outcome in try_grasps(scene, selector, grasps, rest)]
 
 
 def objects(shapes: list[str]) -> list[tuple[str, str, Path, float, np.ndarray, int, int]]:
@@ -155,10 +144,10 @@ def main() -> None:
                     selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
                     selector.select(np.eye(4), env, 1)
                     seconds, error = time.perf_counter() - start, ''
-                    cloud_out = attempt(scene, hand, selector, np.eye(4), rest, env)
+                    cloud_out = attempt(scene, selector, np.eye(4), rest, env)
                 except Exception as exc:  # a bad view is a failed trial, reported
                     seconds, error, cloud_out = time.perf_counter() - start, str(exc), []
-                mesh_out = (attempt(scene, hand, mesh_selector, rest, rest, env)
+                mesh_out = (attempt(scene, mesh_selector, rest, rest, env)
                             if mesh_selector is not None else [])
                 row = {'hand': hand_name, 'set': group, 'object': name, 'view': v,
                        'points': len(cloud), 'eye': [round(float(x), 4) for x in eye],

@@ -41,6 +41,22 @@ def look_at(eye: np.ndarray, target: np.ndarray, up=(0.0, 0.0, 1.0)) -> np.ndarr
     return pose
 
 
+def random_camera(rng: np.random.Generator, aim: np.ndarray,
+                  distance: tuple[float, float] = (0.5, 0.9),
+                  elevation: tuple[float, float] = (np.deg2rad(30.0), np.deg2rad(70.0))
+                  ) -> tuple['DepthCamera', float, float, float]:
+    """Return a camera looking at ``aim`` (world, m) from a random bearing and distance.
+
+    ``distance`` (m) and ``elevation`` (rad above the horizontal) are drawn in those
+    ranges; returns the camera and the bearing (rad), distance and elevation drawn.
+    """
+    bearing, dist = rng.uniform(-np.pi, np.pi), rng.uniform(*distance)
+    up = rng.uniform(*elevation)
+    eye = np.asarray(aim, float) + dist * np.array(
+        [np.cos(up) * np.cos(bearing), np.cos(up) * np.sin(bearing), np.sin(up)])
+    return DepthCamera(look_at(eye, aim)), float(bearing), float(dist), float(up)
+
+
 @dataclass
 class DepthCamera:
     """A pinhole depth camera (optical frame pose in the world, m) and its noise model."""

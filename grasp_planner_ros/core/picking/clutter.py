@@ -33,10 +33,10 @@ from ..objects.supports import centre_of_mass
 from ..selection.environment import Environment, Obstacle
 from ..selection.scene_cloud import surface_samples
 from ..selection.selector import GraspSelector
-from .camera import DepthCamera, look_at
-from .execution import PickOutcome, body_pose, execute, set_state
+from .camera import random_camera
+from .execution import body_pose, set_state
 from .scene import PickScene, plane_frame
-from .trials import DROP_GAP, PARKED, SETTLE_MIN_SECONDS, grasp_postures
+from .trials import DROP_GAP, PARKED, SETTLE_MIN_SECONDS, try_grasps
 
 VARIANTS = ('meshes', 'cloud', 'none')
 MIN_POSE_PROBABILITY = 0.05
@@ -249,12 +249,7 @@ def run_scene(scene: PickScene, selector: GraspSelector, placed: list[Placed],
     """Settle one layout, look at it, select and execute for every variant (module doc)."""
     rests, settled = settle_all(scene, placed)
     rest = rests[0]
-    bearing, dist = rng.uniform(-np.pi, np.pi), rng.uniform(*distance)
-    up = rng.uniform(*elevation)
-    aim = rest[:3, 3].copy()
-    eye = aim + dist * np.array([np.cos(up) * np.cos(bearing), np.cos(up) * np.sin(bearing),
-                                 np.sin(up)])
-    camera = DepthCamera(look_at(eye, aim))
+    camera, bearing, dist, up = random_camera(rng, rest[:3, 3].copy(), distance, elevation)
     points = camera.capture(scene.model, scene.data, seed=int(rng.integers(1 << 31)))
     table = Obstacle('plane', tuple(scene.support.params))
     meshes = [Obstacle('mesh', (), r, p.mesh) for p, r in zip(placed[1:], rests[1:])]
@@ -268,13 +263,7 @@ def run_scene(scene: PickScene, selector: GraspSelector, placed: list[Placed],
             env.cloud = selector.scene_cloud(points.reshape(-1, 3), clearance, rest, env, margin)
         selection = selector.select(rest, env, tries)
         trial.rejected[variant] = dict(selection.rejected)
-        trial.ranks[variant], trial.outcomes[variant] = [], []
-        for chosen in selection.grasps:
-            q_grasp, q_pre, q_squeeze = grasp_postures(scene.hand, chosen.grasp)
-            outcome: PickOutcome = execute(scene, rest, chosen.palm_pose, selector.axis,
-                                           selector.distance, q_pre, q_grasp, q_squeeze)
-            trial.ranks[variant].append(chosen.rank)
-            trial.outcomes[variant].append(outcome)
-            if outcome.success:
-                break
+        tried = try_grasps(scene, selector, selection.grasps, rest)
+        trial.ranks[variant] = [rank for rank, _ in tried]
+        trial.outcomes[variant] = [outcome for _, outcome in tried]
     return trial

@@ -152,7 +152,6 @@ def run_trials(scene: PickScene, selector: GraspSelector, env: Environment,
     """
     rng = np.random.default_rng(seed)
     up = np.asarray(scene.support.params[:3], float)
-    hand = scene.hand
     out = PickReport([], tries)
     if progress is not None:
         progress(0, trials, 0)
@@ -161,18 +160,31 @@ def run_trials(scene: PickScene, selector: GraspSelector, env: Environment,
         rest, settled = settle(scene, yawed(object_pose, up, yaw), vertices)
         selection = selector.select(rest, env, tries)
         trial = Trial(yaw, rest, settled, rejected=dict(selection.rejected))
-        for i, chosen in enumerate(selection.grasps):
-            q_grasp, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
-            hook = on_phase if (t == 0 and i == 0) else None
-            outcome = execute(scene, rest, chosen.palm_pose, selector.axis, selector.distance,
-                              q_pre, q_grasp, q_squeeze, hook)
-            trial.ranks.append(chosen.rank)
+        for rank, outcome in try_grasps(scene, selector, selection.grasps, rest,
+                                        on_phase if t == 0 else None):
+            trial.ranks.append(rank)
             trial.outcomes.append(outcome)
-            if outcome.success:
-                break
         out.trials.append(trial)
         if progress is not None:
             progress(t + 1, trials, sum(x.first_try for x in out.trials))
+    return out
+
+
+def try_grasps(scene: PickScene, selector: GraspSelector, grasps: list, rest: np.ndarray,
+               on_phase: PhaseHook | None = None) -> list[tuple[int, PickOutcome]]:
+    """Execute selected grasps in order, each from the object at ``rest``, until one picks.
+
+    ``grasps``: a selection's (world palm poses, the selector's approach); returns each
+    tried grasp's rank and outcome. ``on_phase``: called after each phase of the first.
+    """
+    out = []
+    for i, chosen in enumerate(grasps):
+        q_grasp, q_pre, q_squeeze = grasp_postures(scene.hand, chosen.grasp)
+        outcome = execute(scene, rest, chosen.palm_pose, selector.axis, selector.distance,
+                          q_pre, q_grasp, q_squeeze, on_phase if i == 0 else None)
+        out.append((chosen.rank, outcome))
+        if outcome.success:
+            break
     return out
 
 
