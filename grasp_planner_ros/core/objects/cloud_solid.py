@@ -221,7 +221,15 @@ def object_solid(points: np.ndarray, viewpoint: object, support: object = None,
     after cleaning, or a flat patch (no grasp can close on one plane's points alone).
     """
     pts, view = check_cloud(points, viewpoint, max_points)
-    plane = unit_plane(support)
+    return checked_solid(pts, view, unit_plane(support), depth, completion)
+
+
+def checked_solid(pts: np.ndarray, view: np.ndarray, plane: np.ndarray | None,
+                  depth: float | None, completion: str) -> trimesh.Trimesh:
+    """Return the solid of a cloud already checked (object_solid's work after its checks).
+
+    ``pts`` and ``view`` as check_cloud returns them, ``plane`` as unit_plane does.
+    """
     kept = clean_cloud(pts, plane)
     if len(kept) < MIN_POINTS:
         raise PlannerInputError('object cloud', f'{len(kept)} points left of {len(pts)} once '

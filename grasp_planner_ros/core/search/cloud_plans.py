@@ -17,7 +17,7 @@ import numpy as np
 
 from ..base.errors import StopCheck
 from ..lists.grasp_list import GraspList, atomic_write_bytes
-from ..objects.cloud_solid import object_solid
+from ..objects.cloud_solid import checked_solid
 from ..objects.cloud_surface import MAX_POINTS, check_cloud, unit_plane
 from .params import PlannerParams
 from .planner import ListPass, plan
@@ -50,7 +50,7 @@ def cloud_solid_file(points: np.ndarray, viewpoint: object, folder: str | Path,
     plane = unit_plane(support)
     path = Path(folder) / f'{cloud_id(pts, view, plane, depth, completion)}.ply'
     if not path.is_file():
-        solid = object_solid(pts, view, plane, depth, max_points, completion)
+        solid = checked_solid(pts, view, plane, depth, completion)
         atomic_write_bytes(path, solid.export(file_type='ply'))
     return path
 
