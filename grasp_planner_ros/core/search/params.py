@@ -15,6 +15,12 @@ from ..objects.supports import check_count as check_support_count
 from .models.workspace import WorkspaceParams
 
 
+def _finite_numbers(value: object, count: int) -> bool:
+    """Tell whether ``value`` is a tuple or list of ``count`` finite numbers."""
+    return (isinstance(value, (tuple, list)) and len(value) == count
+            and all(isinstance(v, (int, float)) and math.isfinite(v) for v in value))
+
+
 @dataclass(frozen=True)
 class PlannerParams:
     """Every parameter of a computation (lengths in metres, angles in degrees).
@@ -129,19 +135,15 @@ class PlannerParams:
         if self.contact_model not in CONTACT_MODELS:
             raise PlannerInputError('contact_model', f'must be one of {", ".join(CONTACT_MODELS)}'
                                     f', got {self.contact_model!r}')
-        if self.viewpoint is not None and not (
-                isinstance(self.viewpoint, (tuple, list)) and len(self.viewpoint) == 3
-                and all(isinstance(v, (int, float)) and math.isfinite(v)
-                        for v in self.viewpoint)):
+        if self.viewpoint is not None and not _finite_numbers(self.viewpoint, 3):
             raise PlannerInputError('viewpoint', f'must be 3 finite numbers (m), got '
                                     f'{self.viewpoint!r}')
         if not isinstance(self.completed, bool) or (self.completed and self.viewpoint is None):
             raise PlannerInputError('completed', f'must be a bool, true only with a viewpoint, '
                                     f'got {self.completed!r}')
         if self.table is not None and not (
-                isinstance(self.table, (tuple, list)) and len(self.table) == 4
-                and all(isinstance(v, (int, float)) and math.isfinite(v) for v in self.table)
-                and math.hypot(*self.table[:3]) > 1e-9 and not self.supports):
+                _finite_numbers(self.table, 4) and math.hypot(*self.table[:3]) > 1e-9
+                and not self.supports):
             raise PlannerInputError('table', f'must be 4 finite numbers (a plane with a nonzero '
                                     f'normal), and not with supports, got {self.table!r}')
         for name in ('sample_step', 'sharp_edge_distance'):
