@@ -17,7 +17,7 @@ import fcl
 import numpy as np
 import trimesh
 
-from grasp_planner_ros.core.objects.model import distance_to_segments, sharp_edges
+from grasp_planner_ros.core.objects.sharp_edges import distance_to_segments, sharp_edges
 from grasp_planner_ros.core.quality.filters import clear_of_sharp_edges, force_axis
 from grasp_planner_ros.core.search.planner import Planner
 

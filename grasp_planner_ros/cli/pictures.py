@@ -52,7 +52,8 @@ def render_command(args: argparse.Namespace) -> int:
 def render_curvature_command(args: argparse.Namespace) -> int:
     """Draw an object's curvature score to a PNG."""
     out = output_path(args.output, '.png')
-    from ..core.objects.model import load_mesh, normalised_curvature, vertex_mean_curvature
+    from ..core.objects.curvature import normalised_curvature, vertex_mean_curvature
+    from ..core.objects.model import load_mesh
     from ..core.pictures.render import render_curvature
 
     mesh = load_mesh(args.object, args.scale)

@@ -15,9 +15,11 @@ import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
 
-from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
+from ..base.errors import PlannerInputError, StopCheck
 from ..base.voxels import voxel_values
 from . import outer_surface
+from .curvature import normalised_curvature, vertex_mean_curvature
+from .sharp_edges import distance_to_segments, sharp_edges
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
 MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
@@ -94,131 +96,6 @@ def load_mesh(path: str | Path, scale: float = 1.0, max_faces: int = MAX_FACES,
         if float(np.sum(outward * mesh.area_faces)) < 0:
             mesh.invert()
     return mesh
-
-
-def vertex_mean_curvature(mesh: trimesh.Trimesh) -> np.ndarray:
-    """Compute the per-vertex mean curvature |H| (1/m).
-
-    Cotangent Laplacian over mixed Voronoi areas (Meyer, Desbrun, Schroeder,
-    Barr 2003), H = |K(x)| / 2.
-    """
-    v, f = mesh.vertices, mesh.faces
-    tri = v[f]                                        # (F,3,3)
-    e = [tri[:, (i + 2) % 3] - tri[:, (i + 1) % 3] for i in range(3)]  # edge opposite i
-    cot = np.empty((len(f), 3))
-    for i in range(3):
-        a, b = tri[:, (i + 1) % 3] - tri[:, i], tri[:, (i + 2) % 3] - tri[:, i]
-        cross = np.linalg.norm(np.cross(a, b), axis=1)
-        cot[:, i] = np.einsum('ij,ij->i', a, b) / np.maximum(cross, 1e-300)
-    lap = np.zeros_like(v)
-    area = np.zeros(len(v))
-    face_area = mesh.area_faces
-    obtuse = cot < 0
-    for i in range(3):
-        j, k = (i + 1) % 3, (i + 2) % 3
-        xi, xj, xk = tri[:, i], tri[:, j], tri[:, k]
-        contrib = 0.5 * (cot[:, k, None] * (xi - xj) + cot[:, j, None] * (xi - xk))
-        np.add.at(lap, f[:, i], contrib)
-        voronoi = (np.einsum('ij,ij->i', e[k], e[k]) * cot[:, k]
-                   + np.einsum('ij,ij->i', e[j], e[j]) * cot[:, j]) / 8.0
-        mixed = np.where(obtuse.any(axis=1),
-                         np.where(obtuse[:, i], face_area / 2, face_area / 4), voronoi)
-        np.add.at(area, f[:, i], mixed)
-    return np.linalg.norm(lap, axis=1) / np.maximum(area, 1e-300) / 2.0
-
-
-def normalised_curvature(curvature: np.ndarray) -> np.ndarray:
-    """Map curvature to [0, 1] over the mesh.
-
-    Min-max after clipping the top 1 percent (a few near-degenerate vertices
-    would otherwise squash every other value to 0).
-    """
-    hi = float(np.percentile(curvature, 99))
-    lo = float(curvature.min())
-    if hi - lo <= 0:
-        return np.zeros_like(curvature)
-    return np.clip((curvature - lo) / (hi - lo), 0.0, 1.0)
-
-
-def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float,
-                seen: np.ndarray | None = None) -> np.ndarray:
-    """Return the sharp edges of a mesh.
-
-    Edges (E,2,3) whose dihedral angle (between the adjacent face normals) exceeds
-    ``angle_deg``. Boundary edges of open meshes are not included: in real meshes they
-    are mostly seams between unstitched patches (the teapot), not creases. ``seen`` (F,
-    bool): only edges between two such faces count (a solid from one view: where the
-    view ends is no crease of the object).
-    """
-    angles = np.degrees(mesh.face_adjacency_angles)
-    sharp = angles > angle_deg
-    if seen is not None:
-        sharp &= seen[mesh.face_adjacency].all(axis=1)
-    edges = mesh.face_adjacency_edges[sharp]
-    return mesh.vertices[edges] if len(edges) else np.zeros((0, 2, 3))
-
-
-_BLOCK = 1024  # points per block of the sharp-edge distance
-_PAIRS = 1 << 18  # point-segment pairs per block of its exhaustive pass
-
-
-def _segment_distance(p: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
-    """Distance (m) of points p (M,3) to the segments a + t d, t in [0, 1] (M,3 each)."""
-    dd = np.maximum(np.einsum('ij,ij->i', d, d), 1e-300)
-    t = np.clip(np.einsum('ij,ij->i', p - a, d) / dd, 0.0, 1.0)
-    diff = p - a - t[:, None] * d
-    return np.sqrt(np.einsum('ij,ij->i', diff, diff))
-
-
-def _poll(should_stop: StopCheck | None) -> None:
-    if should_stop is not None and should_stop():
-        raise PlanningStopped('stopped while measuring the distance to sharp edges')
-
-
-def distance_to_segments(points: np.ndarray, segments: np.ndarray, reach: float = math.inf,
-                         should_stop: StopCheck | None = None) -> np.ndarray:
-    """Distance (m) of each point (N,3) to the nearest segment (E,2,3).
-
-    Exact up to ``reach`` (m), inf beyond it and where there is no segment. Memory stays
-    bounded whatever E: with a finite reach the segments are cut into pieces no longer
-    than ``reach`` and only the pieces whose midpoints lie within 1.5 reach of a point are
-    measured (a k-d tree); with an infinite reach, blocks of points x segments.
-    ``should_stop`` is polled between blocks (PlanningStopped).
-    """
-    best = np.full(len(points), np.inf)
-    if len(segments) == 0 or len(points) == 0:
-        return best
-    if math.isfinite(reach):
-        a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
-        count = np.maximum(1, np.ceil(np.linalg.norm(d, axis=1) / reach)).astype(np.int64)
-        owner = np.repeat(np.arange(len(segments)), count)
-        k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
-        starts = a[owner] + (k / count[owner])[:, None] * d[owner]
-        steps = d[owner] / count[owner][:, None]
-        tree = cKDTree(starts + 0.5 * steps)
-        for lo in range(0, len(points), _BLOCK):
-            _poll(should_stop)
-            near = tree.query_ball_point(points[lo:lo + _BLOCK], r=1.5 * reach)
-            sizes = np.fromiter((len(n) for n in near), np.int64, len(near))
-            if not sizes.sum():
-                continue
-            pi = np.repeat(np.arange(lo, lo + len(near)), sizes)
-            si = np.fromiter((j for n in near for j in n), np.int64, int(sizes.sum()))
-            dist = _segment_distance(points[pi], starts[si], steps[si])
-            np.minimum.at(best, pi, dist)
-        best[best > reach] = np.inf
-        return best
-    a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
-    per = max(1, _PAIRS // len(points[:_BLOCK]))
-    for lo in range(0, len(points), _BLOCK):
-        p = points[lo:lo + _BLOCK]
-        for s in range(0, len(segments), per):
-            _poll(should_stop)
-            n, e = len(p), len(a[s:s + per])
-            dist = _segment_distance(np.repeat(p, e, axis=0), np.tile(a[s:s + per], (n, 1)),
-                                     np.tile(d[s:s + per], (n, 1))).reshape(n, e)
-            best[lo:lo + n] = np.minimum(best[lo:lo + n], dist.min(axis=1))
-    return best
 
 
 def mesh_summary(report: dict) -> str:

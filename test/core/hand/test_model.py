@@ -133,7 +133,7 @@ def test_degree_unit_leaves_prismatic_joints_in_metres(tmp_path):
 
 
 def test_a_finger_folded_onto_itself_collides(tmp_path):
-    """Audit item 5: links of one finger were never tested against each other."""
+    """Links of one finger are tested against each other, not only against other fingers."""
     import trimesh
 
     from grasp_planner_ros.core.search.models.collision import HandCollider

@@ -1,11 +1,11 @@
-"""Object model: formats, samples on the surface, curvature, sharp edges, bad meshes."""
+"""Object model: formats, samples on the surface, bad meshes, size limits, flat patches."""
 import numpy as np
 import pytest
 import trimesh
 
 from grasp_planner_ros.core.base.errors import PlannerInputError
-from grasp_planner_ros.core.objects.model import (load_mesh, load_object, sharp_edges,
-                                                  vertex_mean_curvature)
+from grasp_planner_ros.core.objects.model import load_mesh, load_object
+from grasp_planner_ros.core.objects.sharp_edges import sharp_edges
 
 
 @pytest.mark.parametrize('ext', ['stl', 'obj', 'ply', 'off', 'glb', 'dae'])
@@ -36,36 +36,6 @@ def test_samples_lie_on_surface_with_barycentric(shared_objects):
     spacing = obj.tree(0.013).query(obj.tree(0.013).data, k=2)[0][:, 1]
     assert np.median(spacing) < 0.008
     assert np.all((s.curvature_score >= 0) & (s.curvature_score <= 1))
-
-
-def test_sphere_curvature_is_one_over_radius():
-    mesh = trimesh.creation.icosphere(subdivisions=4, radius=0.05)
-    h = vertex_mean_curvature(mesh)
-    np.testing.assert_allclose(h, 20.0, rtol=0.02)
-
-
-def test_curvature_score_prefers_flat_regions(tmp_path):
-    """Against the analytic mean curvature: 1/(2r) on the cylinder, 1/r on the caps."""
-    from grasp_planner_ros.core.objects.model import vertex_mean_curvature
-    r = 0.02
-    mesh = trimesh.creation.capsule(height=0.1, radius=r, count=[48, 48])
-    z = np.abs(mesh.vertices[:, 2])
-    h = np.abs(vertex_mean_curvature(mesh))
-    assert abs(np.median(h[z < 0.0505]) - 1 / (2 * r)) < 0.15 / (2 * r)  # the seam rings
-    assert abs(np.median(h[z > 0.055]) - 1 / r) < 0.15 / r
-    mesh.export(tmp_path / 'capsule.stl')
-    obj = load_object(tmp_path / 'capsule.stl', sample_step=0.003)
-    s = obj.samples
-    cyl = np.abs(s.points[:, 2]) < 0.03
-    cap = np.abs(s.points[:, 2]) > 0.06
-    assert s.curvature_score[cyl].mean() > s.curvature_score[cap].mean()
-
-
-def test_cube_has_twelve_sharp_edges():
-    mesh = trimesh.creation.box((0.1, 0.1, 0.1))
-    edges = sharp_edges(mesh, 80.0)
-    lengths = np.linalg.norm(edges[:, 1] - edges[:, 0], axis=1)
-    assert np.isclose(lengths.sum(), 12 * 0.1)
 
 
 def test_open_mesh_normals_point_outward(shared_objects):
@@ -127,7 +97,7 @@ def test_mesh_size_limits_name_the_file(tmp_path):
 
 
 def test_mesh_limits_bind_every_computation_not_only_the_node_start(tmp_path):
-    """Audit item 2: plan() loaded meshes with the module's default limits."""
+    """plan() loads the mesh with the limits it is given, not the module's defaults."""
     from grasp_planner_ros.core.search.planner import PlannerParams, plan
     path = tmp_path / 'sphere.stl'
     trimesh.creation.icosphere(subdivisions=3, radius=0.04).export(path)
@@ -137,47 +107,6 @@ def test_mesh_limits_bind_every_computation_not_only_the_node_start(tmp_path):
     with pytest.raises(PlannerInputError, match='over the limit of 1000 bytes'):
         plan('sah_right', path, 1.0, PlannerParams(positions=2, orientations=2),
              mesh_limits=(10 ** 6, 1000))
-
-
-def test_sharp_edge_distance_is_exact_within_its_reach():
-    from grasp_planner_ros.core.objects.model import distance_to_segments
-    rng = np.random.default_rng(3)
-    segments = rng.uniform(-0.05, 0.05, (300, 2, 3))
-    points = rng.uniform(-0.06, 0.06, (2000, 3))
-    a, d = segments[:, 0], segments[:, 1] - segments[:, 0]
-    p = points[:, None, :] - a[None]  # brute force, independent of the blocks and the tree
-    t = np.clip(np.einsum('nej,ej->ne', p, d) / np.einsum('ej,ej->e', d, d), 0, 1)
-    exact = np.linalg.norm(p - t[..., None] * d[None], axis=2).min(axis=1)
-    everywhere = distance_to_segments(points, segments)
-    assert np.allclose(everywhere, exact, atol=1e-12)
-    reach = 0.004
-    near = distance_to_segments(points, segments, reach)
-    inside = exact <= reach
-    assert inside.sum() > 100 and np.allclose(near[inside], exact[inside], atol=1e-12)
-    assert np.all(np.isinf(near[~inside]))
-
-
-def test_sharp_edge_distance_memory_is_bounded_and_it_can_be_stopped():
-    """Audit item 3: 50 000 sharp edges took (512, E, 3) float64 temporaries (600 MB)."""
-    import tracemalloc
-
-    from grasp_planner_ros.core.base.errors import PlanningStopped
-    from grasp_planner_ros.core.objects.model import distance_to_segments
-    rng = np.random.default_rng(4)
-    starts = rng.uniform(-0.05, 0.05, (50_000, 3))
-    segments = np.stack([starts, starts + rng.normal(0, 0.002, (50_000, 3))], axis=1)
-    points = rng.uniform(-0.05, 0.05, (20_000, 3))
-    tracemalloc.start()
-    try:
-        distance_to_segments(points, segments, reach=0.01)
-        _, peak = tracemalloc.get_traced_memory()
-    finally:
-        tracemalloc.stop()
-    assert peak < 200e6, f'{peak / 1e6:.0f} MB'
-    calls = []
-    with pytest.raises(PlanningStopped):
-        distance_to_segments(points, segments, 0.01, lambda: calls.append(1) or len(calls) > 3)
-    assert len(calls) == 4  # polled between blocks, stopped at the first True
 
 
 def test_flat_patches_are_planes_up_to_a_crease(tmp_path):

@@ -129,7 +129,7 @@ def test_one_watertight_body_is_all_outer(name):
 
 
 def test_a_link_wholly_inside_an_open_scan_is_a_collision(tmp_path):
-    """Audit item 5b: fcl sees crossing surfaces only; a hand inside a holed scan hit nothing."""
+    """fcl sees crossing surfaces only: a hand inside a holed scan must still be caught."""
     import trimesh
 
     from grasp_planner_ros.core.hand.model import load_hand
