@@ -7,7 +7,10 @@ computed from scratch), best of ``--runs``. With ``--baseline DIR`` (a checkout 
 another commit, e.g. ``git worktree add /tmp/base <commit>``) the same command runs
 from that tree too, interleaved, so the two are compared in the same minutes. Then a
 stage table: where the time of one in-process run goes (wall seconds per stage, timers
-around the planner's own functions). Prints markdown; writes out/bench_horse.json.
+around the planner's own functions), and the start-up: a bare interpreter, importing the
+planning path and ``grasp-planner --help``, each in a fresh interpreter, best of 5, with
+the five costliest imports of the planning path (``python -X importtime``) per tree.
+Prints markdown; writes out/bench_horse.json.
 """
 from __future__ import annotations
 
@@ -41,6 +44,44 @@ def command(tree: Path, cache: Path, out: Path) -> tuple[float, str]:
     if r.returncode != 0:
         raise SystemExit(f'plan failed in {tree}:\n{r.stdout}{r.stderr}')
     return seconds, [line for line in r.stdout.splitlines() if 'grasps:' in line][-1]
+
+
+STARTUP = {'interpreter (`python -c pass`)': ['-c', 'pass'],
+           'import the planning path (`core.search.planner`)':
+           ['-c', 'import grasp_planner_ros.core.search.planner'],
+           '`grasp-planner --help`': ['-m', 'grasp_planner_ros.cli', '--help']}
+
+
+def startup(tree: Path, runs: int = 5) -> dict[str, float]:
+    """Best wall seconds of each STARTUP command from ``tree``, a fresh interpreter each."""
+    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    best = {}
+    for name, argv in STARTUP.items():
+        times = []
+        for _ in range(runs):
+            start = time.perf_counter()
+            subprocess.run([sys.executable, *argv], env=env, cwd=tree, check=True,
+                           capture_output=True)
+            times.append(time.perf_counter() - start)
+        best[name] = min(times)
+    return best
+
+
+def costliest_imports(tree: Path, count: int = 5) -> list[tuple[str, float]]:
+    """The top-level packages whose import costs the planning path most (cumulative s)."""
+    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    r = subprocess.run([sys.executable, '-X', 'importtime', '-c',
+                        'import grasp_planner_ros.core.search.planner'], env=env, cwd=tree,
+                       check=True, capture_output=True, text=True)
+    cost: dict[str, float] = {}
+    for line in r.stderr.splitlines():
+        if not line.startswith('import time:') or 'self [us]' in line:
+            continue
+        _, cumulative, name = (part.strip() for part in line[len('import time:'):].split('|'))
+        top = name.split('.')[0]
+        if top != 'grasp_planner_ros':
+            cost[top] = max(cost.get(top, 0.0), int(cumulative) / 1e6)
+    return sorted(cost.items(), key=lambda kv: -kv[1])[:count]
 
 
 def fresh_cache(tree: Path, root: Path) -> Path:
@@ -133,6 +174,18 @@ def main() -> None:
     if args.baseline:
         print(f"\nRatio (baseline / this tree, best of runs): "
               f"{min(runs['baseline']) / min(runs['this tree']):.2f}")
+    grasps = {name: int(summary[name].split('  grasps:')[1].split()[0]) for name in trees}
+    print('\nGrasps per second of the whole command (best of runs): ' + ', '.join(
+        f'{name} {grasps[name] / min(runs[name]):.0f}' for name in trees))
+    start_up = {name: startup(tree) for name, tree in trees.items()}
+    print('\n## Start-up (a fresh interpreter each, best of 5, wall seconds)\n\n| step | '
+          + ' | '.join(trees) + ' |\n|---|' + '---|' * len(trees))
+    for step in STARTUP:
+        print(f'| {step} | ' + ' | '.join(f'{start_up[n][step]:.2f}' for n in trees) + ' |')
+    imports = {name: costliest_imports(tree) for name, tree in trees.items()}
+    for name in trees:
+        print(f'\nCostliest imports of the planning path, {name} (cumulative s): ' + ', '.join(
+            f'{pkg} {sec:.2f}' for pkg, sec in imports[name]))
     table = stages()
     print('\n## Where the time goes (one in-process run, wall seconds; rows marked - are '
           'parts of the frames row, -- parts of the row above them)\n\n| stage | seconds |'
@@ -141,8 +194,9 @@ def main() -> None:
         print(f'| {name} | {seconds:.2f} |')
     out = ROOT / 'out'
     out.mkdir(exist_ok=True)
-    (out / 'bench_horse.json').write_text(json.dumps({'runs': runs, 'stages': table},
-                                                     indent=1))
+    (out / 'bench_horse.json').write_text(json.dumps(
+        {'runs': runs, 'stages': table, 'grasps': grasps, 'startup': start_up,
+         'imports': imports}, indent=1))
     shutil.rmtree(root, ignore_errors=True)
 
 

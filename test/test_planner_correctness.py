@@ -112,10 +112,12 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     """
     mesh_path = SHIPPED_OBJECTS / 'mug.obj'
     # Ability: each frame gives every closing thumb column, so that fewer frames cut
-    # both tables: 36 orientations for a few grasps with them (2 at 20 x 36).
+    # both tables: 36 orientations for a few grasps with them (2 at 20 x 36); one
+    # support (the most probable), as each support's own frames cost it a minute here.
     base = PlannerParams(positions=20, orientations=24 if hand == 'allegro_right' else 36)
+    count = 2 if hand == 'allegro_right' else 1
     free = plan(hand, mesh_path, 1.0, base, cache_dir=shared_cache)
-    both = plan(hand, mesh_path, 1.0, dataclasses.replace(base, supports=2),
+    both = plan(hand, mesh_path, 1.0, dataclasses.replace(base, supports=count),
                 cache_dir=shared_cache)
 
     def key(g) -> tuple:
@@ -127,7 +129,7 @@ def test_grasps_for_supports_keep_the_list_and_clear_their_table(hand, shared_ca
     assert len(added) == stages['support_grasps'] + stages.get('support_frame_grasps', 0)
     assert stages['support_grasps'] > 0
     supports = both.stats['supports']
-    assert len(supports) == 2 and 'supports' not in free.stats
+    assert len(supports) == count and 'supports' not in free.stats
     mesh = load_mesh(mesh_path, 1.0)
     checker = GraspChecker(both, mesh)
     # 3 mm, less the 1 mm the collider's fingertip shapes are shrunk by

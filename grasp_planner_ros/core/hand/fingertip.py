@@ -26,10 +26,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
 
 from ..base.errors import PlannerInputError
+from ..base.lazy import lazy_module
 from .urdf import CollisionShape, shape_mesh
+
+trimesh = lazy_module('trimesh')
 
 TIP_TOLERANCE = 1e-3  # m: largest gap between the sphere model and the real tip surface
 _FIT_MARGIN = 0.8  # the fit keeps its deviation within 80 % of the tolerance

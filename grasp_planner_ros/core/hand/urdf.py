@@ -11,11 +11,13 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import trimesh
-from scipy.spatial.transform import Rotation
+import pinocchio as pin
 
 from ..base.errors import PlannerInputError
+from ..base.lazy import lazy_module
 from .urdf_source import load_urdf_text, normalised_urdf, resolve_uri
+
+trimesh = lazy_module('trimesh')
 
 
 @dataclass(frozen=True)
@@ -131,7 +133,7 @@ def _origin(elem: ET.Element | None) -> np.ndarray:
         return m
     xyz = [float(v) for v in elem.get('xyz', '0 0 0').split()]
     rpy = [float(v) for v in elem.get('rpy', '0 0 0').split()]
-    m[:3, :3] = Rotation.from_euler('xyz', rpy).as_matrix()
+    m[:3, :3] = pin.rpy.rpyToMatrix(*rpy)  # URDF: Rz(yaw) Ry(pitch) Rx(roll)
     m[:3, 3] = xyz
     return m
 

@@ -5,7 +5,10 @@ Units: 1/m for the mean curvature, [0, 1] for the normalised score.
 from __future__ import annotations
 
 import numpy as np
-import trimesh
+
+from ..base.lazy import lazy_module
+
+trimesh = lazy_module('trimesh')
 
 
 def vertex_mean_curvature(mesh: trimesh.Trimesh) -> np.ndarray:

@@ -12,14 +12,16 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
-import trimesh
-from scipy.spatial import cKDTree
 
 from ..base.errors import PlannerInputError, StopCheck
+from ..base.lazy import lazy_module
 from ..base.voxels import voxel_values
 from . import outer_surface
 from .curvature import normalised_curvature, vertex_mean_curvature
 from .sharp_edges import distance_to_segments, sharp_edges
+
+trimesh = lazy_module('trimesh')
+spatial = lazy_module('scipy.spatial')
 
 MAX_SAMPLES = 200_000  # bound on surface samples (memory and time), see ObjectModel
 MAX_FACES = 2_000_000  # default bound on the triangles of a mesh (memory and time)
@@ -203,7 +205,7 @@ class ObjectModel:
         self.vertex_curvature = curv
         self.samples = SurfaceSamples(points, normals, faces, bary, np.clip(score, 0.0, 1.0),
                                       sharp, outer)
-        self._trees: dict[float, cKDTree] = {}
+        self._trees: dict[float, spatial.cKDTree] = {}
         self._flat: dict[float, np.ndarray] = {}
         self.centre = (np.asarray(mesh.center_mass) if mesh.is_watertight and mesh.volume > 0
                        else np.average(mesh.triangles_center, axis=0, weights=mesh.area_faces))
@@ -275,7 +277,7 @@ class ObjectModel:
             if len(near):
                 across = math.cos(math.radians(self.sharp_angle_deg))
                 outer = np.flatnonzero(s.outer)
-                hoods = cKDTree(s.points[outer]).query_ball_point(
+                hoods = spatial.cKDTree(s.points[outer]).query_ball_point(
                     s.points[near], radius + 2 * self.sample_step)
                 for i, hood in zip(near.tolist(), hoods):
                     j = outer[np.asarray(hood, dtype=np.intp)]
@@ -286,11 +288,11 @@ class ObjectModel:
             self._flat[radius] = flat
         return self._flat[radius]
 
-    def tree(self, tip_radius: float) -> cKDTree:
+    def tree(self, tip_radius: float) -> spatial.cKDTree:
         """Return the scipy k-d tree of the fingertip-centre candidates for a tip radius."""
         if tip_radius not in self._trees:
             s = self.samples
-            self._trees[tip_radius] = cKDTree(s.points + tip_radius * s.normals)
+            self._trees[tip_radius] = spatial.cKDTree(s.points + tip_radius * s.normals)
         return self._trees[tip_radius]
 
 

@@ -26,8 +26,11 @@ import math
 from collections.abc import Iterator
 
 import numpy as np
-import trimesh
-from scipy import ndimage
+
+from ..base.lazy import lazy_module
+
+trimesh = lazy_module('trimesh')
+ndimage = lazy_module('scipy.ndimage')
 
 OUTER_VISIBILITY = 0.5  # share of the outward hemisphere that must see out of the part
 RAYS = 48  # directions on the sphere; about half of them lie in a sample's hemisphere

@@ -8,10 +8,12 @@ from __future__ import annotations
 import math
 
 import numpy as np
-import trimesh
-from scipy.spatial import cKDTree
 
 from ..base.errors import PlanningStopped, StopCheck
+from ..base.lazy import lazy_module
+
+trimesh = lazy_module('trimesh')
+spatial = lazy_module('scipy.spatial')
 
 
 def sharp_edges(mesh: trimesh.Trimesh, angle_deg: float,
@@ -69,7 +71,7 @@ def distance_to_segments(points: np.ndarray, segments: np.ndarray, reach: float 
         k = np.arange(len(owner)) - np.repeat(np.cumsum(count) - count, count)
         starts = a[owner] + (k / count[owner])[:, None] * d[owner]
         steps = d[owner] / count[owner][:, None]
-        tree = cKDTree(starts + 0.5 * steps)
+        tree = spatial.cKDTree(starts + 0.5 * steps)
         for lo in range(0, len(points), _BLOCK):
             _poll(should_stop)
             near = tree.query_ball_point(points[lo:lo + _BLOCK], r=1.5 * reach)

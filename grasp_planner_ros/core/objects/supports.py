@@ -18,11 +18,12 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
-from trimesh import poses
 
 from ..base.errors import PlannerInputError
+from ..base.lazy import lazy_module
 from ..base.options import MAX_SUPPORTS
+
+trimesh = lazy_module('trimesh')
 
 # Hull faces whose normals are this close are one resting pose: a smooth mesh's rounded
 # base is many small faces, trimesh gives a pose for each (a bar's three poses were eight).
@@ -86,7 +87,7 @@ def stable_supports(mesh: trimesh.Trimesh, count: int) -> list[Support]:
     check_count(count)
     if count == 0:
         return []
-    transforms, probabilities = poses.compute_stable_poses(
+    transforms, probabilities = trimesh.poses.compute_stable_poses(
         mesh, center_mass=centre_of_mass(mesh), sigma=0.0, n_samples=1, threshold=0.0)
     ups: list[np.ndarray] = []
     shares: list[float] = []

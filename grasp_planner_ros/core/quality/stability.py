@@ -14,9 +14,11 @@ solution mu gives the null vector 1 + mu, hence a lower bound on t*.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import nnls
 
+from ..base.lazy import lazy_module
 from .lp import INF, Columns, minimise, minimise_columns
+
+optimize = lazy_module('scipy.optimize')
 
 _NNLS_RESIDUAL = 1e-7  # relative to |W 1|: far above round-off, far below any real gap
 
@@ -50,7 +52,7 @@ def closure_bound(wrenches: np.ndarray) -> tuple[bool, float]:
     if len(sigma) < 6 or sigma[5] <= 1e-9:
         return False, 0.0
     target = -wrenches.sum(axis=1)
-    mu, residual = nnls(wrenches, target)
+    mu, residual = optimize.nnls(wrenches, target)
     if residual > _NNLS_RESIDUAL * max(float(np.linalg.norm(target)), 1.0):
         return False, 0.0
     drift = residual / sigma[5]

@@ -9,20 +9,17 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import logging
-import math
 import time
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
 from ..base.errors import PlannerInputError, PlanningStopped, StopCheck
 from ..hand.model import HandModel, load_hand, resolve_hand_path
-from ..hand.postures import APPROACH_DISTANCE, APPROACH_MIN_DISTANCE, squeeze_and_pre_grasp
 from ..lists.cache import GraspCache
-from ..lists.grasp_list import PALM_FINGER, Contact, Grasp, GraspList
+from ..lists.grasp_list import GraspList
 from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from ..objects.supports import plane_support, stable_supports
 from ..quality import ranking
@@ -30,12 +27,13 @@ from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
 from ..quality.stability import closes, peak_force_of, primitive_wrenches
 from .results import Candidate, Progress
 from .models.collision import HandCollider
-from .contact_search.contacts import PALM, ContactSearch, FrameGrasp
+from .contact_search.contacts import ContactSearch, FrameGrasp
 from .contact_search.link_contacts import SweepContacts
 from .params import PlannerParams
 from .plan_keys import (SUPPORT_CLEARANCE, every_closing, plan_key, power_grasps,
                         sweeping_fingers)
 from .contact_search.pools import FramePools
+from .list_documents import grasp_document, hand_document
 from .models.sweeps import FingerSweep, build_palm_approach
 from .sampling.frame_workers import run_frames
 from .sampling.frames import GraspFrames
@@ -250,50 +248,18 @@ class Planner:
         the SAH's teapot 35 -> 5 of 40 first-try picks ranked among the others); the
         checks answer those that lifted first.
         """
-        s, hand = self.obj.samples, self.hand
         name = self.params.ranking
         grid = self.frames.grid_size
         ordered = sorted(candidates, key=lambda c: (c.frame >= grid, ranking.sort_key(
             c.scores, c.frame, c.quality(name))))
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
-        grasps = []
-        for rank, c in enumerate(ordered):
-            rot = c.palm_pose[:3, :3]
-            quat = Rotation.from_matrix(rot).as_quat()
-            links = c.links or [hand.fingers[fi].pad_link for fi, _ in c.contacts]
-            contacts = [Contact(PALM_FINGER if fi == PALM else hand.fingers[fi].name,
-                                s.points[si].tolist(), s.normals[si].tolist(),
-                                float(s.curvature_score[si]), link)
-                        for (fi, si), link in zip(c.contacts, links)]
-            # A fingertip contact pushes with the tip centre's motion, a sweep contact
-            # with its point's on its link (root frame); the palm has no joints.
-            pushes = [(hand.fingers[fi].name, -s.normals[si]) if fi not in self.sweeping else
-                      (hand.fingers[fi].name, -s.normals[si], link,
-                       rot.T @ (s.points[si] - c.palm_pose[:3, 3]))
-                      for (fi, si), link in zip(c.contacts, links) if fi != PALM]
-            tight, pre = squeeze_and_pre_grasp(hand, c.q, rot, pushes,
-                                               self.params.squeeze_force)
-            grasps.append(Grasp(rank, {'position': c.palm_pose[:3, 3].tolist(),
-                                       'orientation': quat.tolist()},
-                                list(hand.joint_names), c.q.tolist(), contacts,
-                                c.quality(name), None, pre.tolist(), tight.tolist(),
-                                {'direction': (rot @ self.axis).tolist(),
-                                 'distance': APPROACH_DISTANCE,
-                                 'min_distance': APPROACH_MIN_DISTANCE},
-                                None if math.isinf(c.peak_force) else c.peak_force))
-        hand_doc = {'name': hand.name, 'urdf': str(hand.urdf_path),
-                    'description': str(hand.desc.path), 'root_link': hand.desc.root_link,
-                    'urdf_args': dict(hand.desc.urdf_args),
-                    'mimic': {k: list(v) for k, v in hand.desc.mimic.items()},
-                    'fingers': [{'name': f.name, 'tip_link': f.tip_link,
-                                 'tip_radius': f.tip_radius,
-                                 'tip_centre': f.tip.centre.tolist(),
-                                 'tip_source': f.tip.source,
-                                 'contacts': 'sweep' if i in self.sweeping else 'tip'}
-                                for i, f in enumerate(hand.fingers)]}
+        grasps = [grasp_document(rank, c, c.quality(name), self.hand, self.obj.samples,
+                                 self.sweeping, self.axis, self.params.squeeze_force)
+                  for rank, c in enumerate(ordered)]
         obj_doc = {'name': self.obj.name, 'mesh': str(self.obj.path), 'scale': self.obj.scale}
-        return GraspList(hand_doc, obj_doc, float(self.params.friction), grasps, stats)
+        return GraspList(hand_document(self.hand, self.sweeping), obj_doc,
+                         float(self.params.friction), grasps, stats)
 
 
 def planning_hand(hand: str | Path | HandModel, params: PlannerParams) -> HandModel:

@@ -37,6 +37,7 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Header
 
+from ...core.base import lazy
 from ...core.base.errors import PlannerInputError
 from ...core.hand.model import HandModel
 from ...core.lists.grasp_list import GraspList
@@ -72,6 +73,7 @@ class GraspServer:
 
     def __init__(self, node: Node, get: Callable[[str], Any], hand: HandModel,
                  catalogue: dict[str, CatalogueEntry], params: PlannerParams) -> None:
+        lazy.import_now()  # before the executor's threads use them (core/base/lazy)
         self.node, self.get, self.hand, self.params = node, get, hand, params
         self.stopping = threading.Event()
         self.limits: dict[str, Any] = {name: get(name) for name in LIMITS}

@@ -24,13 +24,15 @@ import coal
 import fcl
 import numpy as np
 import pinocchio as pin
-import trimesh
 
+from ...base.lazy import lazy_module
 from ...hand.model import HandModel
 from ...hand.urdf import CollisionShape
 from ...objects.model import InteriorGrid
 from ...objects.supports import Support
 from ._inside import EnclosedSpace
+
+trimesh = lazy_module('trimesh')
 
 
 def _shrunk_vertices(shape: CollisionShape, shrink: float) -> np.ndarray:

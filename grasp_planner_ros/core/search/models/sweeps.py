@@ -19,13 +19,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import trimesh
-from scipy.spatial import cKDTree
 
+from ...base.lazy import lazy_module
 from ...base.voxels import voxel_index, voxel_values
 from ...hand.finger import Finger
 from ...hand.model import HandModel
 from ...hand.urdf import shape_mesh
+
+trimesh = lazy_module('trimesh')
+spatial = lazy_module('scipy.spatial')
 
 SWEEP_STEPS = 48     # closing steps per column
 SWEEP_COLUMNS = 9    # values of the abduction joint (a thumb's rotation), when there is one
@@ -57,7 +59,7 @@ class FingerSweep:
     origin: np.ndarray
     voxel: float
     surfaces: list[np.ndarray]
-    trees: list[cKDTree]
+    trees: list[spatial.cKDTree]
 
     def first_touch(self, column: int, points: np.ndarray) -> np.ndarray:
         """First step (int; -1: never) at which the finger covers each point (N,3; root)."""
@@ -140,7 +142,7 @@ def build_sweep(hand: HandModel, index: int, steps: int = SWEEP_STEPS,
     first, link, origin = _maps(placed, owner, voxel)
     direction = [(c[-1] - c[0]) / max(len(c) - 1, 1) for c in configs]
     return FingerSweep(index, links, configs, direction, first, link, origin, float(voxel),
-                       surfaces, [cKDTree(p) for p in surfaces])
+                       surfaces, [spatial.cKDTree(p) for p in surfaces])
 
 
 def build_palm_approach(hand: HandModel, links: list[str], axis: np.ndarray,
@@ -165,7 +167,7 @@ def build_palm_approach(hand: HandModel, links: list[str], axis: np.ndarray,
     unit = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     first, link, origin = _maps([[at_rest + t * unit for t in offsets]], owner, voxel)
     return FingerSweep(-1, tuple(links), [offsets[:, None]], [np.array([step])], first, link,
-                       origin, float(voxel), surfaces, [cKDTree(p) for p in surfaces])
+                       origin, float(voxel), surfaces, [spatial.cKDTree(p) for p in surfaces])
 
 
 def _maps(placed: list[list[np.ndarray]], owner: np.ndarray, voxel: float

@@ -16,14 +16,15 @@ import itertools
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
-from scipy.spatial.distance import cdist
 
+from ...base.lazy import lazy_module
 from ...base.voxels import voxel_values
 from ...hand.finger import Finger
 from ...hand.kinematics import FingerBatch
 from ...hand.model import HandModel
 from ...quality.filters import force_axes
+
+spatial = lazy_module('scipy.spatial')
 
 LOW_DOF_TUBE = 2  # voxels: a low-DOF finger's map holds the voxels this close to a sample
 
@@ -77,7 +78,7 @@ class ReachMap:
     def nearest(self, points: np.ndarray) -> np.ndarray:
         """Index of the sample nearest to each point (root frame, m)."""
         if not hasattr(self, '_tree'):
-            self._tree = cKDTree(self.points)
+            self._tree = spatial.cKDTree(self.points)
         return self._tree.query(points)[1]
 
 
@@ -174,7 +175,7 @@ def sphere_set(batch: FingerBatch, params: WorkspaceParams) -> tuple[np.ndarray,
             for combo in itertools.product(*others):
                 envelope.append(np.insert(np.array(combo), j, bound))
     w = batch.tip_positions(interior)
-    d = cKDTree(batch.tip_positions(np.array(envelope))).query(w)[0]
+    d = spatial.cKDTree(batch.tip_positions(np.array(envelope))).query(w)[0]
     alive = np.ones(len(w), dtype=bool)
     centres, radii = [], []
     while len(centres) < params.max_spheres and alive.any():
@@ -245,8 +246,8 @@ def _tube(points: np.ndarray, origin: np.ndarray, h: float, shape: tuple
     reach = range(-LOW_DOF_TUBE, LOW_DOF_TUBE + 1)
     around = np.unique(np.vstack([cell + np.array(o) for o in itertools.product(reach, repeat=3)]),
                        axis=0)
-    dist, nearest = cKDTree(points).query(origin + (around + 0.5) * h,
-                                          distance_upper_bound=LOW_DOF_TUBE * h)
+    dist, nearest = spatial.cKDTree(points).query(origin + (around + 0.5) * h,
+                                                  distance_upper_bound=LOW_DOF_TUBE * h)
     keep = np.isfinite(dist)
     return np.ravel_multi_index(around[keep].T, shape), nearest[keep]
 
@@ -288,6 +289,6 @@ def grasp_centre(workspaces: list[FingerWorkspace]) -> np.ndarray:
     grid = np.array(list(itertools.product(*axes)))
     worst = np.full(len(grid), -np.inf)
     for w in workspaces:
-        dist = cdist(grid, w.centres) - w.radii[None]
+        dist = spatial.distance.cdist(grid, w.centres) - w.radii[None]
         worst = np.maximum(worst, dist.min(axis=1))
     return grid[int(np.argmin(worst))]

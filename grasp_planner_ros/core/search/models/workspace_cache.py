@@ -14,13 +14,15 @@ import logging
 from pathlib import Path
 
 import numpy as np
-from scipy.spatial import cKDTree
 
+from ...base.lazy import lazy_module
 from ...hand.model import HandModel
 from ...lists.array_cache import load_arrays, store_arrays
 from ...lists.cache import cache_key
 from .sweeps import SWEEP_COLUMNS, SWEEP_STEPS, SWEEP_VOXEL, FingerSweep, build_sweep
 from .workspace import FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre, hand_workspaces
+
+spatial = lazy_module('scipy.spatial')
 
 FORMAT = 'spheres+reach-map/6'  # change when the cached arrays change
 _log = logging.getLogger(__name__)
@@ -116,4 +118,4 @@ def _sweep(arrays: dict[str, np.ndarray], i: int) -> FingerSweep:
                        [arrays[f'{i}_{c}_first'] for c in columns],
                        [arrays[f'{i}_{c}_link'] for c in columns],
                        arrays[f'{i}_origin'], float(arrays[f'{i}_voxel']), surfaces,
-                       [cKDTree(p) for p in surfaces])
+                       [spatial.cKDTree(p) for p in surfaces])

@@ -11,9 +11,11 @@ object frame.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from ...base.lazy import lazy_module
 from .so3_grid import so3_grid
+
+spatial = lazy_module('scipy.spatial')
 
 
 def position_grid(lower: np.ndarray, upper: np.ndarray, count: int) -> np.ndarray:
@@ -49,7 +51,7 @@ class GraspFrames:
                  orientations: int, grasp_centre: np.ndarray) -> None:
         self.positions = position_grid(np.asarray(lower), np.asarray(upper), positions)
         self.quaternions = so3_grid(orientations)
-        self.rotations = Rotation.from_quat(self.quaternions).as_matrix()
+        self.rotations = spatial.transform.Rotation.from_quat(self.quaternions).as_matrix()
         self.grasp_centre = np.asarray(grasp_centre, dtype=float)
         self.grid_size = len(self.positions) * len(self.quaternions)
         self._support_poses: list[np.ndarray] = []

@@ -16,9 +16,11 @@ Units: metres, object frame.
 from __future__ import annotations
 
 import numpy as np
-from scipy.spatial.transform import Rotation
 
+from ...base.lazy import lazy_module
 from ...objects.supports import Support
+
+spatial = lazy_module('scipy.spatial')
 
 MIN_PROBABILITY = 0.02  # a resting pose less likely gets no frames of its own
 MAX_HEIGHT = 0.08  # m: a higher object keeps box-grid frames clear of its table
@@ -85,7 +87,7 @@ def approach_rotations(axis: np.ndarray, up: np.ndarray, long: np.ndarray,
             d = -np.cos(tilt) * up + np.sin(tilt) * (np.cos(side) * long + np.sin(side) * short)
             base = _basis(d, long) @ hand.T
             for roll in np.arange(roll_count) * 2 * np.pi / roll_count:
-                out.append(Rotation.from_rotvec(roll * d).as_matrix() @ base)
+                out.append(spatial.transform.Rotation.from_rotvec(roll * d).as_matrix() @ base)
     return np.array(out)
 
 
