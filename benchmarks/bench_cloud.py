@@ -15,9 +15,13 @@ the table and that solid, and the first grasps (up to 3) are executed on the TRU
 object in the pick scene (core/picking/execution.py: approach, close, lift 10 cm, hold
 2 s). Beside each, in the same scene and resting pose, the list planned from the true
 mesh for table picks (bench_pick's options: ``--supports``, ``--squeeze-force``,
-``--pick-checks``): the upper bound. Time: from the raw cloud to the first selected
-grasp (solid, plan, selection; hand models cached, the cloud's list not). Prints a
-markdown table per hand and writes ``--out`` (out/bench_cloud.json).
+``--pick-checks``): the upper bound. With ``--cloud-pick-checks K`` (default 2) the
+cloud's list then gets its pick checks tried on the solid standing on the table
+(picking/support_picks.pick_pass, as ``plan --cloud --pick-checks``) and the selection
+runs and executes again: both lists are reported. Time: from the raw cloud to the first
+selected grasp (solid, plan, selection; with the checks, those too; hand models cached,
+the cloud's list not). Prints a markdown table per hand and writes ``--out``
+(out/bench_cloud.json).
 """
 from __future__ import annotations
 
@@ -39,6 +43,7 @@ from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.objects.supports import stable_supports
 from grasp_planner_ros.core.physics.convex import convex_parts
 from grasp_planner_ros.core.picking.camera import random_camera
+from grasp_planner_ros.core.picking.support_picks import pick_pass
 from grasp_planner_ros.core.picking.scene import build_scene
 from grasp_planner_ros.core.picking.trials import settle, try_grasps, yawed
 from grasp_planner_ros.core.search.cloud_plans import plan_from_cloud
@@ -104,6 +109,8 @@ def main() -> None:
     parser.add_argument('--supports', type=int, default=8)
     parser.add_argument('--squeeze-force', type=float, default=10.0)
     parser.add_argument('--pick-checks', type=int, default=2)
+    parser.add_argument('--cloud-pick-checks', type=int, default=2,
+                        help="picks tried on the cloud's solid (0: the unchecked list only)")
     parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per view')
@@ -135,6 +142,7 @@ def main() -> None:
                                  mesh.vertices)
                 cloud, eye = view(rng, scene, rest, mesh)
                 start = time.perf_counter()
+                checked_out, checked_seconds = [], float('nan')
                 try:
                     grasps = plan_from_cloud(hand_name, cloud, eye, params, solids_dir=solids,
                                              support=(0.0, 0.0, 1.0, 0.0),
@@ -145,6 +153,13 @@ def main() -> None:
                     selector.select(np.eye(4), env, 1)
                     seconds, error = time.perf_counter() - start, ''
                     cloud_out = attempt(scene, selector, np.eye(4), rest, env)
+                    if args.cloud_pick_checks:
+                        begin = time.perf_counter()
+                        pick_pass(hand, args.cloud_pick_checks, cache, coarse=True)(grasps)
+                        selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
+                        selector.select(np.eye(4), env, 1)
+                        checked_seconds = seconds + time.perf_counter() - begin
+                        checked_out = attempt(scene, selector, np.eye(4), rest, env)
                 except Exception as exc:  # a bad view is a failed trial, reported
                     seconds, error, cloud_out = time.perf_counter() - start, str(exc), []
                 mesh_out = (attempt(scene, mesh_selector, rest, rest, env)
@@ -153,6 +168,8 @@ def main() -> None:
                        'points': len(cloud), 'eye': [round(float(x), 4) for x in eye],
                        'seconds': round(seconds, 3), 'error': error,
                        'cloud': [o.to_dict() for o in cloud_out],
+                       'checked_seconds': round(checked_seconds, 3),
+                       'checked': [o.to_dict() for o in checked_out],
                        'mesh': [o.to_dict() for o in mesh_out]}
                 rows.append(row)
                 for key in ((group, name), (group, 'all')):
@@ -160,24 +177,30 @@ def main() -> None:
                     c['views'] += 1
                     c['cloud_first'] += bool(cloud_out) and cloud_out[0].success
                     c['cloud_within'] += any(o.success for o in cloud_out)
+                    c['checked_first'] += bool(checked_out) and checked_out[0].success
+                    c['checked_within'] += any(o.success for o in checked_out)
                     c['mesh_first'] += bool(mesh_out) and mesh_out[0].success
                     c['mesh_within'] += any(o.success for o in mesh_out)
                     c.setdefault('seconds', []).append(seconds)
+                    c.setdefault('checked_seconds', []).append(checked_seconds)
                 if args.verbose:
                     print(f'  {hand_name} {name} view {v}: {len(cloud)} points, '
                           f'{seconds:.2f} s, cloud '
                           f'{[o.failure or "picked" for o in cloud_out] or error or "no grasp"}'
+                          f', checked {[o.failure or "picked" for o in checked_out]}'
                           f', mesh {[o.failure or "picked" for o in mesh_out]}', flush=True)
         print(f'\n{hand_name}\n\n| set | object | views | cloud: first try | within 3 | '
-              'median s to a grasp | mesh: first try | within 3 |\n|---|---|---|---|---|---|'
-              '---|---|')
+              'median s to a grasp | checked on the solid: first try | within 3 | median s |'
+              ' mesh: first try | within 3 |\n|---|---|---|---|---|---|---|---|---|---|---|')
         for (group, name), c in sorted(table.items(), key=lambda kv: kv[0][1] == 'all'):
             n = c['views']
-            print(f"| {group} | {name} | {n} | {c['cloud_first']} ({c['cloud_first'] / n:.0%})"
-                  f" | {c['cloud_within']} ({c['cloud_within'] / n:.0%}) | "
-                  f"{statistics.median(c['seconds']):.2f} | {c['mesh_first']} "
-                  f"({c['mesh_first'] / n:.0%}) | {c['mesh_within']} "
-                  f"({c['mesh_within'] / n:.0%}) |", flush=True)
+
+            def share(key: str) -> str:
+                return f'{c[key]} ({c[key] / n:.0%})'
+            print(f"| {group} | {name} | {n} | {share('cloud_first')} | {share('cloud_within')}"
+                  f" | {statistics.median(c['seconds']):.2f} | {share('checked_first')} | "
+                  f"{share('checked_within')} | {statistics.median(c['checked_seconds']):.2f}"
+                  f" | {share('mesh_first')} | {share('mesh_within')} |", flush=True)
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(rows, indent=1))

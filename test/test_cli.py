@@ -333,6 +333,36 @@ def test_plan_with_pick_checks_records_each_resting_pose(tmp_path, shared_cache)
     assert record['picked'][0] in {g['rank'] for g in doc['grasps']}
 
 
+def test_plan_from_one_view_with_pick_checks_on_its_solid(tmp_path):
+    """plan --cloud --pick-checks: picks tried on the solid standing on its table, answered first.
+
+    The record's table normal is the cloud frame's up (the solid stands as it was seen), and
+    the selection with that table answers a grasp that picked before any other.
+    """
+    from .core.objects.cloud_views import standing_cylinder, view_cloud, view_from
+    eye = view_from(40.0, 30.0, 0.7, [0.0, 0.0, 0.06])
+    np.save(tmp_path / 'can.npy', view_cloud(standing_cylinder(), eye, seed=2))
+    view = [f'{v:.6f}' for v in eye]
+    listed, cache = tmp_path / 'list.json', tmp_path / 'cache'
+    common = ['plan', '--hand', 'sah_right', '--cloud', str(tmp_path / 'can.npy'), '--viewpoint',
+              *view, '--positions', '25', '--orientations', '30', '--squeeze-force', '10',
+              '--pick-checks', '1', '--cache-dir', str(cache), '-o', str(listed)]
+    bad = run(*common)
+    assert bad.returncode == 2 and '--pick-checks: with --cloud needs --support' in bad.stderr
+    assert not listed.exists()
+    r = run(*common, '--support', '0', '0', '1', '0')
+    assert r.returncode == 0, r.stderr
+    assert 'resting poses with a pick tried in physics: 1 of 1' in r.stdout, r.stdout
+    doc = json.loads(listed.read_text())
+    (record,) = doc['stats']['support_picks']
+    assert np.allclose(record['up'], [0.0, 0.0, 1.0], atol=0.02) and record['settled']
+    assert len(record['picked']) == 1 and doc['stats']['pick_checks'] == 1
+    r = run('select', str(listed), '--plane', '0', '0', '1', '0', '--max', '1')
+    assert r.returncode == 0, r.stderr
+    ranks = [int(line.split()[0]) for line in r.stdout.splitlines() if line[:4].strip().isdigit()]
+    assert ranks == record['picked'], (ranks, record)
+
+
 def test_plan_from_one_view_then_select(tmp_path):
     """plan --cloud: a PLY of a can seen once; the list's solid is served like a mesh."""
     from .core.objects.cloud_views import standing_cylinder, view_cloud, view_from

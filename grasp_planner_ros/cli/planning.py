@@ -120,15 +120,15 @@ def plan_command(args: argparse.Namespace) -> int:
                            squeeze_force=args.squeeze_force, pick_checks=args.pick_checks,
                            ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
-    if args.pick_checks and not args.supports:
+    if args.pick_checks and not args.supports and args.cloud is None:
         raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')
     if args.cloud is None:
         for name in ('viewpoint', 'support', 'depth'):
             if getattr(args, name) is not None:
                 raise PlannerInputError(f'--{name}', 'only with --cloud')
-    elif args.pick_checks:
-        raise PlannerInputError('--pick-checks', 'not with --cloud (the picks would be tried on '
-                                'the solid the cloud gives, not on the object)')
+    elif args.pick_checks and args.support is None:
+        raise PlannerInputError('--pick-checks', 'with --cloud needs --support (the table the '
+                                'solid stands on while the picks are tried)')
     elif args.viewpoint is None:
         raise PlannerInputError('--viewpoint', "needed with --cloud: the camera's position in "
                                 "the cloud's frame (m) tells the seen side from the hidden one")
@@ -159,10 +159,14 @@ def plan_cloud(args: argparse.Namespace, params, cache: str | None, progress):
     from ..core.search.cloud_plans import plan_from_cloud
 
     solids = Path(cache) / 'clouds' if cache else Path(args.output).resolve().parent
+    checks = None
+    if args.pick_checks:  # MuJoCo: imported only when asked for
+        from ..core.picking.support_picks import pick_pass
+        checks = pick_pass(args.hand, args.pick_checks, cache, coarse=True)
     return plan_from_cloud(args.hand, read_points(args.cloud), args.viewpoint, params,
                            solids_dir=solids, support=args.support, depth=args.depth,
                            completion=args.completion, workers=args.workers, cache_dir=cache,
-                           progress=progress)
+                           progress=progress, pick_pass=checks)
 
 
 def show_command(args: argparse.Namespace) -> int:

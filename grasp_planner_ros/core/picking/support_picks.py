@@ -17,7 +17,10 @@ and selection turn with it), so one trial per pose stands for all. Object frame,
 metres; the object weighs PICK_MASS kg as in the pick benchmark.
 
 ``plan_with_picks`` is ``plan`` with this pass (PlannerParams.pick_checks), its lists
-cached by the planner's key, which holds the count and PICK_REVISION.
+cached by the planner's key, which holds the count and PICK_REVISION; ``pick_pass`` is the
+pass alone, for a plan of a solid built from one view (search/cloud_plans.py), which is
+tried on its table standing as seen, its convex parts coarser (COARSE: the solid is a
+guess of the object; CoACD's default parts took a minute and a half per solid).
 """
 from __future__ import annotations
 
@@ -32,9 +35,9 @@ from scipy.spatial.transform import Rotation
 from ..hand.model import HandModel, load_hand, resolve_hand_path
 from ..lists.grasp_list import GraspList
 from ..objects.model import load_mesh
-from ..physics.convex import convex_parts
+from ..physics.convex import HAND_SETTINGS, HAND_THRESHOLD, convex_parts
 from ..search.params import PlannerParams
-from ..search.planner import hand_grasp_centre, plan
+from ..search.planner import ListPass, hand_grasp_centre, plan
 from ..selection.environment import Environment, Obstacle
 from ..selection.selector import GraspSelector
 from .execution import execute
@@ -45,21 +48,24 @@ from .trials import grasp_postures, settle
 # rounded low one found a pick in 4 of its 8 resting poses after 3 per pick, in 7 after 8.
 TRIES_PER_PICK = 8
 TABLE = Obstacle('plane', (0.0, 0.0, 1.0, 0.0))
+COARSE = (HAND_THRESHOLD, HAND_SETTINGS)  # CoACD for a solid from one view (module doc)
 
 Progress = Callable[[int, int], None]  # (supports done, supports)
 
 
 def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh, count: int,
-                  cache_dir: Path | None = None,
-                  progress: Progress | None = None) -> list[dict]:
+                  cache_dir: Path | None = None, progress: Progress | None = None,
+                  coarse: bool = False) -> list[dict]:
     """Execute the list's grasps per resting pose (module doc); one record per support.
 
     Each record: ``up`` (the table's normal in the object frame as it came to rest),
-    ``picked`` and ``dropped`` (ranks, in the order tried), ``settled``.
+    ``picked`` and ``dropped`` (ranks, in the order tried), ``settled``. ``coarse``:
+    the object's convex parts with COARSE settings (a solid from one view).
     """
     supports = grasp_list.stats.get('supports') or []
     env = Environment([TABLE])
-    scene = build_scene(hand, convex_parts(mesh, cache_dir), env, cache_dir=cache_dir)
+    parts = convex_parts(mesh, cache_dir, *COARSE) if coarse else convex_parts(mesh, cache_dir)
+    scene = build_scene(hand, parts, env, cache_dir=cache_dir)
     selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand, cache_dir),
                              object_mesh=mesh)
     z = np.array([0.0, 0.0, 1.0])
@@ -84,6 +90,23 @@ def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh,
     return out
 
 
+def pick_pass(hand: str | Path | HandModel, count: int, cache_dir: str | Path | None = None,
+              progress: Progress | None = None, coarse: bool = False) -> ListPass:
+    """Return the pass that records ``count`` picks per resting pose in a planned list.
+
+    The object is the list's own mesh (``object['mesh']``, ``object['scale']``);
+    ``coarse``: a solid from one view (support_picks).
+    """
+    def run(grasp_list: GraspList) -> None:
+        hand_model = hand if isinstance(hand, HandModel) else load_hand(resolve_hand_path(hand))
+        mesh = load_mesh(grasp_list.object['mesh'], grasp_list.object['scale'])
+        grasp_list.stats['support_picks'] = support_picks(
+            grasp_list, hand_model, mesh, count, Path(cache_dir) if cache_dir else None,
+            progress, coarse)
+        grasp_list.stats['pick_checks'] = count
+    return run
+
+
 def plan_with_picks(hand: str | Path | HandModel, mesh: str | Path, scale: float = 1.0,
                     params: PlannerParams | None = None, *,
                     pick_progress: Progress | None = None, **options: Any) -> GraspList:
@@ -91,15 +114,10 @@ def plan_with_picks(hand: str | Path | HandModel, mesh: str | Path, scale: float
 
     ``options``: ``plan``'s keyword arguments (workers, cache_dir, progress, ...). The
     records are part of the list the planner caches (its key holds the count and
-    PICK_REVISION); with no checks asked for, the planner's list as it is.
+    PICK_REVISION); with no checks asked for, the planner's list as it is. A solid from
+    one view (``params.viewpoint``) gets coarse convex parts.
     """
     params = params or PlannerParams()
-    cache_dir = options.get('cache_dir')
-
-    def pick_pass(grasp_list: GraspList) -> None:
-        hand_model = hand if isinstance(hand, HandModel) else load_hand(resolve_hand_path(hand))
-        grasp_list.stats['support_picks'] = support_picks(
-            grasp_list, hand_model, load_mesh(mesh, scale), params.pick_checks,
-            Path(cache_dir) if cache_dir else None, pick_progress)
-        grasp_list.stats['pick_checks'] = params.pick_checks
-    return plan(hand, mesh, scale, params, pick_pass=pick_pass, **options)
+    return plan(hand, mesh, scale, params, pick_pass=pick_pass(
+        hand, params.pick_checks, options.get('cache_dir'), pick_progress,
+        coarse=params.viewpoint is not None), **options)

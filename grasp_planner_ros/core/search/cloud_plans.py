@@ -60,13 +60,15 @@ def cloud_params(params: PlannerParams, viewpoint: object, support: object,
     """Return ``params`` for a cloud's solid: contacts as seen, its table as its support.
 
     ``viewpoint`` and ``support`` as cloud_solid_file takes them (checked there). No
-    resting poses of the solid's own, and no pick checks: those would be tried on the
-    guessed solid, not on the object.
+    resting poses of the solid's own; pick checks (``params.pick_checks``) only with a
+    support: they are tried on the solid standing on that table (a guess of the object,
+    picking/support_picks.py), and without one there is no pose to try.
     """
     view = tuple(float(v) for v in np.asarray(viewpoint, float).reshape(-1))
     plane = unit_plane(support)
     return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
-                               supports=0, pick_checks=0, table=None if plane is None else
+                               supports=0, pick_checks=params.pick_checks if plane is not None
+                               else 0, table=None if plane is None else
                                tuple(float(v) for v in plane))
 
 
@@ -85,7 +87,8 @@ def plan_from_cloud(hand: str | Path, points: np.ndarray, viewpoint: object,
     width across the view); ``completion``: 'mirror' guesses the hidden back by symmetry
     (cloud_solid.mirrored_solid) and lets contacts onto it; ``solids_dir``: where the
     solid is written. The rest as planner.plan, whose ``params`` this sets for the
-    solid (cloud_params: the support is its table, no resting poses of its own).
+    solid (cloud_params: the support is its table, no resting poses of its own);
+    ``pick_pass`` runs its pick checks (picking/support_picks.pick_pass).
     Raises PlannerInputError on bad input.
     """
     params = params or PlannerParams()

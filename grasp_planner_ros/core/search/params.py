@@ -52,8 +52,8 @@ class PlannerParams:
     free-floating list alone. ``squeeze_force``: newtons per contact that each grasp's
     squeeze posture pushes with (hand/postures.py; default 5, the DexGraspBench-style
     replay's; the pick benchmark's 0.2 kg objects lift more often at 10).
-    ``pick_checks``: with supports, per resting pose, the grasps are executed in a MuJoCo
-    pick from a table until this many lift the object, and the list records which did
+    ``pick_checks``: with supports (or a table), per resting pose, the grasps are executed
+    in a MuJoCo pick from a table until this many lift the object, and the list records which did
     (picking/support_picks.py, which runs that pass: ``plan`` needs it handed in);
     0 (default): none. ``viewpoint`` (m, object frame): the camera's position when the
     object is a solid built from one view (objects/cloud_solid.py): contacts only on the
@@ -124,8 +124,9 @@ class PlannerParams:
                 or not 0 <= self.pick_checks <= MAX_PICK_CHECKS:
             raise PlannerInputError('pick_checks', f'must be an integer in 0..{MAX_PICK_CHECKS}'
                                     f', got {self.pick_checks!r}')
-        if self.pick_checks and not self.supports:
-            raise PlannerInputError('pick_checks', 'needs supports (the resting poses to try)')
+        if self.pick_checks and not (self.supports or self.table):
+            raise PlannerInputError('pick_checks', 'needs supports or a table (the resting '
+                                    'poses to try)')
         if self.ranking not in RANKINGS:
             raise PlannerInputError('ranking', f'must be one of {", ".join(RANKINGS)}, got '
                                     f'{self.ranking!r}')

@@ -7,6 +7,7 @@ same for any worker count.
 from __future__ import annotations
 
 import multiprocessing
+import os
 import signal
 from collections import Counter
 from collections.abc import Sized
@@ -42,17 +43,23 @@ _WORKER: FramePlanner | None = None
 _BLAS = ThreadpoolController()
 
 
-def one_blas_thread() -> None:
-    """Run numpy's BLAS on one thread from now on, in a process that plans and nothing else.
+def one_blas_thread(controller: ThreadpoolController | None = None) -> None:
+    """Run BLAS on one thread from now on, in a process that plans and nothing else.
 
     A pool worker, or the CLI: the planner's products are small, and the spinning
-    threads cost (_start_worker). Not for a host whose other threads may run BLAS.
+    threads cost (_start_worker). The libraries ``controller`` found (default: those
+    loaded when this module was imported) are limited now; an OpenBLAS loaded later
+    (scipy's, imported at first use) reads OPENBLAS_NUM_THREADS when it loads. Not for a
+    host whose other threads may run BLAS.
     """
-    _BLAS.limit(limits=1, user_api='blas')
+    os.environ['OPENBLAS_NUM_THREADS'] = '1'
+    (controller or _BLAS).limit(limits=1, user_api='blas')
 
 
-def _start_worker() -> None:
+def _start_worker(controller: ThreadpoolController | None = None) -> None:
     """Start a pool worker: one BLAS thread, SIGTERM at its default and SIGINT ignored.
+
+    ``controller``: the parent's BLAS libraries, found just before it forked (worker_pool).
 
     numpy's OpenBLAS starts a thread per core and keeps them spinning between products:
     with two workers on two cores the four threads left each worker a fraction of a core
@@ -64,7 +71,7 @@ def _start_worker() -> None:
     run) left a worker blocked on the task queue alive and the parent waiting for it
     forever. Ctrl-C is the parent's to handle: it stops the pool.
     """
-    one_blas_thread()
+    one_blas_thread(controller)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
@@ -74,6 +81,16 @@ def _run_chunk(bounds: tuple[int, int]) -> tuple[list[Candidate], dict[str, int]
     _WORKER.reset_counts()
     found = _WORKER.run(range(*bounds))
     return found, _WORKER.counts()
+
+
+def worker_pool(workers: int) -> multiprocessing.pool.Pool:
+    """Fork ``workers`` planning processes (_start_worker), each on one BLAS thread.
+
+    The parent's BLAS libraries are found here, in the calling thread before the fork:
+    by now the planner's models are built, so scipy's, loaded at first use, is among them.
+    """
+    return multiprocessing.get_context('fork').Pool(
+        workers, initializer=_start_worker, initargs=(ThreadpoolController(),))
 
 
 def run_frames(planner: FramePlanner, workers: int, progress: Progress | None,
@@ -92,8 +109,7 @@ def run_frames(planner: FramePlanner, workers: int, progress: Progress | None,
     found_all: list[Candidate] = []
     counts: Counter = Counter()
     done = 0
-    ctx = multiprocessing.get_context('fork')
-    with ctx.Pool(workers, initializer=_start_worker) as pool:
+    with worker_pool(workers) as pool:
         for (found, c), (a, b) in zip(pool.imap(_run_chunk, bounds), bounds):
             if should_stop is not None and should_stop():
                 pool.terminate()
