@@ -96,8 +96,53 @@ def test_bad_counts_are_named(bad):
 
 
 def test_checks_need_supports_and_the_pass():
-    with pytest.raises(PlannerInputError, match='pick_checks: needs supports'):
+    with pytest.raises(PlannerInputError, match='pick_checks: needs supports or a table'):
         PlannerParams(pick_checks=1).validate()
+    PlannerParams(pick_checks=1, table=(0.0, 0.0, 1.0, 0.0)).validate()  # a cloud's table
     with pytest.raises(PlannerInputError, match='plan_with_picks'):
         plan('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
              PlannerParams(supports=1, pick_checks=1))
+
+
+def test_a_cloud_solid_checked_on_its_table_picks_the_true_can(tmp_path, shared_cache):
+    """The node's path for a cloud goal with a support: plan_with_picks on the cloud's solid.
+
+    One record (the table the can was seen on: the cloud frame's up), the solid's convex
+    parts the coarse ones, and the grasp the selection then answers first, executed on the
+    TRUE can in MuJoCo, lifts it (judged from the can's height, not the pass's outcome).
+    """
+    from grasp_planner_ros.core.physics import convex
+    from grasp_planner_ros.core.picking.scene import build_scene
+    from grasp_planner_ros.core.picking.support_picks import COARSE
+    from grasp_planner_ros.core.search.cloud_plans import cloud_params, cloud_solid_file
+    from grasp_planner_ros.core.objects.model import load_mesh
+
+    from ..objects.cloud_views import standing_cylinder, view_cloud, view_from
+    can = standing_cylinder()
+    eye = view_from(40.0, 30.0, 0.7, [0.0, 0.0, 0.06])
+    plane = (0.0, 0.0, 1.0, 0.0)
+    solid_path = cloud_solid_file(view_cloud(can, eye, seed=2), eye, tmp_path, plane,
+                                  completion='mirror')
+    params = cloud_params(PlannerParams(positions=25, orientations=30, squeeze_force=10.0,
+                                        pick_checks=1), eye, plane, 'mirror')
+    hand = load_hand('sah_right')
+    cache = shared_cache
+    checked = plan_with_picks(hand, solid_path, 1.0, params, cache_dir=cache)
+    (record,) = checked.stats['support_picks']
+    assert np.allclose(record['up'], [0.0, 0.0, 1.0], atol=0.02) and len(record['picked']) == 1
+    solid = load_mesh(solid_path)
+    stored = {p.stem for p in (cache / 'convex').glob('*.npz')}
+    assert convex._key(solid, *COARSE) in stored
+    assert convex._key(solid, convex.THRESHOLD, {}) not in stored
+    true_scene = build_scene(hand, convex.convex_parts(can, shared_cache), TABLE,
+                             cache_dir=shared_cache)
+    rest, settled = settle(true_scene, np.eye(4), can.vertices)
+    assert settled and np.allclose(rest[:3, 3], 0.0, atol=0.005)
+    selector = GraspSelector(hand, checked, hand_grasp_centre(hand, shared_cache),
+                             object_mesh=solid)
+    (chosen,) = selector.select(np.eye(4), TABLE, 1).grasps
+    assert chosen.rank == record['picked'][0]
+    q, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
+    outcome = execute(true_scene, rest, chosen.palm_pose, selector.axis, selector.distance,
+                      q_pre, q, q_squeeze)
+    assert outcome.rise > 0.08, outcome
