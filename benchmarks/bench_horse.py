@@ -8,8 +8,9 @@ another commit, e.g. ``git worktree add /tmp/base <commit>``) the same command r
 from that tree too, interleaved, so the two are compared in the same minutes. Then a
 stage table: where the time of one in-process run goes (wall seconds per stage, timers
 around the planner's own functions), and the start-up: a bare interpreter, importing the
-planning path and ``grasp-planner --help``, each in a fresh interpreter, best of 5, with
-the five costliest imports of the planning path (``python -X importtime``) per tree.
+planning path, ``grasp-planner --help`` and the horse's command again with its list in the
+cache, each in a fresh interpreter, best of 5, with the five costliest imports of the
+planning path (``python -X importtime``) per tree.
 Prints markdown; writes out/bench_horse.json.
 """
 from __future__ import annotations
@@ -50,6 +51,9 @@ STARTUP = {'interpreter (`python -c pass`)': ['-c', 'pass'],
            'import the planning path (`core.search.planner`)':
            ['-c', 'import grasp_planner_ros.core.search.planner'],
            '`grasp-planner --help`': ['-m', 'grasp_planner_ros.cli', '--help']}
+
+
+CACHED = 'the horse\'s `grasp-planner plan`, its list in the cache'
 
 
 def startup(tree: Path, runs: int = 5) -> dict[str, float]:
@@ -178,9 +182,13 @@ def main() -> None:
     print('\nGrasps per second of the whole command (best of runs): ' + ', '.join(
         f'{name} {grasps[name] / min(runs[name]):.0f}' for name in trees))
     start_up = {name: startup(tree) for name, tree in trees.items()}
+    for name, tree in trees.items():  # the same command, its list now in the cache
+        cache = fresh_cache(tree, root)
+        command(tree, cache, root / 'h.json')
+        start_up[name][CACHED] = min(command(tree, cache, root / 'h.json')[0] for _ in range(5))
     print('\n## Start-up (a fresh interpreter each, best of 5, wall seconds)\n\n| step | '
           + ' | '.join(trees) + ' |\n|---|' + '---|' * len(trees))
-    for step in STARTUP:
+    for step in [*STARTUP, CACHED]:
         print(f'| {step} | ' + ' | '.join(f'{start_up[n][step]:.2f}' for n in trees) + ' |')
     imports = {name: costliest_imports(tree) for name, tree in trees.items()}
     for name in trees:
