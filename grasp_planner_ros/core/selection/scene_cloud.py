@@ -162,6 +162,23 @@ class SceneCloud:
             p = p[~np.isfinite(near)]
         return cls(isolated_dropped(p, max(clearance, MIN_VOXEL)), clearance)
 
+    def nearest(self, centres: np.ndarray, reach: np.ndarray) -> np.ndarray:
+        """Distance (m) from each centre (M,3; world) to its nearest point; inf beyond ``reach``.
+
+        ``reach`` (M,): how far each centre's search goes. One KD-tree query per band of
+        reaches within a factor of two: a search bounded by the palm's reach (9 cm) for a
+        fingertip's (2 cm) costs the query three to four times over.
+        """
+        out = np.full(len(centres), np.inf)
+        if self.tree is None or not len(centres):
+            return out
+        band = np.floor(np.log2(reach / reach.min())).astype(int)
+        for b in np.unique(band):
+            sel = np.flatnonzero(band == b)
+            bound = float(reach[sel].max())
+            out[sel] = self.tree.query(centres[sel], distance_upper_bound=bound)[0]
+        return out
+
     def classify(self, centres: np.ndarray, radii: np.ndarray, inner: np.ndarray
                  ) -> tuple[np.ndarray, np.ndarray]:
         """Settle shapes by their nearest point alone: (certainly hit, certainly clear).
@@ -175,9 +192,8 @@ class SceneCloud:
         if self.tree is None:
             return np.zeros(shape, bool), np.ones(shape, bool)
         reach = radii + self.clearance
-        nearest, _ = self.tree.query(centres.reshape(-1, 3),
-                                     distance_upper_bound=float(reach.max()))
-        nearest = nearest.reshape(shape)
+        nearest = self.nearest(centres.reshape(-1, 3),
+                               np.broadcast_to(reach, shape).reshape(-1)).reshape(shape)
         return nearest < inner + self.clearance, nearest > reach
 
     def hits(self, placed: np.ndarray, shapes: list[PointShape], radii: np.ndarray,
@@ -191,7 +207,7 @@ class SceneCloud:
         centres = placed[..., :3, 3].reshape(-1, 3)
         reach = np.broadcast_to(radii + self.clearance, placed.shape[:2]).reshape(-1)
         mask = np.ones(len(centres), bool) if tested is None else tested.reshape(-1)
-        nearest, _ = self.tree.query(centres[mask], distance_upper_bound=float(reach.max()))
+        nearest = self.nearest(centres[mask], reach[mask])
         candidates = np.flatnonzero(mask)[nearest <= reach[mask]]
         s = placed.shape[1]
         for flat in candidates:

@@ -59,6 +59,21 @@ def test_mesh_distance_is_exact_inside_and_a_lower_bound_outside():
     assert np.all(ours[~inside] > 0)
 
 
+def test_nearest_is_the_exact_distance_within_each_reach():
+    """Reaches from 1 cm to 9 cm (fingertips to the palm) in bands: brute force agrees."""
+    points = RNG.uniform(-0.1, 0.1, (500, 3))
+    cloud = SceneCloud(points, 0.005)
+    centres = RNG.uniform(-0.15, 0.15, (3000, 3))
+    reach = RNG.choice([0.01, 0.017, 0.03, 0.05, 0.09], len(centres))
+    exact = np.linalg.norm(centres[:, None] - points[None], axis=2).min(axis=1)
+    near = cloud.nearest(centres, reach)
+    inside = exact <= reach
+    assert inside.sum() > 500 and (~inside).sum() > 500
+    assert np.allclose(near[inside], exact[inside], atol=1e-12)
+    assert np.all(near[~inside] > reach[~inside])
+    assert np.all(np.isinf(SceneCloud(np.zeros((0, 3)), 0.005).nearest(centres, reach)))
+
+
 def test_thin_keeps_one_point_per_voxel():
     points = RNG.uniform(0, 0.1, (20000, 3))
     kept = thin(points, 0.01)
