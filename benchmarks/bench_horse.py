@@ -34,9 +34,14 @@ ARGS = ['--hand', 'sah_right', '--object', str(HORSE), '--positions', '70',
         '--orientations', '72', '--workers', '1', '--no-progress']
 
 
+def tree_env(tree: Path) -> dict[str, str]:
+    """The environment that runs ``tree``'s package instead of the installed one."""
+    return {**os.environ, 'PYTHONPATH': str(tree)}
+
+
 def command(tree: Path, cache: Path, out: Path) -> tuple[float, str]:
     """Run ``grasp-planner plan`` from ``tree``; (wall seconds, its summary line)."""
-    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    env = tree_env(tree)
     start = time.perf_counter()
     r = subprocess.run([sys.executable, '-m', 'grasp_planner_ros.cli', 'plan', *ARGS,
                         '--cache-dir', str(cache), '-o', str(out)], env=env,
@@ -58,7 +63,7 @@ CACHED = 'the horse\'s `grasp-planner plan`, its list in the cache'
 
 def startup(tree: Path, runs: int = 5) -> dict[str, float]:
     """Best wall seconds of each STARTUP command from ``tree``, a fresh interpreter each."""
-    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    env = tree_env(tree)
     best = {}
     for name, argv in STARTUP.items():
         times = []
@@ -73,7 +78,7 @@ def startup(tree: Path, runs: int = 5) -> dict[str, float]:
 
 def costliest_imports(tree: Path, count: int = 5) -> list[tuple[str, float]]:
     """The top-level packages whose import costs the planning path most (cumulative s)."""
-    env = {**os.environ, 'PYTHONPATH': str(tree)}
+    env = tree_env(tree)
     r = subprocess.run([sys.executable, '-X', 'importtime', '-c',
                         'import grasp_planner_ros.core.search.planner'], env=env, cwd=tree,
                        check=True, capture_output=True, text=True)
