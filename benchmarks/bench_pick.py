@@ -103,6 +103,9 @@ def main() -> None:
                         help="resting poses the lists are planned for (PlannerParams.supports)")
     parser.add_argument('--squeeze-force', type=float, default=SQUEEZE_FORCE,
                         help='N per contact of the lists\' squeeze postures')
+    parser.add_argument('--table-press', type=float, default=0.0, metavar='M',
+                        help='how far below the table a fingertip may be put in a grasp '
+                        'posture (PlannerParams.table_press; needs --supports)')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
     parser.add_argument('--clutter', type=int, default=0, metavar='N',

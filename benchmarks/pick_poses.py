@@ -60,6 +60,7 @@ def table_list(args: argparse.Namespace, hand: str, path: Path, scale: float,
                            PlannerParams(positions=positions, orientations=orientations,
                                          supports=args.supports,
                                          squeeze_force=args.squeeze_force,
+                                         table_press=args.table_press,
                                          pick_checks=args.pick_checks), cache_dir=cache)
 
 

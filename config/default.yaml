@@ -18,6 +18,7 @@
     supports: 0                        # resting poses on a table planned for too (picks: 8)
     squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 10)
     pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
+    table_press: 0.0                   # m a fingertip may press below the table (picks: 0.01)
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

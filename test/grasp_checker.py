@@ -384,9 +384,10 @@ class GraspChecker:
             out.append('quality is not the ranking quality of its contacts')
         return out
 
-    def lowest(self, grasp, up) -> float:
+    def lowest(self, grasp, up, links=None) -> float:
         """The lowest point (m) along ``up`` (unit, object frame) of the hand's collision
-        geometry in the grasp, from this module's FK and shapes."""
+        geometry in the grasp, from this module's FK and shapes (``links``: only those
+        for which it returns True; None: every link)."""
         up = np.asarray(up, dtype=float)
         base = np.eye(4)
         base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
@@ -394,7 +395,8 @@ class GraspChecker:
         poses = link_poses(self.robot, dict(zip(grasp.joint_names, grasp.joint_positions)), base)
         low = math.inf
         for link, shapes in self.robot.shapes.items():
-            for kind, attrib, origin in shapes if link in poses else ():
+            for kind, attrib, origin in shapes if link in poses and (
+                    links is None or links(link)) else ():
                 m = poses[link] @ origin
                 centre, local_up = m[:3, 3] @ up, m[:3, :3].T @ up
                 if kind == 'mesh':

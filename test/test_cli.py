@@ -333,6 +333,16 @@ def test_plan_with_pick_checks_records_each_resting_pose(tmp_path, shared_cache)
     assert record['picked'][0] in {g['rank'] for g in doc['grasps']}
 
 
+def test_a_table_press_needs_a_table_and_a_bound(tmp_path):
+    listed = tmp_path / 'box.json'
+    for extra, message in ((['--table-press', '0.01'], 'needs supports or a table'),
+                           (['--supports', '1', '--table-press', '0.5'], 'must be in [0, 0.02]')):
+        bad = run('plan', '--hand', 'sah_right', '--object', 'box', *extra, '-o', str(listed))
+        assert bad.returncode == 2 and 'table_press' in bad.stderr and message in bad.stderr, \
+            bad.stderr
+        assert not listed.exists()
+
+
 def test_plan_from_one_view_with_pick_checks_on_its_solid(tmp_path):
     """plan --cloud --pick-checks: picks tried on the solid standing on its table, answered first.
 

@@ -212,3 +212,39 @@ def test_a_low_box_gets_grasps_from_above_its_table(tmp_path, shared_cache):
              if checker.lowest(g, support['up']) - support['height'] >= 0.002 - 1e-6]
     assert len(clear) >= stages['support_frame_grasps'] > 0
     assert all(checker.problems(g) == [] for g in clear)
+
+
+# The Allegro's rigid fingertips: each tip sphere's link and the distal phalanx it is
+# fixed to (its URDF), written out here rather than taken from the code under test.
+ALLEGRO_TIPS = {f'link_{k}.0{end}' for k in (3, 7, 11, 15) for end in ('', '_tip')}
+
+
+def test_fingertips_press_the_table_no_deeper_than_asked(tmp_path, shared_cache):
+    """``table_press``: the low box gets grasps whose fingertips lie below its table, none
+    deeper than the press, every other link clear of it (the checker's kinematics), and
+    more of them than without."""
+    path = tmp_path / 'low_box.stl'
+    trimesh.creation.box((0.09, 0.05, 0.03)).export(path)
+    press = 0.01
+    params = PlannerParams(positions=8, orientations=12, supports=1)
+    plain = plan('allegro_right', path, 1.0, params, cache_dir=shared_cache)
+    pressed = plan('allegro_right', path, 1.0, dataclasses.replace(params, table_press=press),
+                   cache_dir=shared_cache)
+    assert pressed.stats['table_press'] == press
+    support = pressed.stats['supports'][0]
+    checker = GraspChecker(pressed, load_mesh(path, 1.0))
+    added = pressed.grasps[pressed.stats['grasps'] - pressed.stats['stages']
+                           ['support_frame_grasps']:]
+    assert (pressed.stats['stages']['support_frame_grasps']
+            > plain.stats['stages']['support_frame_grasps'])
+    deepest = []
+    for g in added:
+        tips = checker.lowest(g, support['up'], lambda n: n in ALLEGRO_TIPS) - support['height']
+        rest = checker.lowest(g, support['up'], lambda n: n not in ALLEGRO_TIPS) \
+            - support['height']
+        assert rest >= pressed.stats['support_clearance'] - 0.001, f'grasp {g.rank}: {rest}'
+        assert tips >= pressed.stats['support_clearance'] - press - 0.001, \
+            f'grasp {g.rank}: fingertip {tips:.4f} m'
+        assert checker.problems(g) == []
+        deepest.append(tips)
+    assert min(deepest) < 0.0  # some fingertip rests below the table: the press is used

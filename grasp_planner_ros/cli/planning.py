@@ -61,6 +61,11 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
                    help='newtons per contact the squeeze posture pushes with (default '
                         f'{SQUEEZE_FORCE:g}; '
                         'the pick benchmark lifts 0.2 kg objects more often at 10)')
+    p.add_argument('--table-press', type=float, default=0.0, metavar='M',
+                   help='with --supports (or --support): how far (m) below the table a '
+                        'fingertip may be put in a grasp posture, so that it presses the '
+                        'table and pinches a low object at its sides (default 0: every link '
+                        'clears the table)')
     p.add_argument('--pick-checks', type=non_negative_int, default=0, metavar='K',
                    help='with --supports: per resting pose, execute the grasps in a MuJoCo '
                         'pick from a table until K lift the object, and record which did '
@@ -118,7 +123,7 @@ def plan_command(args: argparse.Namespace) -> int:
                            contact_model=args.contact_model, contacts=args.contacts,
                            physics_top=args.validate, supports=args.supports,
                            squeeze_force=args.squeeze_force, pick_checks=args.pick_checks,
-                           ranking=args.ranking)
+                           table_press=args.table_press, ranking=args.ranking)
     one_blas_thread()  # this process only plans: a few % faster, half the CPU time
     if args.pick_checks and not args.supports and args.cloud is None:
         raise PlannerInputError('--pick-checks', 'needs --supports (the resting poses to try)')

@@ -16,7 +16,8 @@ SQUEEZE_FORCE = 5.0        # N per contact the squeeze posture pushes with, by d
 MAX_SQUEEZE_FORCE = 100.0  # N per contact: PlannerParams.squeeze_force's bound
 MAX_SUPPORTS = 20  # resting poses: more than any object needs; bounds the extra passes
 MAX_PICK_CHECKS = 20  # picks per resting pose tried in physics (picking/support_picks.py)
-PICK_REVISION = 2  # bump when that pass records other picks for the same list
+MAX_TABLE_PRESS = 0.02  # m: PlannerParams.table_press's bound (under a fingertip's diameter)
+PICK_REVISION = 3  # bump when that pass records other picks for the same list
 # The physics replay's revision (physics/protocol.py), part of the key of a list planned
 # with its validation: 2 brings a power grasp's wrist in from 1 cm back.
 REPLAY_REVISION = 2

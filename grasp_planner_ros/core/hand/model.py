@@ -378,6 +378,25 @@ class HandModel:
         return {name: oMf[fid].homogeneous for name, fid in self._link_frames}
 
 
+def fingertip_links(hand: HandModel) -> set[str]:
+    """Return each finger's pad link and the links fixed to it (URDF fixed joints).
+
+    The rigid fingertip that rests on a table when a finger presses it
+    (PlannerParams.table_press): the SAH's and the Allegro's pad links are fixed to
+    their distal phalanges.
+    """
+    urdf = hand.urdf
+    fixed = [(urdf.joint_parent[j], urdf.joint_child[j]) for j in urdf.joint_child
+             if urdf.joint_type.get(j) == 'fixed']
+    out = {f.pad_link for f in hand.fingers}
+    grown = True
+    while grown:
+        joined = {b for a, b in fixed if a in out} | {a for a, b in fixed if b in out}
+        grown = not joined <= out
+        out |= joined
+    return out
+
+
 def load_hand(path: str | Path) -> HandModel:
     """Load a hand from its description YAML (a path or a shipped hand's name)."""
     return HandModel(load_hand_description(resolve_hand_path(path)))

@@ -6,9 +6,14 @@ gravity. Whether a grasp carries the object's weight when lifted off the table (
 fingertips stay where they closed, the object does not slide out of them) is what the
 pick simulation measures (execution.py), so this optional pass runs it once per list:
 for each support of the list, the object is put on a table in that pose and settled
-(trials.settle: the pose it really rests in), the selection orders the grasps as it
-would online (GraspSelector on the bare table), and they are executed best first until
-``count`` have picked or ``TRIES_PER_PICK x count`` were tried. The list's
+(trials.settle: the pose it really rests in), the selection finds the grasps clear of
+the table as it would online (GraspSelector on the bare table), and they are executed
+in the order of their lift capacity in that pose (quality/stability.lift_capacity: how
+much of their contacts' force can carry the weight up; the selection's order among
+equals) until ``count`` have picked or ``TRIES_PER_PICK x count`` were tried. In the
+selection's own order, the best-ranked grasps of a low lump (the generated test shapes)
+pinch its upper slopes and stay behind when lifted: ordered by lift capacity, the
+Allegro's first 12 tries on one such pose picked 8 times, in rank order 0 of 16. The list's
 ``stats['support_picks']`` then records per resting pose the ranks that picked and
 those that dropped; the selection answers, for an object resting in one of these poses
 on a table, the ranks that picked first and leaves out those that dropped
@@ -35,9 +40,12 @@ from scipy.spatial.transform import Rotation
 from ..hand.model import HandModel, load_hand, resolve_hand_path
 from ..lists.grasp_list import GraspList
 from ..objects.model import load_mesh
+from ..objects.supports import centre_of_mass
 from ..physics.convex import HAND_SETTINGS, HAND_THRESHOLD, convex_parts
+from ..quality.stability import lift_capacity
 from ..search.params import PlannerParams
 from ..search.planner import ListPass, hand_grasp_centre, plan
+from ..selection.answers import SelectedGrasp
 from ..selection.environment import Environment, Obstacle
 from ..selection.selector import GraspSelector
 from .execution import execute
@@ -69,25 +77,40 @@ def support_picks(grasp_list: GraspList, hand: HandModel, mesh: trimesh.Trimesh,
     selector = GraspSelector(hand, grasp_list, hand_grasp_centre(hand, cache_dir),
                              object_mesh=mesh)
     z = np.array([0.0, 0.0, 1.0])
+    centre = centre_of_mass(mesh)
     out = []
     for k, support in enumerate(supports):
         pose = np.eye(4)
         pose[:3, :3] = Rotation.align_vectors([z], [support['up']])[0].as_matrix()
         rest, settled = settle(scene, pose, mesh.vertices)
         picked, dropped = [], []
-        for chosen in selector.select(rest, env, TRIES_PER_PICK * count).grasps:
+        up = rest[:3, :3].T @ z
+        for chosen in by_lift(selector.select(rest, env).grasps, up, centre,
+                              grasp_list.friction_coefficient)[:TRIES_PER_PICK * count]:
             q, q_pre, q_squeeze = grasp_postures(hand, chosen.grasp)
             outcome = execute(scene, rest, chosen.palm_pose, selector.axis,
                               selector.distance, q_pre, q, q_squeeze)
             (picked if outcome.success else dropped).append(chosen.rank)
             if len(picked) >= count:
                 break
-        up = rest[:3, :3].T @ z
         out.append({'up': [round(float(v), 6) for v in up], 'picked': picked,
                     'dropped': dropped, 'settled': bool(settled)})
         if progress is not None:
             progress(k + 1, len(supports))
     return out
+
+
+def by_lift(grasps: list[SelectedGrasp], up: np.ndarray, centre: np.ndarray,
+            friction: float) -> list[SelectedGrasp]:
+    """Return ``grasps`` by lift capacity, largest first (stable: ties keep their order).
+
+    ``up``: the table's normal in the object frame; ``centre``: the object's centre of
+    mass (m, object frame); ``friction``: the list's coefficient.
+    """
+    capacity = [lift_capacity(np.array([c.position for c in s.grasp.contacts]),
+                              np.array([c.normal for c in s.grasp.contacts]), friction,
+                              centre, up) for s in grasps]
+    return [grasps[i] for i in sorted(range(len(grasps)), key=lambda i: -capacity[i])]
 
 
 def pick_pass(hand: str | Path | HandModel, count: int, cache_dir: str | Path | None = None,

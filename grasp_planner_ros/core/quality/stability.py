@@ -150,3 +150,31 @@ def peak_force_of(w: np.ndarray, contacts: int, mu: float) -> float:
                            np.r_[balance, np.zeros(k * contacts)], np.zeros(k * n + 1),
                            np.full(k * n + 1, INF))
     return res.objective if res.optimal else float('inf')
+
+
+def lift_capacity(points: np.ndarray, normals: np.ndarray, mu: float, centre: np.ndarray,
+                  up: np.ndarray, edges: int = 8) -> float:
+    """Largest force (N) along ``up`` the contacts can exert, per newton of normal force.
+
+    The contact forces (inside the linearised cones) must add up to a force along
+    ``up`` (unit, object frame) alone, with no torque about ``centre`` (the centre of
+    mass, m), each contact's normal force at most 1 N; the LP maximises that force.
+    What carries an object's weight off a table in the resting pose whose table normal
+    is ``up``: contacts that press down on it from above carry little (a lump pinched
+    on its upper slopes stays on the table when lifted), contacts under its widest
+    section carry the most. 0 when no such forces exist.
+    """
+    w = primitive_wrenches(np.asarray(points, float), np.asarray(normals, float), mu,
+                           np.asarray(centre, float), 1.0, edges)
+    n, contacts = w.shape[1], len(points)
+    normal_of_edge = 1.0 / np.sqrt(1.0 + mu * mu)  # normal component of a unit edge force
+    # Variables (lambda_1..n, s); maximise s: W lambda - s (up, 0) = 0, normal forces <= 1.
+    rows = np.zeros((6 + contacts, n + 1))
+    rows[:6, :n] = w
+    rows[:3, n] = -np.asarray(up, float) / np.linalg.norm(up)
+    rows[6 + np.arange(n) // edges, np.arange(n)] = normal_of_edge
+    cost = np.zeros(n + 1)
+    cost[-1] = -1.0
+    res = minimise(cost, rows, np.r_[np.zeros(6), np.full(contacts, -INF)],
+                   np.r_[np.zeros(6), np.ones(contacts)], np.zeros(n + 1), np.full(n + 1, INF))
+    return max(0.0, -res.objective) if res.optimal else 0.0

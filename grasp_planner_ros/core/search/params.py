@@ -10,7 +10,8 @@ from dataclasses import dataclass, field
 
 from ..base.errors import PlannerInputError
 from ..base.options import (CONTACT_MODELS, CONTACT_SEARCHES, MAX_PICK_CHECKS,
-                            MAX_SQUEEZE_FORCE, RANKINGS, SQUEEZE_FORCE)
+                            MAX_SQUEEZE_FORCE, MAX_TABLE_PRESS, RANKINGS,
+                            SQUEEZE_FORCE)
 from ..objects.supports import check_count as check_support_count
 from .models.workspace import WorkspaceParams
 
@@ -62,6 +63,12 @@ class PlannerParams:
     surface. ``table`` (a, b, c, d: a x + b y + c z + d = 0 in the object frame, normal
     up): the one support the object is known to stand on (a cloud's table), planned
     for as ``supports`` plans for resting poses, instead of them; None (default).
+    ``table_press`` (m, with supports or a table): how far below a table a fingertip
+    (each finger's pad link; no other link) may be put in a grasp posture: the finger
+    stops on the table and presses it, as the squeeze posture presses the object, so that
+    a low object can be pinched at its sides from a fingertip resting on the table (the
+    approach still keeps every link above it); 0 (default): every link clears the table
+    by SUPPORT_CLEARANCE.
     """
 
     positions: int = 100
@@ -86,6 +93,7 @@ class PlannerParams:
     viewpoint: tuple[float, float, float] | None = None
     completed: bool = False
     table: tuple[float, float, float, float] | None = None
+    table_press: float = 0.0
     workspace: WorkspaceParams = field(default_factory=WorkspaceParams)
 
     def validate(self) -> None:
@@ -147,6 +155,14 @@ class PlannerParams:
                 and not self.supports):
             raise PlannerInputError('table', f'must be 4 finite numbers (a plane with a nonzero '
                                     f'normal), and not with supports, got {self.table!r}')
+        if not (isinstance(self.table_press, (int, float)) and not isinstance(
+                self.table_press, bool) and math.isfinite(self.table_press)
+                and 0 <= self.table_press <= MAX_TABLE_PRESS):
+            raise PlannerInputError('table_press', f'must be in [0, {MAX_TABLE_PRESS:g}] m, '
+                                    f'got {self.table_press!r}')
+        if self.table_press and not (self.supports or self.table):
+            raise PlannerInputError('table_press', 'needs supports or a table (what the '
+                                    'fingertips press)')
         for name in ('sample_step', 'sharp_edge_distance'):
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):

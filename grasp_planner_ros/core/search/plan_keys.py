@@ -66,6 +66,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         # how the support grasps are found is part of what a list is
         fields['support_clearance'] = SUPPORT_CLEARANCE
         fields['support_frames'] = SUPPORT_FRAMES
+    if not params.table_press:
+        del fields['table_press']
     if params.squeeze_force == SQUEEZE_FORCE:
         del fields['squeeze_force']
     if not params.pick_checks:

@@ -79,7 +79,8 @@ class Planner:
                 self.frames.add_support_frames(support_frames(
                     obj.mesh.vertices, support, axis, self.frame_centre, roll_count), s)
         self.collider = HandCollider(hand, obj.mesh, params.contact_tolerance,
-                                     obj.interior, self.supports, SUPPORT_CLEARANCE)
+                                     obj.interior, self.supports, SUPPORT_CLEARANCE,
+                                     params.table_press)
         min_radius = min(f.tip_radius for f in hand.fingers)
         self.sharp_distance = (params.sharp_edge_distance if params.sharp_edge_distance
                                else min_radius)
@@ -386,6 +387,7 @@ def plan(hand: str | Path, mesh: str | Path, scale: float = 1.0,
     if planner.supports:
         stats['supports'] = [s.to_dict() for s in planner.supports]
         stats['support_clearance'] = SUPPORT_CLEARANCE
+        stats['table_press'] = params.table_press
     result = planner.to_grasp_list(found, stats)
     stats['grasps'] = len(result.grasps)
     if params.physics_top:

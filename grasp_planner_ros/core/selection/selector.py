@@ -9,7 +9,9 @@ steps, the last at the grasp pose itself, then the fingers closing to the grasp
 posture (checked half way); with an arm, when the arm's IK reaches the palm pose from
 one of the candidate base poses and the arm is collision-free (arm.py). The environment
 may hold a depth camera's obstacle points beside its shapes (scene_cloud.py): every one
-of these tests then also keeps the hand's shapes a clearance away from them.
+of these tests then also keeps the hand's shapes a clearance away from them. The
+shapes and their tests: hand_shapes.py (a list planned with ``table_press`` lets its
+fingertips press a table at the grasp pose, not on the way there).
 
 The pre-grasp posture: without the object's mesh, the hand's open posture. Given the
 mesh, the least opening whose approach and closing are clear of the object itself,
@@ -50,11 +52,12 @@ from ..hand.model import HandModel
 from ..lists.grasp_list import Grasp, GraspList
 from ..lists.poses import grasp_palm_pose
 from ..objects.model import load_mesh
-from ..search.models.collision import LinkBody, fcl_mesh
+from ..search.models.collision import fcl_mesh
 from .answers import SelectedGrasp, Selection, opening_name
 from .arm import ArmModel
 from .environment import Environment
-from .scene_cloud import PointShape, SceneCloud, surface_samples
+from .hand_shapes import HandShapes
+from .scene_cloud import SceneCloud, surface_samples
 
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
@@ -80,14 +83,9 @@ class GraspSelector:
         axis = np.asarray(approach_axis, dtype=float)
         self.axis = axis / np.linalg.norm(axis)
         self.distance, self.steps = float(approach_distance), int(approach_steps)
-        self.bodies = [LinkBody(n, hand.urdf.shapes[n], 0.0) for n in hand.urdf.links
-                       if hand.urdf.shapes.get(n)]
-        self._point_shapes = [PointShape.of(shape) for n in hand.urdf.links
-                              for shape in hand.urdf.shapes.get(n) or ()]
-        self._inner = np.array([s.inner_radius() for s in self._point_shapes])
+        self.shapes = HandShapes(hand, float(grasp_list.stats.get('table_press') or 0.0))
         self._mesh = object_mesh
         self._surface: cKDTree | None = None  # the object's surface samples (object frame)
-        self._request = fcl.CollisionRequest()
         self._object = (fcl.CollisionObject(fcl_mesh(object_mesh.vertices, object_mesh.faces),
                                             fcl.Transform())
                         if object_mesh is not None else None)
@@ -100,8 +98,7 @@ class GraspSelector:
         # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
         # their bounding spheres: a selection then costs one product per shape, and one
         # vectorised pass settles most grasps without fcl.
-        self._radii = np.concatenate([b.radii for b in self.bodies])
-        self._objects = [o for b in self.bodies for o in b.objects]
+        self._radii = self.shapes.radii
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
         index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
         self._rests = [(np.asarray(r['up'], float),
@@ -110,10 +107,9 @@ class GraspSelector:
                        for r in grasp_list.stats.get('support_picks') or ()]
         shapes = []
         for g, palm in zip(grasp_list.grasps, self._palms):
-            poses = hand.link_poses(hand.configuration(g.joint_names, g.joint_positions))
-            shapes.append([palm @ poses[b.name] @ o for b in self.bodies for o in b.origins])
-        shape_count = sum(len(b.origins) for b in self.bodies)
-        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), shape_count, 4, 4)
+            shapes.append(palm @ self.shapes.poses(
+                hand.configuration(g.joint_names, g.joint_positions)))
+        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), len(self._radii), 4, 4)
         self._centres = self._shapes[:, :, :3, 3]
         # How far from the object's box centre (object frame) a shape can come, along
         # any grasp's approach: a cloud's points beyond it cannot touch the hand.
@@ -127,54 +123,10 @@ class GraspSelector:
                      ) -> tuple[np.ndarray, np.ndarray]:
         """Classify every grasp without fcl where the bounding spheres settle it.
 
-        Returns per grasp: certainly colliding (a shape's sphere inside a plane's solid
-        or a box) and certainly free (every sphere clear of every obstacle's bound).
+        Per grasp: certainly colliding and certainly free (HandShapes.broad_phase).
         """
-        g = len(self._centres)
-        hit, free = np.zeros(g, dtype=bool), np.ones(g, dtype=bool)
-        if g == 0:
-            return hit, free
         world = self._centres @ object_pose[:3, :3].T + object_pose[:3, 3]
-        for obstacle in env.obstacles:
-            free &= ~np.any(self._near(world, obstacle), axis=1)
-            if obstacle.kind == 'plane':
-                n = np.asarray(obstacle.params[:3], float)
-                d = world @ (n / np.linalg.norm(n)) - obstacle.params[3]
-                hit |= np.any(d < -self._radii, axis=1)
-            elif obstacle.kind == 'box':
-                local = (world - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
-                half = np.asarray(obstacle.params) / 2
-                inside = np.all(np.abs(local) <= half - self._radii[..., None], axis=2)
-                hit |= np.any(inside, axis=1)
-        return hit, free
-
-    def _near(self, centres: np.ndarray, obstacle) -> np.ndarray:
-        """Return which shapes (centres (..., S, 3), world) may touch ``obstacle``.
-
-        Those whose bounding sphere meets its solid (a plane's), its box or its bounding
-        sphere.
-        """
-        if obstacle.kind == 'plane':
-            n = np.asarray(obstacle.params[:3], float)
-            return centres @ (n / np.linalg.norm(n)) - obstacle.params[3] <= self._radii
-        if obstacle.kind == 'box':
-            local = (centres - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
-            half = np.asarray(obstacle.params) / 2
-            return np.linalg.norm(np.maximum(np.abs(local) - half, 0.0), axis=-1) <= self._radii
-        gap = np.linalg.norm(centres - obstacle.pose[:3, 3], axis=-1) - \
-            obstacle.bounding_radius()
-        return gap <= self._radii
-
-    def _meets_env(self, placed: np.ndarray, env: Environment, cloud: bool = True) -> bool:
-        """Return whether a hand shape at the poses ``placed`` (N,S,4,4; world) meets an obstacle.
-
-        Only the shapes _near it are tested with fcl; then, unless ``cloud`` is False,
-        the cloud's points.
-        """
-        return any(self._collides(placed, self._near(placed[..., :3, 3], obstacle), target)
-                   for obstacle, target in zip(env.obstacles, env.objects)) or \
-            (cloud and env.cloud is not None and
-             env.cloud.hits(placed, self._point_shapes, self._radii))
+        return self.shapes.broad_phase(world, env)
 
     def scene_cloud(self, points: np.ndarray, clearance: float, object_pose: np.ndarray,
                     env: Environment, object_margin: float, whole: bool = False) -> SceneCloud:
@@ -192,23 +144,11 @@ class GraspSelector:
         return SceneCloud.from_scene(points, clearance, object_pose, self._surface,
                                      object_margin, env.plane(), region)
 
-    def _collides(self, placed: np.ndarray, tested: np.ndarray,
-                  target: fcl.CollisionObject) -> bool:
-        """Return whether a hand shape at ``placed`` (N,S,4,4) meets ``target`` (fcl).
-
-        Only the shapes marked in ``tested`` (N,S) are tested.
-        """
-        for n, k in zip(*np.nonzero(tested)):
-            m, obj = placed[n, k], self._objects[k]
-            obj.setTransform(fcl.Transform(m[:3, :3], m[:3, 3]))
-            if fcl.collide(obj, target, self._request, fcl.CollisionResult()):
-                return True
-        return False
-
     def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment,
                     cloud: bool = True) -> bool:
         """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
-        return self._meets_env((object_pose @ self._shapes[i])[None], env, cloud)
+        return self.shapes.meets_env((object_pose @ self._shapes[i])[None], env, cloud,
+                                     pressed=True)
 
     def order(self, object_pose: np.ndarray, env: Environment
               ) -> tuple[list[int], set[int], set[int]]:
@@ -239,7 +179,7 @@ class GraspSelector:
         """
         centres = self._centres[first:first + CLOUD_CHUNK]
         world = centres @ object_pose[:3, :3].T + object_pose[:3, 3]
-        hit, clear = env.cloud.classify(world, self._radii, self._inner)
+        hit, clear = env.cloud.classify(world, self._radii, self.shapes.inner)
         return np.any(hit, axis=1), np.all(clear, axis=1)
 
     def _retreat(self, k: int) -> np.ndarray:
@@ -256,26 +196,25 @@ class GraspSelector:
         lo, hi = self._object_box
         centres = placed[..., :3, 3]
         gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
-        return self._collides(placed, gap <= self._radii, self._object)
-
-    def _shape_poses(self, q: np.ndarray) -> np.ndarray:
-        """Pose (S,4,4; palm frame) of every collision shape of the hand in posture ``q``."""
-        poses = self.hand.link_poses(q)
-        return np.array([poses[b.name] @ o for b in self.bodies for o in b.origins])
+        return self.shapes.collides(placed, gap <= self._radii, self._object)
 
     def _path_hits(self, palm: np.ndarray, q: np.ndarray, pre: np.ndarray,
                    env: Environment | None) -> bool:
         """Return whether the approach in ``pre`` or the closing to ``q`` meets something.
 
-        The obstacles of ``env`` (``palm`` in the world), or the object when ``env`` is
-        None (``palm`` in the object frame).
+        The obstacles of ``env`` (``palm`` in the world; at the grasp pose and while
+        closing the fingertips may press the table, on the way there not: HandShapes),
+        or the object when ``env`` is None (``palm`` in the object frame).
         """
         if env is not None and env.empty:
             return False
-        steps = palm @ self._retreats
-        placed = np.concatenate([steps[:, None] @ self._shape_poses(pre)[None],
-                                 (palm @ self._shape_poses((q + pre) / 2))[None]])
-        return self._meets_object(placed) if env is None else self._meets_env(placed, env)
+        approach = (palm @ self._retreats)[:, None] @ self.shapes.poses(pre)[None]
+        closing = (palm @ self.shapes.poses((q + pre) / 2))[None]
+        if env is None:
+            return self._meets_object(np.concatenate([approach, closing]))
+        return (self.shapes.meets_env(approach[:-1], env)
+                or self.shapes.meets_env(np.concatenate([approach[-1:], closing]), env,
+                                         pressed=True))
 
     def _listed_postures(self, i: int) -> tuple[np.ndarray, np.ndarray]:
         """Grasp ``i``'s grasp and listed pre-grasp configurations (rad; the grasp's if none)."""
@@ -361,7 +300,7 @@ class GraspSelector:
             palm = object_pose @ self._palms[i]
             if (not certain_free[i] and self._grasp_hits(i, object_pose, env, cloud=False)) \
                     or (near_cloud and env.cloud.hits((object_pose @ self._shapes[i])[None],
-                                                      self._point_shapes, self._radii)):
+                                                      self.shapes.point_shapes, self._radii)):
                 out.rejected['grasp_collides'] += 1
                 continue
             pre = self.pre_grasp(i)

@@ -24,7 +24,8 @@ from rclpy.parameter import Parameter
 
 from ...batch.index import INDEX, is_done, read_index
 from ...core.base.errors import PlannerInputError
-from ...core.base.options import MAX_PICK_CHECKS, MAX_SQUEEZE_FORCE, MAX_SUPPORTS, SQUEEZE_FORCE
+from ...core.base.options import (MAX_PICK_CHECKS, MAX_SQUEEZE_FORCE, MAX_SUPPORTS,
+                                  MAX_TABLE_PRESS, SQUEEZE_FORCE)
 from ...core.base.resources import resolve_object
 from ...core.hand.model import HandModel, load_hand
 from ...core.objects.model import MAX_FACES, MAX_MESH_BYTES, load_mesh
@@ -69,6 +70,9 @@ PARAMETERS: dict[str, Spec] = {
     'pick_checks': Spec(0, 'with supports: per resting pose, grasps executed in a MuJoCo pick '
                         'from a table until this many lift the object; select_grasps answers '
                         'those first (0: none)', 0, MAX_PICK_CHECKS),
+    'table_press': Spec(0.0, 'with supports: how far (m) below the table a fingertip may be '
+                        'put in a grasp posture, pressing the table to pinch a low object '
+                        '(0: every link clears the table)', 0.0, MAX_TABLE_PRESS),
     'workers': Spec(1, 'processes per computation', 1, 256),
     'job_processes': Spec(3, 'worker processes for the heavy jobs (computations, '
                           'selections, physics), started with the node and replaced when '
@@ -129,7 +133,8 @@ PARAMETERS: dict[str, Spec] = {
 # Planner parameters that a set_parameters request may change: the lists are then
 # looked up (or computed in the background) under their new cache keys.
 PLANNER_FIELDS = ('positions', 'orientations', 'friction', 'contact_model', 'contacts',
-                  'ranking', 'physics_top', 'supports', 'squeeze_force', 'pick_checks')
+                  'ranking', 'physics_top', 'supports', 'squeeze_force', 'pick_checks',
+                  'table_press')
 ID_LIMIT = 256  # characters of an object id echoed into answers, topics and recordings
 
 
@@ -226,7 +231,8 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
                            physics_top=int(get('physics_top')),
                            supports=int(get('supports')),
                            squeeze_force=float(get('squeeze_force')),
-                           pick_checks=int(get('pick_checks')))
+                           pick_checks=int(get('pick_checks')),
+                           table_press=float(get('table_press')))
     try:
         params.validate()
     except PlannerInputError as exc:

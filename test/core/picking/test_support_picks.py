@@ -5,6 +5,7 @@ object's height), not from the pass's outcome.
 """
 import copy
 import dataclasses
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -13,7 +14,7 @@ from scipy.spatial.transform import Rotation
 from grasp_planner_ros.core.base.errors import PlannerInputError
 from grasp_planner_ros.core.hand.model import load_hand
 from grasp_planner_ros.core.picking.execution import execute
-from grasp_planner_ros.core.picking.support_picks import plan_with_picks
+from grasp_planner_ros.core.picking.support_picks import by_lift, plan_with_picks
 from grasp_planner_ros.core.picking.trials import grasp_postures, settle
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
@@ -93,6 +94,37 @@ def test_bad_counts_are_named(bad):
     with pytest.raises(PlannerInputError, match='pick_checks'):
         plan_with_picks('sah_right', SHIPPED_OBJECTS / 'mug.obj', 1.0,
                         PlannerParams(supports=1, pick_checks=bad))
+
+
+@pytest.mark.parametrize('bad', [-0.001, 0.05, float('nan'), True])
+def test_bad_presses_are_named(bad):
+    with pytest.raises(PlannerInputError, match='table_press: must be in'):
+        PlannerParams(supports=1, table_press=bad).validate()
+
+
+def test_a_press_needs_a_table():
+    with pytest.raises(PlannerInputError, match='table_press: needs supports or a table'):
+        PlannerParams(table_press=0.01).validate()
+    PlannerParams(table_press=0.01, table=(0.0, 0.0, 1.0, 0.0)).validate()
+
+
+def _pinch(elevation_deg: float, rank: int) -> SimpleNamespace:
+    """A selected grasp (its contacts only) pinching a 3 cm ball at one elevation."""
+    a, e = np.radians([0.0, 120.0, 240.0]), np.radians(elevation_deg)
+    points = 0.03 * np.stack([np.cos(a) * np.cos(e), np.sin(a) * np.cos(e),
+                              np.full(3, np.sin(e))], 1)
+    contacts = [SimpleNamespace(position=list(p), normal=list(p / 0.03)) for p in points]
+    return SimpleNamespace(rank=rank, grasp=SimpleNamespace(contacts=contacts))
+
+
+def test_tries_go_by_lift_capacity_ties_in_their_order():
+    """Contacts under the widest section first, those pressing from above last."""
+    grasps = [_pinch(40, 0), _pinch(0, 1), _pinch(-30, 2), _pinch(0, 3), _pinch(60, 4)]
+    ordered = by_lift(grasps, np.array([0.0, 0.0, 1.0]), np.zeros(3), 0.5)
+    assert [g.rank for g in ordered] == [2, 1, 3, 0, 4]
+    # On its side (the table's normal along x) the same contacts rank otherwise.
+    sideways = by_lift(grasps, np.array([1.0, 0.0, 0.0]), np.zeros(3), 0.5)
+    assert [g.rank for g in sideways] != [2, 1, 3, 0, 4]
 
 
 def test_checks_need_supports_and_the_pass():

@@ -2,7 +2,7 @@
 import numpy as np
 
 from grasp_planner_ros.core.quality.stability import (force_closure_margin, is_force_closure,
-                                                      primitive_wrenches)
+                                                      lift_capacity, primitive_wrenches)
 
 C = np.zeros(3)
 
@@ -114,3 +114,38 @@ def test_peak_force_matches_scipy_linprog():
             finite += 1
             assert abs(ours - theirs) <= 1e-7 * theirs
     assert finite > 50
+
+
+UP = np.array([0.0, 0.0, 1.0])
+
+
+def _ring(elevation_deg: float, count: int = 3) -> np.ndarray:
+    """Unit-sphere points (= outward normals) at one elevation, evenly around."""
+    a = np.radians(np.arange(count) * 360.0 / count)
+    e = np.radians(elevation_deg)
+    return np.stack([np.cos(a) * np.cos(e), np.sin(a) * np.cos(e), np.full(count, np.sin(e))], 1)
+
+
+def test_lift_capacity_of_a_pinch_at_the_equator_is_its_friction():
+    """Two contacts of 1 N at the equator carry at most mu N each upwards (a cone edge
+    points up: the linearisation is exact there)."""
+    p = np.array([[1.0, 0, 0], [-1.0, 0, 0]])
+    assert np.isclose(lift_capacity(p, p, 0.5, C, UP), 1.0)
+    assert np.isclose(lift_capacity(p, p, 0.3, C, UP), 0.6)
+
+
+def test_lift_capacity_grows_below_the_widest_section_and_vanishes_on_top():
+    """Three contacts on a sphere: under the equator they cradle it (normal force helps),
+    over it they press it down (only friction helps, less than the push), on its top
+    they cannot carry it at all."""
+    mu = 0.5
+    below, equator, above = (lift_capacity(_ring(e), _ring(e), mu, C, UP) for e in (-30, 0, 30))
+    assert below > equator > above
+    # Analytic for a symmetric ring at elevation e, normal force 1 N and friction up at mu:
+    # each contact carries mu cos(e) - sin(e) N upwards (for e = 30 deg: 0.433 - 0.5 < 0,
+    # so friction cannot even cancel the push: nothing carried).
+    assert np.isclose(below, 3 * (mu * np.cos(np.radians(30)) + np.sin(np.radians(30))),
+                      rtol=0.05)
+    assert above == 0.0
+    top = np.array([[0.0, 0, 1.0], [0.3, 0, 0.95], [-0.3, 0, 0.95]])
+    assert lift_capacity(top, top / np.linalg.norm(top, axis=1, keepdims=True), mu, C, UP) == 0.0

@@ -33,8 +33,11 @@ def mug_list():
     return hand, grasps, GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1)
 
 
-def lowest_point(robot, grasp, object_pose) -> float:
-    """Lowest z (m, world) of any hand collision primitive, by the checker's FK."""
+def lowest_point(robot, grasp, object_pose, links=None) -> float:
+    """Lowest z (m, world) of any hand collision primitive, by the checker's FK.
+
+    ``links``: only the primitives of the links for which it returns True.
+    """
     base = np.eye(4)
     base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
     base[:3, 3] = grasp.palm_pose['position']
@@ -42,7 +45,7 @@ def lowest_point(robot, grasp, object_pose) -> float:
                        object_pose @ base)
     low = np.inf
     for link, shapes in robot.shapes.items():
-        for kind, attrib, origin in shapes:
+        for kind, attrib, origin in shapes if links is None or links(link) else ():
             m = poses[link] @ origin
             rz = m[2, :3]
             if kind == 'sphere':
@@ -78,6 +81,37 @@ def test_table_removes_grasps_from_below(mug_list):
                                                 s.grasp.pre_grasp_positions), hand.open_q)]
     lesser = [s.rank for s in table.grasps if s.rank not in opened]
     assert [s.rank for s in table.grasps] == sorted(opened) + sorted(lesser)
+
+
+# The SAH's rigid fingertips (its URDF: each tip link fixed to its distal phalanx),
+# written out here rather than taken from the code under test.
+SAH_TIPS = {f'{f}_{part}' for f in ('thumb', 'fore', 'middle', 'ring')
+            for part in ('distal', 'tip')}
+
+
+def test_a_list_planned_to_press_the_table_lets_fingertips_and_nothing_else_dip(mug_list):
+    """``stats['table_press']``: grasps whose fingertips lie up to that far below the
+    table are kept, none whose other links cut it (the checker's FK), more than without;
+    tables at three heights across the mug."""
+    hand, grasps, selector = mug_list
+    robot = read_robot(Path(grasps.hand['urdf']))
+    press = 0.01
+    pressing = dataclasses.replace(grasps, stats={**grasps.stats, 'table_press': press})
+    pressed = GraspSelector(hand, pressing, hand_grasp_centre(hand), 0.1)
+    pose = np.eye(4)
+    dipping = 0
+    for height in (0.0, 0.02, 0.04):
+        table = Environment([Obstacle('plane', (0, 0, 1, height))])
+        plain = {s.rank for s in selector.select(pose, table).grasps}
+        kept = {s.rank for s in pressed.select(pose, table).grasps}
+        assert plain <= kept
+        for rank in kept:
+            g = grasps.grasps[rank]
+            tips = lowest_point(robot, g, pose, lambda n: n in SAH_TIPS) - height
+            assert lowest_point(robot, g, pose, lambda n: n not in SAH_TIPS) >= height - 1e-6
+            assert tips >= -press - 1e-6
+            dipping += tips < -1e-3
+    assert dipping > 0  # kept only because the press lets their fingertips dip
 
 
 def test_wall_removes_grasps_from_its_side_and_output_is_deterministic(mug_list):

@@ -26,7 +26,7 @@ import numpy as np
 import pinocchio as pin
 
 from ...base.lazy import lazy_module
-from ...hand.model import HandModel
+from ...hand.model import HandModel, fingertip_links
 from ...hand.urdf import CollisionShape
 from ...objects.model import InteriorGrid
 from ...objects.supports import Support
@@ -149,12 +149,16 @@ class HandCollider:
     a hit too (that test compiled: inside.cpp).
     ``supports``: tables the object may rest on (objects/supports.py), each a solid
     half-space fixed to the object, raised by ``clearance`` (m); while ``support`` is the
-    index of one, every query also tests each of its links against that table.
+    index of one, every query also tests each of its links against that table. The
+    fingertips (hand/model.fingertip_links) are tested against it lowered by ``press``
+    (m): how far a grasp posture may put a fingertip below the table
+    (PlannerParams.table_press).
     """
 
     def __init__(self, hand: HandModel, mesh: trimesh.Trimesh, contact_tolerance: float = 1e-3,
                  interior: InteriorGrid | None = None,
-                 supports: Sequence[Support] = (), clearance: float = 0.0) -> None:
+                 supports: Sequence[Support] = (), clearance: float = 0.0,
+                 press: float = 0.0) -> None:
         self.hand = hand
         self._interior = None if interior is None else EnclosedSpace(
             interior.values.ravel().astype(np.uint8), np.array(interior.values.shape),
@@ -162,6 +166,7 @@ class HandCollider:
         self.support: int | None = None
         model, urdf = hand.model, hand.urdf
         tips = {f.pad_link for f in hand.fingers}
+        pressing = fingertip_links(hand)
         self.geometry = pin.GeometryModel()
         self.object = self.geometry.addGeometryObject(pin.GeometryObject(
             'object', 0, 0, pin.SE3.Identity(), coal_mesh(mesh.vertices, mesh.faces)))
@@ -169,18 +174,26 @@ class HandCollider:
             f'support/{k}', 0, 0, pin.SE3.Identity(),
             coal.Halfspace(np.asarray(s.up, dtype=float), s.height + clearance)))
             for k, s in enumerate(supports)]
+        # The tables the fingertips are tested against (the same ones without a press).
+        self.tip_tables = [self.geometry.addGeometryObject(pin.GeometryObject(
+            f'support/{k}/pressed', 0, 0, pin.SE3.Identity(),
+            coal.Halfspace(np.asarray(s.up, dtype=float), s.height + clearance - press)))
+            for k, s in enumerate(supports)] if press else self.tables
         self.shapes_of: dict[str, list[int]] = {}
+        self._tip_shapes: set[int] = set()
         for name in urdf.links:
             if not urdf.shapes.get(name):
                 continue
             frame_id = model.getFrameId(name)
             frame = model.frames[frame_id]
             shrink = contact_tolerance if name in tips else 0.0
-            self.shapes_of[name] = [self.geometry.addGeometryObject(pin.GeometryObject(
+            shapes = self.shapes_of[name] = [self.geometry.addGeometryObject(pin.GeometryObject(
                 f'{name}/{k}', frame.parentJoint, frame_id,
                 frame.placement * pin.SE3(shape.origin),
                 _geometry(shape, shrink, coal, coal_mesh)))
                 for k, shape in enumerate(urdf.shapes[name])]
+            if name in pressing:
+                self._tip_shapes.update(shapes)
         finger_links = {link for f in hand.fingers for link in f.links}
         self.palm_links = [n for n in self.shapes_of if n not in finger_links]
         self.finger_links = [[n for n in f.links if n in self.shapes_of] for f in hand.fingers]
@@ -192,8 +205,8 @@ class HandCollider:
         for name in self.shapes_of:  # object pairs first: computeCollisions goes in order
             for g in self.shapes_of[name]:
                 self._pair(g, self.object)
-                for table in self.tables:
-                    self._pair(g, table)
+                for k in range(len(self.tables)):
+                    self._pair(g, self._table(g, k))
         for a, b in itertools.combinations(self.shapes_of, 2):
             if frozenset((a, b)) not in self.adjacent:
                 for ga in self.shapes_of[a]:
@@ -205,9 +218,17 @@ class HandCollider:
         self._all_fingers = self._query([n for links in self.finger_links for n in links], [])
         self._object_at = b''
 
+    def _table(self, shape: int, support: int) -> int:
+        """The geometry of table ``support`` that ``shape`` is tested against (tips: pressed)."""
+        return (self.tip_tables if shape in self._tip_shapes else self.tables)[support]
+
     def _pair(self, a: int, b: int) -> None:
         self._pair_index[(a, b)] = len(self.geometry.collisionPairs)
         self.geometry.addCollisionPair(pin.CollisionPair(a, b))
+
+    def _fixed(self) -> list[int]:
+        """The geometries fixed to the object: itself and its tables."""
+        return [self.object] + self.tables + [t for t in self.tip_tables if t not in self.tables]
 
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
@@ -215,7 +236,7 @@ class HandCollider:
         geometry = _fresh_guesses(self.geometry.createData())
         far = np.eye(4)
         far[:3, 3] = 1e6  # the object and the tables out of the way
-        for g in [self.object] + self.tables:
+        for g in self._fixed():
             self.geometry.geometryObjects[g].placement = pin.SE3(far)
         for q in (self.hand.rest_q, self.hand.open_q):
             pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, geometry, q)
@@ -242,7 +263,7 @@ class HandCollider:
             for g in self.shapes_of[name]:
                 data.activateCollisionPair(self._pair_index[(g, self.object)])
                 if support is not None:
-                    data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
+                    data.activateCollisionPair(self._pair_index[(g, self._table(g, support))])
                 for o in others:
                     for h in self.shapes_of[o]:
                         data.activateCollisionPair(self._pair_index[(min(g, h), max(g, h))])
@@ -256,7 +277,7 @@ class HandCollider:
             self._object_at = key
             rot, trans = pose[:3, :3], pose[:3, 3]
             placement = pin.SE3(rot.T, -rot.T @ trans)
-            for g in [self.object] + self.tables:
+            for g in self._fixed():
                 self.geometry.geometryObjects[g].placement = placement
 
     def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
@@ -308,7 +329,7 @@ class HandCollider:
         """Geometry data with only the pairs of ``links`` against table ``support``."""
         data, shapes = self._no_pairs(links)
         for g in shapes.tolist():
-            data.activateCollisionPair(self._pair_index[(g, self.tables[support])])
+            data.activateCollisionPair(self._pair_index[(g, self._table(g, support))])
         return data, shapes
 
     def finger_collides(self, palm_pose: np.ndarray, q: np.ndarray, finger: int,
