@@ -60,16 +60,19 @@ def cloud_params(params: PlannerParams, viewpoint: object, support: object,
     """Return ``params`` for a cloud's solid: contacts as seen, its table as its support.
 
     ``viewpoint`` and ``support`` as cloud_solid_file takes them (checked there). No
-    resting poses of the solid's own; pick checks (``params.pick_checks``) only with a
-    support: they are tried on the solid standing on that table (a guess of the object,
-    picking/support_picks.py), and without one there is no pose to try.
+    resting poses of the solid's own; pick checks (``params.pick_checks``) and a
+    fingertips' press (``params.table_press``) only with a support: the picks are tried
+    on the solid standing on that table (a guess of the object,
+    picking/support_picks.py), and without one there is neither a pose to try nor a
+    table to press.
     """
     view = tuple(float(v) for v in np.asarray(viewpoint, float).reshape(-1))
     plane = unit_plane(support)
+    if plane is None:
+        return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
+                                   supports=0, pick_checks=0, table_press=0.0, table=None)
     return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
-                               supports=0, pick_checks=params.pick_checks if plane is not None
-                               else 0, table=None if plane is None else
-                               tuple(float(v) for v in plane))
+                               supports=0, table=tuple(float(v) for v in plane))
 
 
 def plan_from_cloud(hand: str | Path, points: np.ndarray, viewpoint: object,

@@ -6,7 +6,8 @@ import pytest
 import trimesh
 
 from grasp_planner_ros.core.objects.model import FACING_COS, ObjectModel, load_mesh
-from grasp_planner_ros.core.search.cloud_plans import cloud_solid_file, plan_from_cloud
+from grasp_planner_ros.core.search.cloud_plans import (cloud_params, cloud_solid_file,
+                                                       plan_from_cloud)
 from grasp_planner_ros.core.search.params import PlannerParams
 
 from ...grasp_checker import GraspChecker
@@ -82,3 +83,15 @@ def test_a_cloud_is_one_object_and_one_list(can_view, tmp_path, shared_cache):
     assert planned.stats['cached'] is False and again.stats['cached'] is True
     assert again.object['name'] == first.stem and again.grasps == planned.grasps
     assert planned.stats['object']['seen_samples'] < planned.stats['object']['samples']
+
+
+def test_picks_and_a_press_need_the_cloud_s_table():
+    """A node's pick checks and fingertips' press apply to a cloud seen on a table only."""
+    node = PlannerParams(pick_checks=2, supports=8, table_press=0.01)
+    bare = cloud_params(node, (0.0, 0.0, 1.0), None, 'mirror')
+    assert (bare.pick_checks, bare.table_press, bare.table, bare.supports) == (0, 0.0, None, 0)
+    bare.validate()
+    seen = cloud_params(node, (0.0, 0.0, 1.0), (0.0, 0.0, 1.0, 0.0), 'mirror')
+    assert (seen.pick_checks, seen.table_press, seen.supports) == (2, 0.01, 0)
+    assert seen.table == (0.0, 0.0, 1.0, 0.0)
+    seen.validate()
