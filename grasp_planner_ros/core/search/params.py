@@ -64,11 +64,12 @@ class PlannerParams:
     up): the one support the object is known to stand on (a cloud's table), planned
     for as ``supports`` plans for resting poses, instead of them; None (default).
     ``table_press`` (m, with supports or a table): how far below a table a fingertip
-    (each finger's pad link; no other link) may be put in a grasp posture: the finger
-    stops on the table and presses it, as the squeeze posture presses the object, so that
-    a low object can be pinched at its sides from a fingertip resting on the table (the
-    approach still keeps every link above it); 0 (default): every link clears the table
-    by SUPPORT_CLEARANCE.
+    (each finger's pad link and the links fixed to it, hand/model.fingertip_links; no
+    other link) may be put in a grasp posture: the finger stops on the table and presses
+    it, as the squeeze posture presses the object, so that a low object can be pinched at
+    its sides from a fingertip resting on the table (the approach keeps every link above
+    it until the grasp pose); 0 (default): every link clears the table by
+    SUPPORT_CLEARANCE.
     """
 
     positions: int = 100
