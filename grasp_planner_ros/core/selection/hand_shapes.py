@@ -123,7 +123,7 @@ class HandShapes:
         return False
 
     def _pressed(self, plane: Obstacle) -> fcl.CollisionObject:
-        """The solid of ``plane`` lowered by the press (fcl, built once per plane)."""
+        """Return the solid of ``plane`` lowered by the press (fcl, built once per plane)."""
         key = tuple(plane.params)
         if key not in self._lowered:
             self._lowered[key] = Obstacle(

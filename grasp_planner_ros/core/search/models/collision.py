@@ -219,7 +219,7 @@ class HandCollider:
         self._object_at = b''
 
     def _table(self, shape: int, support: int) -> int:
-        """The geometry of table ``support`` that ``shape`` is tested against (tips: pressed)."""
+        """Return the geometry of table ``support`` that ``shape`` meets (tips: pressed)."""
         return (self.tip_tables if shape in self._tip_shapes else self.tables)[support]
 
     def _pair(self, a: int, b: int) -> None:
@@ -227,7 +227,7 @@ class HandCollider:
         self.geometry.addCollisionPair(pin.CollisionPair(a, b))
 
     def _fixed(self) -> list[int]:
-        """The geometries fixed to the object: itself and its tables."""
+        """Return the geometries fixed to the object: itself and its tables."""
         return [self.object] + self.tables + [t for t in self.tip_tables if t not in self.tables]
 
     def _touching_pairs(self) -> set[frozenset[str]]:
