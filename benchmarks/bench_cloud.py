@@ -109,6 +109,9 @@ def main() -> None:
     parser.add_argument('--supports', type=int, default=8)
     parser.add_argument('--squeeze-force', type=float, default=10.0)
     parser.add_argument('--pick-checks', type=int, default=2)
+    parser.add_argument('--table-press', type=float, default=0.0, metavar='M',
+                        help='how far below the table a fingertip may be put in a grasp '
+                        'posture, for both lists (PlannerParams.table_press)')
     parser.add_argument('--cloud-pick-checks', type=int, default=2,
                         help="picks tried on the cloud's solid (0: the unchecked list only)")
     parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
@@ -119,7 +122,7 @@ def main() -> None:
     cache = Path(args.cache_dir)
     solids = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
-                           squeeze_force=args.squeeze_force)
+                           squeeze_force=args.squeeze_force, table_press=args.table_press)
     rows = []
     for hand_name in args.hands:
         hand = load_hand(hand_name)
