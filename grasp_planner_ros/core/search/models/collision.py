@@ -179,6 +179,8 @@ class HandCollider:
             f'support/{k}/pressed', 0, 0, pin.SE3.Identity(),
             coal.Halfspace(np.asarray(s.up, dtype=float), s.height + clearance - press)))
             for k, s in enumerate(supports)] if press else self.tables
+        # What moves with the object: itself and its tables (placed together).
+        self._fixed = [self.object] + self.tables + (self.tip_tables if press else [])
         self.shapes_of: dict[str, list[int]] = {}
         self._tip_shapes: set[int] = set()
         for name in urdf.links:
@@ -226,17 +228,13 @@ class HandCollider:
         self._pair_index[(a, b)] = len(self.geometry.collisionPairs)
         self.geometry.addCollisionPair(pin.CollisionPair(a, b))
 
-    def _fixed(self) -> list[int]:
-        """Return the geometries fixed to the object: itself and its tables."""
-        return [self.object] + self.tables + [t for t in self.tip_tables if t not in self.tables]
-
     def _touching_pairs(self) -> set[frozenset[str]]:
         """Link pairs in contact in the rest or open configuration: adjacent, not tested."""
         ignored = set()
         geometry = _fresh_guesses(self.geometry.createData())
         far = np.eye(4)
         far[:3, 3] = 1e6  # the object and the tables out of the way
-        for g in self._fixed():
+        for g in self._fixed:
             self.geometry.geometryObjects[g].placement = pin.SE3(far)
         for q in (self.hand.rest_q, self.hand.open_q):
             pin.updateGeometryPlacements(self.hand.model, self.data, self.geometry, geometry, q)
@@ -277,7 +275,7 @@ class HandCollider:
             self._object_at = key
             rot, trans = pose[:3, :3], pose[:3, 3]
             placement = pin.SE3(rot.T, -rot.T @ trans)
-            for g in self._fixed():
+            for g in self._fixed:
                 self.geometry.geometryObjects[g].placement = placement
 
     def _collides(self, palm_pose: np.ndarray, q: np.ndarray,
