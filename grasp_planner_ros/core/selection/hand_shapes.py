@@ -55,9 +55,7 @@ class HandShapes:
         by the press when ``pressed``), its box or its bounding sphere.
         """
         if obstacle.kind == 'plane':
-            n = np.asarray(obstacle.params[:3], float)
-            height = centres @ (n / np.linalg.norm(n)) - obstacle.params[3]
-            return height + (self._slack if pressed else 0.0) <= self.radii
+            return _height(centres, obstacle) + (self._slack if pressed else 0.0) <= self.radii
         if obstacle.kind == 'box':
             local = (centres - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
             half = np.asarray(obstacle.params) / 2
@@ -81,9 +79,7 @@ class HandShapes:
         for obstacle in env.obstacles:
             free &= ~np.any(self.near(centres, obstacle, pressed=True), axis=1)
             if obstacle.kind == 'plane':
-                n = np.asarray(obstacle.params[:3], float)
-                d = centres @ (n / np.linalg.norm(n)) - obstacle.params[3]
-                hit |= np.any(d < -self.radii - self._slack, axis=1)
+                hit |= np.any(_height(centres, obstacle) < -self.radii - self._slack, axis=1)
             elif obstacle.kind == 'box':
                 local = (centres - obstacle.pose[:3, 3]) @ obstacle.pose[:3, :3]
                 half = np.asarray(obstacle.params) / 2
@@ -129,3 +125,9 @@ class HandShapes:
             self._lowered[key] = Obstacle(
                 'plane', (*key[:3], key[3] - self.press)).collision_object()
         return self._lowered[key]
+
+
+def _height(centres: np.ndarray, plane: Obstacle) -> np.ndarray:
+    """Signed height (m) of points (..., 3; world) above a plane obstacle's surface."""
+    n = np.asarray(plane.params[:3], float)
+    return centres @ (n / np.linalg.norm(n)) - plane.params[3]
