@@ -68,11 +68,11 @@ def cloud_params(params: PlannerParams, viewpoint: object, support: object,
     """
     view = tuple(float(v) for v in np.asarray(viewpoint, float).reshape(-1))
     plane = unit_plane(support)
-    if plane is None:
-        return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
-                                   supports=0, pick_checks=0, table_press=0.0, table=None)
+    seen_on = plane is not None
     return dataclasses.replace(params, viewpoint=view, completed=completion != 'none',
-                               supports=0, table=tuple(float(v) for v in plane))
+                               supports=0, pick_checks=params.pick_checks if seen_on else 0,
+                               table_press=params.table_press if seen_on else 0.0,
+                               table=tuple(float(v) for v in plane) if seen_on else None)
 
 
 def plan_from_cloud(hand: str | Path, points: np.ndarray, viewpoint: object,
