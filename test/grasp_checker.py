@@ -241,6 +241,36 @@ def paper_better(a: list[float], b: list[float]) -> bool:
     return sorted(a)[len(a) - len(b)] > min(b)
 
 
+def lowest_along(robot, grasp, up, links=None) -> float:
+    """The lowest point (m) along ``up`` (unit, object frame) of the hand's collision
+    geometry in the grasp, from this module's FK and shapes (``links``: only those for
+    which it returns True; None: every link)."""
+    up = np.asarray(up, dtype=float)
+    base = np.eye(4)
+    base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
+    base[:3, 3] = grasp.palm_pose['position']
+    poses = link_poses(robot, dict(zip(grasp.joint_names, grasp.joint_positions)), base)
+    low = math.inf
+    for link, shapes in robot.shapes.items():
+        for kind, attrib, origin in shapes if link in poses and (
+                links is None or links(link)) else ():
+            m = poses[link] @ origin
+            centre, local_up = m[:3, 3] @ up, m[:3, :3].T @ up
+            if kind == 'mesh':
+                depth = centre + float(np.min(attrib['mesh'].vertices @ local_up))
+            elif kind == 'sphere':
+                depth = centre - float(attrib['radius'])
+            elif kind == 'box':
+                half = np.array([float(v) for v in attrib['size'].split()]) / 2
+                depth = centre - float(np.abs(local_up) @ half)
+            else:  # cylinder along its local z
+                r, half = float(attrib['radius']), float(attrib['length']) / 2
+                depth = centre - r * math.sqrt(max(0.0, 1 - local_up[2] ** 2)) \
+                    - half * abs(local_up[2])
+            low = min(low, depth)
+    return low
+
+
 class GraspChecker:
     """Checks every grasp of a list document against its hand and object."""
 
@@ -386,32 +416,8 @@ class GraspChecker:
 
     def lowest(self, grasp, up, links=None) -> float:
         """The lowest point (m) along ``up`` (unit, object frame) of the hand's collision
-        geometry in the grasp, from this module's FK and shapes (``links``: only those
-        for which it returns True; None: every link)."""
-        up = np.asarray(up, dtype=float)
-        base = np.eye(4)
-        base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
-        base[:3, 3] = grasp.palm_pose['position']
-        poses = link_poses(self.robot, dict(zip(grasp.joint_names, grasp.joint_positions)), base)
-        low = math.inf
-        for link, shapes in self.robot.shapes.items():
-            for kind, attrib, origin in shapes if link in poses and (
-                    links is None or links(link)) else ():
-                m = poses[link] @ origin
-                centre, local_up = m[:3, 3] @ up, m[:3, :3].T @ up
-                if kind == 'mesh':
-                    depth = centre + float(np.min(attrib['mesh'].vertices @ local_up))
-                elif kind == 'sphere':
-                    depth = centre - float(attrib['radius'])
-                elif kind == 'box':
-                    half = np.array([float(v) for v in attrib['size'].split()]) / 2
-                    depth = centre - float(np.abs(local_up) @ half)
-                else:  # cylinder along its local z
-                    r, half = float(attrib['radius']), float(attrib['length']) / 2
-                    depth = centre - r * math.sqrt(max(0.0, 1 - local_up[2] ** 2)) \
-                        - half * abs(local_up[2])
-                low = min(low, depth)
-        return low
+        geometry in the grasp (lowest_along with this checker's robot)."""
+        return lowest_along(self.robot, grasp, up, links)
 
     def force_axis(self, values: dict, base: np.ndarray, finger: str) -> np.ndarray:
         """Unit axis u_1 of the finger's tip Jacobian over its flexion joints (sign free).

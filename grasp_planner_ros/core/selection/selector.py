@@ -98,7 +98,6 @@ class GraspSelector:
         # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
         # their bounding spheres: a selection then costs one product per shape, and one
         # vectorised pass settles most grasps without fcl.
-        self._radii = self.shapes.radii
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
         index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
         self._rests = [(np.asarray(r['up'], float),
@@ -109,14 +108,15 @@ class GraspSelector:
         for g, palm in zip(grasp_list.grasps, self._palms):
             shapes.append(palm @ self.shapes.poses(
                 hand.configuration(g.joint_names, g.joint_positions)))
-        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), len(self._radii), 4, 4)
+        self._shapes = np.array(shapes).reshape(len(grasp_list.grasps), len(self.shapes.radii),
+                                                4, 4)
         self._centres = self._shapes[:, :, :3, 3]
         # How far from the object's box centre (object frame) a shape can come, along
         # any grasp's approach: a cloud's points beyond it cannot touch the hand.
         box = self._object_box if self._object_box is not None else np.zeros((2, 3))
         self._box_centre = box.mean(axis=0)
         self._reach = (float(np.max(np.linalg.norm(self._centres - self._box_centre, axis=2)
-                                    + self._radii)) + self.distance
+                                    + self.shapes.radii)) + self.distance
                        if len(self._centres) else 0.0)
 
     def _broad_phase(self, object_pose: np.ndarray, env: Environment
@@ -179,7 +179,7 @@ class GraspSelector:
         """
         centres = self._centres[first:first + CLOUD_CHUNK]
         world = centres @ object_pose[:3, :3].T + object_pose[:3, 3]
-        hit, clear = env.cloud.classify(world, self._radii, self.shapes.inner)
+        hit, clear = env.cloud.classify(world, self.shapes.radii, self.shapes.inner)
         return np.any(hit, axis=1), np.all(clear, axis=1)
 
     def _retreat(self, k: int) -> np.ndarray:
@@ -196,7 +196,7 @@ class GraspSelector:
         lo, hi = self._object_box
         centres = placed[..., :3, 3]
         gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
-        return self.shapes.collides(placed, gap <= self._radii, self._object)
+        return self.shapes.collides(placed, gap <= self.shapes.radii, self._object)
 
     def _path_hits(self, palm: np.ndarray, q: np.ndarray, pre: np.ndarray,
                    env: Environment | None) -> bool:
@@ -299,8 +299,9 @@ class GraspSelector:
                 continue
             palm = object_pose @ self._palms[i]
             if (not certain_free[i] and self._grasp_hits(i, object_pose, env, cloud=False)) \
-                    or (near_cloud and env.cloud.hits((object_pose @ self._shapes[i])[None],
-                                                      self.shapes.point_shapes, self._radii)):
+                    or (near_cloud and env.cloud.hits(
+                        (object_pose @ self._shapes[i])[None], self.shapes.point_shapes,
+                        self.shapes.radii)):
                 out.rejected['grasp_collides'] += 1
                 continue
             pre = self.pre_grasp(i)

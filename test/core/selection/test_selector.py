@@ -22,7 +22,8 @@ from grasp_planner_ros.core.selection.environment import Environment, Obstacle, 
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
 from ...conftest import SHIPPED_OBJECTS
-from ...grasp_checker import link_poses, primitive_reach, primitive_sdf, quat_matrix, read_robot
+from ...grasp_checker import (link_poses, lowest_along, primitive_reach, primitive_sdf,
+                              quat_matrix, read_robot)
 
 
 @pytest.fixture(scope='module')
@@ -38,26 +39,7 @@ def lowest_point(robot, grasp, object_pose, links=None) -> float:
 
     ``links``: only the primitives of the links for which it returns True.
     """
-    base = np.eye(4)
-    base[:3, :3] = quat_matrix(grasp.palm_pose['orientation'])
-    base[:3, 3] = grasp.palm_pose['position']
-    poses = link_poses(robot, dict(zip(grasp.joint_names, grasp.joint_positions)),
-                       object_pose @ base)
-    low = np.inf
-    for link, shapes in robot.shapes.items():
-        for kind, attrib, origin in shapes if links is None or links(link) else ():
-            m = poses[link] @ origin
-            rz = m[2, :3]
-            if kind == 'sphere':
-                z = m[2, 3] - float(attrib['radius'])
-            elif kind == 'box':
-                h = np.array([float(v) for v in attrib['size'].split()]) / 2
-                z = m[2, 3] - np.abs(rz) @ h
-            else:
-                r, half = float(attrib['radius']), float(attrib['length']) / 2
-                z = m[2, 3] - abs(rz[2]) * half - r * np.sqrt(max(0.0, 1 - rz[2] ** 2))
-            low = min(low, z)
-    return low
+    return lowest_along(robot, grasp, object_pose[2, :3], links) + float(object_pose[2, 3])
 
 
 def test_table_removes_grasps_from_below(mug_list):
