@@ -112,9 +112,13 @@ def main() -> None:
     parser.add_argument('--table-press', type=float, default=0.0, metavar='M',
                         help='how far below the table a fingertip may be put in a grasp '
                         'posture, for both lists (PlannerParams.table_press)')
+    parser.add_argument('--friction', type=float, default=PlannerParams.friction,
+                        help="the cloud lists' friction coefficient (PlannerParams.friction)")
     parser.add_argument('--cloud-pick-checks', type=int, default=2,
                         help="picks tried on the cloud's solid (0: the unchecked list only)")
     parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
+    parser.add_argument('--frames-scale', type=float, default=1.0, metavar='F',
+                        help="multiply the mesh lists' positions and orientations by F")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per view')
     args = parser.parse_args()
@@ -122,7 +126,8 @@ def main() -> None:
     cache = Path(args.cache_dir)
     solids = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
-                           squeeze_force=args.squeeze_force, table_press=args.table_press)
+                           squeeze_force=args.squeeze_force, table_press=args.table_press,
+                           friction=args.friction)
     rows = []
     for hand_name in args.hands:
         hand = load_hand(hand_name)

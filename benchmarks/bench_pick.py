@@ -106,6 +106,8 @@ def main() -> None:
     parser.add_argument('--table-press', type=float, default=0.0, metavar='M',
                         help='how far below the table a fingertip may be put in a grasp '
                         'posture (PlannerParams.table_press; needs --supports)')
+    parser.add_argument('--frames-scale', type=float, default=1.0, metavar='F',
+                        help='multiply the lists\' positions and orientations by F')
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per trial')
     parser.add_argument('--clutter', type=int, default=0, metavar='N',

@@ -55,9 +55,14 @@ def resting_poses(mesh: trimesh.Trimesh) -> list[tuple[np.ndarray, float, str]]:
 
 def table_list(args: argparse.Namespace, hand: str, path: Path, scale: float,
                positions: int, orientations: int, cache: Path):
-    """The list of one object as the benchmark's options ask (supports, squeeze, checks)."""
+    """The list of one object as the benchmark's options ask (supports, squeeze, checks).
+
+    ``args.frames_scale`` multiplies both frame counts (denser lists).
+    """
+    grow = args.frames_scale
     return plan_with_picks(hand, path, scale,
-                           PlannerParams(positions=positions, orientations=orientations,
+                           PlannerParams(positions=round(positions * grow),
+                                         orientations=round(orientations * grow),
                                          supports=args.supports,
                                          squeeze_force=args.squeeze_force,
                                          table_press=args.table_press,
