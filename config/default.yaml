@@ -8,8 +8,8 @@
       mug: {mesh: mug.obj, scale: 1.0, frame_id: mug}
       box: {mesh: box.stl, scale: 1.0, frame_id: box}
       can: {mesh: can.stl, scale: 1.0, frame_id: can}
-    positions: 60
-    orientations: 60
+    positions: 60                      # grasp frames: positions x orientations (picks: 120)
+    orientations: 60                   # (picks: 120)
     friction: 0.5
     contact_model: reach               # or spheres: the paper's workspace model only
     contacts: auto                     # or tips (the paper) or links (every finger closes)
