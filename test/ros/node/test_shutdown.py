@@ -84,6 +84,10 @@ def test_hopeless_arm_request_stops_at_its_budget_and_others_keep_their_latency(
     assert len(latencies) >= 5 and sorted(latencies)[len(latencies) // 2] < 0.5, latencies
 
 
+class NoFirstAnswer(AssertionError):
+    """A fresh node never answered its first request."""
+
+
 def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
     """Start a node, bring it to ``state``, stop it with ``sig``; check exit and recording.
 
@@ -102,7 +106,11 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
     try:
         get = wait_for_service(node, GetGrasps, f'{name}/get_grasps', 60)
         made.append(get)
-        assert call(node, get, GetGrasps.Request(object_id='box', max_count=3)).success
+        try:
+            first = call(node, get, GetGrasps.Request(object_id='box', max_count=3))
+        except AssertionError as exc:
+            raise NoFirstAnswer(str(exc)) from exc
+        assert first.success
         if state == 'computing':
             action = ActionClient(node, ComputeGrasps, f'{name}/compute_grasps')
             made.append(action)
@@ -134,9 +142,10 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
         if alive:  # the node's threads into its log (faulthandler on SIGUSR1): where it waits
             proc.proc.send_signal(signal.SIGUSR1)
             time.sleep(1.0)
-        raise AssertionError(f'cycle {i} ({state}, signal {sig}): {exc}; node '
-                             f'{"running" if alive else f"exited {proc.proc.returncode}"}'
-                             f', its log:\n{proc.log.read_text()}') from exc
+        raise (NoFirstAnswer if isinstance(exc, NoFirstAnswer) else AssertionError)(
+            f'cycle {i} ({state}, signal {sig}): {exc}; node '
+            f'{"running" if alive else f"exited {proc.proc.returncode}"}'
+            f', its log:\n{proc.log.read_text()}') from exc
     finally:
         if proc.proc.poll() is None:
             proc.proc.kill()
@@ -151,11 +160,22 @@ def _state_cycle(tmp_path, i: int, state: str, sig: int, node) -> None:
 
 
 def test_sigint_and_sigterm_end_the_node_in_every_state_20_times(ros, tmp_path):
+    """Twenty cycles; a cycle whose first request got no answer runs once more, anew.
+
+    Rarely a fresh Fast DDS participant links one way only (conftest's shared-memory
+    clean-up makes it rarer, not impossible): the node then never sees the request, which
+    is not what this test is about. That cycle then runs again with a new node; every
+    check of the repeated cycle must pass, and a second lost first request fails.
+    """
     node = rclpy.create_node('shutdown_client')
     try:
         for i in range(20):
             state = ('idle', 'computing', 'serving')[i % 3]
-            _state_cycle(tmp_path, i, state, (signal.SIGINT, signal.SIGTERM)[i % 2], node)
+            sig = (signal.SIGINT, signal.SIGTERM)[i % 2]
+            try:
+                _state_cycle(tmp_path, i, state, sig, node)
+            except NoFirstAnswer:
+                _state_cycle(tmp_path, i + 100, state, sig, node)
     finally:
         node.destroy_node()
 
