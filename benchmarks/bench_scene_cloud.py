@@ -50,8 +50,8 @@ PARAMS = """grasp_planner:
     object_ids: [mug]
     objects:
       mug: {{mesh: mug.obj, frame_id: mug}}
-    positions: 60
-    orientations: 60
+    positions: {frames}
+    orientations: {frames}
     cache_dir: {cache}
     max_select_seconds: 5.0
 """
@@ -97,6 +97,8 @@ def main() -> None:
     """Start the node, time the selections, print the table."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument('--calls', type=int, default=40)
+    parser.add_argument('--frames', type=int, default=60,
+                        help="the mug list's positions and orientations (each)")
     args = parser.parse_args()
     print(machine_line() + '\n', flush=True)
     mug = trimesh.load(resolve_object('mug.obj'), force='mesh')
@@ -108,7 +110,8 @@ def main() -> None:
     missing = float(np.mean(~np.isfinite(points).all(axis=1)))
     folder = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
     params = folder / 'params.yaml'
-    params.write_text(PARAMS.format(cache=Path.home() / '.cache' / 'grasp_planner_ros'))
+    params.write_text(PARAMS.format(cache=Path.home() / '.cache' / 'grasp_planner_ros',
+                                    frames=args.frames))
     proc = subprocess.Popen([str(BIN / 'grasp_planner_node'), '--ros-args', '--params-file',
                              str(params)], stdout=open(folder / 'node.log', 'w'),
                             stderr=subprocess.STDOUT)
@@ -158,10 +161,10 @@ def main() -> None:
     boxed = median['camera cloud'] - median['neighbours as boxes']
     print(f'\nThe cloud adds {bare:.1f} ms to the median of the bare selection, {boxed:.1f} '
           'ms to that of the same neighbours given as boxes.')
-    in_process(mug, lift, points)
+    in_process(mug, lift, points, args.frames)
 
 
-def in_process(mug: trimesh.Trimesh, lift: float, points: np.ndarray) -> None:
+def in_process(mug: trimesh.Trimesh, lift: float, points: np.ndarray, frames: int) -> None:
     """The cloud's preparation alone (crop, plane, thinning, object margin, KD-tree)."""
     from grasp_planner_ros.core.hand.model import load_hand
     from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
@@ -169,7 +172,7 @@ def in_process(mug: trimesh.Trimesh, lift: float, points: np.ndarray) -> None:
     from grasp_planner_ros.core.selection.selector import GraspSelector
     hand = load_hand('sah_right')
     grasps = plan(hand, resolve_object('mug.obj'), 1.0,
-                  PlannerParams(positions=60, orientations=60))
+                  PlannerParams(positions=frames, orientations=frames))
     selector = GraspSelector(hand, grasps, hand_grasp_centre(hand), 0.1, object_mesh=mug)
     pose = np.eye(4)
     pose[:3, 3] = (0.5, 0.0, lift)
