@@ -20,6 +20,7 @@ $(STAMP): requirements.txt requirements-core.txt requirements-build.txt setup.py
           grasp_planner_ros/core/search/contact_search/placer.cpp \
           grasp_planner_ros/core/search/contact_search/candidates.cpp \
           grasp_planner_ros/core/search/models/inside.cpp \
+          grasp_planner_ros/core/selection/point_tests.cpp \
           msg_defs/CMakeLists.txt \
           msg_defs/package.xml $(INTERFACES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)

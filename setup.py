@@ -1,8 +1,9 @@
 """ament_python package setup for grasp_planner_ros (pip in a venv, or colcon).
 
-Three compiled modules of the search: the contact search's per-candidate loop
-(placer.cpp), its candidates per frame (candidates.cpp) and the collider's enclosed-space
-test (inside.cpp), built against the pinocchio, coal, eigenpy and boost.python that the
+Four compiled modules: the contact search's per-candidate loop (placer.cpp), its
+candidates per frame (candidates.cpp), the collider's enclosed-space test (inside.cpp)
+and the selection's test of hand shapes against a depth camera's points
+(point_tests.cpp), built against the pinocchio, coal, eigenpy and boost.python that the
 Python ``pinocchio`` package was built with: the ``pin`` wheel's cmeel prefix in a venv
 (headers and libraries included; Eigen's headers from the ``cmeel-eigen`` wheel,
 requirements-build.txt), or a ROS install's prefix (ros-jazzy-pinocchio; Eigen from
@@ -38,8 +39,8 @@ def coal_definitions(lib: Path) -> list[tuple[str, str | None]]:
             for f in flags if f.startswith('-D')]
 
 
-def search_extensions() -> list[Extension]:
-    """Return the search's compiled modules (placer, candidates, inside: module doc)."""
+def compiled_modules() -> list[Extension]:
+    """Return the compiled modules (placer, candidates, inside, point_tests: module doc)."""
     import numpy
     prefix = pinocchio_prefix()
     eigen = [d for d in (prefix / 'include' / 'eigen3', Path('/usr/include/eigen3'))
@@ -75,6 +76,8 @@ def search_extensions() -> list[Extension]:
     return [extension(f'{search}/contact_search/placer.cpp', **with_pinocchio),
             extension(f'{search}/models/inside.cpp', **with_pinocchio),
             extension(f'{search}/contact_search/candidates.cpp',
+                      libraries=['eigenpy', f'boost_python{python}'], **common),
+            extension(f'{PACKAGE}/core/selection/point_tests.cpp',
                       libraries=['eigenpy', f'boost_python{python}'], **common)]
 
 
@@ -82,7 +85,7 @@ setup(
     name=PACKAGE,
     version='0.1.0',
     packages=find_packages(exclude=['test', 'test.*']),
-    ext_modules=search_extensions(),
+    ext_modules=compiled_modules(),
     package_data={PACKAGE: ['resources/hands/*/*', 'resources/arms/*/*', 'resources/objects/*']},
     data_files=[
         ('share/ament_index/resource_index/packages', [f'resource/{PACKAGE}']),

@@ -27,7 +27,7 @@ from ..base.resources import SHIPPED_ARMS, resolve_shipped
 from ..hand.urdf import read_urdf
 from ..search.models.collision import LinkBody
 from .environment import Environment
-from .scene_cloud import PointShape
+from .scene_cloud import point_shapes
 
 
 @dataclass
@@ -78,10 +78,9 @@ class ArmModel:
                                         if self.urdf.joint_type[joint] != 'fixed'})
         self.bodies = [LinkBody(n, self.urdf.shapes[n], 0.0) for n in self.urdf.links
                        if self.urdf.shapes.get(n) and n in moving]
-        self._point_shapes = [PointShape.of(shape) for body in self.bodies
-                              for shape in self.urdf.shapes[body.name]]
-        self._radii = np.concatenate([b.radii for b in self.bodies]) if self.bodies \
-            else np.zeros(0)
+        self._point_shapes = point_shapes(
+            [shape for body in self.bodies for shape in self.urdf.shapes[body.name]],
+            np.concatenate([b.radii for b in self.bodies]) if self.bodies else np.zeros(0))
         self._request = fcl.CollisionRequest()
         # Upper bound (m) on the tip distance from the base: the sum of joint offsets
         # and the last joint-to-tip offset (computed once; ``reach`` tests it per base).
@@ -122,7 +121,7 @@ class ArmModel:
                     if fcl.collide(o, e, self._request, fcl.CollisionResult()):
                         return True
         return env.cloud is not None and bool(placed) and \
-            env.cloud.hits(np.array(placed)[None], self._point_shapes, self._radii)
+            env.cloud.hits(np.array(placed)[None], self._point_shapes)
 
     def reach(self, palm_world: np.ndarray, bases: list[np.ndarray], env: Environment,
               deadline: float | None = None) -> Reach | None:

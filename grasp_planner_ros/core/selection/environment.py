@@ -84,7 +84,7 @@ class Environment:
     @property
     def empty(self) -> bool:
         """Whether nothing can collide with the hand here (no obstacle, no cloud point)."""
-        return not self.obstacles and (self.cloud is None or self.cloud.tree is None)
+        return not self.obstacles and (self.cloud is None or self.cloud.grid is None)
 
     def plane(self) -> tuple | None:
         """Return the first support plane's (nx, ny, nz, d), or None."""

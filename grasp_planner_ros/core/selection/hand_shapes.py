@@ -19,7 +19,7 @@ import numpy as np
 from ..hand.model import HandModel, fingertip_links
 from ..search.models.collision import LinkBody
 from .environment import Environment, Obstacle
-from .scene_cloud import PointShape
+from .scene_cloud import point_shapes
 
 
 class HandShapes:
@@ -29,10 +29,10 @@ class HandShapes:
         self.hand = hand
         self.bodies = [LinkBody(n, hand.urdf.shapes[n], 0.0) for n in hand.urdf.links
                        if hand.urdf.shapes.get(n)]
-        self.point_shapes = [PointShape.of(shape) for n in hand.urdf.links
-                             for shape in hand.urdf.shapes.get(n) or ()]
-        self.inner = np.array([s.inner_radius() for s in self.point_shapes])
         self.radii = np.concatenate([b.radii for b in self.bodies])
+        self.point_shapes = point_shapes([shape for n in hand.urdf.links
+                                          for shape in hand.urdf.shapes.get(n) or ()],
+                                         self.radii)
         self.objects = [o for b in self.bodies for o in b.objects]
         tips = fingertip_links(hand)
         self.tips = np.array([b.name in tips for b in self.bodies for _ in b.origins])
@@ -103,7 +103,7 @@ class HandShapes:
             elif self.collides(placed, tested, target):
                 return True
         return (cloud and env.cloud is not None and
-                env.cloud.hits(placed, self.point_shapes, self.radii))
+                env.cloud.hits(placed, self.point_shapes))
 
     def collides(self, placed: np.ndarray, tested: np.ndarray,
                  target: fcl.CollisionObject) -> bool:

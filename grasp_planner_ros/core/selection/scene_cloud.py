@@ -1,4 +1,4 @@
-"""A depth camera's view of the scene as obstacles: points in a KD-tree, hand shapes against it.
+"""A depth camera's view of the scene as obstacles: points in a grid, hand shapes against it.
 
 What a point means (world frame, m): a point within ``object_margin`` of the target's
 mesh at its pose is the object itself and dropped; with a support plane, a point on it
@@ -13,14 +13,14 @@ A hand (or arm) collision shape collides with the cloud when an obstacle point l
 within ``clearance`` of it. Per request the points are cropped to the region the hand
 can reach, thinned to one point per voxel of ``clearance`` (so that no gap between
 neighbouring points of one surface is wider than the clearance allows a shape to pass
-through) and put in one scipy cKDTree; a shape's test is one ball query around its
-bounding sphere and, for the points found, an exact distance in the shape's frame:
-spheres, boxes and cylinders exactly, meshes by their convex hull's face planes (a bound
-from below outside, so the test errs towards a collision).
+through) and sorted into the 2 cm cells of one grid (point_tests.cpp, compiled): a
+shape's test visits the points in the cells its bounding sphere overlaps and takes, for
+those within that sphere, the exact distance in the shape's frame: spheres, boxes and
+cylinders exactly, meshes by their convex hull's face planes (a bound from below
+outside, so the test errs towards a collision). Compiled, every grasp of a list is
+tested exactly at the cost a KD-tree query per shape had (bench_scene_cloud).
 """
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 import trimesh
@@ -28,10 +28,13 @@ from scipy.spatial import cKDTree
 
 from ..base.errors import PlannerInputError
 from ..hand.urdf import CollisionShape
+from ._point_tests import PointGrid, PointShapes
 
 MIN_VOXEL = 0.002  # m: the thinning never keeps more than one point per 2 mm cube
 SURFACE_SPACING = 0.003  # m: samples of the target's surface for the object margin
 OUTLIER_NEIGHBOURS = 2  # a kept point has at least this many others within 2.5 voxels
+GRID_CELL = 0.02  # m: the obstacle points' grid (point_tests.cpp)
+MAX_CELLS = 8e6  # a grid over a wider cloud grows its cells rather than its memory
 
 
 def surface_samples(mesh: trimesh.Trimesh, spacing: float = SURFACE_SPACING,
@@ -63,66 +66,53 @@ def isolated_dropped(points: np.ndarray, voxel: float) -> np.ndarray:
     """
     if len(points) <= OUTLIER_NEIGHBOURS:
         return points[:0]
-    # the k nearest include the point itself; a k-NN query is 3 x cheaper than a count
-    gaps, _ = cKDTree(points).query(points, k=OUTLIER_NEIGHBOURS + 1,
-                                    distance_upper_bound=2.5 * voxel)
-    return points[np.isfinite(gaps[:, -1])]
+    grid = PointGrid(np.ascontiguousarray(points, float), grid_cell(points))
+    return points[grid.crowded(2.5 * voxel, OUTLIER_NEIGHBOURS).astype(bool)]
 
 
-@dataclass
-class PointShape:
-    """One collision shape as a distance to points in its own frame (m)."""
+KINDS = {'sphere': 0, 'box': 1, 'cylinder': 2, 'mesh': 3}  # point_tests.cpp's Kind
 
-    kind: str
-    params: tuple
-    planes: np.ndarray | None = None  # mesh: (F,4) unit normals and offsets of its hull
 
-    @classmethod
-    def of(cls, shape: CollisionShape) -> 'PointShape':
-        """Return the point test of a URDF collision shape (its geometry, not its origin)."""
-        if shape.kind != 'mesh':
-            return cls(shape.kind, tuple(float(v) for v in shape.params))
-        hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
-        normals = np.asarray(hull.face_normals, float)
-        offsets = np.einsum('ij,ij->i', normals, hull.vertices[hull.faces[:, 0]])
-        return cls('mesh', (), np.column_stack([normals, offsets]))
+def point_shapes(shapes: list[CollisionShape], radii: np.ndarray) -> PointShapes:
+    """Return the compiled point test of URDF collision shapes (geometry, not origins).
 
-    def inner_radius(self) -> float:
-        """Radius (m) of a ball about the shape's origin inside it (0 for a mesh)."""
-        if self.kind == 'sphere':
-            return self.params[0]
-        if self.kind == 'box':
-            return min(self.params) / 2
-        if self.kind == 'cylinder':
-            return min(self.params[0], self.params[1] / 2)
-        return 0.0
+    ``radii`` (S,): each shape's bounding radius about its origin (m). Spheres, boxes and
+    cylinders are exact; a mesh is its convex hull's face planes (unit normals, offsets).
+    """
+    params, starts, planes = np.zeros((len(shapes), 3)), [0], [np.zeros((0, 4))]
+    for i, shape in enumerate(shapes):
+        if shape.kind == 'mesh':
+            hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
+            normals = np.asarray(hull.face_normals, float)
+            offsets = np.einsum('ij,ij->i', normals, hull.vertices[hull.faces[:, 0]])
+            planes.append(np.column_stack([normals, offsets]))
+        else:
+            params[i, :len(shape.params)] = shape.params
+        starts.append(starts[-1] + (len(planes[-1]) if shape.kind == 'mesh' else 0))
+    return PointShapes(np.array([KINDS[s.kind] for s in shapes], np.int64), params,
+                       np.asarray(radii, float), np.array(starts, np.int64),
+                       np.ascontiguousarray(np.vstack(planes)))
 
-    def distance(self, local: np.ndarray) -> np.ndarray:
-        """Return how far (m) points in the shape's frame are from it: negative inside."""
-        if self.kind == 'sphere':
-            return np.linalg.norm(local, axis=1) - self.params[0]
-        if self.kind == 'box':
-            q = np.abs(local) - np.asarray(self.params) / 2
-            outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-            return outside + np.minimum(np.max(q, axis=1), 0.0)
-        if self.kind == 'cylinder':
-            radius, length = self.params
-            q = np.column_stack([np.hypot(local[:, 0], local[:, 1]) - radius,
-                                 np.abs(local[:, 2]) - length / 2])
-            outside = np.linalg.norm(np.maximum(q, 0.0), axis=1)
-            return outside + np.minimum(np.max(q, axis=1), 0.0)
-        return np.max(local @ self.planes[:, :3].T - self.planes[:, 3], axis=1)
+
+def grid_cell(points: np.ndarray) -> float:
+    """Cell (m) of the points' grid: GRID_CELL, larger where the box would need too many."""
+    span = np.ptp(points, axis=0) if len(points) else np.zeros(3)
+    cell = GRID_CELL
+    while np.prod(np.floor(span / cell) + 1) > MAX_CELLS:
+        cell *= 1.5
+    return cell
 
 
 class SceneCloud:
-    """Obstacle points of a scene (world frame, m) in a KD-tree, tested against shapes."""
+    """Obstacle points of a scene (world frame, m) in a grid, tested against shapes."""
 
     def __init__(self, points: np.ndarray, clearance: float) -> None:
         if not (np.isfinite(clearance) and clearance > 0):
             raise PlannerInputError('cloud_clearance', f'must be positive, got {clearance}')
         self.clearance = float(clearance)
-        self.points = np.asarray(points, dtype=float).reshape(-1, 3)
-        self.tree = cKDTree(self.points) if len(self.points) else None
+        self.points = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
+        self.grid = PointGrid(self.points, grid_cell(self.points)) if len(self.points) \
+            else None
 
     @classmethod
     def from_scene(cls, points: np.ndarray, clearance: float, object_pose: np.ndarray,
@@ -148,13 +138,13 @@ class SceneCloud:
         if plane is not None:
             n = np.asarray(plane[:3], float)
             n /= np.linalg.norm(n)
-            p = p[p @ n.astype(p.dtype) > plane[3] + clearance]
+            p = np.compress(p @ n.astype(p.dtype) > plane[3] + clearance, p, axis=0)
         if region is not None:
             centre, radius = region
             d = p - np.asarray(centre, p.dtype)
-            p = p[np.einsum('ij,ij->i', d, d) <= radius ** 2]
+            p = np.compress(np.einsum('ij,ij->i', d, d) <= radius ** 2, p, axis=0)
         elif plane is None:
-            p = p[np.isfinite(p).all(axis=1)]
+            p = np.compress(np.isfinite(p).all(axis=1), p, axis=0)
         p = thin(p.astype(float), max(clearance, MIN_VOXEL))
         if object_surface is not None and len(p):
             local = (p - object_pose[:3, 3]) @ object_pose[:3, :3]
@@ -162,59 +152,26 @@ class SceneCloud:
             p = p[~np.isfinite(near)]
         return cls(isolated_dropped(p, max(clearance, MIN_VOXEL)), clearance)
 
-    def nearest(self, centres: np.ndarray, reach: np.ndarray) -> np.ndarray:
-        """Distance (m) from each centre (M,3; world) to its nearest point; inf beyond ``reach``.
+    def grasps_hit(self, placed: np.ndarray, shapes: PointShapes,
+                   tested: np.ndarray | None = None) -> np.ndarray:
+        """Per group of poses ``placed`` (N,S,4,4; world): whether a shape meets a point.
 
-        ``reach`` (M,): how far each centre's search goes. One KD-tree query per band of
-        reaches within a factor of two: a search bounded by the palm's reach (9 cm) for a
-        fingertip's (2 cm) costs the query three to four times over.
+        A shape meets a point that lies within the clearance of it; ``tested`` (N,S):
+        only those shapes. Returns (N,) bool.
         """
-        out = np.full(len(centres), np.inf)
-        if self.tree is None or not len(centres):
-            return out
-        band = np.floor(np.log2(reach / reach.min())).astype(int)
-        for b in np.unique(band):
-            sel = np.flatnonzero(band == b)
-            bound = float(reach[sel].max())
-            out[sel] = self.tree.query(centres[sel], distance_upper_bound=bound)[0]
-        return out
+        return self._hits(placed, shapes, tested, False)
 
-    def classify(self, centres: np.ndarray, radii: np.ndarray, inner: np.ndarray
-                 ) -> tuple[np.ndarray, np.ndarray]:
-        """Settle shapes by their nearest point alone: (certainly hit, certainly clear).
-
-        ``centres`` (..., S, 3; world), ``radii`` (S,) bounding and ``inner`` (S,)
-        inscribed radii about each shape's origin (m): a point nearer than the inscribed
-        radius plus the clearance is within the clearance of the shape, a shape whose
-        nearest point is beyond its bounding radius plus the clearance is clear.
-        """
-        shape = centres.shape[:-1]
-        if self.tree is None:
-            return np.zeros(shape, bool), np.ones(shape, bool)
-        reach = radii + self.clearance
-        nearest = self.nearest(centres.reshape(-1, 3),
-                               np.broadcast_to(reach, shape).reshape(-1)).reshape(shape)
-        return nearest < inner + self.clearance, nearest > reach
-
-    def hits(self, placed: np.ndarray, shapes: list[PointShape], radii: np.ndarray,
+    def hits(self, placed: np.ndarray, shapes: PointShapes,
              tested: np.ndarray | None = None) -> bool:
-        """Whether a shape at the poses ``placed`` (N,S,4,4; world) comes within the clearance.
+        """Whether any shape at the poses ``placed`` (N,S,4,4; world) meets a point."""
+        return bool(np.any(self._hits(placed, shapes, tested, True)))
 
-        ``radii`` (S,): each shape's bounding radius; ``tested`` (N,S): only those.
-        """
-        if self.tree is None:
-            return False
-        centres = placed[..., :3, 3].reshape(-1, 3)
-        reach = np.broadcast_to(radii + self.clearance, placed.shape[:2]).reshape(-1)
-        mask = np.ones(len(centres), bool) if tested is None else tested.reshape(-1)
-        nearest = self.nearest(centres[mask], reach[mask])
-        candidates = np.flatnonzero(mask)[nearest <= reach[mask]]
-        s = placed.shape[1]
-        for flat in candidates:
-            m = placed.reshape(-1, 4, 4)[flat]
-            idx = self.tree.query_ball_point(m[:3, 3], reach[flat])
-            if idx:
-                local = (self.points[idx] - m[:3, 3]) @ m[:3, :3]
-                if np.any(shapes[flat % s].distance(local) < self.clearance):
-                    return True
-        return False
+    def _hits(self, placed: np.ndarray, shapes: PointShapes, tested: np.ndarray | None,
+              first_only: bool) -> np.ndarray:
+        n, s = placed.shape[:2]
+        if self.grid is None or n * s == 0:
+            return np.zeros(n, bool)
+        mask = np.ones(n * s, np.uint8) if tested is None else \
+            np.ascontiguousarray(tested, np.uint8).reshape(-1)
+        rows = np.ascontiguousarray(placed, float).reshape(n * s, 16)
+        return self.grid.hits(shapes, rows, mask, self.clearance, first_only).astype(bool)

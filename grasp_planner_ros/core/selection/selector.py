@@ -61,7 +61,7 @@ from .scene_cloud import SceneCloud, surface_samples
 
 OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp to open
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
-CLOUD_CHUNK = 64  # grasps whose shapes meet the cloud's KD-tree in one query
+CLOUD_CHUNK = 64  # grasps whose shapes are tested against the cloud in one compiled call
 SAME_REST_DEG = 10.0  # a resting pose is a recorded one within this tilt (module doc)
 
 
@@ -144,10 +144,12 @@ class GraspSelector:
         return SceneCloud.from_scene(points, clearance, object_pose, self._surface,
                                      object_margin, env.plane(), region)
 
-    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment,
-                    cloud: bool = True) -> bool:
-        """Exact test of grasp ``i`` in its grasp configuration against the obstacles."""
-        return self.shapes.meets_env((object_pose @ self._shapes[i])[None], env, cloud,
+    def _grasp_hits(self, i: int, object_pose: np.ndarray, env: Environment) -> bool:
+        """Exact test of grasp ``i`` in its grasp configuration against the obstacles.
+
+        The cloud's points are not tested here: _cloud_hits tests them, by chunk.
+        """
+        return self.shapes.meets_env((object_pose @ self._shapes[i])[None], env, cloud=False,
                                      pressed=True)
 
     def order(self, object_pose: np.ndarray, env: Environment
@@ -170,17 +172,14 @@ class GraspSelector:
         return (sorted(chosen) + [i for i in every if i not in chosen and i not in dropped],
                 chosen, dropped)
 
-    def _cloud_phase(self, first: int, object_pose: np.ndarray, env: Environment
-                     ) -> tuple[np.ndarray, np.ndarray]:
-        """Run the cloud's broad phase for grasps ``first`` .. ``first + CLOUD_CHUNK``.
+    def _cloud_hits(self, first: int, object_pose: np.ndarray, env: Environment
+                    ) -> np.ndarray:
+        """Which of grasps ``first`` .. ``first + CLOUD_CHUNK`` meet the cloud's points.
 
-        Per grasp: a shape certainly within the clearance of a point, and every shape
-        certainly clear of the points (SceneCloud.classify), in the grasp configuration.
+        In the grasp configuration, exactly (SceneCloud.grasps_hit).
         """
-        centres = self._centres[first:first + CLOUD_CHUNK]
-        world = centres @ object_pose[:3, :3].T + object_pose[:3, 3]
-        hit, clear = env.cloud.classify(world, self.shapes.radii, self.shapes.inner)
-        return np.any(hit, axis=1), np.all(clear, axis=1)
+        return env.cloud.grasps_hit(object_pose @ self._shapes[first:first + CLOUD_CHUNK],
+                                    self.shapes.point_shapes)
 
     def _retreat(self, k: int) -> np.ndarray:
         """Palm-frame offset of approach step ``k`` (``steps``: the pre-grasp, 0: the grasp)."""
@@ -278,7 +277,7 @@ class GraspSelector:
         order, picked, dropped = self.order(object_pose, env)
         if dropped:
             out.rejected['dropped_in_simulation'] += len(dropped)
-        chunks: dict[int, tuple[np.ndarray, np.ndarray]] = {}  # the cloud's, by chunk
+        chunks: dict[int, np.ndarray] = {}  # which grasps meet the cloud, by chunk
         for i in order:
             g = self.list.grasps[i]
             if max_count is not None and len(out.grasps) >= max_count:
@@ -287,23 +286,17 @@ class GraspSelector:
                 out.stopped_early = True
                 break
             out.examined += 1
-            cloud_hit = cloud_free = None
+            cloud_hit = False
             if env.cloud is not None:
                 chunk = i // CLOUD_CHUNK
                 if chunk not in chunks:
-                    chunks[chunk] = self._cloud_phase(chunk * CLOUD_CHUNK, object_pose, env)
-                cloud_hit, cloud_free = (a[i % CLOUD_CHUNK] for a in chunks[chunk])
-            near_cloud = env.cloud is not None and not cloud_free
-            if certain_hit[i] or (env.cloud is not None and cloud_hit):
+                    chunks[chunk] = self._cloud_hits(chunk * CLOUD_CHUNK, object_pose, env)
+                cloud_hit = chunks[chunk][i % CLOUD_CHUNK]
+            if certain_hit[i] or cloud_hit or \
+                    (not certain_free[i] and self._grasp_hits(i, object_pose, env)):
                 out.rejected['grasp_collides'] += 1
                 continue
             palm = object_pose @ self._palms[i]
-            if (not certain_free[i] and self._grasp_hits(i, object_pose, env, cloud=False)) \
-                    or (near_cloud and env.cloud.hits(
-                        (object_pose @ self._shapes[i])[None], self.shapes.point_shapes,
-                        self.shapes.radii)):
-                out.rejected['grasp_collides'] += 1
-                continue
             pre = self.pre_grasp(i)
             if pre is None:
                 out.rejected['approach_hits_object'] += 1

@@ -17,8 +17,10 @@ from grasp_planner_ros.core.hand.urdf import CollisionShape
 from grasp_planner_ros.core.search.planner import PlannerParams, hand_grasp_centre, plan
 from grasp_planner_ros.core.selection.arm import ArmModel
 from grasp_planner_ros.core.selection.environment import Environment, Obstacle
-from grasp_planner_ros.core.selection.scene_cloud import (PointShape, SceneCloud, surface_samples,
-                                                          thin)
+from grasp_planner_ros.core.selection.scene_cloud import (GRID_CELL, OUTLIER_NEIGHBOURS,
+                                                          SceneCloud, grid_cell,
+                                                          isolated_dropped, point_shapes,
+                                                          surface_samples, thin)
 from grasp_planner_ros.core.selection.selector import GraspSelector
 
 from ...conftest import SHIPPED_OBJECTS
@@ -35,43 +37,78 @@ def shape(kind, params, mesh=None) -> CollisionShape:
                           None if mesh is None else np.asarray(mesh.faces))
 
 
+def random_poses(count: int, spread: float) -> np.ndarray:
+    """Poses (count,4,4): uniform random rotations, translations within ``spread`` (m)."""
+    q = RNG.normal(size=(count, 4))
+    q /= np.linalg.norm(q, axis=1, keepdims=True)
+    poses = np.tile(np.eye(4), (count, 1, 1))
+    poses[:, :3, :3] = [quat_matrix(row) for row in q]
+    poses[:, :3, 3] = RNG.uniform(-spread, spread, (count, 3))
+    return poses
+
+
+def signed_to_points(mesh: trimesh.Trimesh, poses: np.ndarray, points: np.ndarray
+                     ) -> np.ndarray:
+    """Smallest signed distance (m) of ``points`` (world) to ``mesh`` at each pose (trimesh)."""
+    out = []
+    for pose in poses:
+        local = (points - pose[:3, 3]) @ pose[:3, :3]
+        out.append(float(np.min(-trimesh.proximity.signed_distance(mesh, local))))
+    return np.array(out)
+
+
 @pytest.mark.parametrize('kind,params,mesh', [
     ('sphere', (0.02,), trimesh.creation.icosphere(5, 0.02)),
     ('box', (0.03, 0.02, 0.05), trimesh.creation.box((0.03, 0.02, 0.05))),
     ('cylinder', (0.01, 0.04), trimesh.creation.cylinder(0.01, 0.04, sections=256))])
-def test_primitive_distances_match_trimesh(kind, params, mesh):
-    points = RNG.uniform(-0.03, 0.03, (600, 3))
-    ours = PointShape.of(shape(kind, params)).distance(points)
-    truth = -trimesh.proximity.signed_distance(mesh, points)
-    assert ours == pytest.approx(truth, abs=2e-4)
-    assert (ours < 0).sum() > 5 and (ours > 0).sum() > 5  # both sides were tried
+def test_primitive_hits_match_trimesh(kind, params, mesh):
+    """A shape at random poses meets the points exactly where trimesh says it comes near.
+
+    Points 4 cm apart put the tested poses on either side of the grid's cell borders.
+    """
+    points = np.array([[0.0, 0.0, 0.0], [0.04, 0.01, -0.02], [-0.03, 0.045, 0.01]])
+    poses = random_poses(400, 0.06)
+    truth = signed_to_points(mesh, poses, points)
+    clear = 0.005
+    radius = float(np.max(np.linalg.norm(mesh.vertices, axis=1)))
+    shapes = point_shapes([shape(kind, params)], np.array([radius]))
+    hit = SceneCloud(points, clear).grasps_hit(poses[:, None], shapes)
+    sure = np.abs(truth - clear) > 3e-4  # the tessellation's error
+    assert np.array_equal(hit[sure], truth[sure] < clear)
+    assert hit.sum() > 20 and (~hit).sum() > 20  # both sides were tried
 
 
-def test_mesh_distance_is_exact_inside_and_a_lower_bound_outside():
+def test_mesh_hits_are_exact_inside_and_err_towards_a_collision():
+    """A mesh is its convex hull: every true hit is found, and a point inside always is."""
     mesh = trimesh.creation.box((0.03, 0.02, 0.05))
     mesh.apply_translation((0.01, 0.0, 0.0))
-    points = RNG.uniform(-0.05, 0.05, (400, 3))
-    ours = PointShape.of(shape('mesh', (), mesh)).distance(points)
-    truth = -trimesh.proximity.signed_distance(mesh, points)
-    inside = truth < 0
-    assert ours[inside] == pytest.approx(truth[inside], abs=1e-6)
-    assert np.all(ours[~inside] <= truth[~inside] + 1e-9)
-    assert np.all(ours[~inside] > 0)
+    points = np.array([[0.0, 0.0, 0.0], [0.05, 0.02, 0.01]])
+    poses = random_poses(400, 0.06)
+    truth = signed_to_points(mesh, poses, points)
+    radius = float(np.max(np.linalg.norm(mesh.vertices, axis=1)))
+    shapes = point_shapes([shape('mesh', (), mesh)], np.array([radius]))
+    hit = SceneCloud(points, 0.004).grasps_hit(poses[:, None], shapes)
+    assert np.all(hit[truth < 0.004 - 1e-9])
+    assert (truth < 0).sum() > 5 and (~hit).sum() > 20
 
 
-def test_nearest_is_the_exact_distance_within_each_reach():
-    """Reaches from 1 cm to 9 cm (fingertips to the palm) in bands: brute force agrees."""
+def test_groups_meet_the_points_as_brute_force_says():
+    """Spheres from 1 cm (fingertips) to 9 cm (the palm), grouped, some beyond the grid."""
     points = RNG.uniform(-0.1, 0.1, (500, 3))
     cloud = SceneCloud(points, 0.005)
-    centres = RNG.uniform(-0.15, 0.15, (3000, 3))
-    reach = RNG.choice([0.01, 0.017, 0.03, 0.05, 0.09], len(centres))
-    exact = np.linalg.norm(centres[:, None] - points[None], axis=2).min(axis=1)
-    near = cloud.nearest(centres, reach)
-    inside = exact <= reach
-    assert inside.sum() > 500 and (~inside).sum() > 500
-    assert np.allclose(near[inside], exact[inside], atol=1e-12)
-    assert np.all(near[~inside] > reach[~inside])
-    assert np.all(np.isinf(SceneCloud(np.zeros((0, 3)), 0.005).nearest(centres, reach)))
+    radii = np.array([0.01, 0.017, 0.03, 0.05, 0.09])
+    spheres = [shape('sphere', (r,)) for r in radii]
+    poses = random_poses(3000, 0.2).reshape(600, 5, 4, 4)
+    tested = RNG.uniform(size=(600, 5)) < 0.8
+    gaps = np.linalg.norm(poses[..., None, :3, 3] - points, axis=-1).min(axis=-1) - radii
+    truth = np.any((gaps < 0.005) & tested, axis=1)
+    hit = cloud.grasps_hit(poses, point_shapes(spheres, radii), tested)
+    assert truth.sum() > 100 and (~truth).sum() > 100
+    assert np.array_equal(hit, truth)
+    assert cloud.hits(poses, point_shapes(spheres, radii)) == bool(truth.any())
+    empty = SceneCloud(np.zeros((0, 3)), 0.005)
+    assert not empty.grasps_hit(poses, point_shapes(spheres, radii)).any()
+    assert grid_cell(RNG.uniform(-20, 20, (10, 3))) > GRID_CELL  # a room-sized cloud
 
 
 def test_thin_keeps_one_point_per_voxel():
@@ -80,6 +117,18 @@ def test_thin_keeps_one_point_per_voxel():
     cells = {tuple(c) for c in np.floor(points / 0.01).astype(int)}
     assert len(kept) == len(cells)
     assert len({tuple(c) for c in np.floor(kept / 0.01).astype(int)}) == len(kept)
+
+
+def test_isolated_points_are_those_with_too_few_neighbours():
+    """The radius outlier filter against brute-force neighbour counts (2.5 voxels)."""
+    points = np.vstack([RNG.uniform(0, 0.1, (1500, 3)), RNG.uniform(0, 0.1, (40, 3)) + 0.5])
+    voxel = 0.004
+    gaps = np.linalg.norm(points[:, None] - points[None], axis=2)
+    others = (gaps <= 2.5 * voxel).sum(axis=1) - 1
+    kept = isolated_dropped(points, voxel)
+    truth = points[others >= OUTLIER_NEIGHBOURS]
+    assert 100 < len(truth) < len(points) - 30  # both kinds of points were tried
+    assert np.array_equal(kept, truth)  # the same points, in their order
 
 
 def box_pose(gap: float, mug: trimesh.Trimesh) -> np.ndarray:
