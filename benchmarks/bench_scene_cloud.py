@@ -7,8 +7,10 @@ simulated depth camera (core/picking/camera.py, Kinect noise) 0.7 m away looking
 50 degrees, organised 640 x 480 (307 200 points, about 8 % missing), x y z float32 and
 x y z float32 as a driver publishes it. ``select_grasps`` for 5 grasps with the table
 plane, ``--calls`` times each, interleaved: without obstacles, with the three neighbours
-as boxes (what the stack would send knowing them exactly), with the camera's cloud; the
-median and p90 of each and the differences of the medians. In-process, the
+as boxes (what the stack would send knowing them exactly), with the camera's cloud, and
+two requests the node refuses at their first check (max_count 0), with and without the
+cloud (what carrying the message costs); the median and p90 of each and the differences
+of the medians. In-process, the
 same selection's cloud preparation (crop, thinning, KD-tree) is timed alone.
 """
 from __future__ import annotations
@@ -55,6 +57,10 @@ PARAMS = """grasp_planner:
     cache_dir: {cache}
     max_select_seconds: 5.0
 """
+# Requests the node refuses at their first check (max_count 0), with and without the
+# cloud: the difference is what carrying the message costs (DDS, rclpy's conversions).
+REFUSED = 'refused at once, with the cloud'
+REFUSED_BARE = 'refused at once, no cloud'
 NEIGHBOURS = [((0.05, 0.04, 0.10), (0.5, 0.085, 0.05)), ((0.06, 0.06, 0.06), (0.5, -0.09, 0.03)),
               ((0.04, 0.08, 0.12), (0.395, 0.0, 0.06))]
 
@@ -74,9 +80,10 @@ def scene_cloud(mug: trimesh.Trimesh, lift: float) -> np.ndarray:
     return DepthCamera(look_at(eye, (0.5, 0.0, 0.04))).capture(model, mujoco.MjData(model), 1)
 
 
-def request(lift: float, cloud=None, boxes: bool = False) -> SelectGrasps.Request:
+def request(lift: float, cloud=None, boxes: bool = False, count: int = 5
+            ) -> SelectGrasps.Request:
     """The mug's selection: bare, with the cloud, or with the neighbours as boxes."""
-    req = SelectGrasps.Request(object_id='mug', max_count=5, use_support_plane=True)
+    req = SelectGrasps.Request(object_id='mug', max_count=count, use_support_plane=True)
     for size, position in NEIGHBOURS if boxes else ():
         req.primitives.append(SolidPrimitive(type=SolidPrimitive.BOX, dimensions=list(size)))
         pose = Pose()
@@ -128,16 +135,18 @@ def main() -> None:
                 break
             time.sleep(1.0)
         times: dict[str, list[float]] = {'no obstacles': [], 'neighbours as boxes': [],
-                                         'camera cloud': []}
+                                         'camera cloud': [], REFUSED: [], REFUSED_BARE: []}
         answers = {}
         for i in range(args.calls + 2):
             for name, req in (('no obstacles', request(lift)),
                               ('neighbours as boxes', request(lift, boxes=True)),
-                              ('camera cloud', request(lift, cloud))):
+                              ('camera cloud', request(lift, cloud)),
+                              (REFUSED, request(lift, cloud, count=0)),
+                              (REFUSED_BARE, request(lift, count=0))):
                 t0 = time.perf_counter()
                 resp, _ = call_service(executor, client, req, 60)
                 dt = (time.perf_counter() - t0) * 1000
-                assert resp is not None and resp.success, resp
+                assert resp is not None and resp.success != name.startswith('refused'), resp
                 answers[name] = resp
                 if i >= 2:  # two warm-up rounds
                     times[name].append(dt)
@@ -155,12 +164,14 @@ def main() -> None:
         resp = answers[name]
         print(f'| {name} | {statistics.median(values):.1f} | '
               f'{values[int(0.9 * (len(values) - 1))]:.1f} | {len(resp.grasps)} | '
-              f'{resp.message.split("rejected: ")[-1]} |')
+              f'{resp.message.split("rejected: ")[-1] if resp.success else "(refused)"} |')
     median = {name: statistics.median(values) for name, values in times.items()}
     bare = median['camera cloud'] - median['no obstacles']
     boxed = median['camera cloud'] - median['neighbours as boxes']
+    carried = median[REFUSED] - median[REFUSED_BARE]
     print(f'\nThe cloud adds {bare:.1f} ms to the median of the bare selection, {boxed:.1f} '
-          'ms to that of the same neighbours given as boxes.')
+          f'ms to that of the same neighbours given as boxes; carrying it alone {carried:.1f} ms '
+          '(the refused requests with and without it).')
     in_process(mug, lift, points, args.frames)
 
 

@@ -44,19 +44,33 @@ def grasp_shapes(hand: HandModel, grasp: Grasp) -> list[PlacedShape]:
     return placed_shapes(hand, q, grasp_palm_pose(grasp))
 
 
+def cone_triangles(points: np.ndarray, normals: np.ndarray, friction: float,
+                   height: float = CONE_HEIGHT, sections: int = 16) -> np.ndarray:
+    """Triangles (C, sections, 3, 3) of open cones at C contacts, as friction_cone builds.
+
+    ``points`` (C,3) the apexes, ``normals`` (C,3) their axes (normalised here): one
+    numpy pass for all of them (the RViz markers draw every contact of five grasps).
+    """
+    p = np.asarray(points, dtype=float).reshape(-1, 3)
+    n = np.asarray(normals, dtype=float).reshape(-1, 3)
+    n = n / np.linalg.norm(n, axis=1, keepdims=True)
+    helper = np.where((np.abs(n[:, 0]) < 0.9)[:, None], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0])
+    a = np.cross(n, helper)
+    a /= np.linalg.norm(a, axis=1, keepdims=True)
+    b = np.cross(n, a)
+    angles = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
+    r = height * friction
+    rim = (p + height * n)[:, None] + r * (np.cos(angles)[None, :, None] * a[:, None]
+                                           + np.sin(angles)[None, :, None] * b[:, None])
+    apex = np.broadcast_to(p[:, None], rim.shape)
+    return np.stack([apex, rim, np.roll(rim, -1, axis=1)], axis=2)
+
+
 def friction_cone(point: np.ndarray, normal: np.ndarray, friction: float,
                   height: float = CONE_HEIGHT, sections: int = 16) -> trimesh.Trimesh:
     """Open cone mesh: apex at ``point``, axis along the unit ``normal``, half-angle atan(mu)."""
-    n = np.asarray(normal, dtype=float)
-    n = n / np.linalg.norm(n)
-    a = np.cross(n, [1.0, 0.0, 0.0] if abs(n[0]) < 0.9 else [0.0, 1.0, 0.0])
-    a /= np.linalg.norm(a)
-    b = np.cross(n, a)
-    r = height * friction
-    angles = np.linspace(0.0, 2 * np.pi, sections, endpoint=False)
-    rim = (np.asarray(point) + height * n + r * (np.outer(np.cos(angles), a)
-                                                 + np.outer(np.sin(angles), b)))
-    vertices = np.vstack([point, rim])
+    rim = cone_triangles(point, normal, friction, height, sections)[0, :, 1]
+    vertices = np.vstack([np.asarray(point, dtype=float).reshape(1, 3), rim])
     faces = [[0, 1 + i, 1 + (i + 1) % sections] for i in range(sections)]
     return trimesh.Trimesh(vertices, np.array(faces), process=False)
 

@@ -108,10 +108,19 @@ def pose_to_matrix(pose: Pose, where: str, max_distance: float | None = None):
 
 def matrix_to_pose(m) -> Pose:
     """geometry_msgs/Pose of a 4x4 matrix (m)."""
-    q = Rotation.from_matrix(m[:3, :3]).as_quat()
-    return Pose(position=Point(x=float(m[0, 3]), y=float(m[1, 3]), z=float(m[2, 3])),
-                orientation=Quaternion(x=float(q[0]), y=float(q[1]), z=float(q[2]),
-                                       w=float(q[3])))
+    return matrices_to_poses(np.asarray(m, float)[None])[0]
+
+
+def matrices_to_poses(ms: np.ndarray) -> list[Pose]:
+    """geometry_msgs/Poses of (N,4,4) matrices (m): one scipy Rotation call for them all.
+
+    A call costs about 0.3 ms whatever N, so a marker array's 90 shapes take one.
+    """
+    if not len(ms):
+        return []
+    quats = Rotation.from_matrix(ms[:, :3, :3]).as_quat().tolist()
+    return [Pose(position=Point(x=x, y=y, z=z), orientation=Quaternion(x=a, y=b, z=c, w=d))
+            for (x, y, z), (a, b, c, d) in zip(ms[:, :3, 3].tolist(), quats)]
 
 
 def obstacles_from_request(request, limits: RequestLimits = RequestLimits()

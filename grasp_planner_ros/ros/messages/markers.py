@@ -2,36 +2,37 @@
 from __future__ import annotations
 
 import numpy as np
-import trimesh
 from builtin_interfaces.msg import Time
-from geometry_msgs.msg import Point, Vector3
+from geometry_msgs.msg import Point, Pose, Vector3
 from grasp_planner_interfaces.msg import Grasp
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
 from ...core.hand.model import HandModel
-from ...core.pictures.scene import PlacedShape, friction_cone, placed_shapes, shape_mesh
-from .conversions import matrix_to_pose, pose_to_matrix
+from ...core.pictures.scene import PlacedShape, cone_triangles, placed_shapes, shape_mesh
+from .conversions import matrices_to_poses, pose_to_matrix
 
 
-def _triangle_points(mesh: trimesh.Trimesh) -> list[Point]:
-    """Corners of every triangle of a mesh, three per triangle (a TRIANGLE_LIST's points)."""
-    return [Point(x=float(x), y=float(y), z=float(z)) for x, y, z in
-            mesh.triangles.reshape(-1, 3)]
+def _points(corners: np.ndarray) -> list[Point]:
+    """Point messages of (K,3) corners (m): a TRIANGLE_LIST's, three per triangle."""
+    return [Point(x=x, y=y, z=z) for x, y, z in np.asarray(corners, dtype=float).tolist()]
 
 
-def _shape_marker(placed: PlacedShape, header: Header, ns: str, marker_id: int,
+def _shape_marker(placed: PlacedShape, pose: Pose, header: Header, ns: str, marker_id: int,
                   colour: ColorRGBA) -> Marker:
-    """Build the marker of one placed hand shape (a primitive, or triangles for a mesh)."""
+    """Build the marker of one placed hand shape at ``pose`` (its placed pose's message).
+
+    A primitive, or triangles for a mesh (placed, so the marker's own pose is identity).
+    """
     shape = placed.shape
     marker = Marker(header=header, ns=ns, id=marker_id, action=Marker.ADD, color=colour)
     if shape.kind == 'mesh':
         marker.type = Marker.TRIANGLE_LIST
         marker.pose.orientation.w = 1.0
         marker.scale = Vector3(x=1.0, y=1.0, z=1.0)
-        marker.points = _triangle_points(shape_mesh(shape, placed.pose))
+        marker.points = _points(shape_mesh(shape, placed.pose).triangles.reshape(-1, 3))
         return marker
-    marker.pose = matrix_to_pose(placed.pose)
+    marker.pose = pose
     p = shape.params
     if shape.kind == 'box':
         marker.type, marker.scale = Marker.CUBE, Vector3(x=p[0], y=p[1], z=p[2])
@@ -73,15 +74,18 @@ def markers(grasps: list[Grasp], frame_id: str, stamp: Time, top: int = 5,
                        scale=Vector3(x=1.0, y=1.0, z=1.0),
                        color=ColorRGBA(r=1.0, g=0.6, b=0.05, a=0.6 * fade))
         cones.pose.orientation.w = 1.0
-        for c in g.contacts:
-            cone = friction_cone(np.array([c.position.x, c.position.y, c.position.z]),
-                                 np.array([c.normal.x, c.normal.y, c.normal.z]), friction)
-            cones.points += _triangle_points(cone)
+        if g.contacts:
+            corners = cone_triangles(
+                [[c.position.x, c.position.y, c.position.z] for c in g.contacts],
+                [[c.normal.x, c.normal.y, c.normal.z] for c in g.contacts], friction)
+            cones.points = _points(corners.reshape(-1, 3))
         out.markers += [arrow, dots, cones]
         if hand is not None:
             q = hand.configuration(list(g.joint_state.name), list(g.joint_state.position))
             palm = pose_to_matrix(g.palm_pose.pose, f'grasp {rank} palm_pose')
             colour = ColorRGBA(r=0.3, g=0.5, b=0.86, a=0.5 * fade)
-            out.markers += [_shape_marker(placed, header, f'hand_{rank}', i, colour)
-                            for i, placed in enumerate(placed_shapes(hand, q, palm))]
+            shapes = placed_shapes(hand, q, palm)
+            poses = matrices_to_poses(np.array([s.pose for s in shapes]))
+            out.markers += [_shape_marker(placed, pose, header, f'hand_{rank}', i, colour)
+                            for i, (placed, pose) in enumerate(zip(shapes, poses))]
     return out

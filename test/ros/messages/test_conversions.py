@@ -114,4 +114,12 @@ def test_markers_show_the_posed_hand_and_cones():
             assert min(np.linalg.norm(t - p) for t in tips) < 0.02
         [cones] = [m for m in array.markers if m.ns == 'friction_cones' and m.id == rank]
         assert len(cones.points) == 3 * 16 * len(msgs[rank].contacts)
+        corners = np.array([[q.x, q.y, q.z] for q in cones.points]).reshape(-1, 16, 3, 3)
+        for c, cone in zip(msgs[rank].contacts, corners):
+            apex = np.array([c.position.x, c.position.y, c.position.z])
+            normal = np.array([c.normal.x, c.normal.y, c.normal.z])
+            assert np.allclose(cone[:, 0], apex)  # every triangle from the contact
+            sides = cone[:, 1:].reshape(-1, 3) - apex
+            cosines = sides @ normal / np.linalg.norm(sides, axis=1) / np.linalg.norm(normal)
+            assert np.allclose(np.arccos(cosines), np.arctan(0.5))  # half-angle atan(mu)
     assert not [m for m in array.markers if m.ns == 'hand_2']
