@@ -30,7 +30,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ...hand.kinematics import FingerBatch
 from ...hand.model import IK_DAMPING, IK_ITERATIONS, IK_STALL, IK_TOLERANCE, HandModel
 from ...objects.model import ObjectModel
 from ...objects.supports import Support
@@ -79,14 +78,13 @@ def finger_placer(hand: HandModel, finger: int, collider: HandCollider,
     Its fingertip placements serve the fingers that do not sweep (link_contacts.py; with
     contacts 'tips' a finger with fewer than three joints too, whose tip touches
     tangentially), from the reach map's samples (joint values, tip centres and damped
-    least-squares step matrices, FingerBatch.step_matrices); its free postures every
-    finger.
+    least-squares step matrices, cached with the map); its free postures every finger.
     """
     f = hand.fingers[finger]
     tip = f.tip
     assert tip is not None
     reach = workspace.reach
-    steps = FingerBatch(hand, f).step_matrices(reach.jacobians)
+    steps = reach.steps
     return FingerPlacer(
         hand.model, collider.geometry, f.cols.astype(float), hand.mimic_table(), f.tip_frame,
         f.select, f.flex.astype(float), f.closing, f.lower, f.upper, tip_radius=f.tip_radius,

@@ -54,8 +54,10 @@ class ReachMap:
     voxel the index of one sampled configuration whose tip centre lies in it, the one
     nearest the voxel centre, or -1. Per sample: tip centre ``points`` (M,3 m), actuated
     joint values ``configs`` (M,k rad), used to seed the IK, and the unit force axis
-    ``axes`` (M,3, filters.force_axis) there, used to pre-screen contacts, and the tip
-    Jacobian ``jacobians`` (M,3,k), for the first IK step. The sphere
+    ``axes`` (M,3, filters.force_axis) there, used to pre-screen contacts, the tip
+    Jacobian ``jacobians`` (M,3,k) and its damped least-squares step matrix ``steps``
+    (M,k,3, FingerBatch.step_matrices), for the first IK step (built and cached with the
+    map, so a plan does not recompute them). The sphere
     set is the paper's model of the same space, inside it; the map also covers the
     thin layer near the joint limits that no sphere reaches.
     """
@@ -67,6 +69,7 @@ class ReachMap:
     configs: np.ndarray
     axes: np.ndarray
     jacobians: np.ndarray
+    steps: np.ndarray
 
     def lookup(self, points: np.ndarray) -> np.ndarray:
         """Sample index for each point (root frame, m); -1 outside the reached voxels.
@@ -233,7 +236,7 @@ def reach_map(batch: FingerBatch, params: WorkspaceParams) -> ReachMap:
     configs = values[chosen]
     jacobians = batch.tip_jacobians(configs)
     return ReachMap(origin, h, grid, points[chosen], configs,
-                    force_axes(jacobians, finger), jacobians)
+                    force_axes(jacobians, finger), jacobians, batch.step_matrices(jacobians))
 
 
 def _tube(points: np.ndarray, origin: np.ndarray, h: float, shape: tuple

@@ -24,7 +24,7 @@ from .workspace import FingerWorkspace, ReachMap, WorkspaceParams, grasp_centre,
 
 spatial = lazy_module('scipy.spatial')
 
-FORMAT = 'spheres+reach-map/6'  # change when the cached arrays change
+FORMAT = 'spheres+reach-map/7'  # change when the cached arrays change
 _log = logging.getLogger(__name__)
 
 
@@ -38,7 +38,7 @@ def _workspaces(arrays: dict[str, np.ndarray], fingers: int) -> list[FingerWorks
         return [FingerWorkspace(arrays[f'c{i}'], arrays[f'r{i}'],
                                 ReachMap(arrays[f'o{i}'], float(arrays[f'v{i}']),
                                          arrays[f'g{i}'], arrays[f'p{i}'], arrays[f'q{i}'],
-                                         arrays[f'a{i}'], arrays[f'j{i}']))
+                                         arrays[f'a{i}'], arrays[f'j{i}'], arrays[f's{i}']))
                 for i in range(fingers)]
     except KeyError:
         return None
@@ -65,7 +65,8 @@ def load_hand_models(hand: HandModel, params: WorkspaceParams, cache_dir: Path |
         m = w.reach
         arrays.update({f'c{i}': w.centres, f'r{i}': w.radii, f'o{i}': m.origin,
                        f'v{i}': np.array(m.voxel), f'g{i}': m.grid, f'p{i}': m.points,
-                       f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians})
+                       f'q{i}': m.configs, f'a{i}': m.axes, f'j{i}': m.jacobians,
+                       f's{i}': m.steps})
     store_arrays(path, arrays)
     return workspaces, centre
 

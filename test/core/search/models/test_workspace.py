@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from grasp_planner_ros.core.hand.model import load_hand
+from grasp_planner_ros.core.hand.model import IK_DAMPING, load_hand
 from grasp_planner_ros.core.search.models.workspace import (WorkspaceParams, finger_workspace,
                                                             grasp_centre, hand_workspaces)
 
@@ -93,8 +93,11 @@ def test_reach_map_holds_what_the_finger_reaches(name):
             tip = hand.tip_position(hand.with_finger(hand.rest_q, f, m.configs[i]), f)
             np.testing.assert_allclose(tip, m.points[i], atol=1e-9)
             assert m.lookup(tip[None])[0] == i
-            np.testing.assert_allclose(m.jacobians[i], hand.tip_jacobian(
-                hand.with_finger(hand.rest_q, f, m.configs[i]), f), atol=1e-9)
+            jac = hand.tip_jacobian(hand.with_finger(hand.rest_q, f, m.configs[i]), f)
+            np.testing.assert_allclose(m.jacobians[i], jac, atol=1e-9)
+            # the cached first IK step: damped least squares J^T (J J^T + damping)^-1
+            np.testing.assert_allclose(m.steps[i], jac.T @ np.linalg.inv(jac @ jac.T + IK_DAMPING),
+                                       rtol=1e-6, atol=1e-9)
         far = w.centres[0] + np.array([1.0, 0.0, 0.0])
         assert m.lookup(far[None])[0] == -1
 
