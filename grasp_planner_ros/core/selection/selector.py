@@ -95,9 +95,10 @@ class GraspSelector:
         self._retreats = np.array([self._retreat(k) for k in range(self.steps, -1, -1)])
         self._object_box = (np.asarray(object_mesh.bounds, dtype=float)
                             if object_mesh is not None else None)
-        # Pose of every collision shape of every grasp in the object frame (G,S,4,4) and
-        # their bounding spheres: a selection then costs one product per shape, and one
-        # vectorised pass settles most grasps without fcl.
+        # Pose of every collision shape of every grasp in the object frame (G,S,4,4): a
+        # selection then costs one product per shape, and one vectorised pass over their
+        # centres with the shapes' bounding radii (HandShapes.radii) settles most grasps
+        # without fcl.
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
         index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
         self._rests = [(np.asarray(r['up'], float),
