@@ -144,7 +144,9 @@ def main() -> None:
                 grasps = table_list(args, hand_name, path, scale, positions, orientations,
                                     cache)
                 mesh_selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
-            rng = np.random.default_rng([args.seed, len(rows)])
+            # seeded per hand's row count: every hand sees the same views, alone or after
+            # another hand in the same run
+            rng = np.random.default_rng([args.seed, sum(r['hand'] == hand_name for r in rows)])
             for v in range(args.views if group == 'shipped' else args.test_views):
                 rest, _ = settle(scene, yawed(pose, (0.0, 0.0, 1.0), rng.uniform(-np.pi, np.pi)),
                                  mesh.vertices)
