@@ -18,7 +18,7 @@ shape's test visits the points in the cells its bounding sphere overlaps and tak
 those within that sphere, the exact distance in the shape's frame: spheres, boxes and
 cylinders exactly, meshes by their convex hull's face planes (a bound from below
 outside, so the test errs towards a collision). Compiled, every grasp of a list is
-tested exactly at the cost a KD-tree query per shape had (bench_scene_cloud).
+tested exactly, 64 a call (timing: bench_scene_cloud).
 """
 from __future__ import annotations
 
@@ -79,7 +79,8 @@ def point_shapes(shapes: list[CollisionShape], radii: np.ndarray) -> PointShapes
     ``radii`` (S,): each shape's bounding radius about its origin (m). Spheres, boxes and
     cylinders are exact; a mesh is its convex hull's face planes (unit normals, offsets).
     """
-    params, starts, planes = np.zeros((len(shapes), 3)), [0], [np.zeros((0, 4))]
+    params = np.zeros((len(shapes), 3))
+    planes = []
     for i, shape in enumerate(shapes):
         if shape.kind == 'mesh':
             hull = trimesh.Trimesh(shape.vertices, shape.faces, process=False).convex_hull
@@ -88,10 +89,11 @@ def point_shapes(shapes: list[CollisionShape], radii: np.ndarray) -> PointShapes
             planes.append(np.column_stack([normals, offsets]))
         else:
             params[i, :len(shape.params)] = shape.params
-        starts.append(starts[-1] + (len(planes[-1]) if shape.kind == 'mesh' else 0))
+            planes.append(np.zeros((0, 4)))
+    starts = np.concatenate([[0], np.cumsum([len(p) for p in planes])]).astype(np.int64)
     return PointShapes(np.array([KINDS[s.kind] for s in shapes], np.int64), params,
-                       np.asarray(radii, float), np.array(starts, np.int64),
-                       np.ascontiguousarray(np.vstack(planes)))
+                       np.asarray(radii, float), starts,
+                       np.ascontiguousarray(np.vstack(planes or [np.zeros((0, 4))])))
 
 
 def grid_cell(points: np.ndarray) -> float:
