@@ -54,12 +54,12 @@ def execute(server: ServerState, goal_handle) -> ComputeGrasps.Result:
         result.grasp_count = len(grasp_list.grasps)
         result.message = (f'{result.grasp_count} grasps for {object_id!r} '
                           f'({"cached" if from_cache else "computed"})')
-        entry = server.store.entry(object_id)
+        entry, stamp = server.store.entry(object_id), server.now()
         server.topics.publish(
-            server.store.messages(object_id, grasp_list, server.topics.count,
-                                  server.now()),
+            server.store.messages(object_id, grasp_list, server.topics.count, stamp),
             entry.frame_id, object_id, 'compute_grasps',
-            grasp_list.stats.get('cache_key', ''), len(grasp_list.grasps), same_as_last=True)
+            grasp_list.stats.get('cache_key', ''), len(grasp_list.grasps), stamp,
+            same_as_last=True)
         goal_handle.succeed()
     except PlanningStopped as exc:
         result.success, result.message = False, f'canceled: {exc}'

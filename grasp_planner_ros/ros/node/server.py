@@ -230,10 +230,12 @@ class GraspServer:
             self._precompute.join(timeout)
 
     def close(self) -> None:
-        """Finish the recording (its summary and footer); stop taking parameter changes."""
+        """Send the queued topics, finish the recording; stop taking parameter changes."""
         if self._taking_parameters:
             self._taking_parameters = False
             self.node.remove_on_set_parameters_callback(self._on_set_parameters)
+        if self.topics is not None:
+            self.topics.stop()
         if self.recorder is not None:
             self.recorder.close()
 

@@ -62,7 +62,7 @@ def get_grasps(server: ServerState, request: GetGrasps.Request,
     response.message = (f'{served} of {len(grasp_list.grasps)} grasps for '
                         f'{request.object_id!r} ({origin})')
     server.topics.publish(msgs, entry.frame_id, request.object_id, 'get_grasps', key,
-                          len(grasp_list.grasps), same_as_last=True)
+                          len(grasp_list.grasps), stamp, same_as_last=True)
 
 
 def _distance(value: float, name: str, bound: float, low: float = 0.0) -> float:
@@ -176,4 +176,4 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
              if result.stopped_early else '')
     response.message = result.summary(len(grasp_list.grasps)) + early
     server.topics.publish(grasps, frame, request.object_id, 'select_grasps', key,
-                          len(grasps))
+                          len(grasps), stamp)

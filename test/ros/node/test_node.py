@@ -43,12 +43,22 @@ def select_client(node):
     return wait_for_service(client_node, SelectGrasps, '/grasp_planner/select_grasps')
 
 
-def latest(client_node, msg_type, topic, timeout=20.0):
-    """First message a fresh transient-local subscriber gets on ``topic``."""
+def latest(client_node, msg_type, topic, stamp, timeout=20.0):
+    """The message of ``stamp`` a fresh transient-local subscriber gets on ``topic``.
+
+    The topics follow the answer (sent by the node's own thread): wait for its stamp (a
+    MarkerArray's: its first marker's).
+    """
     got = []
+
+    def answered() -> bool:
+        msg = got[-1] if got else None
+        header = getattr(msg, 'header', None) or (msg.markers[0].header if msg and msg.markers
+                                                  else None)
+        return header is not None and header.stamp == stamp
     sub = client_node.create_subscription(msg_type, topic, got.append, LATCHED)
     try:
-        spin_until(client_node, lambda: got, timeout, f'a message on {topic}')
+        spin_until(client_node, answered, timeout, f'the message of the answer on {topic}')
     finally:
         client_node.destroy_subscription(sub)
     return got[-1]
@@ -67,12 +77,13 @@ def test_service_returns_sorted_list_and_topics_match(node):
     assert len(g0.contacts) >= 3 and len(g0.joint_state.name) == 17
     q = g0.palm_pose.pose.orientation
     assert abs(q.x ** 2 + q.y ** 2 + q.z ** 2 + q.w ** 2 - 1) < 1e-9
-    poses = latest(client_node, PoseArray, '/grasp_planner/grasp_poses')
+    stamp = g0.palm_pose.header.stamp
+    poses = latest(client_node, PoseArray, '/grasp_planner/grasp_poses', stamp)
     assert poses.header.frame_id == 'box_frame'
     assert len(poses.poses) == min(100, resp.total_count)  # topic_grasp_count
     assert [(p.position.x, p.orientation.w) for p in poses.poses[:len(resp.grasps)]] == \
         [(g.palm_pose.pose.position.x, g.palm_pose.pose.orientation.w) for g in resp.grasps]
-    markers = latest(client_node, MarkerArray, '/grasp_planner/grasp_markers')
+    markers = latest(client_node, MarkerArray, '/grasp_planner/grasp_markers', stamp)
     hand = [m for m in markers.markers if m.ns == 'hand_0']
     assert len(hand) > 10 and all(m.header.frame_id == 'box_frame' for m in hand)
     assert {m.ns for m in markers.markers} >= {'palm', 'contacts', 'friction_cones'}

@@ -31,11 +31,12 @@ POSES = ('grasp_poses', 'pre_grasp_poses')
 STATES = ('grasp_joint_states', 'pre_grasp_joint_states', 'squeeze_joint_states')
 
 
-def collect_all(client_node, count: int, timeout: float = 30.0) -> dict:
+def collect_all(client_node, count: int, stamp, timeout: float = 30.0) -> dict:
     """Fresh latched subscribers on every grasp topic: the messages of one list, by topic.
 
-    PoseArray topics give their last message, JointState topics the list of the info
-    message's stamp, 'info' the GraspListInfo.
+    ``stamp``: the answer's; the topics follow the answer, so wait for its list. PoseArray
+    topics give their message of that stamp, JointState topics the list of it, 'info' the
+    GraspListInfo.
     """
     got = {name: [] for name in POSES + STATES + ('info',)}
     subs = [client_node.create_subscription(PoseArray, f'{NODE}/{name}', got[name].append,
@@ -50,7 +51,7 @@ def collect_all(client_node, count: int, timeout: float = 30.0) -> dict:
         return [m for m in got[name] if m.header.stamp == stamp]
 
     def complete() -> bool:
-        if not got['info']:
+        if not got['info'] or got['info'][-1].header.stamp != stamp:
             return False
         n = got['info'][-1].count
         return all(len(of_list(p)) == 1 for p in POSES) and \
@@ -66,9 +67,9 @@ def collect_all(client_node, count: int, timeout: float = 30.0) -> dict:
     return out
 
 
-def collect(client_node, count: int, timeout: float = 30.0):
-    """The PoseArray, the JointStates and the info of the list on the topics."""
-    got = collect_all(client_node, count, timeout)
+def collect(client_node, count: int, stamp, timeout: float = 30.0):
+    """The PoseArray, the JointStates and the info of the answer of ``stamp`` on the topics."""
+    got = collect_all(client_node, count, stamp, timeout)
     return got['grasp_poses'], got['grasp_joint_states'], got['info']
 
 
@@ -110,7 +111,7 @@ def test_pose_i_and_joint_state_i_display_grasp_i(client):
     client_node, get = client
     resp = call(client_node, get, GetGrasps.Request(object_id='mug', max_count=10000))
     assert resp.success and len(resp.grasps) > 10, resp.message
-    poses, joints, info = collect(client_node, 100)
+    poses, joints, info = collect(client_node, 100, resp.grasps[0].palm_pose.header.stamp)
     n = min(100, len(resp.grasps))  # topic_grasp_count
     assert (info.object_id, info.request, info.count, info.total_count) == \
         ('mug', 'get_grasps', n, resp.total_count)
@@ -141,7 +142,7 @@ def test_a_select_republishes_in_its_frame_and_says_so(client):
     req.object_pose.pose.orientation.w = 1.0
     resp = call(client_node, select, req)
     assert resp.success and resp.grasps, resp.message
-    poses, joints, info = collect(client_node, 100)
+    poses, joints, info = collect(client_node, 100, resp.grasps[0].palm_pose.header.stamp)
     assert (info.object_id, info.request, info.count) == ('box', 'select_grasps',
                                                           len(resp.grasps))
     assert info.header.frame_id == poses.header.frame_id == 'table'
@@ -156,7 +157,7 @@ def test_pre_grasp_and_squeeze_topics_open_and_press_grasp_i(client):
     client_node, get = client
     resp = call(client_node, get, GetGrasps.Request(object_id='mug', max_count=10000))
     assert resp.success and len(resp.grasps) > 10, resp.message
-    got = collect_all(client_node, 100)
+    got = collect_all(client_node, 100, resp.grasps[0].palm_pose.header.stamp)
     n = min(100, len(resp.grasps))
     assert got['info'].has_postures and got['info'].count == n
     assert len(got['pre_grasp_poses'].poses) == n
