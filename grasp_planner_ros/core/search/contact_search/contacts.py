@@ -115,6 +115,8 @@ class ContactSearch:
         low = 0.5 * min(f.tip_radius for f in hand.fingers)
         self._low = [s.heights(obj.samples.points) < low for s in supports]
         self.support: int | None = None
+        # The last batch searched with a table: (batch, support, its pools on that table).
+        self._table_batch: tuple[FramePools, int, FramePools] | None = None
         # Whether the last grasps() call got past the frame's early checks to placing a
         # thumb: a frame that did not cannot succeed with a table either (use_support).
         self.placed_thumb = False
@@ -133,7 +135,7 @@ class ContactSearch:
         # their reach sample nearest the middle of their biggest spheres: the thumb
         # should oppose it.
         centre = np.mean([w.centres[0] for w in workspaces], axis=0)
-        axes = [w.reach.axes[w.reach.nearest(centre)] for w in workspaces[1:]]
+        axes = [w.reach.axes[w.reach.closest(centre)] for w in workspaces[1:]]
         self.fingers_push = np.mean(axes, axis=0)
         self.fingers_push /= max(np.linalg.norm(self.fingers_push), 1e-12)
 
@@ -179,21 +181,16 @@ class ContactSearch:
         self.placed_thumb = False
         if batch is None:
             batch, k = self.finder.frame_pools([palm_pose]), 0
+        if self.support is not None:
+            batch = self._on_table(batch)
         # The candidate counts first: they cost nothing, the palm test a C++ call.
-        pools: list[Pool] | None = None
-        if self.support is None:
-            counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
-        else:
-            low = self._low[self.support]
-            pools = [p.where(~low[p.samples])
-                     for p in (batch.pool(k, fi) for fi in range(len(hand.fingers)))]
-            counts = [len(p.samples) for p in pools]
+        counts = [batch.count(k, fi) for fi in range(len(hand.fingers))]
         touches: dict[int, list[tuple[int, int]]] = {}
         if self.sweeps is not None:
             touches = self.sweeps.first_touches(palm_pose)
             for fi, columns in touches.items():
                 counts[fi] = len(columns)
-        yield from self._frame_grasps(frame, palm_pose, batch, k, counts, touches, None, pools)
+        yield from self._frame_grasps(frame, palm_pose, batch, k, counts, touches, None)
         if self.power:
             assert self.sweeps is not None
             found = self.sweeps.approach(palm_pose)  # the frame's samples: first_touches above
@@ -201,17 +198,25 @@ class ContactSearch:
                 pose, palm = found
                 touches = self.sweeps.first_touches(pose)
                 counts = [len(touches[fi]) for fi in range(len(hand.fingers))]
-                yield from self._frame_grasps(frame, pose, batch, k, counts, touches, palm,
-                                              pools)
+                yield from self._frame_grasps(frame, pose, batch, k, counts, touches, palm)
+
+    def _on_table(self, batch: FramePools) -> FramePools:
+        """Return ``batch`` less the candidates too low over the current support's table.
+
+        Made once per batch and support: the frames of a batch are searched one after
+        the other with each table (Planner.run).
+        """
+        last = self._table_batch
+        if last is None or last[0] is not batch or last[1] != self.support:
+            assert self.support is not None
+            last = self._table_batch = (batch, self.support,
+                                        batch.without(self._low[self.support]))
+        return last[2]
 
     def _frame_grasps(self, frame: int, palm_pose: np.ndarray, batch: FramePools, k: int,
                       counts: list[int], touches: dict[int, list[tuple[int, int]]],
-                      palm: Touch | None, pools: list[Pool] | None = None
-                      ) -> Iterator[FrameGrasp]:
-        """Yield the grasps of one palm pose (grasps); ``palm``: its palm contact, if any.
-
-        ``pools``: the fingers' candidates, when already taken from ``batch``.
-        """
+                      palm: Touch | None) -> Iterator[FrameGrasp]:
+        """Yield the grasps of one palm pose (grasps); ``palm``: its palm contact, if any."""
         hand, col = self.hand, self.collider
         outcomes = (self.stats.outcomes if self.support is None
                     else self.stats.support_outcomes)
@@ -224,8 +229,7 @@ class ContactSearch:
         if possible[0] + extra < 3:
             outcomes['fewer_than_3_contacts'] += 1
             return
-        if pools is None:
-            pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
+        pools = [batch.pool(k, fi) for fi in range(len(hand.fingers))]
         if palm is None and col.palm_collides(palm_pose, hand.rest_q):
             outcomes['palm_collision'] += 1
             return

@@ -50,6 +50,19 @@ class FramePools:
         self._pools = pools
         self._bounds = [np.searchsorted(f, np.arange(frames + 1)) for f in frame_of]
 
+    def without(self, drop: np.ndarray) -> FramePools:
+        """Return the pools less the candidates at the samples where ``drop`` (N bool) holds.
+
+        Every frame keeps its other candidates in their order: pool(k, finger) of the
+        result is pool(k, finger).where(~drop[samples]) of this batch, made in one pass.
+        """
+        out = FramePools([], [], 0)
+        for pool, bounds in zip(self._pools, self._bounds):
+            keep = ~drop[pool.samples]
+            out._pools.append(pool.where(keep))
+            out._bounds.append(np.concatenate([[0], np.cumsum(keep)])[bounds])
+        return out
+
     def count(self, k: int, finger: int) -> int:
         """Return how many candidates the finger has in frame ``k`` of the batch."""
         bounds = self._bounds[finger]

@@ -78,8 +78,12 @@ class ReachMap:
         """
         return voxel_values(self.grid, self.origin, self.voxel, points).astype(np.intp)
 
+    def closest(self, point: np.ndarray) -> int:
+        """Index of the sample nearest to one point (root frame, m), without a tree."""
+        return int(np.argmin(np.sum((self.points - point) ** 2, axis=1)))
+
     def nearest(self, points: np.ndarray) -> np.ndarray:
-        """Index of the sample nearest to each point (root frame, m)."""
+        """Index of the sample nearest to each point (root frame, m; a KD-tree, built once)."""
         if not hasattr(self, '_tree'):
             self._tree = spatial.cKDTree(self.points)
         return self._tree.query(points)[1]
