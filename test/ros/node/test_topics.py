@@ -152,6 +152,27 @@ def test_a_select_republishes_in_its_frame_and_says_so(client):
         [list(g.joint_state.position) for g in resp.grasps]
 
 
+def test_answers_back_to_back_leave_the_last_one_on_the_topics(client):
+    """The topics follow the answers in their order: the last call's list stays latched."""
+    client_node, get = client
+    select = wait_for_service(client_node, SelectGrasps, f'{NODE}/select_grasps')
+    answers = []
+    for frame in ('table', 'world', 'camera'):
+        req = SelectGrasps.Request(object_id='box', max_count=3)
+        req.object_pose.header.frame_id = frame
+        req.object_pose.pose.position.x = 0.4
+        req.object_pose.pose.orientation.w = 1.0
+        answers.append(call(client_node, select, req))
+        assert answers[-1].success and answers[-1].grasps, answers[-1].message
+    last = answers[-1]
+    poses, joints, info = collect(client_node, 100, last.grasps[0].palm_pose.header.stamp)
+    assert info.header.frame_id == poses.header.frame_id == 'camera'
+    assert [p.position.x for p in poses.poses] == \
+        [g.palm_pose.pose.position.x for g in last.grasps]
+    stamps = [a.grasps[0].palm_pose.header.stamp for a in answers]
+    assert len({(s.sec, s.nanosec) for s in stamps}) == 3  # one stamp per answer
+
+
 def test_pre_grasp_and_squeeze_topics_open_and_press_grasp_i(client):
     """Message i of the executable topics is grasp i: away from its contacts, then past."""
     client_node, get = client
