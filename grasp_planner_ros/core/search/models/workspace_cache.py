@@ -5,12 +5,19 @@ centre (workspace.grasp_centre, where frames are centred), and, for the fingers 
 sweep, their closing sweeps (sweeps.py). Entries live in ``<cache>/workspaces/`` and
 ``<cache>/sweeps/``, ``<key>.npz`` (array_cache.py: checked by a SHA-256, confined to
 their folder); the key covers the hand's files, its model fingerprint and the
-parameters.
+parameters. A process keeps the last hand models it loaded in memory (a node's job
+process or a benchmark plans again and again for one hand: reading and checking the
+Allegro's 85 MB entry took 0.16 s of each plan), keyed by the entry file's identity
+(device, inode, size, modification time), so a rewritten entry is read and checked
+again; an entry modified less than a second before it was read is not kept (a rewrite
+in the same clock tick keeps its time).
 """
 from __future__ import annotations
 
 import dataclasses
 import logging
+import time
+from collections import OrderedDict
 from pathlib import Path
 
 import numpy as np
@@ -26,6 +33,34 @@ spatial = lazy_module('scipy.spatial')
 
 FORMAT = 'spheres+reach-map/7'  # change when the cached arrays change
 _log = logging.getLogger(__name__)
+HandModels = tuple[list[FingerWorkspace], np.ndarray]  # workspaces, grasp centre (m)
+KEPT_MODELS = 2  # hand models a process keeps in memory, the first loaded go first
+SETTLED_NS = 1_000_000_000  # an entry younger than this when read is not kept (ns)
+_kept: OrderedDict[tuple, HandModels] = OrderedDict()
+
+
+def _identity(path: Path) -> tuple | None:
+    """Return what tells an entry file from any rewrite of it, or None (no such file)."""
+    try:
+        st = path.lstat()
+    except OSError:
+        return None
+    return (str(path), st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+
+def _keep(identity: tuple | None, models: HandModels) -> None:
+    """Keep loaded models in memory, if their entry is settled (module doc), read-only."""
+    if identity is None or time.time_ns() - identity[-1] < SETTLED_NS:
+        return
+    for w in models[0]:
+        for a in (w.centres, w.radii,
+                  *(getattr(w.reach, f.name) for f in dataclasses.fields(w.reach))):
+            if isinstance(a, np.ndarray):
+                a.flags.writeable = False
+    models[1].flags.writeable = False
+    _kept[identity] = models
+    while len(_kept) > KEPT_MODELS:
+        _kept.popitem(last=False)
 
 
 def _key(hand: HandModel, params: WorkspaceParams) -> str:
@@ -45,18 +80,24 @@ def _workspaces(arrays: dict[str, np.ndarray], fingers: int) -> list[FingerWorks
 
 
 def load_hand_models(hand: HandModel, params: WorkspaceParams, cache_dir: Path | None
-                     ) -> tuple[list[FingerWorkspace], np.ndarray]:
+                     ) -> HandModels:
     """Algorithm 1 for every finger and the grasp centre (m, root frame), cached (npz).
 
     Computed once per hand and workspace parameters. A damaged, altered or symlinked
-    entry is reported, recomputed and replaced.
+    entry is reported, recomputed and replaced. The models are shared: read them only.
     """
     path = cache_dir / 'workspaces' / f'{_key(hand, params)}.npz' if cache_dir else None
+    identity = _identity(path) if path is not None else None
+    kept = _kept.get(identity) if identity is not None else None
+    if kept is not None:
+        return kept
     arrays = load_arrays(path, 'workspace cache')
     if arrays is not None:
         found = _workspaces(arrays, len(hand.fingers))
         if found is not None and 'centre' in arrays:
-            return found, np.asarray(arrays['centre'], dtype=float)
+            models = found, np.asarray(arrays['centre'], dtype=float)
+            _keep(identity, models)
+            return models
         _log.warning('recomputing workspace cache %s: arrays missing', path)
     workspaces = hand_workspaces(hand, params)
     centre = grasp_centre(workspaces)
