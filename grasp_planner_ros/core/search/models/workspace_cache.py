@@ -7,10 +7,10 @@ sweep, their closing sweeps (sweeps.py). Entries live in ``<cache>/workspaces/``
 their folder); the key covers the hand's files, its model fingerprint and the
 parameters. A process keeps the last hand models it loaded in memory (a node's job
 process or a benchmark plans again and again for one hand: reading and checking the
-Allegro's 85 MB entry took 0.16 s of each plan), keyed by the entry file's identity
-(device, inode, size, modification time), so a rewritten entry is read and checked
-again; an entry modified less than a second before it was read is not kept (a rewrite
-in the same clock tick keeps its time).
+Allegro's 85 MB entry took about 0.09 s of each plan, the file in the page cache), keyed
+by the entry file's identity (device, inode, size, modification time), so a rewritten
+entry is read and checked again; an entry modified less than a second before it was read
+is not kept (a rewrite in the same clock tick keeps its time).
 """
 from __future__ import annotations
 
