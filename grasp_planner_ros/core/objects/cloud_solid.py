@@ -27,8 +27,9 @@ what was seen (steps 1 to 3 in cloud_surface.py):
    that bound, so no finger and no palm passes through the object's hidden back.
 5. ``mirrored_solid`` (completion 'mirror'): the object taken as symmetric about a
    plane square to the table (``mirror_plane``, after Bohg et al. 2011), the shadow
-   carved by the shadow of the mirrored view: its back is the seen surface's mirror
-   image, a guess of the hidden side.
+   carved by the shadow of the mirrored view and cut to the convex hull of the seen and
+   mirrored points: its back is the seen surface's mirror image, a guess of the hidden
+   side.
 
 Contacts belong on the seen surface (the planner keeps the samples that face the
 viewpoint: ObjectModel ``visible_from``) and, with the completion, on the mirrored back
@@ -60,6 +61,7 @@ FREE_RADIUS = 0.006      # m across the view: farther from every seen point is o
 FREE_MARGIN = 0.005      # m in front of the seen surface counts as seen empty
 MIN_ALONG = 0.3          # a ray steeper than this (cosine to the table) counts as this
 CARVE_DEPTH = 0.5        # m: the shadows' reach where a mirrored view carves them
+HULL_MARGIN = 0.001      # m: the convex hull of the seen and mirrored points, grown by this
 FLAT_THICKNESS = 0.002   # m: a cloud thinner than this about its plane is a flat patch
 
 
@@ -190,9 +192,13 @@ def mirrored_solid(points: np.ndarray, viewpoint: np.ndarray,
     mirrored about ``mirror_plane`` is seen from the mirrored viewpoint as the camera saw
     it, so it lies in the shadow of that view too; the solid is the intersection of the
     two shadows (each CARVE_DEPTH deep, or to the table), by manifold3d's exact booleans.
-    Its surface is the seen surface, its mirror image (the guessed back, facing away
-    from the viewpoint) and walls along the rays. Without a mirror plane (a view
-    straight down), the shadow alone.
+    Two shadows meet in wedges beyond the silhouettes (where their walls along the rays
+    cross) that neither view can carve: the solid is also cut to the convex hull of the
+    seen points, their mirror images and both dropped onto the table (HULL_MARGIN out),
+    so that the guessed back ends where the mirrored surface does. Its surface is the
+    seen surface, its mirror image (the guessed back, facing away from the viewpoint)
+    and walls along the rays. Without a mirror plane (a view straight down), the shadow
+    alone.
     """
     shadow = shadow_solid(points, viewpoint, support, CARVE_DEPTH)
     plane = mirror_plane(points, viewpoint, support)
@@ -204,10 +210,26 @@ def mirrored_solid(points: np.ndarray, viewpoint: np.ndarray,
     mirror[:3, 3] = 2.0 * offset * h
     image = shadow.copy()
     image.apply_transform(mirror)  # trimesh turns the faces inside out for det -1
-    carved = trimesh.boolean.intersection([shadow, image], engine='manifold')
+    carved = trimesh.boolean.intersection([shadow, image, _guess_hull(points, mirror, support)],
+                                          engine='manifold')
     if len(carved.faces) == 0:
         raise PlannerInputError('object cloud', 'its mirror image and it share no volume')
     return carved
+
+
+def _guess_hull(points: np.ndarray, mirror: np.ndarray, support: np.ndarray | None
+                ) -> trimesh.Trimesh:
+    """Return the convex hull of the points, their images and their feet, HULL_MARGIN out.
+
+    ``mirror``: the 4x4 reflection about the mirror plane; the feet are the points and
+    images dropped onto ``support`` (the object stands on it: the space under what was
+    seen or guessed down to the table stays in).
+    """
+    both = np.vstack([points, points @ mirror[:3, :3].T + mirror[:3, 3]])
+    if support is not None:
+        both = np.vstack([both, both - (both @ support[:3] + support[3])[:, None] * support[:3]])
+    hull = trimesh.convex.convex_hull(both)
+    return trimesh.Trimesh(hull.vertices + HULL_MARGIN * hull.vertex_normals, hull.faces)
 
 
 def object_solid(points: np.ndarray, viewpoint: object, support: object = None,

@@ -25,7 +25,7 @@ from .results import Progress
 
 SOLID_PREFIX = 'cloud_'
 ID_CHARS = 16  # hex digits of the content hash in an object's id
-SOLID_REVISION = 1  # how cloud_solid builds a solid: a new one gets new ids
+SOLID_REVISION = 2  # how cloud_solid builds a solid: a new one gets new ids
 
 
 def cloud_id(points: np.ndarray, viewpoint: np.ndarray, support: np.ndarray | None,

@@ -64,6 +64,21 @@ def test_the_mirror_plane_of_a_can_holds_its_axis(can_view):
     assert abs(offset) < 0.006  # through the can's axis (x = y = 0)
 
 
+@pytest.mark.parametrize('bearing', [-60.0, -20.0])
+def test_the_mirrored_back_ends_where_the_mirrored_surface_does(bearing):
+    # A flat bottle-sized box seen across its faces: the two shadows' walls along the rays
+    # cross beyond its silhouette in wedges 17 to 47 mm long that neither view carves;
+    # the convex hull of the seen and mirrored points cuts them off.
+    box = trimesh.creation.box([0.05, 0.027, 0.085])
+    box.apply_translation([0.0, 0.0, 0.0425])
+    eye = view_from(45.0, bearing, 0.6, [0.0, 0.0, 0.04])
+    solid = cloud_solid.object_solid(view_cloud(box, eye), eye, TABLE, completion='mirror')
+    outside = -trimesh.proximity.signed_distance(box, solid.vertices)
+    assert outside.max() < 0.008
+    assert solid.volume < 1.1 * box.volume
+    assert inside_share(solid, box) > 0.85
+
+
 def test_cleaning_drops_the_table_and_outliers(can_view):
     _, _, cloud = can_view
     rng = np.random.default_rng(3)
