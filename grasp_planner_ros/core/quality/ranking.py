@@ -17,6 +17,14 @@ of +-x, +-y, +-z (stability.peak_contact_force). Grasps that need at most
 ROBUST_FORCE newtons per newton of load keep the paper's order; weaker ones fall in
 proportion. Measured in MuJoCo (benchmarks/bench_physics.py, best 30 holding): Allegro
 on the horse 21 -> 30, on the teapot 8 -> 24; the SAH on the mug 21 -> 19.
+
+A list planned for the one table its object is known to stand on (a cloud's,
+``PlannerParams.table``) then takes its best LIFT_TOP grasps in the order of their lift
+capacity off that table (stability.lift_capacity: how much of their contacts' force
+carries the weight up with no torque about the centre of mass), the rest as ranked: the
+first grasp is the one of the best that carries the weight best. On one-view lists
+(benchmarks/bench_cloud.py, development views), the first try's picks SAH 40 -> 47 and
+Allegro 46 -> 49 of 60 (a flat bottle no longer turns in the hand as it rises).
 """
 from __future__ import annotations
 
@@ -30,6 +38,7 @@ def quality(scores: Sequence[float]) -> float:
 
 
 ROBUST_FORCE = 2.0  # N of peak contact force per N of load that costs nothing
+LIFT_TOP = 12       # grasps of a table's list ordered by lift capacity
 
 
 def robust_quality(scores: Sequence[float], peak_force: float) -> float:
@@ -52,3 +61,12 @@ def paper_prefers(scores_a: Sequence[float], scores_b: Sequence[float]) -> bool:
     k = len(big) - len(small)
     sc_small, sc_big = min(small), sorted(big)[k]
     return sc_small > sc_big if small is scores_a else sc_big > sc_small
+
+
+def lift_first(ordered: list, lifts: Sequence[float]) -> list:
+    """Return ``ordered`` with its first len(lifts) items by ``lifts``, largest first.
+
+    ``lifts``: the lift capacities of ``ordered[:len(lifts)]``; ties keep their order.
+    """
+    head = sorted(range(len(lifts)), key=lambda i: -lifts[i])
+    return [ordered[i] for i in head] + list(ordered[len(lifts):])

@@ -15,6 +15,7 @@ from ..base.options import PICK_REVISION, REPLAY_REVISION, SQUEEZE_FORCE
 from ..hand.model import HandModel
 from ..lists.cache import cache_key
 from ..objects.model import FACING_DEG
+from ..quality.ranking import LIFT_TOP
 from .params import PlannerParams
 
 # What the hand keeps above a support's table (PlannerParams.supports). Raised by what a
@@ -66,6 +67,8 @@ def plan_key(hand: HandModel, mesh: str | Path, scale: float, params: PlannerPar
         # how the support grasps are found is part of what a list is
         fields['support_clearance'] = SUPPORT_CLEARANCE
         fields['support_frames'] = SUPPORT_FRAMES
+    if params.table is not None and params.ranking == 'robust':
+        fields['lift_top'] = LIFT_TOP  # its best grasps by lift capacity off its table
     if not params.table_press:
         del fields['table_press']
     if params.squeeze_force == SQUEEZE_FORCE:

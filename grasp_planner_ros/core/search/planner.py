@@ -24,7 +24,7 @@ from ..objects.model import MAX_FACES, MAX_MESH_BYTES, ObjectModel, load_mesh
 from ..objects.supports import plane_support, stable_supports
 from ..quality import ranking
 from ..quality.filters import CREASE_SHARE, clear_of_sharp_edges
-from ..quality.stability import closes, peak_force_of, primitive_wrenches
+from ..quality.stability import closes, lift_capacity, peak_force_of, primitive_wrenches
 from .results import Candidate, Progress
 from .models.collision import HandCollider
 from .contact_search.contacts import ContactSearch, FrameGrasp
@@ -253,6 +253,13 @@ class Planner:
         grid = self.frames.grid_size
         ordered = sorted(candidates, key=lambda c: (c.frame >= grid, ranking.sort_key(
             c.scores, c.frame, c.quality(name))))
+        if self.params.table is not None and name == 'robust':  # the best by lift capacity
+            s, up = self.obj.samples, np.asarray(self.params.table[:3], float)
+            head = [[si for _, si in c.contacts] for c in ordered[:ranking.LIFT_TOP]
+                    if c.frame < grid]
+            ordered = ranking.lift_first(ordered, [lift_capacity(
+                s.points[i], s.normals[i], self.params.friction, self.obj.centre,
+                up / np.linalg.norm(up), self.params.cone_edges) for i in head])
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = [grasp_document(rank, c, c.quality(name), self.hand, self.obj.samples,

@@ -4,7 +4,7 @@ import itertools
 import numpy as np
 import pytest
 
-from grasp_planner_ros.core.quality.ranking import paper_prefers, quality, sort_key
+from grasp_planner_ros.core.quality.ranking import lift_first, paper_prefers, quality, sort_key
 
 
 def test_quality_is_worst_of_best_three():
@@ -37,3 +37,9 @@ def test_robust_quality_weights_by_the_force_needed():
     assert robust_quality(scores, ROBUST_FORCE / 2) == quality(scores)  # no bonus
     assert robust_quality(scores, 4 * ROBUST_FORCE) == pytest.approx(quality(scores) / 4)
     assert robust_quality(scores, float('inf')) == 0.0
+
+
+def test_lift_first_orders_the_head_by_lift_and_keeps_the_rest():
+    ordered = ['a', 'b', 'c', 'd', 'e']
+    assert lift_first(ordered, [0.2, 0.9, 0.2]) == ['b', 'a', 'c', 'd', 'e']
+    assert lift_first(ordered, []) == ordered

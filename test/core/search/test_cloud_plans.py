@@ -4,8 +4,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import trimesh
+from scipy import optimize
 
 from grasp_planner_ros.core.objects.model import FACING_COS, ObjectModel, load_mesh
+from grasp_planner_ros.core.quality import ranking
 from grasp_planner_ros.core.search.cloud_plans import (cloud_params, cloud_solid_file,
                                                        plan_from_cloud)
 from grasp_planner_ros.core.search.params import PlannerParams
@@ -50,6 +52,36 @@ def test_contacts_lie_on_the_true_object(can_view, tmp_path, shared_cache):
     found = stages.get('support_grasps', 0) + stages.get('support_frame_grasps', 0)
     clear = [g for g in result.grasps if checker.lowest(g, table['up']) >= 0.002 - 1e-6]
     assert found > 0 and len(clear) >= found
+    # Its best grasps come in the order of their lift capacity off that table (an LP of
+    # scipy's own here: the largest upward force with no torque, normal forces <= 1 N).
+    solid = load_mesh(result.object['mesh'])
+    grid = len(result.grasps) - stages.get('support_frame_grasps', 0)
+    lifts = [upward_capacity(g, solid.center_mass, result.friction_coefficient)
+             for g in result.grasps[:min(ranking.LIFT_TOP, grid)]]
+    assert len(lifts) >= 5 and np.all(np.diff(lifts) <= 1e-6), lifts
+
+
+def upward_capacity(grasp, centre: np.ndarray, mu: float, edges: int = 8) -> float:
+    """Return the largest force along +z the contacts' cones give with no torque (N)."""
+    columns, rows = [], []
+    for k, c in enumerate(grasp.contacts):
+        inward = -np.asarray(c.normal) / np.linalg.norm(c.normal)
+        a = np.cross(inward, [1.0, 0.0, 0.0] if abs(inward[0]) < 0.9 else [0.0, 1.0, 0.0])
+        a /= np.linalg.norm(a)
+        b = np.cross(inward, a)
+        for t in 2.0 * np.pi * np.arange(edges) / edges:
+            f = inward + mu * (np.cos(t) * a + np.sin(t) * b)
+            f /= np.linalg.norm(f)
+            columns.append(np.r_[f, np.cross(np.asarray(c.position) - centre, f)])
+            rows.append(k)
+    w = np.array(columns).T
+    n = w.shape[1]
+    equal = np.hstack([w, -np.array([[0.0], [0.0], [1.0], [0.0], [0.0], [0.0]])])
+    bound = np.zeros((len(grasp.contacts), n + 1))
+    bound[rows, np.arange(n)] = 1.0 / np.sqrt(1.0 + mu * mu)
+    res = optimize.linprog(np.r_[np.zeros(n), -1.0], A_ub=bound,
+                           b_ub=np.ones(len(grasp.contacts)), A_eq=equal, b_eq=np.zeros(6))
+    return float(-res.fun) if res.status == 0 else 0.0
 
 
 def test_without_completion_only_the_seen_surface_takes_contacts(can_view, tmp_path):
