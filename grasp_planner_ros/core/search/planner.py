@@ -254,12 +254,12 @@ class Planner:
         ordered = sorted(candidates, key=lambda c: (c.frame >= grid, ranking.sort_key(
             c.scores, c.frame, c.quality(name))))
         if self.params.table is not None and name == 'robust':  # the best by lift capacity
-            s, up = self.obj.samples, np.asarray(self.params.table[:3], float)
+            s = self.obj.samples
             head = [[si for _, si in c.contacts] for c in ordered[:ranking.LIFT_TOP]
                     if c.frame < grid]
             ordered = ranking.lift_first(ordered, [lift_capacity(
                 s.points[i], s.normals[i], self.params.friction, self.obj.centre,
-                up / np.linalg.norm(up), self.params.cone_edges) for i in head])
+                self.params.table[:3], self.params.cone_edges) for i in head])
         if self.params.max_grasps is not None:
             ordered = ordered[:self.params.max_grasps]
         grasps = [grasp_document(rank, c, c.quality(name), self.hand, self.obj.samples,
