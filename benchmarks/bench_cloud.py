@@ -21,7 +21,8 @@ cloud's list then gets its pick checks tried on the solid standing on the table
 runs and executes again: both lists are reported. Time: from the raw cloud to the first
 selected grasp (solid, plan, selection; with the checks, those too; hand models cached,
 the cloud's list not). Prints a markdown table per hand and writes ``--out``
-(out/bench_cloud.json).
+(out/bench_cloud.json: a row per view with its cloud's size, its list's length and each
+executed grasp's outcome).
 """
 from __future__ import annotations
 
@@ -152,7 +153,7 @@ def main() -> None:
                                  mesh.vertices)
                 cloud, eye = view(rng, scene, rest, mesh)
                 start = time.perf_counter()
-                checked_out, checked_seconds = [], float('nan')
+                checked_out, checked_seconds, listed = [], float('nan'), 0
                 try:
                     grasps = plan_from_cloud(hand_name, cloud, eye, params, solids_dir=solids,
                                              support=(0.0, 0.0, 1.0, 0.0),
@@ -162,6 +163,7 @@ def main() -> None:
                     selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
                     selector.select(np.eye(4), env, 1)
                     seconds, error = time.perf_counter() - start, ''
+                    listed = len(grasps.grasps)
                     cloud_out = attempt(scene, selector, np.eye(4), rest, env)
                     if args.cloud_pick_checks:
                         begin = time.perf_counter()
@@ -176,6 +178,7 @@ def main() -> None:
                             if mesh_selector is not None else [])
                 row = {'hand': hand_name, 'set': group, 'object': name, 'view': v,
                        'points': len(cloud), 'eye': [round(float(x), 4) for x in eye],
+                       'grasps': listed,
                        'seconds': round(seconds, 3), 'error': error,
                        'cloud': [o.to_dict() for o in cloud_out],
                        'checked_seconds': round(checked_seconds, 3),
@@ -195,7 +198,7 @@ def main() -> None:
                     c.setdefault('checked_seconds', []).append(checked_seconds)
                 if args.verbose:
                     print(f'  {hand_name} {name} view {v}: {len(cloud)} points, '
-                          f'{seconds:.2f} s, cloud '
+                          f'{listed} grasps, {seconds:.2f} s, cloud '
                           f'{[o.failure or "picked" for o in cloud_out] or error or "no grasp"}'
                           f', checked {[o.failure or "picked" for o in checked_out]}'
                           f', mesh {[o.failure or "picked" for o in mesh_out]}', flush=True)
