@@ -31,6 +31,7 @@ class SelectedGrasp:
     grasp: Grasp
     arm: Reach | None = None
     opening: str = 'listed'  # which pre-grasp: opening_name()
+    cloud_clearance: float | None = None  # m: set where clear of the cloud only this near
 
     def world_grasp(self) -> Grasp:
         """Return the grasp with its contacts (points, normals) and approach in the world frame.
@@ -64,6 +65,7 @@ class SelectedGrasp:
         out = {'rank': g.rank, 'quality': g.quality, 'palm_pose': _pose_dict(self.palm_pose),
                'pre_grasp_palm_pose': _pose_dict(pre_palm),
                'joint_names': list(g.joint_names), 'pre_grasp_opening': self.opening,
+               'cloud_clearance': self.cloud_clearance,
                'pre_grasp_positions': g.pre_grasp_positions,
                'grasp_positions': list(g.joint_positions),
                'squeeze_positions': g.squeeze_positions, 'approach': g.approach,
@@ -111,10 +113,15 @@ class Selection:
         """One line for a person: how many grasps are valid of the ``listed``, and why not.
 
         With none valid after the whole list, it says so first: the hand cannot pick
-        the object where and as it lies (a pose no grasp of the list serves).
+        the object where and as it lies (a pose no grasp of the list serves). Grasps
+        clear of a cloud's points only at a lesser clearance (selector.py) are named.
         """
         counts = (f'{len(self.grasps)} valid grasps among the first {self.examined} of '
                   f'{listed}; rejected: {dict(self.rejected) or "none"}')
+        tight = [s.cloud_clearance for s in self.grasps if s.cloud_clearance is not None]
+        if tight:
+            counts += (f'; the last {len(tight)} clear of the cloud\'s points by '
+                       f'{min(tight) * 1000:g} mm only')
         if not self.grasps and not self.stopped_early:
             return f'no grasp: none of the {listed} listed grasps works here ({counts})'
         return counts

@@ -8,6 +8,7 @@ camera's points come beside them as a SceneCloud (scene_cloud.py).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -80,6 +81,12 @@ class Environment:
         self.obstacles = list(obstacles)
         self.objects = [o.collision_object() for o in self.obstacles]
         self.cloud = cloud
+
+    def with_cloud(self, cloud: SceneCloud | None) -> 'Environment':
+        """Return this environment with ``cloud`` for its obstacle points (fcl objects shared)."""
+        other = copy.copy(self)
+        other.cloud = cloud
+        return other
 
     @property
     def empty(self) -> bool:

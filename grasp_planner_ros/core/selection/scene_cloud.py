@@ -22,6 +22,8 @@ tested exactly, 64 a call (timing: bench_scene_cloud).
 """
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import trimesh
 from scipy.spatial import cKDTree
@@ -153,6 +155,14 @@ class SceneCloud:
             near, _ = object_surface.query(local, distance_upper_bound=object_margin)
             p = p[~np.isfinite(near)]
         return cls(isolated_dropped(p, max(clearance, MIN_VOXEL)), clearance)
+
+    def with_clearance(self, clearance: float) -> 'SceneCloud':
+        """Return the same points (and grid) tested at another ``clearance`` (m)."""
+        other = copy.copy(self)
+        if not (np.isfinite(clearance) and clearance > 0):
+            raise PlannerInputError('cloud_clearance', f'must be positive, got {clearance}')
+        other.clearance = float(clearance)
+        return other
 
     def grasps_hit(self, placed: np.ndarray, shapes: PointShapes,
                    tested: np.ndarray | None = None) -> np.ndarray:

@@ -9,7 +9,13 @@ steps, the last at the grasp pose itself, then the fingers closing to the grasp
 posture (checked half way); with an arm, when the arm's IK reaches the palm pose from
 one of the candidate base poses and the arm is collision-free (arm.py). The environment
 may hold a depth camera's obstacle points beside its shapes (scene_cloud.py): every one
-of these tests then also keeps the hand's shapes a clearance away from them. The
+of these tests then also keeps the hand's shapes a clearance away from them. Where
+that leaves fewer grasps than asked for, the grasps rejected where the cloud's points
+were in the way are checked again with TIGHT_SHARE of the clearance and come after all
+the others, each with the clearance it kept (``cloud_clearance``): among neighbours a few
+millimetres away, the one grasp clear of their true surfaces often passes within the
+clearance of their noisy points, and an answer that takes it picks where none would
+(bench_pick --clutter, docs/benchmarks.md). The
 shapes and their tests: hand_shapes.py (a list planned with ``table_press`` lets its
 fingertips press a table at the grasp pose, not on the way there).
 
@@ -63,6 +69,7 @@ OPENINGS = (0.0, 0.25, 0.5, 0.75, 1.0)  # of the way from the listed pre-grasp t
 LESSER_OPENINGS = (0.5, 0.25)  # of the listed pre-grasp's opening, where obstacles are in the way
 CLOUD_CHUNK = 64  # grasps whose shapes are tested against the cloud in one compiled call
 SAME_REST_DEG = 10.0  # a resting pose is a recorded one within this tilt (module doc)
+TIGHT_SHARE = 0.25  # of the cloud's clearance, for grasps that none clear of it leave (doc)
 
 
 def list_object_mesh(grasp_list: GraspList, base: Path | None = None) -> trimesh.Trimesh:
@@ -100,7 +107,7 @@ class GraspSelector:
         # centres with the shapes' bounding radii (HandShapes.radii) settles most grasps
         # without fcl.
         self._palms = np.array([grasp_palm_pose(g) for g in grasp_list.grasps]).reshape(-1, 4, 4)
-        index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
+        index = self._index = {g.rank: i for i, g in enumerate(grasp_list.grasps)}
         self._rests = [(np.asarray(r['up'], float),
                         [index[k] for k in r['picked'] if k in index],
                         {index[k] for k in r['dropped'] if k in index})
@@ -267,17 +274,49 @@ class GraspSelector:
                deadline: float | None = None) -> Selection:
         """Return the valid grasps for the object at ``object_pose`` (world), best first.
 
-        In rank order, those approached with a lesser opening after the others (module doc).
+        In rank order, those approached with a lesser opening after the others (module
+        doc); with a cloud and fewer than ``max_count`` found, then those clear of its
+        points only at TIGHT_SHARE of its clearance (module doc).
 
         ``deadline`` (time.monotonic seconds) bounds the search: once it has passed, the
         grasps found so far are returned with ``stopped_early`` set.
         """
         out = Selection()
         deferred: list[SelectedGrasp] = []  # selected with a lesser opening: after the others
-        certain_hit, certain_free = self._broad_phase(object_pose, env)
+        certain = self._broad_phase(object_pose, env)
         order, picked, dropped = self.order(object_pose, env)
         if dropped:
             out.rejected['dropped_in_simulation'] += len(dropped)
+        near_points: dict[int, str] = {}  # rejected where the cloud's points were in the way
+        self._walk(order, object_pose, env, certain, picked, max_count, arm, bases, deadline,
+                   out, deferred, near_points)
+        room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
+        out.grasps += deferred[:room]
+        if near_points and not out.stopped_early and \
+                (max_count is None or len(out.grasps) < max_count):
+            tight = env.with_cloud(env.cloud.with_clearance(env.cloud.clearance * TIGHT_SHARE))
+            found = Selection()
+            self._walk(list(near_points), object_pose, tight, certain, picked,
+                       None if max_count is None else max_count - len(out.grasps),
+                       arm, bases, deadline, found, found.grasps, {})
+            for chosen in found.grasps:
+                chosen.cloud_clearance = tight.cloud.clearance
+                out.rejected[near_points[self._index[chosen.rank]]] -= 1
+            out.grasps += found.grasps
+            out.stopped_early = found.stopped_early
+        return out
+
+    def _walk(self, order: list[int], object_pose: np.ndarray, env: Environment,
+              certain: tuple[np.ndarray, np.ndarray], picked: set[int], max_count: int | None,
+              arm: ArmModel | None, bases: list[np.ndarray] | None, deadline: float | None,
+              out: Selection, deferred: list[SelectedGrasp], near_points: dict[int, str]
+              ) -> None:
+        """Check the grasps ``order`` (indices) in turn, filling ``out`` and ``deferred``.
+
+        Those rejected where the cloud's points may be what is in the way (its grasp
+        posture or its approach) go to ``near_points``, with the reason counted.
+        """
+        certain_hit, certain_free = certain
         chunks: dict[int, np.ndarray] = {}  # which grasps meet the cloud, by chunk
         for i in order:
             g = self.list.grasps[i]
@@ -296,6 +335,8 @@ class GraspSelector:
             if certain_hit[i] or cloud_hit or \
                     (not certain_free[i] and self._grasp_hits(i, object_pose, env)):
                 out.rejected['grasp_collides'] += 1
+                if cloud_hit and not certain_hit[i]:
+                    near_points[i] = 'grasp_collides'
                 continue
             palm = object_pose @ self._palms[i]
             pre = self.pre_grasp(i)
@@ -312,6 +353,8 @@ class GraspSelector:
                     opening = opening_name(of_listed=self._lesser_share(i, pre))
             if pre is None:
                 out.rejected['approach_collides'] += 1
+                if env.cloud is not None:
+                    near_points[i] = 'approach_collides'
                 continue
             reach = None
             if arm is not None:
@@ -325,6 +368,3 @@ class GraspSelector:
             chosen = SelectedGrasp(g.rank, palm, self._with_pre_grasp(g, pre), reach, opening)
             # A grasp that picked in this pose keeps its place, whatever its opening.
             (out.grasps if full_opening or i in picked else deferred).append(chosen)
-        room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
-        out.grasps += deferred[:room]
-        return out

@@ -183,16 +183,21 @@ def test_points_of_the_object_and_the_table_are_not_obstacles(scene):
         SceneCloud.from_scene(np.zeros((4, 2)), 0.005, mug_pose, None, 0.01)
 
 
-def hand_distance(robot, names, values, palm: np.ndarray, points: np.ndarray) -> float:
-    """Smallest signed distance (m) of ``points`` to any hand primitive (checker's FK)."""
+def hand_distances(robot, names, values, palm: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Signed distance (m) of each of ``points`` to the nearest hand primitive (checker's FK)."""
     poses = link_poses(robot, dict(zip(names, values)), palm)
-    best = np.inf
+    best = np.full(len(points), np.inf)
     for link, shapes in robot.shapes.items():
         for kind, attrib, origin in shapes:
             m = poses[link] @ origin
             local = (points - m[:3, 3]) @ m[:3, :3]
-            best = min(best, float(primitive_sdf(kind, attrib, local).min()))
+            best = np.minimum(best, primitive_sdf(kind, attrib, local))
     return best
+
+
+def hand_distance(robot, names, values, palm: np.ndarray, points: np.ndarray) -> float:
+    """Smallest signed distance (m) of ``points`` to any hand primitive (checker's FK)."""
+    return float(hand_distances(robot, names, values, palm, points).min())
 
 
 def test_selection_with_a_cloud_keeps_the_hand_clear_of_the_neighbour(scene):
@@ -222,6 +227,48 @@ def test_selection_with_a_cloud_keeps_the_hand_clear_of_the_neighbour(scene):
         assert hand_distance(robot, g.joint_names, g.pre_grasp_positions, back, surface) > 0.0
     assert quat_matrix(s.to_dict()['palm_pose']['orientation']) == \
         pytest.approx(s.palm_pose[:3, :3], abs=1e-9)
+
+
+def test_grasps_only_the_cloud_blocks_come_last_at_a_tighter_clearance(scene):
+    hand, grasps, mug, selector, mug_pose = scene
+    first = selector.select(mug_pose, Environment([TABLE]), 1).grasps[0]
+    robot = read_robot(Path(grasps.hand['urdf']))
+    g = first.grasp
+    # Points 2.5 to 4 mm from the hand at the grasp pose, at least 2 mm from it on the way
+    # there (the pre-grasp posture along its approach) and half way closed, 1 cm off the mug.
+    points = first.palm_pose[:3, 3] + RNG.uniform(-0.12, 0.12, (60000, 3))
+    near = hand_distances(robot, g.joint_names, g.joint_positions, first.palm_pose, points)
+    points = points[(near >= 0.0025) & (near <= 0.004) & (points[:, 2] > 0.01)]
+    direction = np.asarray(first.world_grasp().approach['direction'])
+    half = (np.asarray(g.joint_positions) + np.asarray(g.pre_grasp_positions)) / 2
+    clear = hand_distances(robot, g.joint_names, half, first.palm_pose, points) >= 0.002
+    for k in range(9):
+        back = first.palm_pose.copy()
+        back[:3, 3] -= direction * 0.1 * k / 8
+        clear &= hand_distances(robot, g.joint_names, g.pre_grasp_positions, back,
+                                points) >= 0.002
+    placed = mug.copy()
+    placed.apply_transform(mug_pose)
+    points = points[clear]
+    points = points[np.abs(trimesh.proximity.signed_distance(placed, points)) > 0.01]
+    assert len(points) > 20
+    env = Environment([TABLE], SceneCloud(points, 0.005))
+    seen = selector.select(mug_pose, env)
+    tight = [s.cloud_clearance is not None for s in seen.grasps]
+    assert any(tight) and not all(tight)
+    assert tight == sorted(tight)  # the tight ones after all the others
+    assert f'the last {sum(tight)} clear of the cloud' in seen.summary(len(grasps.grasps))
+    assert [s.rank for s in seen.grasps if s.cloud_clearance is not None][0] == first.rank
+    for s in seen.grasps:
+        kept = 0.005 if s.cloud_clearance is None else 0.00125
+        assert s.cloud_clearance in (None, pytest.approx(0.00125))
+        assert s.to_dict()['cloud_clearance'] == s.cloud_clearance
+        assert hand_distance(robot, s.grasp.joint_names, s.grasp.joint_positions, s.palm_pose,
+                             points) >= kept - 1e-9
+    normal = tight.index(True)
+    asked = selector.select(mug_pose, env, normal)  # enough clear of the points: no tight one
+    assert [s.rank for s in asked.grasps] == [s.rank for s in seen.grasps[:normal]]
+    assert selector.select(mug_pose, env, normal + 1).grasps[-1].rank == first.rank
 
 
 def test_the_arm_avoids_cloud_points():
