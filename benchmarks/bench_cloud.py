@@ -9,8 +9,8 @@ camera of the clutter bench (core/picking/camera.py: the Kinect noise of Nguyen 
 the points within 2 cm of the object's bounding sphere and above the table are its
 segmented cloud. From the cloud and the camera's position alone (plan_from_cloud:
 the solid of the seen surface, completed as ``--completion`` says) a list is planned
-(``--positions`` x ``--orientations`` frames, 10 N squeeze, the table the support it
-is planned for), the selection runs with
+(``--positions`` x ``--orientations`` frames, a 5 N squeeze: ``--cloud-squeeze-force``,
+the table the support it is planned for), the selection runs with
 the table and that solid, and the first grasps (up to 3) are executed on the TRUE
 object in the pick scene (core/picking/execution.py: approach, close, lift 10 cm, hold
 2 s). Beside each, in the same scene and resting pose, the list planned from the true
@@ -38,7 +38,7 @@ import numpy as np
 import trimesh
 
 from grasp_planner_ros.core.hand.model import load_hand
-from grasp_planner_ros.core.base.options import COMPLETIONS
+from grasp_planner_ros.core.base.options import COMPLETIONS, SQUEEZE_FORCE
 from grasp_planner_ros.core.objects.generated import SETS, write_shapes
 from grasp_planner_ros.core.objects.model import load_mesh
 from grasp_planner_ros.core.objects.supports import stable_supports
@@ -108,7 +108,11 @@ def main() -> None:
     parser.add_argument('--completion', choices=COMPLETIONS, default='mirror')
     parser.add_argument('--out', default=str(ROOT / 'out' / 'bench_cloud.json'))
     parser.add_argument('--supports', type=int, default=8)
-    parser.add_argument('--squeeze-force', type=float, default=10.0)
+    parser.add_argument('--squeeze-force', type=float, default=10.0,
+                        help="the mesh lists' squeeze (N per contact; bench_pick's)")
+    parser.add_argument('--cloud-squeeze-force', type=float, default=SQUEEZE_FORCE,
+                        help="the cloud lists' squeeze (N per contact; the node's "
+                        'cloud_squeeze_force)')
     parser.add_argument('--pick-checks', type=int, default=2)
     parser.add_argument('--table-press', type=float, default=0.0, metavar='M',
                         help='how far below the table a fingertip may be put in a grasp '
@@ -127,7 +131,8 @@ def main() -> None:
     cache = Path(args.cache_dir)
     solids = Path(tempfile.mkdtemp(prefix='bench_cloud_'))
     params = PlannerParams(positions=args.positions, orientations=args.orientations,
-                           squeeze_force=args.squeeze_force, table_press=args.table_press,
+                           squeeze_force=args.cloud_squeeze_force,
+                           table_press=args.table_press,
                            friction=args.friction)
     rows = []
     for hand_name in args.hands:

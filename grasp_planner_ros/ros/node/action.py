@@ -18,7 +18,7 @@ from ..messages.clouds import is_empty
 from ...core.search.planner import PlanningStopped
 from ...jobs.pool import JobFailed
 from .catalogue import RequestError
-from .parameters import with_planner
+from .parameters import cloud_goal_params, with_planner
 from .services import request_cloud
 from .state import ServerState
 
@@ -101,4 +101,5 @@ def cloud_object(server: ServerState, req) -> str:
     view = (req.viewpoint.x, req.viewpoint.y, req.viewpoint.z)
     return server.store.add_cloud(request_cloud(server, cloud, 'object_cloud'), view,
                                   support or None, completion, cloud.header.frame_id,
-                                  server.params, int(server.limits['max_cloud_points']))
+                                  cloud_goal_params(server.params, server.limits.__getitem__),
+                                  int(server.limits['max_cloud_points']))

@@ -67,6 +67,10 @@ PARAMETERS: dict[str, Spec] = {
                      0, MAX_SUPPORTS),
     'squeeze_force': Spec(SQUEEZE_FORCE, 'newtons per contact that the squeeze posture of '
                           'each grasp pushes with', 0.1, MAX_SQUEEZE_FORCE),
+    'cloud_squeeze_force': Spec(SQUEEZE_FORCE, 'newtons per contact of the squeeze posture '
+                                'of the lists planned for a compute_grasps object_cloud (their '
+                                'contacts lie on a guessed surface: a gentler squeeze turns '
+                                'the object less)', 0.1, MAX_SQUEEZE_FORCE),
     'pick_checks': Spec(0, 'with supports: per resting pose, grasps executed in a MuJoCo pick '
                         'from a table until this many lift the object; select_grasps answers '
                         'those first (0: none)', 0, MAX_PICK_CHECKS),
@@ -241,6 +245,14 @@ def planner_params(get: Callable[[str], Any]) -> PlannerParams:
     if problem:
         raise ConfigError(f'parameters positions, orientations: {problem}')
     return params
+
+
+def cloud_goal_params(params: PlannerParams, get: Callable[[str], Any]) -> PlannerParams:
+    """Return the planner parameters of an object_cloud goal: ``params``, its own squeeze.
+
+    ``get``: name -> value of the node's parameters (``cloud_squeeze_force``).
+    """
+    return replace(params, squeeze_force=float(get('cloud_squeeze_force')))
 
 
 def check_change(get: Callable[[str], Any], changes: dict[str, Any]) -> PlannerParams:

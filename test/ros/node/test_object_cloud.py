@@ -14,6 +14,8 @@ from action_msgs.msg import GoalStatus
 from geometry_msgs.msg import Point, PoseStamped
 from grasp_planner_interfaces.action import ComputeGrasps
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 from rclpy.action import ActionClient
 from shape_msgs.msg import Plane
 
@@ -47,6 +49,14 @@ def can_goal(points: np.ndarray | None = None) -> ComputeGrasps.Goal:
     return goal
 
 
+def set_parameter(client_node, client, name: str, value: float) -> None:
+    """Set one double parameter of the node; it must be accepted."""
+    param = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
+                                                      double_value=value))
+    result = call(client_node, client, SetParameters.Request(parameters=[param]))
+    assert result.results[0].successful, result.results[0].reason
+
+
 def test_a_cloud_becomes_an_object_served_like_the_others(node):
     proc, client_node, get, select, action = node
     feedback = []
@@ -71,6 +81,18 @@ def test_a_cloud_becomes_an_object_served_like_the_others(node):
     status, again = goal_result(client_node, start_goal(client_node, action, can_goal()), 60)
     assert status == GoalStatus.STATUS_SUCCEEDED and again.object_id == result.object_id
     assert again.from_cache and again.grasp_count == result.grasp_count
+    # Its squeeze is the node's cloud_squeeze_force: another one plans another list.
+    setter = wait_for_service(client_node, SetParameters, '/grasp_planner/set_parameters')
+    set_parameter(client_node, setter, 'cloud_squeeze_force', 9.0)
+    try:
+        status, firmer = goal_result(client_node, start_goal(client_node, action,
+                                                             can_goal()), 300)
+    finally:
+        set_parameter(client_node, setter, 'cloud_squeeze_force', 5.0)
+    assert status == GoalStatus.STATUS_SUCCEEDED and firmer.object_id == result.object_id
+    assert not firmer.from_cache
+    status, back = goal_result(client_node, start_goal(client_node, action, can_goal()), 60)
+    assert back.from_cache and back.grasp_count == result.grasp_count
     assert proc.proc.poll() is None
 
 
