@@ -98,6 +98,13 @@ def point_shapes(shapes: list[CollisionShape], radii: np.ndarray) -> PointShapes
                        np.ascontiguousarray(np.vstack(planes or [np.zeros((0, 4))])))
 
 
+def checked_clearance(clearance: float) -> float:
+    """Return a cloud clearance (m) as a float; PlannerInputError unless finite and positive."""
+    if not (np.isfinite(clearance) and clearance > 0):
+        raise PlannerInputError('cloud_clearance', f'must be positive, got {clearance}')
+    return float(clearance)
+
+
 def grid_cell(points: np.ndarray) -> float:
     """Cell (m) of the points' grid: GRID_CELL, larger where the box would need too many."""
     span = np.ptp(points, axis=0) if len(points) else np.zeros(3)
@@ -111,9 +118,7 @@ class SceneCloud:
     """Obstacle points of a scene (world frame, m) in a grid, tested against shapes."""
 
     def __init__(self, points: np.ndarray, clearance: float) -> None:
-        if not (np.isfinite(clearance) and clearance > 0):
-            raise PlannerInputError('cloud_clearance', f'must be positive, got {clearance}')
-        self.clearance = float(clearance)
+        self.clearance = checked_clearance(clearance)
         self.points = np.ascontiguousarray(points, dtype=float).reshape(-1, 3)
         self.grid = PointGrid(self.points, grid_cell(self.points)) if len(self.points) \
             else None
@@ -159,9 +164,7 @@ class SceneCloud:
     def with_clearance(self, clearance: float) -> 'SceneCloud':
         """Return the same points (and grid) tested at another ``clearance`` (m)."""
         other = copy.copy(self)
-        if not (np.isfinite(clearance) and clearance > 0):
-            raise PlannerInputError('cloud_clearance', f'must be positive, got {clearance}')
-        other.clearance = float(clearance)
+        other.clearance = checked_clearance(clearance)
         return other
 
     def grasps_hit(self, placed: np.ndarray, shapes: PointShapes,
