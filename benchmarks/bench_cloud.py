@@ -7,22 +7,22 @@ For each hand and object (bench_pick's six standing upright, a random yaw each; 
 camera of the clutter bench (core/picking/camera.py: the Kinect noise of Nguyen et al.
 2012) looks at it from 0.5 to 0.9 m, 30 to 70 degrees down, from a random bearing, and
 the points within 2 cm of the object's bounding sphere and above the table are its
-segmented cloud. From the cloud and the camera's position alone (plan_from_cloud:
-the solid of the seen surface, completed as ``--completion`` says) a list is planned
-(``--positions`` x ``--orientations`` frames, a 5 N squeeze: ``--cloud-squeeze-force``,
-the table the support it is planned for), the selection runs with
-the table and that solid, and the first grasps (up to 3) are executed on the TRUE
-object in the pick scene (core/picking/execution.py: approach, close, lift 10 cm, hold
-2 s). Beside each, in the same scene and resting pose, the list planned from the true
-mesh for table picks (bench_pick's options: ``--supports``, ``--squeeze-force``,
-``--pick-checks``): the upper bound. With ``--cloud-pick-checks K`` (default 2) the
-cloud's list then gets its pick checks tried on the solid standing on the table
-(picking/support_picks.pick_pass, as ``plan --cloud --pick-checks``) and the selection
-runs and executes again: both lists are reported. Time: from the raw cloud to the first
-selected grasp (solid, plan, selection; with the checks, those too; hand models cached,
-the cloud's list not). Prints a markdown table per hand and writes ``--out``
-(out/bench_cloud.json: a row per view with its cloud's size, its list's length and each
-executed grasp's outcome).
+segmented cloud. From the cloud and the camera's position alone (plan_from_cloud: the
+solid of the seen surface, completed as ``--completion`` says) a list is planned
+(``--positions`` x ``--orientations`` frames over ``--workers`` processes, a 5 N
+squeeze: ``--cloud-squeeze-force``, the table the support it is planned for), the
+selection runs with the table and that solid, and the first grasps (up to 3) are
+executed on the TRUE object in the pick scene (core/picking/execution.py: approach,
+close, lift 10 cm, hold 2 s). Beside each, in the same scene and resting pose, the list
+planned from the true mesh for table picks (bench_pick's options: ``--supports``,
+``--squeeze-force``, ``--pick-checks``): the upper bound. With ``--cloud-pick-checks K``
+(default 2) the cloud's list then gets its pick checks tried on the solid standing on
+the table (picking/support_picks.pick_pass, as ``plan --cloud --pick-checks``) and the
+selection runs and executes again: both lists are reported. Time: from the raw cloud to
+the first selected grasp (solid, plan, selection; with the checks, those too; hand
+models cached, the cloud's list not). Prints a markdown table per hand and writes
+``--out`` (out/bench_cloud.json: a row per view with its cloud's size, its list's length
+and each executed grasp's outcome).
 """
 from __future__ import annotations
 
@@ -108,7 +108,7 @@ def main() -> None:
     parser.add_argument('--completion', choices=COMPLETIONS, default='mirror')
     parser.add_argument('--out', default=str(ROOT / 'out' / 'bench_cloud.json'))
     parser.add_argument('--supports', type=int, default=8)
-    parser.add_argument('--squeeze-force', type=float, default=10.0,
+    parser.add_argument('--squeeze-force', type=float, default=7.5,
                         help="the mesh lists' squeeze (N per contact; bench_pick's)")
     parser.add_argument('--cloud-squeeze-force', type=float, default=SQUEEZE_FORCE,
                         help="the cloud lists' squeeze (N per contact; the node's "
@@ -124,6 +124,8 @@ def main() -> None:
     parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
     parser.add_argument('--frames-scale', type=float, default=1.0, metavar='F',
                         help="multiply the mesh lists' positions and orientations by F")
+    parser.add_argument('--workers', type=int, default=1,
+                        help="processes planning each cloud's list (the node's workers)")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
     parser.add_argument('--verbose', action='store_true', help='a line per view')
     args = parser.parse_args()
@@ -163,7 +165,7 @@ def main() -> None:
                     grasps = plan_from_cloud(hand_name, cloud, eye, params, solids_dir=solids,
                                              support=(0.0, 0.0, 1.0, 0.0),
                                              completion=args.completion, cache_dir=cache,
-                                             cache_lists=False)
+                                             cache_lists=False, workers=args.workers)
                     solid = load_mesh(grasps.object['mesh'])
                     selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
                     selector.select(np.eye(4), env, 1)

@@ -16,7 +16,7 @@
     ranking: robust                    # or paper: the paper's curvature ranking alone
     physics_top: 0                     # best grasps per list to replay in MuJoCo (0: none)
     supports: 0                        # resting poses on a table planned for too (picks: 8)
-    squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 10)
+    squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 7.5)
     cloud_squeeze_force: 5.0           # the same for lists of an object_cloud (keep 5)
     pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
     table_press: 0.0                   # m a fingertip may press below the table (picks: 0.01)
