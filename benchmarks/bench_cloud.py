@@ -9,18 +9,22 @@ camera of the clutter bench (core/picking/camera.py: the Kinect noise of Nguyen 
 the points within 2 cm of the object's bounding sphere and above the table are its
 segmented cloud. From the cloud and the camera's position alone (plan_from_cloud: the
 solid of the seen surface, completed as ``--completion`` says) a list is planned
-(``--positions`` x ``--orientations`` frames over ``--workers`` processes, a 5 N
-squeeze: ``--cloud-squeeze-force``, the table the support it is planned for), the
-selection runs with the table and that solid, and the first grasps (up to 3) are
-executed on the TRUE object in the pick scene (core/picking/execution.py: approach,
-close, lift 10 cm, hold 2 s). Beside each, in the same scene and resting pose, the list
-planned from the true mesh for table picks (bench_pick's options: ``--supports``,
-``--squeeze-force``, ``--pick-checks``): the upper bound. With ``--cloud-pick-checks K``
-(default 2) the cloud's list then gets its pick checks tried on the solid standing on
-the table (picking/support_picks.pick_pass, as ``plan --cloud --pick-checks``) and the
-selection runs and executes again: both lists are reported. Time: from the raw cloud to
-the first selected grasp (solid, plan, selection; with the checks, those too; hand
-models cached, the cloud's list not). Prints a markdown table per hand and writes
+(``--positions`` x ``--orientations`` frames, or a hand's own ``--hand-frames``, over
+``--workers`` processes, a 5 N squeeze: ``--cloud-squeeze-force``, the table the support
+it is planned for), the selection runs with the table and that solid, and the first
+grasps (up to 3) are executed on the TRUE object in the pick scene
+(core/picking/execution.py: approach, close, lift 10 cm, hold 2 s). Beside each, in the
+same scene and resting pose, the list planned from the true mesh for table picks
+(bench_pick's options: ``--supports``, ``--squeeze-force``, ``--pick-checks``): the
+upper bound. With ``--cloud-pick-checks K`` (default 2) the cloud's list then gets its
+pick checks tried on the solid standing on the table (picking/support_picks.pick_pass,
+as ``plan --cloud --pick-checks``) and the selection runs and executes again: both lists
+are reported. With ``--first-frames P O`` a first, coarser list (P x O frames, as the
+node's ``cloud_first_positions`` / ``cloud_first_orientations`` serve while the full
+list computes) is planned and selected before the full one, and its picks are reported
+too. Time: from the raw cloud to the first selected grasp (solid, plan, selection: of
+the first list where there is one; with the checks, those too; hand models cached, the
+cloud's lists not), and to the full list's. Prints a markdown table per hand and writes
 ``--out`` (out/bench_cloud.json: a row per view with its cloud's size, its list's length
 and each executed grasp's outcome).
 """
@@ -32,6 +36,7 @@ import statistics
 import tempfile
 import time
 from collections import Counter
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -124,6 +129,13 @@ def main() -> None:
     parser.add_argument('--no-mesh', action='store_true', help='skip the mesh-planned lists')
     parser.add_argument('--frames-scale', type=float, default=1.0, metavar='F',
                         help="multiply the mesh lists' positions and orientations by F")
+    parser.add_argument('--hand-frames', nargs='*', default=[], metavar='HAND=PxO',
+                        help="a hand's own positions x orientations for the cloud's list "
+                        '(e.g. allegro_right=120x120)')
+    parser.add_argument('--first-frames', nargs=2, type=int, metavar=('P', 'O'),
+                        help='plan a first, coarser list of P x O frames before each full '
+                        "one (the node's cloud_first_positions / _orientations): the time "
+                        'to a grasp is then its, and its picks are reported too')
     parser.add_argument('--workers', type=int, default=1,
                         help="processes planning each cloud's list (the node's workers)")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
@@ -136,9 +148,26 @@ def main() -> None:
                            squeeze_force=args.cloud_squeeze_force,
                            table_press=args.table_press,
                            friction=args.friction)
+    frames = {hand: tuple(int(n) for n in size.split('x'))
+              for hand, size in (item.split('=') for item in args.hand_frames)}
     rows = []
     for hand_name in args.hands:
         hand = load_hand(hand_name)
+        cloud_frames = frames.get(hand_name, (args.positions, args.orientations))
+        hand_params = replace(params, positions=cloud_frames[0], orientations=cloud_frames[1])
+        first_params = None if args.first_frames is None else replace(
+            params, positions=args.first_frames[0], orientations=args.first_frames[1])
+
+        def cloud_list(planner: PlannerParams, cloud: np.ndarray, eye: np.ndarray
+                       ) -> tuple[object, object, GraspSelector]:
+            """(list, solid, selector) planned from the cloud, one grasp selected."""
+            grasps = plan_from_cloud(hand_name, cloud, eye, planner, solids_dir=solids,
+                                     support=(0.0, 0.0, 1.0, 0.0), completion=args.completion,
+                                     cache_dir=cache, cache_lists=False, workers=args.workers)
+            solid = load_mesh(grasps.object['mesh'])
+            selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
+            selector.select(np.eye(4), env, 1)
+            return grasps, solid, selector
         centre = hand_grasp_centre(hand, cache)
         table = {}
         for group, name, path, scale, pose, positions, orientations in objects(args.shapes):
@@ -161,33 +190,36 @@ def main() -> None:
                 cloud, eye = view(rng, scene, rest, mesh)
                 start = time.perf_counter()
                 checked_out, checked_seconds, listed = [], float('nan'), 0
+                first_out, first_seconds = [], float('nan')
                 try:
-                    grasps = plan_from_cloud(hand_name, cloud, eye, params, solids_dir=solids,
-                                             support=(0.0, 0.0, 1.0, 0.0),
-                                             completion=args.completion, cache_dir=cache,
-                                             cache_lists=False, workers=args.workers)
-                    solid = load_mesh(grasps.object['mesh'])
-                    selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
-                    selector.select(np.eye(4), env, 1)
-                    seconds, error = time.perf_counter() - start, ''
+                    if first_params is not None:
+                        _, _, first_selector = cloud_list(first_params, cloud, eye)
+                        first_seconds = time.perf_counter() - start
+                    grasps, solid, selector = cloud_list(hand_params, cloud, eye)
+                    full_seconds, error = time.perf_counter() - start, ''
+                    seconds = full_seconds if first_params is None else first_seconds
                     listed = len(grasps.grasps)
                     cloud_out = attempt(scene, selector, np.eye(4), rest, env)
+                    if first_params is not None:
+                        first_out = attempt(scene, first_selector, np.eye(4), rest, env)
                     if args.cloud_pick_checks:
                         begin = time.perf_counter()
                         pick_pass(hand, args.cloud_pick_checks, cache, coarse=True)(grasps)
                         selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
                         selector.select(np.eye(4), env, 1)
-                        checked_seconds = seconds + time.perf_counter() - begin
+                        checked_seconds = full_seconds + time.perf_counter() - begin
                         checked_out = attempt(scene, selector, np.eye(4), rest, env)
                 except Exception as exc:  # a bad view is a failed trial, reported
                     seconds, error, cloud_out = time.perf_counter() - start, str(exc), []
+                    full_seconds = seconds
                 mesh_out = (attempt(scene, mesh_selector, rest, rest, env)
                             if mesh_selector is not None else [])
                 row = {'hand': hand_name, 'set': group, 'object': name, 'view': v,
                        'points': len(cloud), 'eye': [round(float(x), 4) for x in eye],
                        'grasps': listed,
-                       'seconds': round(seconds, 3), 'error': error,
-                       'cloud': [o.to_dict() for o in cloud_out],
+                       'seconds': round(seconds, 3), 'full_seconds': round(full_seconds, 3),
+                       'error': error, 'cloud': [o.to_dict() for o in cloud_out],
+                       'first': [o.to_dict() for o in first_out],
                        'checked_seconds': round(checked_seconds, 3),
                        'checked': [o.to_dict() for o in checked_out],
                        'mesh': [o.to_dict() for o in mesh_out]}
@@ -201,24 +233,34 @@ def main() -> None:
                     c['checked_within'] += any(o.success for o in checked_out)
                     c['mesh_first'] += bool(mesh_out) and mesh_out[0].success
                     c['mesh_within'] += any(o.success for o in mesh_out)
+                    c['first_first'] += bool(first_out) and first_out[0].success
+                    c['first_within'] += any(o.success for o in first_out)
                     c.setdefault('seconds', []).append(seconds)
+                    c.setdefault('full_seconds', []).append(full_seconds)
                     c.setdefault('checked_seconds', []).append(checked_seconds)
                 if args.verbose:
                     print(f'  {hand_name} {name} view {v}: {len(cloud)} points, '
                           f'{listed} grasps, {seconds:.2f} s, cloud '
                           f'{[o.failure or "picked" for o in cloud_out] or error or "no grasp"}'
+                          f', first list {[o.failure or "picked" for o in first_out]}'
                           f', checked {[o.failure or "picked" for o in checked_out]}'
                           f', mesh {[o.failure or "picked" for o in mesh_out]}', flush=True)
-        print(f'\n{hand_name}\n\n| set | object | views | cloud: first try | within 3 | '
-              'median s to a grasp | checked on the solid: first try | within 3 | median s |'
-              ' mesh: first try | within 3 |\n|---|---|---|---|---|---|---|---|---|---|---|')
+        print(f'\n{hand_name} ({cloud_frames[0]} x {cloud_frames[1]} frames'
+              + ('' if first_params is None else ', a first list of {} x {}'.format(
+                  *args.first_frames)) + ')\n\n| set | object | views | cloud: first try | '
+              'within 3 | median s to a grasp | first list: first try | within 3 | median s '
+              'to the full list | checked on the solid: first try | within 3 | median s | mesh:'
+              ' first try | within 3 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|'
+              '---|')
         for (group, name), c in sorted(table.items(), key=lambda kv: kv[0][1] == 'all'):
             n = c['views']
 
             def share(key: str) -> str:
                 return f'{c[key]} ({c[key] / n:.0%})'
             print(f"| {group} | {name} | {n} | {share('cloud_first')} | {share('cloud_within')}"
-                  f" | {statistics.median(c['seconds']):.2f} | {share('checked_first')} | "
+                  f" | {statistics.median(c['seconds']):.2f} | {share('first_first')} | "
+                  f"{share('first_within')} | {statistics.median(c['full_seconds']):.2f} | "
+                  f"{share('checked_first')} | "
                   f"{share('checked_within')} | {statistics.median(c['checked_seconds']):.2f}"
                   f" | {share('mesh_first')} | {share('mesh_within')} |", flush=True)
     out = Path(args.out)

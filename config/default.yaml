@@ -18,6 +18,8 @@
     supports: 0                        # resting poses on a table planned for too (picks: 8)
     squeeze_force: 5.0                 # N per contact of the squeeze posture (picks: 7.5)
     cloud_squeeze_force: 5.0           # the same for lists of an object_cloud (keep 5)
+    cloud_first_positions: 0           # a first, coarser list of an object_cloud, served
+    cloud_first_orientations: 0        #   while its full list computes (0: none)
     pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
     table_press: 0.0                   # m a fingertip may press below the table (picks: 0.01)
     workers: 1

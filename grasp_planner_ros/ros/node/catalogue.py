@@ -3,7 +3,9 @@
 A list is known by its cache key (hand, mesh, scale, planner parameters), so a change of
 the planner parameters simply makes the next look-up load or compute another list. While
 an object is computing, other requests for it are answered at once with the progress
-("computing, 42 % done") instead of waiting. Computations run in the node's job
+("computing, 42 % done") instead of waiting, or, where a compute_grasps goal asked
+for one, with a first, coarser list of it (serve_first) until the full one is there.
+Computations run in the node's job
 processes (jobs/pool.py): the calling thread only waits, relays progress and cancels.
 Messages of a list are converted once per (object, key): a served list never changes.
 """
@@ -57,6 +59,7 @@ class ListStore:
         self._stop = stop  # set at shutdown: every computation ends at its next check
         self._lists: dict[str, GraspList] = {}
         self._progress: dict[str, tuple[int, int]] = {}  # object -> (frames done, total)
+        self._first: dict[str, GraspList] = {}  # object -> its first list, while computing
         self.queued: set[str] = set()  # objects the background precompute will do next
         self._msgs: dict[tuple[str, str], list] = {}
         self._packed: dict[tuple[str, str], PackedList] = {}
@@ -99,14 +102,20 @@ class ListStore:
         return RequestError(f'object {object_id!r} is computing{share}; try again later or '
                             'follow the compute_grasps action')
 
-    def cached(self, object_id: str, params: PlannerParams) -> GraspList | None:
-        """Return the list of an object from memory or the disk cache, or None."""
+    def cached(self, object_id: str, params: PlannerParams, first: bool = True
+               ) -> GraspList | None:
+        """Return the list of an object from memory or the disk cache, or None.
+
+        ``first``: a first list served for it (serve_first) answers instead.
+        """
         entry = self.entry(object_id)
         key = plan_key(self.hand, entry.mesh, entry.scale, params)
         with self._lock:
             known = self._lists.get(object_id)
             if known is not None and known.stats.get('cache_key') == key:
                 return known
+            if first and object_id in self._first:
+                return self._first[object_id]
             if object_id in self._progress or object_id in self.queued:
                 raise self._computing(object_id)
         found = load_cached(self.hand, entry.mesh, entry.scale, params, self.cache_dir)
@@ -117,16 +126,39 @@ class ListStore:
                 self._lists[object_id] = found
         return found
 
+    def serve_first(self, object_id: str, grasp_list: GraspList | None) -> None:
+        """Serve ``grasp_list`` for the object until called again with None.
+
+        A compute_grasps goal's first, coarser list (fewer frames), answered to every
+        look-up of the object while its full list computes.
+        """
+        with self._lock:
+            if grasp_list is None:
+                self._first.pop(object_id, None)
+            else:
+                self._first[object_id] = grasp_list
+
+    def first_note(self, object_id: str, grasp_list: GraspList) -> str:
+        """Return what an answer from ``grasp_list`` says when it is a first list, else ''."""
+        with self._lock:
+            if self._first.get(object_id) is not grasp_list:
+                return ''
+        frames = grasp_list.stats.get('frames', '?')
+        return (f'; from a first list ({frames} grasp frames) while the full list computes: '
+                'ask again when the compute_grasps goal ends')
+
     def get(self, object_id: str, params: PlannerParams, compute: bool,
             deadline: float | None, budget: str = '',
             progress: Callable[[int, int, int], None] | None = None,
-            should_stop: Callable[[], bool] | None = None) -> tuple[GraspList, bool]:
+            should_stop: Callable[[], bool] | None = None, first: bool = True
+            ) -> tuple[GraspList, bool]:
         """Return the list of an object and whether it came from a cache (memory or disk).
 
         ``deadline`` (time.monotonic) bounds a computation; ``budget`` names that limit in
-        the message of a computation stopped by it.
+        the message of a computation stopped by it; ``first``: as in cached (False: the
+        list of ``params`` itself, as the goal that serves a first list wants).
         """
-        found = self.cached(object_id, params)
+        found = self.cached(object_id, params, first)
         if found is not None:
             return found, True
         if not compute:

@@ -71,6 +71,12 @@ PARAMETERS: dict[str, Spec] = {
                                 'of the lists planned for a compute_grasps object_cloud (their '
                                 'contacts lie on a guessed surface: a gentler squeeze turns '
                                 'the object less)', 0.1, MAX_SQUEEZE_FORCE),
+    'cloud_first_positions': Spec(0, 'grasp-frame positions of a first, coarser list that a '
+                                  'compute_grasps object_cloud goal plans and serves while '
+                                  'its full list computes (0: the full list\'s)', 0, 1_000_000),
+    'cloud_first_orientations': Spec(0, 'grasp-frame orientations of that first list (0: the '
+                                     'full list\'s; no first list unless it has fewer frames)',
+                                     0, 1_000_000),
     'pick_checks': Spec(0, 'with supports: per resting pose, grasps executed in a MuJoCo pick '
                         'from a table until this many lift the object; select_grasps answers '
                         'those first (0: none)', 0, MAX_PICK_CHECKS),
@@ -253,6 +259,23 @@ def cloud_goal_params(params: PlannerParams, get: Callable[[str], Any]) -> Plann
     ``get``: name -> value of the node's parameters (``cloud_squeeze_force``).
     """
     return replace(params, squeeze_force=float(get('cloud_squeeze_force')))
+
+
+def cloud_first_params(params: PlannerParams, get: Callable[[str], Any]
+                       ) -> PlannerParams | None:
+    """Return the planner parameters of an object_cloud goal's first list, or None.
+
+    ``params``: the goal's full list's; ``get``: name -> value of the node's parameters
+    (``cloud_first_positions``, ``cloud_first_orientations``; 0: the full list's). None
+    unless the first list has fewer frames. It skips the pick checks: it is there to be
+    selectable soon.
+    """
+    positions = min(int(get('cloud_first_positions')) or params.positions, params.positions)
+    orientations = min(int(get('cloud_first_orientations')) or params.orientations,
+                       params.orientations)
+    if positions * orientations >= params.positions * params.orientations:
+        return None
+    return replace(params, positions=positions, orientations=orientations, pick_checks=0)
 
 
 def check_change(get: Callable[[str], Any], changes: dict[str, Any]) -> PlannerParams:

@@ -41,6 +41,7 @@ def get_grasps(server: ServerState, request: GetGrasps.Request,
     """Fill a GetGrasps response: the first max_count grasps of the object's list."""
     check_count(server, request.max_count)
     grasp_list, from_cache = server.list_for(request.object_id)
+    first = server.store.first_note(request.object_id, grasp_list)
     store, stamp = server.store, server.now()
     entry = store.entry(request.object_id)
     key = grasp_list.stats.get('cache_key', '')
@@ -60,7 +61,7 @@ def get_grasps(server: ServerState, request: GetGrasps.Request,
     response.from_cache = from_cache
     origin = 'cached' if from_cache else 'computed'
     response.message = (f'{served} of {len(grasp_list.grasps)} grasps for '
-                        f'{request.object_id!r} ({origin})')
+                        f'{request.object_id!r} ({origin})' + first)
     server.topics.publish(msgs, entry.frame_id, request.object_id, 'get_grasps', key,
                           len(grasp_list.grasps), stamp, same_as_last=True)
 
@@ -154,6 +155,7 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
                                  else 'max_select_seconds'])
     with server.arm_slot(request.use_arm):
         grasp_list, _ = server.list_for(request.object_id)
+        first = server.store.first_note(request.object_id, grasp_list)
         key = grasp_list.stats.get('cache_key', '')
         # The budget is the search's (the job process builds a list's models once, outside
         # it); waiting for a free job process may take as long again.
@@ -174,6 +176,6 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
     response.examined, response.stopped_early = result.examined, result.stopped_early
     early = (f'; stopped early: the {budget:g} s budget ran out'
              if result.stopped_early else '')
-    response.message = result.summary(len(grasp_list.grasps)) + early
+    response.message = result.summary(len(grasp_list.grasps)) + early + first
     server.topics.publish(grasps, frame, request.object_id, 'select_grasps', key,
                           len(grasps), stamp)

@@ -20,7 +20,7 @@ from rclpy.action import ActionClient
 from shape_msgs.msg import Plane
 
 from ...core.objects.cloud_views import standing_cylinder, view_cloud, view_from
-from ..conftest import call, goal_result, start_goal, wait_for_service
+from ..conftest import call, goal_result, spin_until, start_goal, wait_for_service
 from .test_select_cloud import cloud_msg
 
 FRAME = 'camera_link'
@@ -49,12 +49,26 @@ def can_goal(points: np.ndarray | None = None) -> ComputeGrasps.Goal:
     return goal
 
 
-def set_parameter(client_node, client, name: str, value: float) -> None:
-    """Set one double parameter of the node; it must be accepted."""
-    param = Parameter(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                      double_value=value))
-    result = call(client_node, client, SetParameters.Request(parameters=[param]))
+def set_parameter(client_node, client, name: str, value: float | int) -> None:
+    """Set one double (or, given an int, integer) parameter of the node; it must be accepted."""
+    if isinstance(value, int):
+        typed = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+    else:
+        typed = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    result = call(client_node, client,
+                  SetParameters.Request(parameters=[Parameter(name=name, value=typed)]))
     assert result.results[0].successful, result.results[0].reason
+
+
+def on_table(object_id: str) -> SelectGrasps.Request:
+    """A select_grasps request for the cloud's object where it was seen, on its table."""
+    req = SelectGrasps.Request(object_id=object_id, max_count=3)
+    req.object_pose = PoseStamped()
+    req.object_pose.header.frame_id = FRAME
+    req.object_pose.pose.orientation.w = 1.0
+    req.use_support_plane = True
+    req.support_plane = Plane(coef=[0.0, 0.0, 1.0, 0.0])
+    return req
 
 
 def test_a_cloud_becomes_an_object_served_like_the_others(node):
@@ -69,13 +83,7 @@ def test_a_cloud_becomes_an_object_served_like_the_others(node):
                                                       max_count=5))
     assert listed.success and listed.total_count == result.grasp_count
     assert all(g.palm_pose.header.frame_id == FRAME for g in listed.grasps)
-    req = SelectGrasps.Request(object_id=result.object_id, max_count=3)
-    req.object_pose = PoseStamped()
-    req.object_pose.header.frame_id = FRAME
-    req.object_pose.pose.orientation.w = 1.0
-    req.use_support_plane = True
-    req.support_plane = Plane(coef=[0.0, 0.0, 1.0, 0.0])
-    picked = call(client_node, select, req)
+    picked = call(client_node, select, on_table(result.object_id))
     assert picked.success and picked.grasps, picked.message
     # The same cloud again: the same object, its list from the cache.
     status, again = goal_result(client_node, start_goal(client_node, action, can_goal()), 60)
@@ -93,6 +101,37 @@ def test_a_cloud_becomes_an_object_served_like_the_others(node):
     assert not firmer.from_cache
     status, back = goal_result(client_node, start_goal(client_node, action, can_goal()), 60)
     assert back.from_cache and back.grasp_count == result.grasp_count
+    assert proc.proc.poll() is None
+
+
+def test_a_first_coarser_list_is_served_while_the_full_one_computes(node):
+    proc, client_node, get, select, action = node
+    setter = wait_for_service(client_node, SetParameters, '/grasp_planner/set_parameters')
+    goal = can_goal()
+    goal.positions = goal.orientations = 90  # the full list: seconds (not the 30 x 30 cached)
+    feedback = []
+    for name in ('cloud_first_positions', 'cloud_first_orientations'):
+        set_parameter(client_node, setter, name, 10)
+    try:
+        handle = start_goal(client_node, action, goal, feedback)
+        spin_until(client_node, lambda: any(f.first_list_grasps for f in feedback), 300,
+                   'a first list')
+        first = next(f for f in feedback if f.first_list_grasps)
+        assert first.object_id.startswith('cloud_')
+        picked = call(client_node, select, on_table(first.object_id), wait_computing=False)
+        status, result = goal_result(client_node, handle, 300)
+    finally:
+        for name in ('cloud_first_positions', 'cloud_first_orientations'):
+            set_parameter(client_node, setter, name, 0)
+    # Answered while the full list computed: from the first one, and saying so.
+    assert picked.success and picked.grasps, picked.message
+    assert 'from a first list' in picked.message, picked.message
+    assert status == GoalStatus.STATUS_SUCCEEDED and result.object_id == first.object_id
+    assert not result.from_cache and result.grasp_count > first.first_list_grasps
+    assert feedback[-1].frames_done == feedback[-1].frames_total > 8000
+    listed = call(client_node, get, GetGrasps.Request(object_id=result.object_id, max_count=1))
+    assert listed.success and listed.total_count == result.grasp_count
+    assert 'first list' not in listed.message, listed.message
     assert proc.proc.poll() is None
 
 
