@@ -257,9 +257,11 @@ def main() -> None:
 
             def share(key: str) -> str:
                 return f'{c[key]} ({c[key] / n:.0%})'
+            first = ('- | - | -' if first_params is None else
+                     f"{share('first_first')} | {share('first_within')} | "
+                     f"{statistics.median(c['full_seconds']):.2f}")
             print(f"| {group} | {name} | {n} | {share('cloud_first')} | {share('cloud_within')}"
-                  f" | {statistics.median(c['seconds']):.2f} | {share('first_first')} | "
-                  f"{share('first_within')} | {statistics.median(c['full_seconds']):.2f} | "
+                  f" | {statistics.median(c['seconds']):.2f} | {first} | "
                   f"{share('checked_first')} | "
                   f"{share('checked_within')} | {statistics.median(c['checked_seconds']):.2f}"
                   f" | {share('mesh_first')} | {share('mesh_within')} |", flush=True)
