@@ -19,8 +19,8 @@ same scene and resting pose, the list planned from the true mesh for table picks
 upper bound. With ``--cloud-pick-checks K`` (default 2) the cloud's list then gets its
 pick checks tried on the solid standing on the table (picking/support_picks.pick_pass,
 as ``plan --cloud --pick-checks``) and the selection runs and executes again: both lists
-are reported. With ``--first-frames P O`` a first, coarser list (P x O frames, as the
-node's ``cloud_first_positions`` / ``cloud_first_orientations`` serve while the full
+are reported. With ``--first-frames HAND=PxO`` a first, coarser list (P x O frames, as
+the node's ``cloud_first_positions`` / ``cloud_first_orientations`` serve while the full
 list computes) is planned and selected before the full one, and its picks are reported
 too. Time: from the raw cloud to the first selected grasp (solid, plan, selection: of
 the first list where there is one; with the checks, those too; hand models cached, the
@@ -132,10 +132,11 @@ def main() -> None:
     parser.add_argument('--hand-frames', nargs='*', default=[], metavar='HAND=PxO',
                         help="a hand's own positions x orientations for the cloud's list "
                         '(e.g. allegro_right=120x120)')
-    parser.add_argument('--first-frames', nargs=2, type=int, metavar=('P', 'O'),
-                        help='plan a first, coarser list of P x O frames before each full '
-                        "one (the node's cloud_first_positions / _orientations): the time "
-                        'to a grasp is then its, and its picks are reported too')
+    parser.add_argument('--first-frames', nargs='*', default=[], metavar='HAND=PxO',
+                        help="a first, coarser list of P x O frames before each of the "
+                        "hand's full ones (the node's cloud_first_positions / "
+                        '_orientations): the time to a grasp is then its, and its picks '
+                        'are reported too')
     parser.add_argument('--workers', type=int, default=1,
                         help="processes planning each cloud's list (the node's workers)")
     parser.add_argument('--cache-dir', default=str(ROOT / 'out' / 'bench_cache'))
@@ -148,15 +149,18 @@ def main() -> None:
                            squeeze_force=args.cloud_squeeze_force,
                            table_press=args.table_press,
                            friction=args.friction)
-    frames = {hand: tuple(int(n) for n in size.split('x'))
-              for hand, size in (item.split('=') for item in args.hand_frames)}
+    frames, firsts = (
+        {hand: tuple(int(n) for n in size.split('x'))
+         for hand, size in (item.split('=') for item in items)}
+        for items in (args.hand_frames, args.first_frames))
     rows = []
     for hand_name in args.hands:
         hand = load_hand(hand_name)
         cloud_frames = frames.get(hand_name, (args.positions, args.orientations))
         hand_params = replace(params, positions=cloud_frames[0], orientations=cloud_frames[1])
-        first_params = None if args.first_frames is None else replace(
-            params, positions=args.first_frames[0], orientations=args.first_frames[1])
+        first_frames = firsts.get(hand_name)
+        first_params = None if first_frames is None else replace(
+            params, positions=first_frames[0], orientations=first_frames[1])
 
         def cloud_list(planner: PlannerParams, cloud: np.ndarray, eye: np.ndarray
                        ) -> tuple[object, object, GraspSelector]:
@@ -246,8 +250,8 @@ def main() -> None:
                           f', checked {[o.failure or "picked" for o in checked_out]}'
                           f', mesh {[o.failure or "picked" for o in mesh_out]}', flush=True)
         print(f'\n{hand_name} ({cloud_frames[0]} x {cloud_frames[1]} frames'
-              + ('' if first_params is None else ', a first list of {} x {}'.format(
-                  *args.first_frames)) + ')\n\n| set | object | views | cloud: first try | '
+              + ('' if first_frames is None else ', a first list of {} x {}'.format(
+                  *first_frames)) + ')\n\n| set | object | views | cloud: first try | '
               'within 3 | median s to a grasp | first list: first try | within 3 | median s '
               'to the full list | checked on the solid: first try | within 3 | median s | mesh:'
               ' first try | within 3 |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|'
