@@ -3,11 +3,11 @@
 A list is known by its cache key (hand, mesh, scale, planner parameters), so a change of
 the planner parameters simply makes the next look-up load or compute another list. While
 an object is computing, other requests for it are answered at once with the progress
-("computing, 42 % done") instead of waiting, or, where a compute_grasps goal asked
-for one, with a first, coarser list of it (serve_first) until the full one is there.
-Computations run in the node's job
-processes (jobs/pool.py): the calling thread only waits, relays progress and cancels.
-Messages of a list are converted once per (object, key): a served list never changes.
+("computing, 42 % done") instead of waiting, or, where a compute_grasps goal asked for
+one, with a first, coarser list of it (serve_first) until the full one is there.
+Computations run in the node's job processes (jobs/pool.py): the calling thread only
+waits, relays progress and cancels. Messages of a list are converted once per (object,
+key): a served list never changes.
 """
 from __future__ import annotations
 
