@@ -161,9 +161,10 @@ def main() -> None:
         first_frames = firsts.get(hand_name)
         first_params = None if first_frames is None else replace(
             params, positions=first_frames[0], orientations=first_frames[1])
+        centre = hand_grasp_centre(hand, cache)
 
-        def cloud_list(planner: PlannerParams, cloud: np.ndarray, eye: np.ndarray
-                       ) -> tuple[object, object, GraspSelector]:
+        def cloud_list(planner: PlannerParams, cloud: np.ndarray, eye: np.ndarray,
+                       env: Environment) -> tuple[object, object, GraspSelector]:
             """(list, solid, selector) planned from the cloud, one grasp selected."""
             grasps = plan_from_cloud(hand_name, cloud, eye, planner, solids_dir=solids,
                                      support=(0.0, 0.0, 1.0, 0.0), completion=args.completion,
@@ -172,7 +173,7 @@ def main() -> None:
             selector = GraspSelector(hand, grasps, centre, object_mesh=solid)
             selector.select(np.eye(4), env, 1)
             return grasps, solid, selector
-        centre = hand_grasp_centre(hand, cache)
+
         table = {}
         for group, name, path, scale, pose, positions, orientations in objects(args.shapes):
             if args.objects and name not in args.objects:
@@ -197,9 +198,9 @@ def main() -> None:
                 first_out, first_seconds = [], float('nan')
                 try:
                     if first_params is not None:
-                        _, _, first_selector = cloud_list(first_params, cloud, eye)
+                        _, _, first_selector = cloud_list(first_params, cloud, eye, env)
                         first_seconds = time.perf_counter() - start
-                    grasps, solid, selector = cloud_list(hand_params, cloud, eye)
+                    grasps, solid, selector = cloud_list(hand_params, cloud, eye, env)
                     full_seconds, error = time.perf_counter() - start, ''
                     seconds = full_seconds if first_params is None else first_seconds
                     listed = len(grasps.grasps)

@@ -41,8 +41,8 @@ def get_grasps(server: ServerState, request: GetGrasps.Request,
     """Fill a GetGrasps response: the first max_count grasps of the object's list."""
     check_count(server, request.max_count)
     grasp_list, from_cache = server.list_for(request.object_id)
-    first = server.store.first_note(request.object_id, grasp_list)
     store, stamp = server.store, server.now()
+    first = store.first_note(request.object_id, grasp_list)
     entry = store.entry(request.object_id)
     key = grasp_list.stats.get('cache_key', '')
     # One conversion (and one restamp) serves the answer and the topics.
