@@ -119,6 +119,9 @@ def main() -> None:
                         help='instead, every resting pose of these sets (pick_poses.py)')
     parser.add_argument('--per-pose', type=int, default=1,
                         help='placements per resting pose with --shapes (default 1)')
+    parser.add_argument('--check-answers', type=int, default=0, metavar='N',
+                        help='with --clutter: each selection takes N grasps and answers '
+                             'those that pick with the target alone (picking/pick_check.py)')
     parser.add_argument('--pick-checks', type=int, default=0,
                         help='picks per resting pose tried in physics while planning '
                              '(PlannerParams.pick_checks; needs --supports)')
@@ -195,6 +198,7 @@ def main() -> None:
 def clutter(args: argparse.Namespace, cache: Path) -> None:
     """The clutter scenes (module doc): a table per hand, variants side by side."""
     from grasp_planner_ros.core.picking.clutter import VARIANTS, lay_out, run_scene, summary
+    from grasp_planner_ros.core.picking.pick_check import PickChecker
     from grasp_planner_ros.core.picking.scene import Neighbour
     rng = np.random.default_rng(args.seed)
     meshes = {name: load_mesh(path, scale) for name, path, scale, *_ in OBJECTS}
@@ -206,10 +210,13 @@ def clutter(args: argparse.Namespace, cache: Path) -> None:
     for hand_name in args.hands:
         hand = load_hand(hand_name)
         centre = hand_grasp_centre(hand, cache)
-        selectors = {}
+        selectors, checkers = {}, {}
         for name, path, scale, positions, orientations, _ in targets:
             grasps = table_list(args, hand_name, path, scale, positions, orientations, cache)
             selectors[name] = GraspSelector(hand, grasps, centre, object_mesh=meshes[name])
+            if args.check_answers:
+                checkers[name] = PickChecker(hand, meshes[name], selectors[name].axis,
+                                             selectors[name].distance, cache)
         trials, start = [], time.perf_counter()
         for k in range(args.clutter):
             target = targets[k % len(targets)][0]
@@ -220,7 +227,8 @@ def clutter(args: argparse.Namespace, cache: Path) -> None:
             scene = build_scene(hand, parts[target], Environment([TABLE]), cache_dir=cache,
                                 neighbours=tuple(Neighbour(n, parts[n]) for n in names[1:]))
             trial = run_scene(scene, selectors[target], placed, names, rng,
-                              clearance=args.cloud_clearance)
+                              clearance=args.cloud_clearance, checker=checkers.get(target),
+                              candidates=args.check_answers)
             trials.append(trial)
             if args.verbose:
                 print(f'  {json.dumps(trial.to_dict())}', flush=True)

@@ -22,6 +22,8 @@
     cloud_first_orientations: 0        #   while its full list computes (0: none)
     pick_checks: 0                     # picks per resting pose tried in MuJoCo (picks: 2)
     table_press: 0.0                   # m a fingertip may press below the table (picks: 0.01)
+    select_pick_checks: 0              # valid grasps a select_grasps tries in MuJoCo
+                                       # (among neighbours: 20, max_select_seconds 3)
     workers: 1
     cache_dir: ~/.cache/grasp_planner_ros
     precompute_at_start: true

@@ -265,6 +265,18 @@ def test_select_prints_and_writes_what_a_script_executes(tmp_path):
     bad = run('select', str(listed), '--cloud', str(tmp_path / 'missing.pcd'))
     assert bad.returncode == 2 and 'missing.pcd' in bad.stderr and 'no such file' in bad.stderr
     assert len(bad.stderr.strip().splitlines()) == 1
+    r = run('select', str(listed), '--object-pose', *pose, '--plane', '0', '0', '1', '0',
+            '--max', '2', '--check-picks', '6', '--cache-dir', cache, '--json', str(out))
+    assert r.returncode == 0, r.stderr
+    checked = json.loads(out.read_text())
+    assert 1 <= len(checked['grasps']) <= 2 and all(g['pick_checked'] for g in checked['grasps'])
+    kept = [g['rank'] for g in checked['grasps']]  # the selection's, in its order
+    assert [g['rank'] for g in doc['grasps'] if g['rank'] in kept] == kept
+    assert len(kept) + checked['rejected'].get('failed_pick_check', 0) <= 6
+    assert [line.split()[-1] for line in r.stdout.splitlines()[2:]
+            if line[:4].strip().isdigit()] == ['checked'] * len(checked['grasps'])
+    bad = run('select', str(listed), '--check-picks', '3')
+    assert bad.returncode == 2 and '--check-picks' in bad.stderr and '--plane' in bad.stderr
 
 
 def test_pick_sim_among_neighbours_reports_every_variant(tmp_path, shared_cache):

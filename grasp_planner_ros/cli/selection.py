@@ -2,8 +2,10 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
-from .arguments import Command, list_parts, output_path, positive_float, positive_int
+from .arguments import DEFAULT_CACHE, Command, list_parts, output_path, positive_float, \
+    positive_int
 
 
 def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
@@ -33,6 +35,12 @@ def add_parsers(sub: argparse._SubParsersAction) -> dict[str, Command]:
     sel.add_argument('--cloud-margin', type=positive_float, default=0.01,
                      help="m from the object's mesh within which a cloud point is the "
                      "object's own (default 0.01)")
+    sel.add_argument('--check-picks', type=positive_int, metavar='N',
+                     help='execute up to N of the valid grasps in a MuJoCo pick with the '
+                     'object alone on --plane (0.2 kg, lift 10 cm, hold 2 s) and answer '
+                     'those that pick (at most --max); needs --plane and the list\'s mesh')
+    sel.add_argument('--cache-dir', default=str(DEFAULT_CACHE),
+                     help='cache of convex parts and pick scenes (--check-picks)')
     sel.add_argument('--json', metavar='OUT', help='write the selection to this JSON file: '
                      'each grasp\'s palm pose, postures to execute, approach, arm')
     return {'select': select_command}
@@ -46,6 +54,7 @@ def select_command(args: argparse.Namespace) -> int:
 
     from scipy.spatial.transform import Rotation
 
+    from ..core.base.errors import PlannerInputError
     from ..core.base.point_files import read_points
     from ..core.lists.grasp_list import atomic_write_text
     from ..core.search.planner import hand_grasp_centre
@@ -53,6 +62,8 @@ def select_command(args: argparse.Namespace) -> int:
     from ..core.selection.selector import GraspSelector
 
     grasp_list, hand, mesh = list_parts(args.list)
+    if args.check_picks and not args.plane:
+        raise PlannerInputError('--check-picks', 'needs --plane: the pick is tried from it')
     env = Environment.from_yaml(args.obstacles) if args.obstacles else Environment([])
     if args.plane:
         env = Environment(env.obstacles + [Obstacle('plane', tuple(args.plane))])
@@ -72,13 +83,20 @@ def select_command(args: argparse.Namespace) -> int:
     if args.cloud:
         env.cloud = selector.scene_cloud(read_points(args.cloud), args.cloud_clearance, pose,
                                          env, args.cloud_margin, whole=arm is not None)
-    result = selector.select(pose, env, args.max, arm, bases)
+    if args.check_picks:
+        from ..core.picking.pick_check import PickChecker
+        checker = PickChecker(hand, mesh, selector.axis, selector.distance,
+                              Path(args.cache_dir))
+        result, _ = checker.check(selector.select(pose, env, max(args.check_picks, args.max),
+                                                  arm, bases), pose, env, args.max)
+    else:
+        result = selector.select(pose, env, args.max, arm, bases)
     if args.json:
         doc = result.to_dict(list(arm.model.names)[1:] if arm is not None else None)
         atomic_write_text(args.json, json.dumps(doc, indent=1) + '\n')
     print(result.summary(len(grasp_list.grasps)))
     print(f"{'rank':>4} {'quality':>7}  palm position (world, m)   orientation (x y z w)"
-          "   pre-grasp opening")
+          "   pre-grasp opening" + ('   pick' if args.check_picks else ''))
     for s in result.grasps:
         q = Rotation.from_matrix(s.palm_pose[:3, :3]).as_quat()
         p = ' '.join(f'{v:+.3f}' for v in s.palm_pose[:3, 3])
@@ -88,7 +106,8 @@ def select_command(args: argparse.Namespace) -> int:
             arm_text = (f'   base {b[0]:+.2f} {b[1]:+.2f}  arm ' +
                         ' '.join(f'{v:+.2f}' for v in s.arm.q))
         print(f'{s.rank:>4} {s.grasp.quality:>7.3f}  {p}   '
-              f'{" ".join(f"{v:+.3f}" for v in q)}   {s.opening:<12}{arm_text}')
+              f'{" ".join(f"{v:+.3f}" for v in q)}   {s.opening:<12}{arm_text}'
+              + ('   checked' if s.pick_checked else ''))
     if args.json:
         print(f'wrote {args.json}')
     return 0 if result.grasps else 1

@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -22,6 +23,9 @@ from ..core.selection.arm import ArmModel
 from ..core.selection.environment import Environment, Obstacle
 from ..core.selection.answers import Selection
 from ..core.selection.selector import GraspSelector, list_object_mesh
+
+if TYPE_CHECKING:
+    from ..core.picking.pick_check import PickChecker
 
 
 @dataclass(frozen=True)
@@ -63,7 +67,9 @@ class SelectJob:
     counted once the models are built. ``cloud``: a depth camera's points (N,3 float32,
     request frame) or None; ``cloud_clearance`` (m) the hand keeps from its obstacle
     points, ``cloud_margin`` (m) the distance to the object's mesh within which a point
-    is the object's own (core/selection/scene_cloud.py).
+    is the object's own (core/selection/scene_cloud.py). ``pick_checks``: with a support
+    plane, up to this many valid grasps executed in a MuJoCo pick with the object alone
+    before the answer, which keeps those that picked (core/picking/pick_check.py; 0: none).
     """
 
     key: str
@@ -78,6 +84,7 @@ class SelectJob:
     cloud: np.ndarray | None = None
     cloud_clearance: float = 0.005
     cloud_margin: float = 0.01
+    pick_checks: int = 0
 
 
 @dataclass(frozen=True)
@@ -106,6 +113,7 @@ class WorkerState:
         self.cache_dir = Path(setup.cache_dir) if setup.cache_dir else None
         self.lists: dict[str, GraspList] = {}
         self.selectors: dict[str, GraspSelector] = {}
+        self.checkers: dict[tuple[str, float], PickChecker] = {}  # per list and distance
         self._arm: ArmModel | None = None
         self._centre: np.ndarray | None = None
 
@@ -153,18 +161,40 @@ class WorkerState:
             self.selectors[key] = selector
         return selector
 
+    def checker(self, key: str, selector: GraspSelector) -> PickChecker:
+        """Return the pick check of the list ``key`` (its MuJoCo scene built once)."""
+        from ..core.picking.pick_check import PickChecker  # MuJoCo: only when asked for
+        if (key, selector.distance) not in self.checkers:
+            self.checkers[key, selector.distance] = PickChecker(
+                self.hand, list_object_mesh(self.lists[key]), selector.axis, selector.distance,
+                self.cache_dir)
+        return self.checkers[key, selector.distance]
+
     def _select(self, job: SelectJob) -> SelectAnswer:
         selector = self.selector(job.key, job.grasp_list, job.distance)
         arm = self.arm() if job.use_arm else None
         env = Environment(job.obstacles)
+        unchecked = ''
+        if job.pick_checks:  # MuJoCo: imported for selections that check picks only
+            from ..core.picking.pick_check import unchecked_reason
+            unchecked = unchecked_reason(env)
+        checker = self.checker(job.key, selector) if job.pick_checks and not unchecked \
+            else None
         # The budget is the search's: models made once per list (selector, arm) are not in
         # it; the cloud's obstacle points, made per request, are.
         deadline = time.monotonic() + job.budget
         if job.cloud is not None:
             env.cloud = selector.scene_cloud(job.cloud, job.cloud_clearance, job.object_pose,
                                              env, job.cloud_margin, whole=job.use_arm)
-        selection = selector.select(job.object_pose, env, job.max_count, arm, job.bases,
-                                    deadline)
+        if checker is None:
+            selection = selector.select(job.object_pose, env, job.max_count, arm, job.bases,
+                                        deadline)
+            selection.note = unchecked
+        else:
+            selection, _ = checker.check(
+                selector.select(job.object_pose, env, max(job.pick_checks, job.max_count), arm,
+                                job.bases, deadline), job.object_pose, env, job.max_count,
+                deadline)
         names = list(arm.model.names)[1:] if arm is not None else []
         return SelectAnswer(selection, names)
 

@@ -29,6 +29,8 @@ os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 import rclpy  # noqa: E402  (after the environment is set)
 from rclpy.action import ActionClient  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
 
 from grasp_planner_ros.ros.clients.client import call_service  # noqa: E402
 
@@ -211,3 +213,14 @@ def spin_until(client_node, condition, timeout: float = 60.0, what: str = 'condi
 def clean(path: Path) -> None:
     """Remove a folder if present."""
     shutil.rmtree(path, ignore_errors=True)
+
+
+def set_parameter(client_node, client, name: str, value: float | int) -> None:
+    """Set one double (or, given an int, integer) parameter of the node; it must be accepted."""
+    if isinstance(value, int):
+        typed = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
+    else:
+        typed = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
+    result = call(client_node, client,
+                  SetParameters.Request(parameters=[Parameter(name=name, value=typed)]))
+    assert result.results[0].successful, result.results[0].reason

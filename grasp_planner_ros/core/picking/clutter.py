@@ -35,6 +35,7 @@ from ..selection.scene_cloud import surface_samples
 from ..selection.selector import GraspSelector
 from .camera import random_camera
 from .execution import body_pose, set_state
+from .pick_check import PickChecker
 from .scene import PickScene, plane_frame
 from .trials import DROP_GAP, PARKED, SETTLE_MIN_SECONDS, try_grasps
 
@@ -245,8 +246,13 @@ def run_scene(scene: PickScene, selector: GraspSelector, placed: list[Placed],
               names: list[str], rng: np.random.Generator, tries: int = 3,
               distance: tuple[float, float] = (0.5, 0.9),
               elevation: tuple[float, float] = (np.deg2rad(30), np.deg2rad(70)),
-              clearance: float = 0.005, margin: float = 0.01) -> ClutterTrial:
-    """Settle one layout, look at it, select and execute for every variant (module doc)."""
+              clearance: float = 0.005, margin: float = 0.01,
+              checker: PickChecker | None = None, candidates: int = 0) -> ClutterTrial:
+    """Settle one layout, look at it, select and execute for every variant (module doc).
+
+    With a ``checker``, each variant's selection takes ``candidates`` grasps and answers
+    those of them that pick with the target alone on the table (pick_check.py).
+    """
     rests, settled = settle_all(scene, placed)
     rest = rests[0]
     camera, bearing, dist, up = random_camera(rng, rest[:3, 3].copy(), distance, elevation)
@@ -261,7 +267,11 @@ def run_scene(scene: PickScene, selector: GraspSelector, placed: list[Placed],
         env = Environment([table] + (meshes if variant == 'meshes' else []))
         if variant == 'cloud':
             env.cloud = selector.scene_cloud(points.reshape(-1, 3), clearance, rest, env, margin)
-        selection = selector.select(rest, env, tries)
+        if checker is None:
+            selection = selector.select(rest, env, tries)
+        else:
+            selection, _ = checker.check(selector.select(rest, env, candidates), rest, env,
+                                         tries)
         trial.rejected[variant] = dict(selection.rejected)
         tried = try_grasps(scene, selector, selection.grasps, rest)
         trial.ranks[variant] = [rank for rank, _ in tried]

@@ -32,6 +32,7 @@ class SelectedGrasp:
     arm: Reach | None = None
     opening: str = 'listed'  # which pre-grasp: opening_name()
     cloud_clearance: float | None = None  # m: set where clear of the cloud only this near
+    pick_checked: bool = False  # picked in the simulation before it was answered (picking/)
 
     def world_grasp(self) -> Grasp:
         """Return the grasp with its contacts (points, normals) and approach in the world frame.
@@ -65,7 +66,7 @@ class SelectedGrasp:
         out = {'rank': g.rank, 'quality': g.quality, 'palm_pose': _pose_dict(self.palm_pose),
                'pre_grasp_palm_pose': _pose_dict(pre_palm),
                'joint_names': list(g.joint_names), 'pre_grasp_opening': self.opening,
-               'cloud_clearance': self.cloud_clearance,
+               'cloud_clearance': self.cloud_clearance, 'pick_checked': self.pick_checked,
                'pre_grasp_positions': g.pre_grasp_positions,
                'grasp_positions': list(g.joint_positions),
                'squeeze_positions': g.squeeze_positions, 'approach': g.approach,
@@ -101,13 +102,15 @@ class Selection:
     """Selected grasps (best first) and, per reason, how many grasps were rejected.
 
     ``stopped_early``: the deadline passed before ``max_count`` valid grasps were found
-    or the list ran out; ``grasps`` holds the valid ones found until then.
+    or the list ran out; ``grasps`` holds the valid ones found until then. ``note``: what
+    a person should know of the answer beyond the counts (why a pick check did not run).
     """
 
     grasps: list[SelectedGrasp] = field(default_factory=list)
     rejected: Counter = field(default_factory=Counter)
     examined: int = 0
     stopped_early: bool = False
+    note: str = ''
 
     def summary(self, listed: int) -> str:
         """One line for a person: how many grasps are valid of the ``listed``, and why not.
@@ -122,6 +125,8 @@ class Selection:
         if tight:
             counts += (f'; the last {len(tight)} clear of the cloud\'s points by '
                        f'{min(tight) * 1000:g} mm only')
+        if self.note:
+            counts += f'; {self.note}'
         if not self.grasps and not self.stopped_early:
             return f'no grasp: none of the {listed} listed grasps works here ({counts})'
         return counts
@@ -130,4 +135,5 @@ class Selection:
         """Return the selection as JSON: each selected grasp (SelectedGrasp.to_dict), counts."""
         return {'frame': 'world', 'examined': self.examined,
                 'stopped_early': self.stopped_early, 'rejected': dict(self.rejected),
+                'note': self.note,
                 'grasps': [s.to_dict(arm_joint_names) for s in self.grasps]}

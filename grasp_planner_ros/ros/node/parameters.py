@@ -137,6 +137,10 @@ PARAMETERS: dict[str, Spec] = {
     'cloud_object_margin': Spec(0.01, "distance (m) to the object's mesh within which a "
                                 "scene_cloud point is the object's own, not an obstacle",
                                 0.0, 0.1),
+    'select_pick_checks': Spec(0, 'select_grasps with a support_plane: up to this many of '
+                               'the valid grasps executed, in order, in a MuJoCo pick with the '
+                               'object alone on that plane before the answer; those that do not '
+                               'pick are left out (0: none; the budget counts them)', 0, 1000),
     'record_clouds': Spec(False, "record each select_grasps request's scene_cloud whole "
                           '(false: its point count and SHA-256 only)'),
 }

@@ -61,7 +61,7 @@ LIMITS = ('max_compute_seconds', 'max_action_seconds', 'max_select_seconds',
           'max_grasps_per_response', 'max_concurrent_computations', 'max_request_triangles',
           'max_request_vertices', 'max_obstacles', 'max_distance', 'max_cloud_points',
           'cloud_clearance', 'cloud_object_margin', 'record_clouds', 'cloud_squeeze_force',
-          'cloud_first_positions', 'cloud_first_orientations')
+          'cloud_first_positions', 'cloud_first_orientations', 'select_pick_checks')
 
 
 def executor_threads(get: Callable[[str], Any]) -> int:

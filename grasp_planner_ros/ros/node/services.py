@@ -162,7 +162,8 @@ def select_grasps(server: ServerState, request: SelectGrasps.Request,
         answer: SelectAnswer = server.jobs.run(
             SelectJob(key, grasp_list, distance, pose, obstacles, request.max_count,
                       request.use_arm, bases, budget, cloud, clearance,
-                      float(server.limits['cloud_object_margin'])),
+                      float(server.limits['cloud_object_margin']),
+                      int(server.limits['select_pick_checks'])),
             should_stop=server.stopping.is_set, wait=budget)
     result = answer.selection
     if request.use_arm:

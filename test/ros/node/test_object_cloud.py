@@ -14,13 +14,12 @@ from action_msgs.msg import GoalStatus
 from geometry_msgs.msg import Point, PoseStamped
 from grasp_planner_interfaces.action import ComputeGrasps
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
-from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
 from rclpy.action import ActionClient
 from shape_msgs.msg import Plane
 
 from ...core.objects.cloud_views import standing_cylinder, view_cloud, view_from
-from ..conftest import call, goal_result, spin_until, start_goal, wait_for_service
+from ..conftest import call, goal_result, set_parameter, spin_until, start_goal, wait_for_service
 from .test_select_cloud import cloud_msg
 
 FRAME = 'camera_link'
@@ -47,17 +46,6 @@ def can_goal(points: np.ndarray | None = None) -> ComputeGrasps.Goal:
     goal.object_cloud = cloud_msg(points, frame=FRAME)
     goal.viewpoint = Point(x=float(eye[0]), y=float(eye[1]), z=float(eye[2]))
     return goal
-
-
-def set_parameter(client_node, client, name: str, value: float | int) -> None:
-    """Set one double (or, given an int, integer) parameter of the node; it must be accepted."""
-    if isinstance(value, int):
-        typed = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=value)
-    else:
-        typed = ParameterValue(type=ParameterType.PARAMETER_DOUBLE, double_value=value)
-    result = call(client_node, client,
-                  SetParameters.Request(parameters=[Parameter(name=name, value=typed)]))
-    assert result.results[0].successful, result.results[0].reason
 
 
 def on_table(object_id: str) -> SelectGrasps.Request:
