@@ -70,7 +70,8 @@ bench: setup
 	$(PY) benchmarks/bench_pick.py --hands sah_right allegro_right --supports 8 \
 		--squeeze-force 7.5 --pick-checks 2 --table-press 0.01 --shapes tuning test shipped
 	$(PY) benchmarks/bench_pick.py --hands sah_right allegro_right --clutter 60 --supports 8 \
-		--squeeze-force 7.5 --pick-checks 2 --table-press 0.01 --frames-scale 2
+		--squeeze-force 7.5 --pick-checks 2 --table-press 0.01 --frames-scale 2 \
+		--check-answers 20
 	$(PY) benchmarks/bench_cloud.py --shapes shipped test --table-press 0.01 \
 		--hand-frames allegro_right=120x120 --first-frames allegro_right=40x40
 	$(PY) benchmarks/bench_batch.py

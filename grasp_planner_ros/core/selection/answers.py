@@ -33,6 +33,7 @@ class SelectedGrasp:
     opening: str = 'listed'  # which pre-grasp: opening_name()
     cloud_clearance: float | None = None  # m: set where clear of the cloud only this near
     pick_checked: bool = False  # picked in the simulation before it was answered (picking/)
+    moved_fingers: list[str] = field(default_factory=list)  # free fingers moved (free_fingers.py)
 
     def world_grasp(self) -> Grasp:
         """Return the grasp with its contacts (points, normals) and approach in the world frame.
@@ -67,6 +68,7 @@ class SelectedGrasp:
                'pre_grasp_palm_pose': _pose_dict(pre_palm),
                'joint_names': list(g.joint_names), 'pre_grasp_opening': self.opening,
                'cloud_clearance': self.cloud_clearance, 'pick_checked': self.pick_checked,
+               'moved_fingers': list(self.moved_fingers),
                'pre_grasp_positions': g.pre_grasp_positions,
                'grasp_positions': list(g.joint_positions),
                'squeeze_positions': g.squeeze_positions, 'approach': g.approach,
@@ -125,6 +127,9 @@ class Selection:
         if tight:
             counts += (f'; the last {len(tight)} clear of the cloud\'s points by '
                        f'{min(tight) * 1000:g} mm only')
+        moved = sum(1 for s in self.grasps if s.moved_fingers)
+        if moved:
+            counts += f'; {moved} with fingers that touch nothing moved out of the way'
         if self.note:
             counts += f'; {self.note}'
         if not self.grasps and not self.stopped_early:

@@ -88,14 +88,17 @@ class HandShapes:
         return hit, free
 
     def meets_env(self, placed: np.ndarray, env: Environment, cloud: bool = True,
-                  pressed: bool = False) -> bool:
+                  pressed: bool = False, only: np.ndarray | None = None) -> bool:
         """Return whether the shapes at the poses ``placed`` (N,S,4,4) meet an obstacle.
 
         Only the shapes near it are tested with fcl (``pressed``: the fingertips against
         a plane lowered by the press); then, unless ``cloud`` is False, the cloud's points.
+        ``only`` (S, bool): the shapes tested at all (None: every one).
         """
         for obstacle, target in zip(env.obstacles, env.objects):
             tested = self.near(placed[..., :3, 3], obstacle, pressed)
+            if only is not None:
+                tested = tested & only
             if pressed and self.press and obstacle.kind == 'plane':
                 if self.collides(placed, tested & ~self.tips, target) or \
                         self.collides(placed, tested & self.tips, self._pressed(obstacle)):
@@ -103,7 +106,8 @@ class HandShapes:
             elif self.collides(placed, tested, target):
                 return True
         return (cloud and env.cloud is not None and
-                env.cloud.hits(placed, self.point_shapes))
+                env.cloud.hits(placed, self.point_shapes, None if only is None else
+                               np.broadcast_to(only, placed.shape[:2])))
 
     def collides(self, placed: np.ndarray, tested: np.ndarray,
                  target: fcl.CollisionObject) -> bool:

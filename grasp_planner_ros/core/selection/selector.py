@@ -11,30 +11,27 @@ one of the candidate base poses and the arm is collision-free (arm.py). The envi
 may hold a depth camera's obstacle points beside its shapes (scene_cloud.py): every one
 of these tests then also keeps the hand's shapes a clearance away from them. Where
 that leaves fewer grasps than asked for, the grasps rejected where the cloud's points
-were in the way are checked again with TIGHT_SHARE of the clearance and come after all
-the others, each with the clearance it kept (``cloud_clearance``): among neighbours a few
-millimetres away, the one grasp clear of their true surfaces often passes within the
-clearance of their noisy points, and an answer that takes it picks where none would
-(bench_pick --clutter, docs/benchmarks.md). The
-shapes and their tests: hand_shapes.py (a list planned with ``table_press`` lets its
-fingertips press a table at the grasp pose, not on the way there).
+were in the way are checked again with TIGHT_SHARE of the clearance and come last, each
+with the clearance it kept (``cloud_clearance``): among neighbours a few millimetres away,
+the one grasp clear of their true surfaces often passes within the clearance of their
+noisy points (bench_pick --clutter, docs/benchmarks.md). The shapes and their tests:
+hand_shapes.py (a list planned with ``table_press`` lets its fingertips press a table at
+the grasp pose, not on the way there).
 
 The pre-grasp posture: without the object's mesh, the hand's open posture. Given the
 mesh, the least opening whose approach and closing are clear of the object itself,
 among the list's pre-grasp posture and the postures 1/4, 1/2, 3/4 and all the way from
 it to the open one (a property of the grasp alone, found once per grasp in the object
-frame); a grasp with none is rejected ('approach_hits_object'). The least opening
-because the pick simulation (picking/) showed fingers closing from wide open pushing
-the object along the table before the others arrive. A selected grasp carries the
-posture it was checked with as its ``pre_grasp_positions``. Where that approach meets
+frame); a grasp with none is rejected ('approach_hits_object'): fingers closing from
+wide open push the object before the others arrive (picking/). A selected grasp carries
+the posture it was checked with as its ``pre_grasp_positions``. Where that approach meets
 an obstacle, a lesser opening is tried too: the listed pre-grasp's opening (from the
 grasp posture) by half, then by a quarter, each clear of the object as above; such
 grasps come after all the others (in rank order among themselves), since they leave
 less room for an error in the object's pose (the pick simulation: on the bottle lying
-on a table, the SAH's only grasp clear of the table was rejected because its pre-grasp
-fingertips reached into it at the grasp pose, and the half-open hand picks it; ranked
-among the others, such a grasp of the Allegro's teapot that does not lift took the
-third try of a grasp that does). Output poses are in the world frame. Deterministic.
+on a table, the SAH's only grasp clear of the table had its pre-grasp fingertips in it,
+and the half-open hand picks it; ranked among the others, such a grasp of the Allegro's
+teapot that does not lift took a try). Output poses are in the world frame.
 
 A list whose picks were tried in physics per resting pose (picking/support_picks.py:
 ``stats['support_picks']``) is walked in another order where the object rests on a
@@ -42,6 +39,9 @@ table (the environment has a plane) in one of those poses (its table normal with
 SAME_REST_DEG of the record's, object frame): the ranks that picked there first (with
 the opening they picked with, lesser or not), then the untried ones, in rank order each;
 the ranks that dropped it are rejected ('dropped_in_simulation').
+
+Fewer than ``max_count`` found (a count given): those an obstacle blocked are tried with
+their free fingers moved (free_fingers.py; ``moved_fingers``).
 """
 from __future__ import annotations
 
@@ -62,6 +62,7 @@ from ..search.models.collision import fcl_mesh
 from .answers import SelectedGrasp, Selection, opening_name
 from .arm import ArmModel
 from .environment import Environment
+from .free_fingers import moved_answer
 from .hand_shapes import HandShapes
 from .scene_cloud import SceneCloud, surface_samples
 
@@ -195,15 +196,18 @@ class GraspSelector:
         back[:3, 3] = -self.axis * self.distance * k / self.steps
         return back
 
-    def _meets_object(self, placed: np.ndarray) -> bool:
+    def _meets_object(self, placed: np.ndarray, only: np.ndarray | None = None) -> bool:
         """Return whether a hand shape at the poses ``placed`` (N,S,4,4; object frame) meets it.
 
-        Shapes whose bounding sphere misses the object's box are not tested.
+        Shapes whose bounding sphere misses the object's box are not tested, nor those
+        ``only`` (S, bool) leaves out.
         """
         lo, hi = self._object_box
         centres = placed[..., :3, 3]
         gap = np.linalg.norm(np.maximum(np.maximum(lo - centres, centres - hi), 0.0), axis=-1)
-        return self.shapes.collides(placed, gap <= self.shapes.radii, self._object)
+        tested = gap <= self.shapes.radii
+        return self.shapes.collides(placed, tested if only is None else tested & only,
+                                    self._object)
 
     def _path_hits(self, palm: np.ndarray, q: np.ndarray, pre: np.ndarray,
                    env: Environment | None) -> bool:
@@ -264,10 +268,18 @@ class GraspSelector:
         q, listed = self._listed_postures(i)
         return min(LESSER_OPENINGS, key=lambda t: float(np.abs(q + t * (listed - q) - pre).max()))
 
-    def _with_pre_grasp(self, g: Grasp, pre: np.ndarray) -> Grasp:
-        """Return a copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order)."""
+    def _with_pre_grasp(self, g: Grasp, pre: np.ndarray, q: np.ndarray | None = None,
+                        squeeze: np.ndarray | None = None) -> Grasp:
+        """Return a copy of ``g`` whose pre-grasp posture is ``pre`` (configuration order).
+
+        With ``q`` and ``squeeze``, its grasp and squeeze postures become those too.
+        """
         index = [self.hand.joint_names.index(n) for n in g.joint_names]
-        return dataclasses.replace(g, pre_grasp_positions=[float(pre[k]) for k in index])
+        out = dataclasses.replace(g, pre_grasp_positions=[float(pre[k]) for k in index])
+        if q is not None and squeeze is not None:
+            out = dataclasses.replace(out, joint_positions=[float(q[k]) for k in index],
+                                      squeeze_positions=[float(squeeze[k]) for k in index])
+        return out
 
     def select(self, object_pose: np.ndarray, env: Environment, max_count: int | None = None,
                arm: ArmModel | None = None, bases: list[np.ndarray] | None = None,
@@ -275,8 +287,9 @@ class GraspSelector:
         """Return the valid grasps for the object at ``object_pose`` (world), best first.
 
         In rank order, those approached with a lesser opening after the others (module
-        doc); with a cloud and fewer than ``max_count`` found, then those clear of its
-        points only at TIGHT_SHARE of its clearance (module doc).
+        doc); with fewer than ``max_count`` found, then those answered with their free
+        fingers moved and, with a cloud, those clear of its points only at TIGHT_SHARE of
+        its clearance (module doc).
 
         ``deadline`` (time.monotonic seconds) bounds the search: once it has passed, the
         grasps found so far are returned with ``stopped_early`` set.
@@ -288,17 +301,32 @@ class GraspSelector:
         if dropped:
             out.rejected['dropped_in_simulation'] += len(dropped)
         near_points: dict[int, str] = {}  # rejected where the cloud's points were in the way
+        blocked: dict[int, str] = {}  # rejected where an obstacle was in the way
         self._walk(order, object_pose, env, certain, picked, max_count, arm, bases, deadline,
-                   out, deferred, near_points)
+                   out, deferred, near_points, blocked)
         room = len(deferred) if max_count is None else max(max_count - len(out.grasps), 0)
         out.grasps += deferred[:room]
-        if near_points and not out.stopped_early and \
+        answered = {s.rank for s in out.grasps}
+        for i in blocked if max_count is not None else ():
+            if (max_count is not None and len(out.grasps) >= max_count) or out.stopped_early:
+                break
+            if deadline is not None and time.monotonic() > deadline:
+                out.stopped_early = True
+                break
+            chosen = None if self.list.grasps[i].rank in answered else \
+                moved_answer(self, i, object_pose, env, arm, bases, deadline)
+            if chosen is not None:
+                out.grasps.append(chosen)
+                answered.add(chosen.rank)
+                out.rejected[blocked[i]] -= 1
+        near = [i for i in near_points if self.list.grasps[i].rank not in answered]
+        if near and not out.stopped_early and \
                 (max_count is None or len(out.grasps) < max_count):
             tight = env.with_cloud(env.cloud.with_clearance(env.cloud.clearance * TIGHT_SHARE))
             found = Selection()
-            self._walk(list(near_points), object_pose, tight, certain, picked,
+            self._walk(near, object_pose, tight, certain, picked,
                        None if max_count is None else max_count - len(out.grasps),
-                       arm, bases, deadline, found, found.grasps, {})
+                       arm, bases, deadline, found, found.grasps, {}, {})
             for chosen in found.grasps:
                 chosen.cloud_clearance = tight.cloud.clearance
                 out.rejected[near_points[self._index[chosen.rank]]] -= 1
@@ -309,12 +337,13 @@ class GraspSelector:
     def _walk(self, order: list[int], object_pose: np.ndarray, env: Environment,
               certain: tuple[np.ndarray, np.ndarray], picked: set[int], max_count: int | None,
               arm: ArmModel | None, bases: list[np.ndarray] | None, deadline: float | None,
-              out: Selection, deferred: list[SelectedGrasp], near_points: dict[int, str]
-              ) -> None:
+              out: Selection, deferred: list[SelectedGrasp], near_points: dict[int, str],
+              blocked: dict[int, str]) -> None:
         """Check the grasps ``order`` (indices) in turn, filling ``out`` and ``deferred``.
 
         Those rejected where the cloud's points may be what is in the way (its grasp
-        posture or its approach) go to ``near_points``, with the reason counted.
+        posture or its approach) go to ``near_points``, with the reason counted; every
+        one rejected for an obstacle in its way goes to ``blocked``, with its reason.
         """
         certain_hit, certain_free = certain
         chunks: dict[int, np.ndarray] = {}  # which grasps meet the cloud, by chunk
@@ -332,13 +361,14 @@ class GraspSelector:
                 if chunk not in chunks:
                     chunks[chunk] = self._cloud_hits(chunk * CLOUD_CHUNK, object_pose, env)
                 cloud_hit = chunks[chunk][i % CLOUD_CHUNK]
+            palm = object_pose @ self._palms[i]
             if certain_hit[i] or cloud_hit or \
                     (not certain_free[i] and self._grasp_hits(i, object_pose, env)):
                 out.rejected['grasp_collides'] += 1
+                blocked[i] = 'grasp_collides'
                 if cloud_hit and not certain_hit[i]:
                     near_points[i] = 'grasp_collides'
                 continue
-            palm = object_pose @ self._palms[i]
             pre = self.pre_grasp(i)
             if pre is None:
                 out.rejected['approach_hits_object'] += 1
@@ -353,6 +383,7 @@ class GraspSelector:
                     opening = opening_name(of_listed=self._lesser_share(i, pre))
             if pre is None:
                 out.rejected['approach_collides'] += 1
+                blocked[i] = 'approach_collides'
                 if env.cloud is not None:
                     near_points[i] = 'approach_collides'
                 continue

@@ -268,7 +268,14 @@ def test_grasps_only_the_cloud_blocks_come_last_at_a_tighter_clearance(scene):
     normal = tight.index(True)
     asked = selector.select(mug_pose, env, normal)  # enough clear of the points: no tight one
     assert [s.rank for s in asked.grasps] == [s.rank for s in seen.grasps[:normal]]
-    assert selector.select(mug_pose, env, normal + 1).grasps[-1].rank == first.rank
+    last = selector.select(mug_pose, env, normal + 1).grasps[-1]
+    assert last.moved_fingers or (last.rank == first.rank and last.cloud_clearance)
+    # Asked for a count: those with free fingers moved (free_fingers.py) before the tight.
+    every = selector.select(mug_pose, env, len(grasps.grasps)).grasps
+    kinds = ['tight' if s.cloud_clearance else 'moved' if s.moved_fingers else 'clear'
+             for s in every]
+    assert kinds == sorted(kinds, key=['clear', 'moved', 'tight'].index)
+    assert first.rank in [s.rank for s in every if s.cloud_clearance]
 
 
 def test_the_arm_avoids_cloud_points():
