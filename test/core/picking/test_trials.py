@@ -88,8 +88,10 @@ def test_allegro_picks_the_box(tmp_path_factory, kind):
 
 def test_the_teapot_lying_is_picked_with_grasps_planned_for_its_supports(shared_cache):
     """SAH, the teapot resting on either side (30 x 30 frames): the free list holds no
-    grasp clear of the table; planned for its four most probable resting poses, the first
-    selected grasp lifts it in both (a flat object lying). The teapot's body in
+    grasp clear of the table as listed (one with a finger that touches nothing moved out
+    of the table's way at most: core/selection/free_fingers.py); planned for its four most
+    probable resting poses, the first selected grasp lifts it in both (a flat object
+    lying). The teapot's body in
     MuJoCo: its convex hull (its CoACD parts take over a minute). Its most probable pose,
     upright, is the dome that the SAH's grasps from above do not lift (docs/physics.md).
     """
@@ -104,19 +106,21 @@ def test_the_teapot_lying_is_picked_with_grasps_planned_for_its_supports(shared_
         pose = np.eye(4)
         pose[:3, :3] = Rotation.align_vectors([(0.0, 0.0, 1.0)], [s.up])[0].as_matrix()
         rests.append(pose)
-    outcomes = {}
+    outcomes, selectors = {}, {}
     for supports in (0, 4):
         grasps = plan('sah_right', path, 0.001, PlannerParams(positions=30, orientations=30,
                                                               supports=supports),
                       cache_dir=shared_cache)
-        selector = GraspSelector(hand, grasps, centre, object_mesh=mesh)
+        selector = selectors[supports] = GraspSelector(hand, grasps, centre, object_mesh=mesh)
         for k, pose in enumerate(rests):
             trial = run_trials(scene, selector, env, pose, mesh.vertices, 1, seed=0,
                                tries=1).trials[0]
             outcomes[supports, k] = trial
             assert trial.settled
     for k in range(len(rests)):
-        assert outcomes[0, k].first_failure == 'no grasp'
+        rest = outcomes[0, k].rest_pose
+        assert selectors[0].select(rest, env).grasps == []  # no count asked: none moved
+        assert all(s.moved_fingers for s in selectors[0].select(rest, env, 3).grasps)
         picked = outcomes[4, k]
         assert picked.first_try, picked.to_dict()
         assert picked.outcomes[0].rise > 0.08 and picked.outcomes[0].slip < 0.02
