@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import math
+import re
 
 import pytest
 import rclpy
@@ -47,7 +48,11 @@ def test_table_removes_grasps_and_poses_are_in_the_request_frame(node):
     assert 0 < len(on_table.grasps) < len(free.grasps)
     assert 'grasp_collides' in on_table.message
     ranks = [g.rank for g in on_table.grasps]
-    assert ranks == sorted(ranks)
+    # In rank order; those with fingers that touch nothing moved out of the table's way
+    # (core/selection/free_fingers.py) after the others, and the message counts them.
+    moved = re.search(r'; (\d+) with fingers that touch nothing moved', on_table.message)
+    listed = len(ranks) - (int(moved.group(1)) if moved else 0)
+    assert ranks[:listed] == sorted(ranks[:listed]) and listed > 0
     by_rank = {g.rank: g for g in full.grasps}
     for g in on_table.grasps:
         assert g.palm_pose.header.frame_id == 'world'
