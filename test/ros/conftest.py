@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import os
 import random
+import re
 import shutil
 import signal
 import subprocess
@@ -224,3 +225,11 @@ def set_parameter(client_node, client, name: str, value: float | int) -> None:
     result = call(client_node, client,
                   SetParameters.Request(parameters=[Parameter(name=name, value=typed)]))
     assert result.results[0].successful, result.results[0].reason
+
+
+def listed_ranks(answer) -> list[int]:
+    """A select_grasps answer's ranks before those with free fingers moved (which come
+    last, counted in its message: core/selection/free_fingers.py)."""
+    ranks = [g.rank for g in answer.grasps]
+    moved = re.search(r'; (\d+) with fingers that touch nothing moved', answer.message)
+    return ranks[:len(ranks) - (int(moved.group(1)) if moved else 0)]

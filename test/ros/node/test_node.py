@@ -22,8 +22,8 @@ from visualization_msgs.msg import MarkerArray
 from grasp_planner_ros.ros.messages.packed import unpack_grasps
 from grasp_planner_ros.ros.node.topics import LATCHED
 
-from ..conftest import (BIN, NodeProcess, call, goal_result, spin_until, start_goal,
-                        wait_for_service, write_params)
+from ..conftest import (BIN, NodeProcess, call, goal_result, listed_ranks, spin_until,
+                        start_goal, wait_for_service, write_params)
 
 SERVICE = '/grasp_planner/get_grasps'
 
@@ -288,7 +288,8 @@ def test_random_select_requests_are_all_answered(node, select_client, object_id,
     if resp.success:  # a valid request: its answer is consistent with it
         assert len(resp.grasps) <= count and resp.examined >= len(resp.grasps)
         assert all(g.palm_pose.header.frame_id == frame for g in resp.grasps)
-        assert [g.rank for g in resp.grasps] == sorted(g.rank for g in resp.grasps)
+        listed = listed_ranks(resp)  # rank order but for free fingers moved (last)
+        assert listed == sorted(listed)
     assert 'internal error' not in resp.message
     assert proc.proc.poll() is None
 

@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import math
-import re
 
 import pytest
 import rclpy
@@ -10,7 +9,7 @@ from geometry_msgs.msg import Point, Pose, PoseStamped
 from grasp_planner_interfaces.srv import GetGrasps, SelectGrasps
 from shape_msgs.msg import Mesh, MeshTriangle, Plane, SolidPrimitive
 
-from ..conftest import call, wait_for_service
+from ..conftest import call, listed_ranks, wait_for_service
 
 
 @pytest.fixture(scope='module')
@@ -50,9 +49,8 @@ def test_table_removes_grasps_and_poses_are_in_the_request_frame(node):
     ranks = [g.rank for g in on_table.grasps]
     # In rank order; those with fingers that touch nothing moved out of the table's way
     # (core/selection/free_fingers.py) after the others, and the message counts them.
-    moved = re.search(r'; (\d+) with fingers that touch nothing moved', on_table.message)
-    listed = len(ranks) - (int(moved.group(1)) if moved else 0)
-    assert ranks[:listed] == sorted(ranks[:listed]) and listed > 0
+    listed = listed_ranks(on_table)
+    assert listed == sorted(listed) and listed == ranks[:len(listed)] and listed
     by_rank = {g.rank: g for g in full.grasps}
     for g in on_table.grasps:
         assert g.palm_pose.header.frame_id == 'world'
