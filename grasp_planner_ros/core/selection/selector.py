@@ -308,7 +308,7 @@ class GraspSelector:
         out.grasps += deferred[:room]
         answered = {s.rank for s in out.grasps}
         for i in blocked if max_count is not None else ():
-            if (max_count is not None and len(out.grasps) >= max_count) or out.stopped_early:
+            if len(out.grasps) >= max_count or out.stopped_early:
                 break
             if deadline is not None and time.monotonic() > deadline:
                 out.stopped_early = True
