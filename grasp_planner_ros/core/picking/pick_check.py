@@ -2,7 +2,7 @@
 
 A list's pick checks (support_picks.py) execute a few grasps per resting pose once, when
 the list is planned; among neighbours the selection often has to walk past them, to
-grasps no check tried, and a third of the lifts that failed there also failed with the
+grasps no check tried, and most of the lifts that failed there also failed with the
 object alone on the table, in the same pose (bench_pick --clutter, docs/benchmarks.md).
 ``PickChecker`` executes a selection's grasps in order in the pick simulation
 (execution.py) of the object alone on a table, at the pose the selection was made for,
@@ -16,6 +16,7 @@ not checked: the selection's grasps are answered as they are, unchecked. Poses a
 """
 from __future__ import annotations
 
+import dataclasses
 import time
 from pathlib import Path
 
@@ -77,10 +78,11 @@ class PickChecker:
         alone as it lies (module doc): the first ``count`` grasps unchecked, no outcome.
         """
         level = np.linalg.inv(plane_frame(support_plane(env)))
+        pose = level @ object_pose  # the object on the level table
         out = Selection(rejected=selection.rejected.copy(), examined=selection.examined,
                         stopped_early=selection.stopped_early)
         outcomes: list[PickOutcome] = []
-        if not self.rests_alone(level @ object_pose):
+        if not self.rests_alone(pose):
             out.grasps = selection.grasps[:count]
             out.note = NOT_RESTING
             return out, outcomes
@@ -91,12 +93,11 @@ class PickChecker:
                 out.stopped_early = True
                 break
             q, q_pre, q_squeeze = grasp_postures(self.scene.hand, chosen.grasp)
-            outcome = execute(self.scene, level @ object_pose, level @ chosen.palm_pose,
-                              self.axis, self.distance, q_pre, q, q_squeeze)
+            outcome = execute(self.scene, pose, level @ chosen.palm_pose, self.axis,
+                              self.distance, q_pre, q, q_squeeze)
             outcomes.append(outcome)
             if outcome.success:
-                chosen.pick_checked = True
-                out.grasps.append(chosen)
+                out.grasps.append(dataclasses.replace(chosen, pick_checked=True))
             else:
                 out.rejected[REJECTED] += 1
         out.note = (f'pick-checked in MuJoCo: {len(outcomes)} executed, '

@@ -57,13 +57,10 @@ def moved_free_fingers(selector: Any, i: int, object_pose: np.ndarray,
     palm = selector._palms[i]
     world_palm = object_pose @ palm
     for posture in hand.free_postures:
-        trial = [q.copy(), pre.copy(), squeeze.copy()]
+        q2, pre2, squeeze2 = q, pre, squeeze
         for f in fingers:
-            for t in trial:
-                t[f.cols] = posture[f.cols]
-        for t in trial:
-            hand.apply_mimic(t)
-        q2, pre2, squeeze2 = trial
+            q2, pre2, squeeze2 = (hand.with_finger(t, f, posture[f.cols])
+                                  for t in (q2, pre2, squeeze2))
         if np.allclose(q2, q):
             continue
         placed = palm @ selector.shapes.poses(q2)  # object frame
